@@ -1,0 +1,17 @@
+# The algorithm with no transport (DESIGN.md §9).
+mndq_cc_library(NAME mndq_common
+  SRCS
+    agent_tables.cc dyna_learner.cc episode.cc events.cc grid_world.cc map.cc model.cc mne.cc
+    params.cc policy.cc rewards.cc risk_state.cc terrain.cc trainer.cc variant.cc
+  DEPS
+    absl::status absl::statusor absl::strings absl::str_format absl::function_ref glog::glog)
+
+# Flag parsing shared by the binaries.
+mndq_cc_library(NAME mndq_cli
+  SRCS cli.cc
+  DEPS absl::status absl::strings gflags)
+
+# The files a run writes (config.json, episodes.csv, eval.json, trajectory.csv).
+mndq_cc_library(NAME mndq_run_files
+  SRCS run_files.cc
+  DEPS mndq_common mndq_proto absl::strings absl::str_format)

@@ -1,0 +1,26 @@
+// Command-line parsing for the project's binaries, over gflags. gflags itself exits with
+// status 1 on a bad flag; the project's rule is a message naming the flag and status 2, so
+// each argument is set through gflags' SetCommandLineOption, which reports instead of exiting.
+#ifndef MNDQ_COMMON_CLI_H_
+#define MNDQ_COMMON_CLI_H_
+
+#include <string>
+
+#include "absl/status/status.h"
+
+namespace mndq {
+
+// Exit status for bad input: a flag, a map, a config or a checkpoint.
+inline constexpr int kExitBadInput = 2;
+
+// Parses argv into the defined gflags. --help prints the flags defined in files whose path
+// contains `help_filter` and exits 0; any error prints "<program>: <message>" and exits 2.
+void ParseFlagsOrExit(int argc, char** argv, const std::string& usage,
+                      const std::string& help_filter);
+
+// Prints "<program>: <message>" to stderr and exits with kExitBadInput.
+[[noreturn]] void ExitBadInput(const absl::Status& status);
+
+}  // namespace mndq
+
+#endif  // MNDQ_COMMON_CLI_H_

@@ -1,0 +1,46 @@
+#include "common/episode.h"
+
+#include <bit>
+
+#include "common/rewards.h"
+
+namespace mndq {
+
+EpisodeSummary RunEpisode(GridWorld& env, Observer& observer, const Policy& policy,
+                          const AgentTables& tables, double epsilon, Rng& rng,
+                          absl::FunctionRef<void(const Transition&, const GridWorld&)> on_step) {
+  env.Reset();
+  observer.Reset();
+  const TableLayout& layout = tables.layout;
+  EpisodeSummary summary;
+  Observation obs = observer.Observe(env);
+  int layer = policy.ChooseLayer(tables, obs.cell, obs.mask, rng);
+  while (!env.Done()) {
+    const int action = policy.Act(tables, obs, layer, epsilon, rng);
+    const StepEvents events = env.Step(action);
+    const Observation next = observer.Observe(env);
+    Transition t;
+    t.cell = obs.cell;
+    t.mask = obs.mask;
+    t.risk = obs.risk;
+    t.action = action;
+    t.layer = layer;
+    t.events = events;
+    t.next_cell = next.cell;
+    t.next_mask = next.mask;
+    t.next_risk = next.risk;
+    on_step(t, env);
+    summary.collisions += events.Collisions();
+    summary.reward += RewardsFor(events, policy.params(), layout.num_targets).task;
+    summary.success = events.success;
+    obs = next;
+    if (Policy::LayerCompleted(layout, layer, events) && !events.Done()) {
+      layer = policy.ChooseLayer(tables, obs.cell, obs.mask, rng);
+    }
+  }
+  summary.steps = env.steps();
+  summary.targets = std::popcount(env.collected());
+  return summary;
+}
+
+}  // namespace mndq

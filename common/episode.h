@@ -1,0 +1,31 @@
+// One episode of acting in the grid world with a policy over a set of tables. Training,
+// evaluation and (later) the distributed actors all run episodes through this one loop; what
+// happens to each transition is the caller's `on_step`.
+#ifndef MNDQ_COMMON_EPISODE_H_
+#define MNDQ_COMMON_EPISODE_H_
+
+#include "absl/functional/function_ref.h"
+#include "common/agent_tables.h"
+#include "common/grid_world.h"
+#include "common/policy.h"
+#include "common/transition.h"
+
+namespace mndq {
+
+struct EpisodeSummary {
+  double reward = 0;   // task reward summed over the episode
+  int steps = 0;
+  int collisions = 0;  // bumps + caught (Table 2)
+  int targets = 0;     // targets collected
+  bool success = false;
+};
+
+// Resets `env` and `observer`, then steps until the episode ends. `tables` may change inside
+// `on_step` (the direct learner updates them in place).
+EpisodeSummary RunEpisode(GridWorld& env, Observer& observer, const Policy& policy,
+                          const AgentTables& tables, double epsilon, Rng& rng,
+                          absl::FunctionRef<void(const Transition&, const GridWorld&)> on_step);
+
+}  // namespace mndq
+
+#endif  // MNDQ_COMMON_EPISODE_H_

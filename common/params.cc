@@ -1,0 +1,51 @@
+#include "common/params.h"
+
+#include <cmath>
+#include "absl/strings/string_view.h"
+
+#include "absl/strings/str_cat.h"
+
+namespace mndq {
+namespace {
+
+absl::Status Bad(absl::string_view flag, double value, absl::string_view rule) {
+  return absl::InvalidArgumentError(absl::StrCat("--", flag, "=", value, ": ", rule));
+}
+
+}  // namespace
+
+absl::Status ValidateParams(const Params& p) {
+  if (!(p.alpha > 0 && p.alpha <= 1)) return Bad("alpha", p.alpha, "must be in (0, 1]");
+  if (!(p.gamma >= 0 && p.gamma <= 1)) return Bad("gamma", p.gamma, "must be in [0, 1]");
+  if (!(p.epsilon >= 0 && p.epsilon <= 1)) return Bad("epsilon", p.epsilon, "must be in [0, 1]");
+  if (p.planning_steps < 0) return Bad("planning_steps", p.planning_steps, "must be >= 0");
+  if (!(p.observation_radius >= 0 && std::isfinite(p.observation_radius))) {
+    return Bad("observation_radius", p.observation_radius, "must be a finite number >= 0");
+  }
+  if (p.sensing_range < -1) {
+    return Bad("sensing_range", p.sensing_range, "must be >= 0 (or -1: the observation radius)");
+  }
+  if (p.theta_bins < 1 || p.theta_bins > 360) {
+    return Bad("theta_bins", p.theta_bins, "must be in [1, 360]");
+  }
+  if (!(p.p_track >= 0 && p.p_track <= 1)) return Bad("p_track", p.p_track, "must be in [0, 1]");
+  const std::pair<absl::string_view, double> rewards[] = {
+      {"bump_reward", p.bump_reward},     {"collision_reward", p.collision_reward},
+      {"target_reward", p.target_reward}, {"exit_reward", p.exit_reward},
+      {"step_reward", p.step_reward}};
+  for (const auto& [flag, value] : rewards) {
+    if (!std::isfinite(value)) return Bad(flag, value, "must be finite");
+  }
+  if (p.max_steps < 0) return Bad("max_steps", p.max_steps, "must be >= 0 (0: 4·W·H)");
+  return absl::OkStatus();
+}
+
+Params ResolveParams(Params params, const GridMap& map) {
+  if (params.sensing_range < 0) {
+    params.sensing_range = static_cast<int>(std::floor(params.observation_radius));
+  }
+  if (params.max_steps == 0) params.max_steps = 4 * map.width * map.height;
+  return params;
+}
+
+}  // namespace mndq

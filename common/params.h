@@ -1,0 +1,38 @@
+// Every parameter of the task and the learner: Table 1 of the paper and DESIGN.md §1.
+#ifndef MNDQ_COMMON_PARAMS_H_
+#define MNDQ_COMMON_PARAMS_H_
+
+#include "absl/status/status.h"
+#include "common/map.h"
+
+namespace mndq {
+
+struct Params {
+  double alpha = 0.1;    // step size α
+  double gamma = 0.95;   // discount γ
+  double epsilon = 0.1;  // exploration ε
+  int planning_steps = 5;          // n_p
+  double observation_radius = 5;   // r_o, Euclidean: the patrolman's view, the MNE switch
+  int sensing_range = -1;          // d_max, Manhattan; -1: floor(r_o)
+  int theta_bins = 8;              // sectors of θ in the risk state
+  double p_track = 0.8;            // patrolman tracks with this probability when it sees the robot
+  double bump_reward = -10;
+  double collision_reward = -10;
+  double target_reward = 1;
+  double exit_reward = 1;
+  double step_reward = 0;
+  int max_steps = 0;               // 0: 4·W·H
+  bool stay_action = true;         // false: actions N S E W only (the Dyna maze)
+
+  int NumActions() const { return stay_action ? 5 : 4; }
+};
+
+// Checks ranges. Messages name the flag: "--alpha=1.5: must be in (0, 1]".
+absl::Status ValidateParams(const Params& params);
+
+// Fills the defaults that depend on the map (sensing_range, max_steps).
+Params ResolveParams(Params params, const GridMap& map);
+
+}  // namespace mndq
+
+#endif  // MNDQ_COMMON_PARAMS_H_

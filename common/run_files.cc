@@ -1,0 +1,109 @@
+#include "common/run_files.h"
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "google/protobuf/util/json_util.h"
+
+namespace mndq {
+
+std::string HashHex(absl::string_view bytes) {
+  uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : bytes) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return absl::StrFormat("%016x", h);
+}
+
+proto::RunConfig MakeRunConfig(absl::string_view algo, uint64_t seed, int episodes,
+                               int eval_episodes, const std::string& map_path,
+                               const std::string& map_text, const Params& p) {
+  proto::RunConfig c;
+  c.set_schema_version(kRunConfigSchemaVersion);
+  c.set_algo(std::string(algo));
+  c.set_seed(seed);
+  c.set_episodes(episodes);
+  c.set_eval_episodes(eval_episodes);
+  c.set_map_path(map_path);
+  c.set_map_text(map_text);
+  c.set_map_hash(HashHex(map_text));
+  proto::Params* q = c.mutable_params();
+  q->set_alpha(p.alpha);
+  q->set_gamma(p.gamma);
+  q->set_epsilon(p.epsilon);
+  q->set_planning_steps(p.planning_steps);
+  q->set_observation_radius(p.observation_radius);
+  q->set_sensing_range(p.sensing_range);
+  q->set_theta_bins(p.theta_bins);
+  q->set_p_track(p.p_track);
+  q->set_bump_reward(p.bump_reward);
+  q->set_collision_reward(p.collision_reward);
+  q->set_target_reward(p.target_reward);
+  q->set_exit_reward(p.exit_reward);
+  q->set_step_reward(p.step_reward);
+  q->set_max_steps(p.max_steps);
+  q->set_stay_action(p.stay_action);
+  return c;
+}
+
+absl::Status WriteTextFile(const std::string& path, absl::string_view contents) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << contents;
+  out.close();
+  if (!out) return absl::InternalError(absl::StrCat(path, ": cannot write file"));
+  return absl::OkStatus();
+}
+
+absl::Status WriteJson(const std::string& path, const google::protobuf::Message& message) {
+  google::protobuf::util::JsonPrintOptions options;
+  options.add_whitespace = true;
+  options.always_print_primitive_fields = true;
+  options.preserve_proto_field_names = true;
+  std::string json;
+  if (auto s = google::protobuf::util::MessageToJsonString(message, &json, options); !s.ok()) {
+    return absl::InternalError(absl::StrCat(path, ": ", s.ToString()));
+  }
+  return WriteTextFile(path, json);
+}
+
+proto::EvalSummary ToProto(const EvalResult& eval) {
+  proto::EvalSummary e;
+  e.set_episodes(eval.episodes);
+  e.set_success_rate(eval.success_rate);
+  e.set_mean_collisions(eval.mean_collisions);
+  e.set_mean_steps(eval.mean_steps);
+  e.set_mean_reward(eval.mean_reward);
+  return e;
+}
+
+absl::Status EpisodesCsv::Open(const std::string& path) {
+  path_ = path;
+  out_.open(path, std::ios::trunc);
+  if (!out_) return absl::InternalError(absl::StrCat(path, ": cannot write file"));
+  out_ << kHeader << '\n';
+  return absl::OkStatus();
+}
+
+void EpisodesCsv::Append(int episode, const EpisodeSummary& s) {
+  out_ << absl::StrFormat("%d,%.17g,%d,%d,%d,%d\n", episode, s.reward, s.steps, s.collisions,
+                          s.targets, s.success ? 1 : 0);
+}
+
+absl::Status EpisodesCsv::Close() {
+  out_.close();
+  if (!out_) return absl::InternalError(absl::StrCat(path_, ": write failed"));
+  return absl::OkStatus();
+}
+
+std::string TrajectoryCsv(const std::vector<TrajectoryStep>& steps, const GridMap& map) {
+  std::string out = "step,robot_x,robot_y,patrol_x,patrol_y,action,event\n";
+  for (const TrajectoryStep& s : steps) {
+    const std::string action = s.action < 0 ? "-" : std::string(1, kActionNames[s.action]);
+    const std::string event = s.action < 0 ? "start" : DescribeEvents(s.events, map.target_letters.data());
+    absl::StrAppend(&out, s.step, ",", s.robot.x, ",", s.robot.y, ",", s.patrol.x, ",",
+                    s.patrol.y, ",", action, ",", event, "\n");
+  }
+  return out;
+}
+
+}  // namespace mndq

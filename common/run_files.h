@@ -1,0 +1,54 @@
+// The files a run writes to its folder (README "Run files"): config.json, episodes.csv,
+// eval.json and trajectory.csv. JSON comes from protobuf's printer over proto/mndq.proto.
+#ifndef MNDQ_COMMON_RUN_FILES_H_
+#define MNDQ_COMMON_RUN_FILES_H_
+
+#include <cstdint>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/strings/string_view.h"
+#include "common/episode.h"
+#include "common/map.h"
+#include "common/params.h"
+#include "common/trainer.h"
+#include "proto/mndq.pb.h"
+
+namespace mndq {
+
+inline constexpr uint32_t kRunConfigSchemaVersion = 1;
+
+// FNV-1a 64 of the bytes, as 16 hex digits.
+std::string HashHex(absl::string_view bytes);
+
+proto::RunConfig MakeRunConfig(absl::string_view algo, uint64_t seed, int episodes,
+                               int eval_episodes, const std::string& map_path,
+                               const std::string& map_text, const Params& resolved);
+
+// Writes `contents` to dir/name; the error names the path.
+absl::Status WriteTextFile(const std::string& path, absl::string_view contents);
+absl::Status WriteJson(const std::string& path, const google::protobuf::Message& message);
+
+proto::EvalSummary ToProto(const EvalResult& eval);
+
+// episodes.csv: episode,reward,steps,collisions,targets,success — one row per episode.
+class EpisodesCsv {
+ public:
+  static constexpr char kHeader[] = "episode,reward,steps,collisions,targets,success";
+  absl::Status Open(const std::string& path);
+  void Append(int episode, const EpisodeSummary& s);
+  absl::Status Close();
+
+ private:
+  std::string path_;
+  std::ofstream out_;
+};
+
+// trajectory.csv: step,robot_x,robot_y,patrol_x,patrol_y,action,event.
+std::string TrajectoryCsv(const std::vector<TrajectoryStep>& steps, const GridMap& map);
+
+}  // namespace mndq
+
+#endif  // MNDQ_COMMON_RUN_FILES_H_
