@@ -36,12 +36,12 @@ void GridWorld::Reset() {
   done_ = false;
 }
 
-bool GridWorld::PatrolSeesRobot() const {
+bool GridWorld::PatrolSeesRobot(int robot) const {
   const int w = map().width;
-  const int dx = robot_ % w - patrol_ % w;
-  const int dy = robot_ / w - patrol_ / w;
+  const int dx = robot % w - patrol_ % w;
+  const int dy = robot / w - patrol_ / w;
   if (dx * dx + dy * dy > r_o_squared_) return false;
-  return terrain_->LineOfSight(patrol_, robot_);
+  return terrain_->LineOfSight(patrol_, robot);
 }
 
 bool GridWorld::SensePatrol(int* dx, int* dy) const {
@@ -73,8 +73,9 @@ StepEvents GridWorld::Step(int action) {
 
   if (m.has_patrolman) {
     const int old_patrol = patrol_;
-    if (PatrolSeesRobot() && rng_.Bernoulli(params_.p_track)) {
-      patrol_ = terrain_->StepToward(patrol_, robot_);
+    // Both move at once: the patrolman acts on where the robot was.
+    if (PatrolSeesRobot(old_robot) && rng_.Bernoulli(params_.p_track)) {
+      patrol_ = terrain_->StepToward(patrol_, old_robot);
     } else if (!target_cells_.empty()) {
       if (patrol_ == target_cells_[patrol_target_]) {
         patrol_target_ = (patrol_target_ + 1) % static_cast<int>(target_cells_.size());

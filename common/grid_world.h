@@ -1,11 +1,12 @@
 // The search-and-rescue grid world (paper §4, DESIGN.md §1), in the shape of EnvPool's Env:
 // Reset(), Step(action), Done().
 //
-// A step: the robot moves (into an obstacle or off the map: a bump, it stays); then the
-// patrolman, if it sees the robot (Euclidean distance <= r_o, line of sight), tracks it with
-// probability p_track: one step along a shortest path to the robot's new cell; otherwise it
-// patrols: one step along a shortest path to its current target, the targets taken in
-// alphabetical order, over and over. Caught: one cell after the step, or swapped cells.
+// A step: robot and patrolman move at once. The robot moves (into an obstacle or off the map:
+// a bump, it stays). The patrolman, if it saw the robot at the start of the step (Euclidean
+// distance <= r_o, line of sight), tracks it with probability p_track: one step along a
+// shortest path to the robot's cell; otherwise it patrols: one step along a shortest path to
+// its current target, the targets taken in alphabetical order, over and over.
+// Caught: on one cell after the step, or swapped cells.
 // Entering an uncollected target collects it; entering the exit with all collected is success.
 #ifndef MNDQ_COMMON_GRID_WORLD_H_
 #define MNDQ_COMMON_GRID_WORLD_H_
@@ -42,7 +43,8 @@ class GridWorld {
   bool SensePatrol(int* dx, int* dy) const;
 
  private:
-  bool PatrolSeesRobot() const;
+  // Whether the patrolman sees a robot at `robot`.
+  bool PatrolSeesRobot(int robot) const;
 
   std::shared_ptr<const Terrain> terrain_;
   Params params_;

@@ -60,6 +60,14 @@ int Policy::ChooseLayer(const AgentTables& tables, int cell, uint32_t mask, Rng&
   return best;
 }
 
+void Policy::AvoidValues(const AgentTables& tables, const Observation& obs, int layer,
+                         double* out) const {
+  const TableLayout& l = tables.layout;
+  const double* q_m = tables.main.Row(l.State(obs.cell, obs.mask), layer);
+  const double* q_e = tables.risk.Row(obs.risk, 0);
+  for (int a = 0; a < l.num_actions; ++a) out[a] = q_m[a] + q_e[a];
+}
+
 bool Policy::ThreatActive(const Observation& obs) const {
   if (!variant_.risk || !obs.seen) return false;
   const int dx = obs.offset.dx, dy = obs.offset.dy;
@@ -72,7 +80,9 @@ RiskGame Policy::BuildGame(const AgentTables& tables, const Observation& obs, in
   const int n = l.num_actions;
   const double* q_m = tables.main.Row(l.State(obs.cell, obs.mask), layer);
   RiskGame game;
-  game.avoid_action = tables.risk.ArgMax(obs.risk, 0, rng);
+  double avoid[5];
+  AvoidValues(tables, obs, layer, avoid);
+  game.avoid_action = QTable::ArgMaxOf(avoid, n, rng);
   game.explore_action = QTable::ArgMaxOf(q_m, n, rng);
   const Offset delta = obs.offset;
   const int actions[2] = {game.avoid_action, game.explore_action};
@@ -107,16 +117,15 @@ int Policy::Act(const AgentTables& tables, const Observation& obs, int layer, do
   const int n = l.num_actions;
   const double* q_m = tables.main.Row(l.State(obs.cell, obs.mask), layer);
   if (ThreatActive(obs)) {
-    const double* q_e = tables.risk.Row(obs.risk, 0);
+    double avoid[5];
+    AvoidValues(tables, obs, layer, avoid);
     if (variant_.mne) {
       const RiskGame game = BuildGame(tables, obs, layer, rng);
       const MixedEquilibrium eq = SolveZeroSum2x2(game.payoff);
-      return rng.Uniform() < eq.p[0] ? EpsilonGreedy(q_e, n, epsilon, rng)
-                                     : EpsilonGreedy(q_m, n, epsilon, rng);
+      if (rng.Uniform() < eq.p[0]) return EpsilonGreedy(avoid, n, epsilon, rng);
+      return EpsilonGreedy(q_m, n, epsilon, rng);
     }
-    double sum[5];
-    for (int a = 0; a < n; ++a) sum[a] = q_m[a] + q_e[a];
-    return EpsilonGreedy(sum, n, epsilon, rng);
+    return EpsilonGreedy(avoid, n, epsilon, rng);
   }
   return EpsilonGreedy(q_m, n, epsilon, rng);
 }

@@ -47,7 +47,7 @@ class Observer {
 // The 2×2 game of one decision and the two pure strategies behind its rows.
 struct RiskGame {
   Payoff2x2 payoff;
-  int avoid_action;    // a_1 = argmax_a Q_e(S_e, a)
+  int avoid_action;    // a_1 = argmax_a Q_m(S, a) + Q_e(S_e, a)
   int explore_action;  // a_2 = argmax_a Q_m(S, a)
 };
 
@@ -70,6 +70,10 @@ class Policy {
           Rng& rng) const;
   // The patrolman is seen within r_o: the MNE policy (or exp1's sum) decides.
   bool ThreatActive(const Observation& obs) const;
+  // Q_m(S, a) + Q_e(S_e, a) for every a: the avoid strategy's values. Q_e alone knows where
+  // the patrolman is but not where the walls are; Q_m knows the walls (README, Design).
+  void AvoidValues(const AgentTables& tables, const Observation& obs, int layer,
+                   double* out) const;
   // Payoffs r_ij = Q_m(S, a_i) + R̂_e(i, j) + γ max_a Q_e(Ŝ_e(i, j), a) (DESIGN.md §4).
   RiskGame BuildGame(const AgentTables& tables, const Observation& obs, int layer,
                      Rng& rng) const;
