@@ -58,7 +58,9 @@ void DynaLearner::PlanStep() {
   obs.seen = obs.risk != 0;
   if (obs.seen) obs.offset = risk_states_.Representative(obs.risk);
   const int layer = model_.Layer(key);
-  int action = policy_.Act(tables_, obs, layer, params_.epsilon, rng_);
+  int action = variant_.policy_search_control
+                   ? policy_.Act(tables_, obs, layer, params_.epsilon, rng_)
+                   : model_.RandomObservedAction(key, rng_);
   const Model::Outcome* out = model_.Find(key, action);
   if (out == nullptr) {
     action = model_.RandomObservedAction(key, rng_);

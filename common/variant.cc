@@ -8,10 +8,13 @@ namespace {
 
 const std::vector<Variant>& AllVariants() {
   static const auto* variants = new std::vector<Variant>{
-      {"mndq", true, true, true, true},       {"exp1", true, true, false, true},
-      {"exp2", true, false, false, true},     {"exp3", false, false, false, true},
-      {"qlearning", false, false, false, false}, {"dynaq", false, false, false, true},
-      {"qlearning_mne", true, true, true, false},
+      {"mndq", true, true, true, true, true},
+      {"exp1", true, true, false, true, true},
+      {"exp2", true, false, false, true, true},
+      {"exp3", false, false, false, true, false},
+      {"qlearning", false, false, false, false, false},
+      {"dynaq", false, false, false, true, false},
+      {"qlearning_mne", true, true, true, false, true},
   };
   return *variants;
 }

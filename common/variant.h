@@ -1,13 +1,15 @@
 // The algorithm variants of the paper's §6 (DESIGN.md §7), as switches on one agent.
 //
-//   name           layered  risk (Q_e)  MNE  planning
-//   mndq           yes      yes         yes  n_p
-//   exp1           yes      yes         no   n_p     seen: ε-greedy on Q_m(S,·) + Q_e(S_e,·)
-//   exp2           yes      no          no   n_p     the patrolman is invisible
-//   exp3           no       no          no   n_p     one table over (S, mask): Dyna-Q
-//   qlearning      no       no          no   0
-//   dynaq          no       no          no   n_p     the same agent as exp3
-//   qlearning_mne  yes      yes         yes  0
+//   name           layered  risk (Q_e)  MNE  planning  search control
+//   mndq           yes      yes         yes  n_p       the policy (MNE when seen)
+//   exp1           yes      yes         no   n_p       the policy; seen: ε-greedy on Q_m + Q_e
+//   exp2           yes      no          no   n_p       the policy; the patrolman is invisible
+//   exp3           no       no          no   n_p       uniform: plain Dyna-Q over (S, mask)
+//   qlearning      no       no          no   0         -
+//   dynaq          no       no          no   n_p       uniform; the same agent as exp3
+//   qlearning_mne  yes      yes         yes  0         -
+// Search control "the policy" picks the planning action as the agent would act (DESIGN.md §5);
+// "uniform" picks a uniformly random action observed in the state (Sutton & Barto §8.2).
 #ifndef MNDQ_COMMON_VARIANT_H_
 #define MNDQ_COMMON_VARIANT_H_
 
@@ -25,6 +27,7 @@ struct Variant {
   bool risk = true;     // risk monitoring: Q_e over S_e (§5.2)
   bool mne = true;      // the MNE policy when the patrolman is seen (§5.3); needs risk
   bool planning = true;  // Dyna planning with n_p steps; else n_p = 0
+  bool policy_search_control = true;  // planning acts by the policy; else uniformly
 };
 
 absl::StatusOr<Variant> VariantByName(absl::string_view name);

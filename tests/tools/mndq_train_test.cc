@@ -1,0 +1,118 @@
+// mndq_train end to end: the run folder's files and columns, and bad input stopping with a
+// message that names the flag or file and exit code 2.
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+
+namespace {
+
+struct Result {
+  int exit_code;
+  std::string output;  // stdout and stderr
+};
+
+Result RunTrain(const std::string& args) {
+  const std::string cmd = std::string(MNDQ_BINARY_DIR "/bin/mndq_train ") + args + " 2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  while (size_t n = fread(buf, 1, sizeof buf, pipe)) out.append(buf, n);
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string TempDir(const std::string& name) {
+  const std::string dir = testing::TempDir() + "mndq_train_test_" + name;
+  std::filesystem::remove_all(dir);
+  return dir;
+}
+
+const std::string kMap = "--map=" MNDQ_SOURCE_DIR "/deploy/maps/scene2_10x10.txt";
+
+TEST(MndqTrainTest, WritesEveryRunFile) {
+  const std::string out = TempDir("files");
+  const Result r = RunTrain(kMap + " --episodes=20 --eval_episodes=5 --out=" + out);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, testing::HasSubstr("episode   20/20"));
+  EXPECT_THAT(r.output, testing::HasSubstr("greedy evaluation, 5 episodes"));
+
+  const std::string config = Slurp(out + "/config.json");
+  for (const char* key : {"\"algo\": \"mndq\"", "\"seed\"", "\"map_path\"", "\"map_hash\"",
+                          "\"map_text\"", "\"alpha\": 0.1", "\"gamma\": 0.95",
+                          "\"planning_steps\": 5", "\"sensing_range\": 5", "\"max_steps\": 400",
+                          "\"stay_action\": true", "\"p_track\": 0.8"}) {
+    EXPECT_THAT(config, testing::HasSubstr(key));
+  }
+  const std::string episodes = Slurp(out + "/episodes.csv");
+  EXPECT_EQ(episodes.substr(0, episodes.find('\n')),
+            "episode,reward,steps,collisions,targets,success");
+  EXPECT_EQ(std::count(episodes.begin(), episodes.end(), '\n'), 21);
+
+  const std::string eval = Slurp(out + "/eval.json");
+  for (const char* key : {"\"episodes\": 5", "\"success_rate\"", "\"mean_collisions\"",
+                          "\"mean_steps\"", "\"mean_reward\""}) {
+    EXPECT_THAT(eval, testing::HasSubstr(key));
+  }
+  const std::string trajectory = Slurp(out + "/trajectory.csv");
+  EXPECT_EQ(trajectory.substr(0, trajectory.find('\n')),
+            "step,robot_x,robot_y,patrol_x,patrol_y,action,event");
+  EXPECT_THAT(trajectory, testing::HasSubstr("\n0,0,0,9,9,-,start\n"));
+}
+
+TEST(MndqTrainTest, SameSeedSameRun) {
+  const std::string a = TempDir("seed_a"), b = TempDir("seed_b");
+  ASSERT_EQ(RunTrain(kMap + " --episodes=30 --eval_episodes=3 --seed=7 --out=" + a).exit_code, 0);
+  ASSERT_EQ(RunTrain(kMap + " --episodes=30 --eval_episodes=3 --seed=7 --out=" + b).exit_code, 0);
+  EXPECT_EQ(Slurp(a + "/episodes.csv"), Slurp(b + "/episodes.csv"));
+  EXPECT_EQ(Slurp(a + "/trajectory.csv"), Slurp(b + "/trajectory.csv"));
+}
+
+struct BadInput {
+  std::string args;
+  std::string message;
+};
+
+class MndqTrainBadInputTest : public testing::TestWithParam<BadInput> {};
+
+TEST_P(MndqTrainBadInputTest, StopsWithExitCode2AndNamesTheProblem) {
+  const Result r = RunTrain("--episodes=1 --out=" + TempDir("bad") + " " + GetParam().args);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_THAT(r.output, testing::HasSubstr(GetParam().message));
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Flags, MndqTrainBadInputTest,
+    testing::Values(
+        BadInput{"--map=/nonexistent/map.txt", "/nonexistent/map.txt: cannot open file"},
+        BadInput{"--map=" MNDQ_SOURCE_DIR "/CMakeLists.txt", "CMakeLists.txt:2:30: ragged row"},
+        BadInput{kMap + " --algo=sarsa", "--algo=sarsa: unknown algorithm"},
+        BadInput{kMap + " --alpha=0", "--alpha=0: must be in (0, 1]"},
+        BadInput{kMap + " --alpha=1.5", "--alpha=1.5: must be in (0, 1]"},
+        BadInput{kMap + " --gamma=-0.1", "--gamma=-0.1: must be in [0, 1]"},
+        BadInput{kMap + " --epsilon=2", "--epsilon=2: must be in [0, 1]"},
+        BadInput{kMap + " --planning_steps=-1", "--planning_steps=-1: must be >= 0"},
+        BadInput{kMap + " --observation_radius=-1", "--observation_radius=-1"},
+        BadInput{kMap + " --sensing_range=-2", "--sensing_range=-2"},
+        BadInput{kMap + " --max_steps=-5", "--max_steps=-5"},
+        BadInput{kMap + " --eval_episodes=-1", "--eval_episodes=-1: must be >= 0"},
+        BadInput{kMap + " --episodes=-3", "--episodes=-3: must be >= 0"},
+        BadInput{kMap + " --episodes=abc", "--episodes=abc: not a valid int32"},
+        BadInput{kMap + " --no_such_flag=1", "unknown flag --no_such_flag"},
+        BadInput{kMap + " stray", "unexpected argument 'stray'"}));
+
+}  // namespace
