@@ -1,2 +1,6 @@
 add_executable(mndq_train mndq_train.cc)
 target_link_libraries(mndq_train PRIVATE mndq_common mndq_run_files mndq_cli gflags glog::glog)
+
+add_executable(mndq_bench mndq_bench.cc)
+target_compile_definitions(mndq_bench PRIVATE MNDQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(mndq_bench PRIVATE mndq_common benchmark::benchmark glog::glog)

@@ -1,0 +1,115 @@
+// mndq_bench: the speed targets of issue 2 (README "Speed"). Google Benchmark.
+#include <memory>
+
+#include "benchmark/benchmark.h"
+#include "common/dyna_learner.h"
+#include "common/episode.h"
+#include "common/grid_world.h"
+#include "common/map.h"
+#include "common/mne.h"
+#include "common/trainer.h"
+#include "glog/logging.h"
+
+#ifndef MNDQ_SOURCE_DIR
+#error "MNDQ_SOURCE_DIR must be defined"
+#endif
+
+namespace mndq {
+namespace {
+
+GridMap LoadOrDie(const char* name) {
+  absl::StatusOr<GridMap> map = LoadMapFile(std::string(MNDQ_SOURCE_DIR "/deploy/maps/") + name);
+  CHECK(map.ok()) << map.status();
+  return *map;
+}
+
+// Environment step, scene2_20x20, random actions, patrolman on.
+void BM_EnvStep(benchmark::State& state) {
+  const GridMap map = LoadOrDie("scene2_20x20.txt");
+  const Params params = ResolveParams(Params{}, map);
+  GridWorld env(MakeTerrain(map, params), params, Rng(1, 0, Stream::kEnvironment));
+  Rng rng(1, 0, Stream::kPolicy);
+  for (auto _ : state) {
+    if (env.Done()) env.Reset();
+    benchmark::DoNotOptimize(env.Step(static_cast<int>(rng.UniformInt(5))));
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_EnvStep);
+
+// One MNDQ real step with n_p = 5: act, env step, update k+1 tables, model insert, plan.
+void BM_MndqRealStep(benchmark::State& state) {
+  const GridMap map = LoadOrDie("scene2_20x20.txt");
+  const Params params = ResolveParams(Params{}, map);
+  const Variant variant = *VariantByName("mndq");
+  const RiskStates risk(params.sensing_range, params.theta_bins);
+  const TableLayout layout = *MakeLayout(variant, map, params, risk);
+  DynaLearner learner(variant, params, risk, layout, Rng(1, Rng::kLearnerOwner, Stream::kPlanning));
+  GridWorld env(MakeTerrain(map, params), params, Rng(1, 0, Stream::kEnvironment));
+  Observer observer(true, risk, map.width);
+  Policy policy(variant, params, risk);
+  Rng rng(1, 0, Stream::kPolicy);
+  // Warm up the tables and the model with some training first.
+  for (int e = 0; e < 50; ++e) {
+    RunEpisode(env, observer, policy, learner.tables(), params.epsilon, rng,
+               [&](const Transition& t, const GridWorld&) { learner.Learn(t); });
+  }
+  env.Reset();
+  observer.Reset();
+  Observation obs = observer.Observe(env);
+  int layer = policy.ChooseLayer(learner.tables(), obs.cell, obs.mask, rng);
+  for (auto _ : state) {
+    if (env.Done()) {
+      env.Reset();
+      observer.Reset();
+      obs = observer.Observe(env);
+      layer = policy.ChooseLayer(learner.tables(), obs.cell, obs.mask, rng);
+    }
+    const int action = policy.Act(learner.tables(), obs, layer, params.epsilon, rng);
+    const StepEvents events = env.Step(action);
+    const Observation next = observer.Observe(env);
+    Transition t{obs.cell, obs.mask, obs.risk, action, layer, events,
+                 next.cell, next.mask, next.risk};
+    learner.Learn(t);
+    obs = next;
+    if (Policy::LayerCompleted(layout, layer, events) && !events.Done()) {
+      layer = policy.ChooseLayer(learner.tables(), obs.cell, obs.mask, rng);
+    }
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_MndqRealStep);
+
+// The 2×2 zero-sum solve, over a ring of games with and without saddle points.
+void BM_Mne2x2Solve(benchmark::State& state) {
+  Rng rng(1, 0, Stream::kPolicy);
+  std::vector<Payoff2x2> games(1024);
+  for (Payoff2x2& g : games) {
+    for (auto& row : g.r) {
+      for (double& v : row) v = rng.Uniform() * 20 - 10;
+    }
+  }
+  size_t i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(SolveZeroSum2x2(games[i++ & 1023]));
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_Mne2x2Solve);
+
+// mndq_train's work: 300 training episodes on scene2_20x20 (no file output).
+void BM_Train300Episodes(benchmark::State& state) {
+  const GridMap map = LoadOrDie("scene2_20x20.txt");
+  for (auto _ : state) {
+    auto trainer = Trainer::Create(map, Params{}, "mndq", 1);
+    CHECK(trainer.ok());
+    for (int e = 0; e < 300; ++e) (*trainer)->TrainEpisode();
+    benchmark::DoNotOptimize((*trainer)->env_steps());
+  }
+}
+BENCHMARK(BM_Train300Episodes)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace mndq
+
+BENCHMARK_MAIN();
