@@ -15,7 +15,7 @@ absl::StatusOr<TableLayout> MakeLayout(const Variant& variant, const GridMap& ma
   l.num_risk_states = variant.risk ? risk_states.count() : 1;
   const int64_t states = l.layered ? l.num_cells : (int64_t{l.num_cells} << l.num_targets);
   const int64_t values = states * l.NumTables() * l.num_actions;
-  if (l.num_targets > 24 || values > kMaxTableValues) {
+  if ((!l.layered && l.num_targets > 24) || values > kMaxTableValues) {
     return absl::InvalidArgumentError(absl::StrCat(
         map.source, ": --algo=", variant.name, " needs a table of ", states, " states (",
         l.num_targets, " targets); more than this project allows (", kMaxTableValues,
