@@ -15,3 +15,10 @@ mndq_cc_library(NAME mndq_cli
 mndq_cc_library(NAME mndq_run_files
   SRCS run_files.cc
   DEPS mndq_common mndq_proto absl::strings absl::str_format)
+
+# Transports: the interface, in-process, and Cyclone DDS.
+mndq_cc_library(NAME mndq_transport
+  SRCS inproc_transport.cc dds_transport.cc
+  DEPS mndq_envelope_idl CycloneDDS::ddsc absl::status absl::statusor absl::strings
+       absl::synchronization absl::time)
+target_compile_definitions(mndq_transport PRIVATE MNDQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,0 +1,142 @@
+#include "common/inproc_transport.h"
+
+#include <deque>
+#include <optional>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+
+namespace mndq {
+
+const char* TopicName(Topic topic) {
+  switch (topic) {
+    case Topic::kConfig:
+      return "mndq_config";
+    case Topic::kTransitions:
+      return "mndq_transitions";
+    case Topic::kTables:
+      return "mndq_tables";
+    case Topic::kStats:
+      return "mndq_stats";
+  }
+  return "mndq_unknown";
+}
+
+struct InprocBus::Channel {
+  struct Queue {
+    std::deque<Envelope> items;
+  };
+  bool keep_all = false;
+  size_t capacity = 0;
+  absl::Mutex mu;
+  std::optional<Envelope> last ABSL_GUARDED_BY(mu);  // transient-local
+  std::vector<Queue*> readers ABSL_GUARDED_BY(mu);
+};
+
+InprocBus::InprocBus(size_t transitions_capacity) : capacity_(transitions_capacity) {}
+InprocBus::~InprocBus() = default;
+
+InprocBus::Channel* InprocBus::GetChannel(const std::string& run_id, Topic topic) {
+  absl::MutexLock lock(&mu_);
+  std::unique_ptr<Channel>& c = channels_[{run_id, topic}];
+  if (c == nullptr) {
+    c = std::make_unique<Channel>();
+    c->keep_all = topic == Topic::kTransitions;
+    c->capacity = c->keep_all ? capacity_ : 1;
+  }
+  return c.get();
+}
+
+namespace {
+
+using Channel = InprocBus::Channel;
+
+class InprocWriter : public Writer {
+ public:
+  explicit InprocWriter(Channel* c) : c_(c) {}
+
+  absl::Status Write(const Envelope& e, absl::Duration timeout) override {
+    absl::MutexLock lock(&c_->mu);
+    if (c_->keep_all) {
+      auto has_room = [this]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(c_->mu) {
+        for (Channel::Queue* q : c_->readers) {
+          if (q->items.size() >= c_->capacity) return false;
+        }
+        return true;
+      };
+      if (!has_room()) {
+        ++blocked_writes_;
+        const absl::Time start = absl::Now();
+        const bool room =
+            c_->mu.AwaitWithTimeout(absl::Condition(&has_room), timeout);
+        blocked_time_ += absl::Now() - start;
+        if (!room) return absl::DeadlineExceededError("transitions reader full");
+      }
+      for (Channel::Queue* q : c_->readers) q->items.push_back(e);
+    } else {
+      c_->last = e;
+      for (Channel::Queue* q : c_->readers) {
+        q->items.clear();
+        q->items.push_back(e);
+      }
+    }
+    return absl::OkStatus();
+  }
+  uint64_t blocked_writes() const override { return blocked_writes_; }
+  absl::Duration blocked_time() const override { return blocked_time_; }
+
+ private:
+  Channel* c_;
+  uint64_t blocked_writes_ = 0;
+  absl::Duration blocked_time_;
+};
+
+class InprocReader : public Reader {
+ public:
+  explicit InprocReader(Channel* c) : c_(c) {
+    absl::MutexLock lock(&c_->mu);
+    if (!c_->keep_all && c_->last) queue_.items.push_back(*c_->last);
+    c_->readers.push_back(&queue_);
+  }
+  ~InprocReader() override {
+    absl::MutexLock lock(&c_->mu);
+    std::erase(c_->readers, &queue_);
+  }
+
+  absl::StatusOr<int> Take(std::vector<Envelope>* out, int max) override {
+    absl::MutexLock lock(&c_->mu);
+    int n = 0;
+    while (n < max && !queue_.items.empty()) {
+      out->push_back(std::move(queue_.items.front()));
+      queue_.items.pop_front();
+      ++n;
+    }
+    return n;
+  }
+
+  bool Wait(absl::Duration timeout) override {
+    absl::MutexLock lock(&c_->mu);
+    auto ready = [this]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(c_->mu) { return !queue_.items.empty(); };
+    return c_->mu.AwaitWithTimeout(absl::Condition(&ready), timeout);
+  }
+
+ private:
+  Channel* c_;
+  Channel::Queue queue_;
+};
+
+}  // namespace
+
+absl::StatusOr<std::unique_ptr<Writer>> InprocTransport::CreateWriter(Topic topic) {
+  return std::make_unique<InprocWriter>(bus_->GetChannel(run_id_, topic));
+}
+
+absl::StatusOr<std::unique_ptr<Reader>> InprocTransport::CreateReader(Topic topic) {
+  return std::make_unique<InprocReader>(bus_->GetChannel(run_id_, topic));
+}
+
+std::string InprocTransport::Describe() const {
+  return absl::StrCat("in-process transport, run id ", run_id_);
+}
+
+}  // namespace mndq
