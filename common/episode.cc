@@ -8,7 +8,7 @@ namespace mndq {
 
 EpisodeSummary RunEpisode(GridWorld& env, Observer& observer, const Policy& policy,
                           const AgentTables& tables, double epsilon, Rng& rng,
-                          absl::FunctionRef<void(const Transition&, const GridWorld&)> on_step) {
+                          absl::FunctionRef<bool(const Transition&, const GridWorld&)> on_step) {
   env.Reset();
   observer.Reset();
   const TableLayout& layout = tables.layout;
@@ -29,11 +29,15 @@ EpisodeSummary RunEpisode(GridWorld& env, Observer& observer, const Policy& poli
     t.next_cell = next.cell;
     t.next_mask = next.mask;
     t.next_risk = next.risk;
-    on_step(t, env);
+    const bool go_on = on_step(t, env);
     summary.collisions += events.Collisions();
     summary.reward += RewardsFor(events, policy.params(), layout.num_targets).task;
     summary.success = events.success;
     obs = next;
+    if (!go_on && !events.Done()) {
+      summary.completed = false;
+      break;
+    }
     if (Policy::LayerCompleted(layout, layer, events) && !events.Done()) {
       layer = policy.ChooseLayer(tables, obs.cell, obs.mask, rng);
     }

@@ -18,13 +18,15 @@ struct EpisodeSummary {
   int collisions = 0;  // bumps + caught (Table 2)
   int targets = 0;     // targets collected
   bool success = false;
+  bool completed = true;  // false when on_step stopped the episode early
 };
 
-// Resets `env` and `observer`, then steps until the episode ends. `tables` may change inside
-// `on_step` (the direct learner updates them in place).
+// Resets `env` and `observer`, then steps until the episode ends or `on_step` returns false.
+// `tables` may change inside `on_step` (the direct learner updates them in place; an actor
+// swaps in a newer snapshot).
 EpisodeSummary RunEpisode(GridWorld& env, Observer& observer, const Policy& policy,
                           const AgentTables& tables, double epsilon, Rng& rng,
-                          absl::FunctionRef<void(const Transition&, const GridWorld&)> on_step);
+                          absl::FunctionRef<bool(const Transition&, const GridWorld&)> on_step);
 
 }  // namespace mndq
 

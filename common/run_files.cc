@@ -1,5 +1,7 @@
 #include "common/run_files.h"
 
+#include "common/run_setup.h"
+
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "google/protobuf/util/json_util.h"
@@ -27,22 +29,7 @@ proto::RunConfig MakeRunConfig(absl::string_view algo, uint64_t seed, int episod
   c.set_map_path(map_path);
   c.set_map_text(map_text);
   c.set_map_hash(HashHex(map_text));
-  proto::Params* q = c.mutable_params();
-  q->set_alpha(p.alpha);
-  q->set_gamma(p.gamma);
-  q->set_epsilon(p.epsilon);
-  q->set_planning_steps(p.planning_steps);
-  q->set_observation_radius(p.observation_radius);
-  q->set_sensing_range(p.sensing_range);
-  q->set_theta_bins(p.theta_bins);
-  q->set_p_track(p.p_track);
-  q->set_bump_reward(p.bump_reward);
-  q->set_collision_reward(p.collision_reward);
-  q->set_target_reward(p.target_reward);
-  q->set_exit_reward(p.exit_reward);
-  q->set_step_reward(p.step_reward);
-  q->set_max_steps(p.max_steps);
-  q->set_stay_action(p.stay_action);
+  *c.mutable_params() = ToProto(p);
   return c;
 }
 

@@ -6,10 +6,10 @@
 
 #include <cstdint>
 #include <memory>
-#include "absl/strings/string_view.h"
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
 #include "common/dyna_learner.h"
 #include "common/episode.h"
 #include "common/grid_world.h"
@@ -17,26 +17,10 @@
 #include "common/params.h"
 #include "common/policy.h"
 #include "common/risk_state.h"
+#include "common/run_setup.h"
 #include "common/variant.h"
 
 namespace mndq {
-
-struct EvalResult {
-  int episodes = 0;
-  double success_rate = 0;
-  double mean_collisions = 0;
-  double mean_steps = 0;
-  double mean_reward = 0;
-};
-
-// One row of a recorded episode: positions after the step (step 0: the start).
-struct TrajectoryStep {
-  int step = 0;
-  Cell robot;
-  Cell patrol;
-  int action = -1;  // -1 at step 0
-  StepEvents events;
-};
 
 class Trainer {
  public:
@@ -48,25 +32,22 @@ class Trainer {
   EpisodeSummary TrainEpisode();
   // Greedy episodes (ε = 0) with the current tables, no learning; the same result every call.
   // `trajectory`, if given, receives the first episode.
-  EvalResult Evaluate(int episodes, std::vector<TrajectoryStep>* trajectory) const;
+  EvalResult Evaluate(int episodes, std::vector<TrajectoryStep>* trajectory) const {
+    return setup_->Evaluate(learner_.tables(), seed_, episodes, trajectory);
+  }
 
-  const GridMap& map() const { return map_; }
-  const Params& params() const { return params_; }
-  const Variant& variant() const { return variant_; }
+  const RunSetup& setup() const { return *setup_; }
+  const GridMap& map() const { return setup_->map(); }
+  const Params& params() const { return setup_->params(); }
+  const Variant& variant() const { return setup_->variant(); }
   const DynaLearner& learner() const { return learner_; }
   uint64_t env_steps() const { return env_steps_; }
 
  private:
-  Trainer(const GridMap& map, const Params& params, const Variant& variant,
-          const TableLayout& layout, uint64_t seed);
+  Trainer(std::unique_ptr<RunSetup> setup, uint64_t seed);
 
-  GridMap map_;
-  Params params_;
-  Variant variant_;
+  std::unique_ptr<RunSetup> setup_;
   uint64_t seed_;
-  RiskStates risk_states_;
-  std::shared_ptr<const Terrain> terrain_;
-  Policy policy_;
   GridWorld env_;
   Observer observer_;
   Rng policy_rng_;

@@ -52,7 +52,10 @@ void BM_MndqRealStep(benchmark::State& state) {
   // Warm up the tables and the model with some training first.
   for (int e = 0; e < 50; ++e) {
     RunEpisode(env, observer, policy, learner.tables(), params.epsilon, rng,
-               [&](const Transition& t, const GridWorld&) { learner.Learn(t); });
+               [&](const Transition& t, const GridWorld&) {
+                 learner.Learn(t);
+                 return true;
+               });
   }
   env.Reset();
   observer.Reset();
