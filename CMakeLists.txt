@@ -44,5 +44,7 @@ endfunction()
 
 add_subdirectory(proto)
 add_subdirectory(common)
+add_subdirectory(learner)
+add_subdirectory(actor)
 add_subdirectory(tools)
 add_subdirectory(tests)

@@ -2,7 +2,7 @@
 mndq_cc_library(NAME mndq_common
   SRCS
     agent_tables.cc dyna_learner.cc episode.cc events.cc grid_world.cc map.cc model.cc mne.cc
-    params.cc policy.cc rewards.cc risk_state.cc run_setup.cc terrain.cc trainer.cc variant.cc
+    params.cc policy.cc rewards.cc risk_state.cc run_setup.cc wire.cc terrain.cc trainer.cc variant.cc
   DEPS
     mndq_proto absl::status absl::statusor absl::strings absl::str_format absl::function_ref
     glog::glog)

@@ -1,0 +1,190 @@
+#include "actor/actor.h"
+
+#include "absl/strings/str_cat.h"
+#include "common/wire.h"
+#include "glog/logging.h"
+
+namespace mndq {
+namespace {
+
+constexpr absl::Duration kPoll = absl::Milliseconds(20);
+
+}  // namespace
+
+Actor::Actor(Transport* transport, const ActorOptions& options)
+    : transport_(transport), options_(options) {}
+
+absl::StatusOr<std::unique_ptr<Actor>> Actor::Connect(Transport* transport,
+                                                      const ActorOptions& options,
+                                                      const std::atomic<bool>& stop) {
+  std::unique_ptr<Actor> a(new Actor(transport, options));
+  auto config_reader = transport->CreateReader(Topic::kConfig);
+  if (!config_reader.ok()) return config_reader.status();
+  const absl::Time deadline = absl::Now() + options.wait;
+  // The configuration: transient-local, so it is there if a learner is.
+  std::vector<Envelope> got;
+  while (a->setup_ == nullptr) {
+    if (stop.load()) return absl::CancelledError("stopped while waiting for the learner");
+    if (absl::Now() >= deadline) {
+      return absl::DeadlineExceededError(absl::StrCat(
+          "no learner answered within ", absl::FormatDuration(options.wait), " on ",
+          transport->Describe()));
+    }
+    (*config_reader)->Wait(kPoll);
+    got.clear();
+    if (absl::StatusOr<int> n = (*config_reader)->Take(&got, 16); !n.ok()) return n.status();
+    for (const Envelope& e : got) {
+      proto::RunConfig config;
+      if (e.run_id != options.run_id) {
+        ++a->counters_.dropped[kDropRunId];
+        continue;
+      }
+      if (e.payload.size() > kMaxPayloadBytes || !config.ParseFromString(e.payload)) {
+        ++a->counters_.dropped[kDropDecode];
+        continue;
+      }
+      if (config.schema_version() != kWireSchema) {
+        ++a->counters_.dropped[kDropSchema];
+        continue;
+      }
+      absl::StatusOr<std::unique_ptr<RunSetup>> setup = RunSetup::FromConfig(config);
+      if (!setup.ok()) {
+        LOG(WARNING) << "ignoring a run configuration: " << setup.status();
+        ++a->counters_.dropped[kDropRange];
+        continue;
+      }
+      a->config_ = config;
+      a->setup_ = std::move(*setup);
+    }
+  }
+  a->tables_ = std::make_unique<AgentTables>(a->setup_->layout());
+  auto tables_reader = transport->CreateReader(Topic::kTables);
+  auto writer = transport->CreateWriter(Topic::kTransitions);
+  if (!tables_reader.ok()) return tables_reader.status();
+  if (!writer.ok()) return writer.status();
+  a->tables_reader_ = std::move(*tables_reader);
+  a->transitions_writer_ = std::move(*writer);
+  while (!a->have_table_) {
+    if (stop.load()) return absl::CancelledError("stopped while waiting for the first table");
+    if (absl::Now() >= deadline) {
+      return absl::DeadlineExceededError(absl::StrCat(
+          "the learner sent its configuration but no table within ",
+          absl::FormatDuration(options.wait), " on ", transport->Describe()));
+    }
+    a->tables_reader_->Wait(kPoll);
+    a->PollTables();
+  }
+  return a;
+}
+
+bool Actor::PollTables() {
+  std::vector<Envelope> got;
+  if (!tables_reader_->Take(&got, 16).ok()) return false;
+  bool swapped = false;
+  for (const Envelope& e : got) {
+    if (e.run_id != options_.run_id) {
+      ++counters_.dropped[kDropRunId];
+      continue;
+    }
+    // Decode into a scratch copy first: a snapshot older than ours is refused after parsing.
+    AgentTables incoming(setup_->layout());
+    SnapshotInfo info;
+    const char* reason = nullptr;
+    if (!DecodeSnapshot(e.payload, &incoming, &info, &reason)) {
+      ++counters_.dropped[reason];
+      LOG_EVERY_N(WARNING, 100) << "dropped a table snapshot: " << reason;
+      continue;
+    }
+    if (have_table_ && info.version <= version_) {
+      if (info.version < version_) ++counters_.dropped[kDropStale];
+      done_ |= info.done && info.version == version_;
+      continue;
+    }
+    tables_->main.values().swap(incoming.main.values());
+    tables_->risk.values().swap(incoming.risk.values());
+    version_ = info.version;
+    applied_ = info.transitions_applied;
+    done_ = info.done;
+    have_table_ = true;
+    swapped = true;
+    ++counters_.table_swaps;
+  }
+  return swapped;
+}
+
+absl::Status Actor::Flush(const std::atomic<bool>& stop) {
+  if (batch_.empty() && batch_episodes_.empty()) return absl::OkStatus();
+  const Envelope e{options_.run_id, options_.actor_id, ++seq_,
+                   EncodeBatch(options_.actor_id, version_, batch_, batch_episodes_)};
+  while (true) {
+    const absl::Status s = transitions_writer_->Write(e, absl::Seconds(1));
+    if (s.ok()) break;
+    if (!absl::IsDeadlineExceeded(s)) return s;
+    ++counters_.write_retries;
+    // The learner is not taking: keep the batch and try again, unless the run is over.
+    PollTables();
+    if (stop.load() || done_) return absl::OkStatus();
+  }
+  counters_.transitions_published += batch_.size();
+  ++counters_.batches_published;
+  batch_.clear();
+  batch_episodes_.clear();
+  batch_started_ = absl::Now();
+  return absl::OkStatus();
+}
+
+absl::Status Actor::Run(const std::atomic<bool>& stop) {
+  const uint64_t seed = options_.seed != 0 ? options_.seed : config_.seed();
+  GridWorld env(setup_->terrain(), setup_->params(),
+                Rng(seed, options_.actor_id, Stream::kEnvironment));
+  Observer observer(setup_->variant().risk, setup_->risk_states(), setup_->map().width);
+  Rng rng(seed, options_.actor_id, Stream::kPolicy);
+  batch_started_ = absl::Now();
+  absl::Status error;
+  while (!stop.load() && !done_ && error.ok()) {
+    EpisodeSummary summary = RunEpisode(
+        env, observer, setup_->policy(), *tables_, setup_->params().epsilon, rng,
+        [&](const Transition& t, const GridWorld& w) {
+          batch_.push_back(t);
+          if (w.Done()) return true;  // the summary goes into this batch, after the episode
+          if (options_.lockstep) {
+            if (absl::Status s = Flush(stop); !s.ok()) {
+              error = s;
+              return false;
+            }
+            const uint64_t sent = counters_.transitions_published;
+            while (applied_ < sent && !done_ && !stop.load()) {
+              tables_reader_->Wait(kPoll);
+              PollTables();
+            }
+          } else {
+            if (static_cast<int>(batch_.size()) >= options_.batch_size ||
+                absl::Now() - batch_started_ >= options_.batch_interval) {
+              if (absl::Status s = Flush(stop); !s.ok()) {
+                error = s;
+                return false;
+              }
+            }
+            PollTables();
+          }
+          return !stop.load() && !done_;
+        });
+    if (!summary.completed) break;
+    ++counters_.episodes;
+    batch_episodes_.push_back(summary);
+    if (absl::Status s = Flush(stop); !s.ok()) return s;
+    if (options_.lockstep) {
+      const uint64_t sent = counters_.transitions_published;
+      while (applied_ < sent && !done_ && !stop.load()) {
+        tables_reader_->Wait(kPoll);
+        PollTables();
+      }
+    } else {
+      PollTables();
+    }
+  }
+  if (!error.ok()) return error;
+  return absl::OkStatus();
+}
+
+}  // namespace mndq

@@ -1,0 +1,85 @@
+// An environment actor of the distributed system (DESIGN.md §8): it receives the run's
+// configuration and the learner's table snapshots, runs episodes of the grid world with the
+// newest snapshot it holds (swapped in between steps, never an older one), and publishes its
+// transitions in batches with the episodes that finished in them.
+#ifndef MNDQ_ACTOR_ACTOR_H_
+#define MNDQ_ACTOR_ACTOR_H_
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "absl/time/time.h"
+#include "common/agent_tables.h"
+#include "common/run_setup.h"
+#include "common/transport.h"
+#include "proto/mndq.pb.h"
+
+namespace mndq {
+
+struct ActorOptions {
+  std::string run_id;
+  uint32_t actor_id = 0;
+  // Seeds the actor's environment and policy streams with (seed, actor id); 0: the run's seed.
+  uint64_t seed = 0;
+  int batch_size = 256;                                // transitions
+  absl::Duration batch_interval = absl::Milliseconds(20);
+  // Publish every step and wait for the table that includes it (mndq_train --lockstep).
+  bool lockstep = false;
+  absl::Duration wait = absl::Seconds(10);  // for the configuration and the first table
+};
+
+struct ActorCounters {
+  uint64_t transitions_published = 0;
+  uint64_t batches_published = 0;
+  uint64_t episodes = 0;
+  uint64_t table_swaps = 0;
+  uint64_t write_retries = 0;
+  std::map<std::string, uint64_t> dropped;  // received snapshots and configs that failed
+};
+
+class Actor {
+ public:
+  // Waits for the run's configuration and a first table. The transport must outlive the actor.
+  static absl::StatusOr<std::unique_ptr<Actor>> Connect(Transport* transport,
+                                                        const ActorOptions& options,
+                                                        const std::atomic<bool>& stop);
+
+  // Runs episodes until the learner says "done" or `stop` becomes true.
+  absl::Status Run(const std::atomic<bool>& stop);
+
+  const RunSetup& setup() const { return *setup_; }
+  const proto::RunConfig& config() const { return config_; }
+  uint64_t table_version() const { return version_; }
+  const ActorCounters& counters() const { return counters_; }
+
+ private:
+  Actor(Transport* transport, const ActorOptions& options);
+  // Takes what the tables topic holds; swaps in a newer valid snapshot. Returns true if it did.
+  bool PollTables();
+  absl::Status Flush(const std::atomic<bool>& stop);
+
+  Transport* transport_;
+  ActorOptions options_;
+  proto::RunConfig config_;
+  std::unique_ptr<RunSetup> setup_;
+  std::unique_ptr<AgentTables> tables_;
+  std::unique_ptr<Reader> tables_reader_;
+  std::unique_ptr<Writer> transitions_writer_;
+  uint64_t version_ = 0;
+  uint64_t applied_ = 0;  // transitions in the held tables (lock-step)
+  bool done_ = false;
+  bool have_table_ = false;
+  uint64_t seq_ = 0;
+  std::vector<Transition> batch_;
+  std::vector<EpisodeSummary> batch_episodes_;
+  absl::Time batch_started_;
+  ActorCounters counters_;
+};
+
+}  // namespace mndq
+
+#endif  // MNDQ_ACTOR_ACTOR_H_

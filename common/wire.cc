@@ -1,0 +1,185 @@
+#include "common/wire.h"
+
+#include <cmath>
+
+namespace mndq {
+namespace {
+
+enum EventBit : uint32_t {
+  kBump = 1u << 0,
+  kCaught = 1u << 1,
+  kCollected = 1u << 2,
+  kEnteredExit = 1u << 3,
+  kSuccess = 1u << 4,
+  kTimeout = 1u << 5,
+};
+constexpr uint32_t kAllEventBits = (1u << 6) - 1;
+
+uint32_t PackEvents(const StepEvents& e) {
+  return (e.bump ? kBump : 0) | (e.caught ? kCaught : 0) | (e.collected ? kCollected : 0) |
+         (e.entered_exit ? kEnteredExit : 0) | (e.success ? kSuccess : 0) |
+         (e.timeout ? kTimeout : 0);
+}
+
+StepEvents UnpackEvents(uint32_t bits, int entered_target) {
+  StepEvents e;
+  e.bump = bits & kBump;
+  e.caught = bits & kCaught;
+  e.collected = bits & kCollected;
+  e.entered_exit = bits & kEnteredExit;
+  e.success = bits & kSuccess;
+  e.timeout = bits & kTimeout;
+  e.entered_target = static_cast<int8_t>(entered_target);
+  return e;
+}
+
+bool Fail(const char** reason, const char* why) {
+  *reason = why;
+  return false;
+}
+
+bool AllFinite(const google::protobuf::RepeatedField<double>& values) {
+  for (double v : values) {
+    if (!std::isfinite(v)) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+std::string EncodeBatch(uint32_t actor_id, uint64_t table_version,
+                        const std::vector<Transition>& transitions,
+                        const std::vector<EpisodeSummary>& episodes) {
+  proto::TransitionBatch b;
+  b.set_schema(kWireSchema);
+  b.set_actor_id(actor_id);
+  b.set_table_version(table_version);
+  const int n = static_cast<int>(transitions.size());
+  for (auto* field : {b.mutable_cell(), b.mutable_risk(), b.mutable_action(), b.mutable_layer(),
+                      b.mutable_entered_target(), b.mutable_next_cell(), b.mutable_next_risk()}) {
+    field->Reserve(n);
+  }
+  for (const Transition& t : transitions) {
+    b.add_cell(t.cell);
+    b.add_mask(t.mask);
+    b.add_risk(t.risk);
+    b.add_action(t.action);
+    b.add_layer(t.layer);
+    b.add_event_bits(PackEvents(t.events));
+    b.add_entered_target(t.events.entered_target);
+    b.add_next_cell(t.next_cell);
+    b.add_next_mask(t.next_mask);
+    b.add_next_risk(t.next_risk);
+  }
+  for (const EpisodeSummary& s : episodes) {
+    proto::EpisodeRecord* r = b.add_episodes();
+    r->set_reward(s.reward);
+    r->set_steps(s.steps);
+    r->set_collisions(s.collisions);
+    r->set_targets(s.targets);
+    r->set_success(s.success);
+  }
+  return b.SerializeAsString();
+}
+
+bool DecodeBatch(const std::string& payload, const GridMap& map, const Params& params,
+                 const TableLayout& layout, DecodedBatch* out, const char** reason) {
+  if (payload.size() > kMaxPayloadBytes) return Fail(reason, kDropDecode);
+  proto::TransitionBatch b;
+  if (!b.ParseFromString(payload)) return Fail(reason, kDropDecode);
+  if (b.schema() != kWireSchema) return Fail(reason, kDropSchema);
+  const int n = b.cell_size();
+  if (n > kMaxBatchTransitions || b.episodes_size() > kMaxBatchTransitions) {
+    return Fail(reason, kDropDims);
+  }
+  for (int size : {b.mask_size(), b.risk_size(), b.action_size(), b.layer_size(),
+                   b.event_bits_size(), b.entered_target_size(), b.next_cell_size(),
+                   b.next_mask_size(), b.next_risk_size()}) {
+    if (size != n) return Fail(reason, kDropDims);
+  }
+  const uint32_t mask_limit = uint32_t{1} << layout.num_targets;
+  auto free_cell = [&](int32_t c) {
+    return c >= 0 && c < layout.num_cells && !map.obstacle[c];
+  };
+  out->actor_id = b.actor_id();
+  out->table_version = b.table_version();
+  out->transitions.clear();
+  out->transitions.reserve(n);
+  for (int i = 0; i < n; ++i) {
+    Transition t;
+    t.cell = b.cell(i);
+    t.mask = b.mask(i);
+    t.risk = b.risk(i);
+    t.action = b.action(i);
+    t.layer = b.layer(i);
+    t.next_cell = b.next_cell(i);
+    t.next_mask = b.next_mask(i);
+    t.next_risk = b.next_risk(i);
+    const int entered = b.entered_target(i);
+    if (!free_cell(t.cell) || !free_cell(t.next_cell) || t.mask >= mask_limit ||
+        t.next_mask >= mask_limit || t.risk < 0 || t.risk >= layout.num_risk_states ||
+        t.next_risk < 0 || t.next_risk >= layout.num_risk_states || t.action < 0 ||
+        t.action >= layout.num_actions || t.layer < 0 || t.layer >= layout.NumTables() ||
+        (b.event_bits(i) & ~kAllEventBits) != 0 || entered < -1 ||
+        entered >= layout.num_targets) {
+      return Fail(reason, kDropRange);
+    }
+    t.events = UnpackEvents(b.event_bits(i), entered);
+    out->transitions.push_back(t);
+  }
+  out->episodes.clear();
+  for (const proto::EpisodeRecord& r : b.episodes()) {
+    if (!std::isfinite(r.reward())) return Fail(reason, kDropNonFinite);
+    if (r.steps() < 1 || r.steps() > params.max_steps || r.collisions() < 0 ||
+        r.collisions() > 2 * r.steps() || r.targets() < 0 || r.targets() > layout.num_targets) {
+      return Fail(reason, kDropRange);
+    }
+    EpisodeSummary s;
+    s.reward = r.reward();
+    s.steps = r.steps();
+    s.collisions = r.collisions();
+    s.targets = r.targets();
+    s.success = r.success();
+    out->episodes.push_back(s);
+  }
+  return true;
+}
+
+std::string EncodeSnapshot(const AgentTables& tables, const SnapshotInfo& info) {
+  proto::TableSnapshot s;
+  s.set_schema(kWireSchema);
+  s.set_version(info.version);
+  s.set_transitions_applied(info.transitions_applied);
+  s.set_done(info.done);
+  s.set_num_states(tables.main.states());
+  s.set_num_tables(tables.main.tables());
+  s.set_num_actions(tables.main.actions());
+  s.set_num_risk_states(tables.risk.states());
+  s.mutable_main()->Add(tables.main.values().begin(), tables.main.values().end());
+  s.mutable_risk()->Add(tables.risk.values().begin(), tables.risk.values().end());
+  return s.SerializeAsString();
+}
+
+bool DecodeSnapshot(const std::string& payload, AgentTables* tables, SnapshotInfo* info,
+                    const char** reason) {
+  if (payload.size() > kMaxPayloadBytes) return Fail(reason, kDropDecode);
+  proto::TableSnapshot s;
+  if (!s.ParseFromString(payload)) return Fail(reason, kDropDecode);
+  if (s.schema() != kWireSchema) return Fail(reason, kDropSchema);
+  if (s.num_states() != tables->main.states() || s.num_tables() != tables->main.tables() ||
+      s.num_actions() != tables->main.actions() ||
+      s.num_risk_states() != tables->risk.states() ||
+      static_cast<size_t>(s.main_size()) != tables->main.values().size() ||
+      static_cast<size_t>(s.risk_size()) != tables->risk.values().size()) {
+    return Fail(reason, kDropDims);
+  }
+  if (!AllFinite(s.main()) || !AllFinite(s.risk())) return Fail(reason, kDropNonFinite);
+  std::copy(s.main().begin(), s.main().end(), tables->main.values().begin());
+  std::copy(s.risk().begin(), s.risk().end(), tables->risk.values().begin());
+  info->version = s.version();
+  info->transitions_applied = s.transitions_applied();
+  info->done = s.done();
+  return true;
+}
+
+}  // namespace mndq

@@ -1,0 +1,64 @@
+// Payload codecs with validation (proto/README.md). Whatever arrives from the network is
+// checked against the run's layout before it can touch a table: a payload that fails is
+// dropped whole, and the reason it gives is counted by the receiver.
+#ifndef MNDQ_COMMON_WIRE_H_
+#define MNDQ_COMMON_WIRE_H_
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "common/agent_tables.h"
+#include "common/episode.h"
+#include "common/map.h"
+#include "common/params.h"
+#include "common/transition.h"
+#include "proto/mndq.pb.h"
+
+namespace mndq {
+
+// Schema version of every payload; receivers drop other versions ("schema").
+inline constexpr uint32_t kWireSchema = 1;
+// Largest payload a receiver parses, and most transitions in one batch.
+inline constexpr size_t kMaxPayloadBytes = 64u << 20;
+inline constexpr int kMaxBatchTransitions = 1 << 16;
+
+// Drop reasons, as counted in the stats.
+inline constexpr char kDropDecode[] = "decode";        // not a parsable payload, or too large
+inline constexpr char kDropSchema[] = "schema";        // unknown schema version
+inline constexpr char kDropRunId[] = "run_id";         // another run's id
+inline constexpr char kDropSender[] = "sender";        // envelope and payload disagree
+inline constexpr char kDropDims[] = "dims";            // sizes that do not fit the run
+inline constexpr char kDropRange[] = "range";          // an index outside the run's ranges
+inline constexpr char kDropNonFinite[] = "nonfinite";  // NaN or infinity
+inline constexpr char kDropDuplicate[] = "duplicate";  // a sequence number seen already
+inline constexpr char kDropStale[] = "stale";          // a table older than the one held
+
+struct DecodedBatch {
+  uint32_t actor_id = 0;
+  uint64_t table_version = 0;
+  std::vector<Transition> transitions;
+  std::vector<EpisodeSummary> episodes;
+};
+
+std::string EncodeBatch(uint32_t actor_id, uint64_t table_version,
+                        const std::vector<Transition>& transitions,
+                        const std::vector<EpisodeSummary>& episodes);
+// False, with `reason` one of the kDrop* names, when the payload must be dropped.
+bool DecodeBatch(const std::string& payload, const GridMap& map, const Params& params,
+                 const TableLayout& layout, DecodedBatch* out, const char** reason);
+
+struct SnapshotInfo {
+  uint64_t version = 0;
+  uint64_t transitions_applied = 0;
+  bool done = false;
+};
+
+std::string EncodeSnapshot(const AgentTables& tables, const SnapshotInfo& info);
+// Parses and checks a snapshot; only when it is valid are `tables` overwritten.
+bool DecodeSnapshot(const std::string& payload, AgentTables* tables, SnapshotInfo* info,
+                    const char** reason);
+
+}  // namespace mndq
+
+#endif  // MNDQ_COMMON_WIRE_H_

@@ -1,0 +1,204 @@
+#include "learner/learner.h"
+
+#include "absl/strings/str_cat.h"
+#include "common/wire.h"
+#include "glog/logging.h"
+
+namespace mndq {
+namespace {
+
+constexpr absl::Duration kWriteTimeout = absl::Seconds(5);
+
+}  // namespace
+
+absl::StatusOr<std::unique_ptr<Learner>> Learner::Create(const proto::RunConfig& config,
+                                                         Transport* transport,
+                                                         const LearnerOptions& options) {
+  absl::StatusOr<std::unique_ptr<RunSetup>> setup = RunSetup::FromConfig(config);
+  if (!setup.ok()) return setup.status();
+  std::unique_ptr<Learner> l(new Learner(config, std::move(*setup), transport, options));
+  auto config_writer = transport->CreateWriter(Topic::kConfig);
+  auto tables_writer = transport->CreateWriter(Topic::kTables);
+  auto stats_writer = transport->CreateWriter(Topic::kStats);
+  auto reader = transport->CreateReader(Topic::kTransitions);
+  for (const absl::Status& s : {config_writer.status(), tables_writer.status(),
+                                stats_writer.status(), reader.status()}) {
+    if (!s.ok()) return s;
+  }
+  l->config_writer_ = std::move(*config_writer);
+  l->tables_writer_ = std::move(*tables_writer);
+  l->stats_writer_ = std::move(*stats_writer);
+  l->transitions_reader_ = std::move(*reader);
+  return l;
+}
+
+Learner::Learner(const proto::RunConfig& config, std::unique_ptr<RunSetup> setup,
+                 Transport* transport, const LearnerOptions& options)
+    : config_(config),
+      setup_(std::move(setup)),
+      transport_(transport),
+      options_(options),
+      learner_(setup_->variant(), setup_->params(), setup_->risk_states(), setup_->layout(),
+               Rng(config.seed(), Rng::kLearnerOwner, Stream::kPlanning)) {
+  start_ = last_stats_time_ = absl::Now();
+}
+
+void Learner::Ingest(const Envelope& e) {
+  if (e.run_id != options_.run_id) return Drop(kDropRunId);
+  DecodedBatch batch;
+  const char* reason = nullptr;
+  if (!DecodeBatch(e.payload, setup_->map(), setup_->params(), setup_->layout(), &batch,
+                   &reason)) {
+    LOG_EVERY_N(WARNING, 100) << "dropped a transition batch from sender " << e.sender << ": "
+                              << reason << " (" << google::COUNTER << " so far)";
+    return Drop(reason);
+  }
+  if (batch.actor_id != e.sender) return Drop(kDropSender);
+  ActorState& a = actors_[e.sender];
+  if (e.seq == 1 && a.last_seq > 0) {
+    // The same actor id started again: a new incarnation, its sequence starts over.
+    LOG(INFO) << "actor " << e.sender << " restarted (incarnation " << ++a.incarnations << ")";
+    a.last_seq = 0;
+  }
+  if (e.seq <= a.last_seq) {
+    ++a.duplicates;
+    return Drop(kDropDuplicate);
+  }
+  if (e.seq > a.last_seq + 1) {
+    a.lost += e.seq - a.last_seq - 1;
+    LOG(WARNING) << "actor " << e.sender << ": " << e.seq - a.last_seq - 1
+                 << " batch(es) missing before seq " << e.seq;
+  }
+  a.last_seq = e.seq;
+  a.last_seen = absl::Now();
+  ++a.batches;
+  a.transitions += batch.transitions.size();
+  a.policy_lag = version_ > batch.table_version ? version_ - batch.table_version : 0;
+  for (const Transition& t : batch.transitions) learner_.Learn(t);
+  transitions_total_ += batch.transitions.size();
+  for (const EpisodeSummary& s : batch.episodes) {
+    ++a.episodes;
+    episodes_.push_back({e.sender, s});
+    window_.push_back(s);
+    if (static_cast<int>(window_.size()) > options_.stats_window) window_.pop_front();
+  }
+}
+
+absl::Status Learner::Broadcast(bool done) {
+  ++version_;
+  broadcast_transitions_ = transitions_total_;
+  const std::string payload =
+      EncodeSnapshot(learner_.tables(), {version_, transitions_total_, done});
+  snapshot_bytes_ = payload.size();
+  return tables_writer_->Write({options_.run_id, kLearnerSender, ++seq_tables_, payload},
+                               kWriteTimeout);
+}
+
+proto::Stats Learner::MakeStats(absl::Time now) {
+  proto::Stats s;
+  s.set_schema(kWireSchema);
+  s.set_run_id(options_.run_id);
+  s.set_elapsed_s(absl::ToDoubleSeconds(now - start_));
+  s.set_table_version(version_);
+  s.set_transitions_total(transitions_total_);
+  const double dt = std::max(1e-9, absl::ToDoubleSeconds(now - last_stats_time_));
+  s.set_transitions_per_s((transitions_total_ - last_stats_transitions_) / dt);
+  s.set_planning_updates_per_s((learner_.planning_updates() - last_stats_planning_) / dt);
+  s.set_episodes_total(episodes_.size());
+  s.set_window_episodes(window_.size());
+  double reward = 0, steps = 0, collisions = 0, success = 0;
+  for (const EpisodeSummary& e : window_) {
+    reward += e.reward;
+    steps += e.steps;
+    collisions += e.collisions;
+    success += e.success;
+  }
+  const double n = std::max<size_t>(1, window_.size());
+  s.set_mean_reward(reward / n);
+  s.set_mean_steps(steps / n);
+  s.set_mean_collisions(collisions / n);
+  s.set_success_rate(success / n);
+  uint32_t alive = 0;
+  uint64_t lost = 0;
+  for (const auto& [id, a] : actors_) {
+    proto::ActorStats* as = s.add_actors();
+    as->set_actor_id(id);
+    as->set_alive(now - a.last_seen <= options_.actor_timeout);
+    as->set_last_seen_s(absl::ToDoubleSeconds(now - a.last_seen));
+    as->set_policy_lag(a.policy_lag);
+    as->set_transitions(a.transitions);
+    as->set_batches(a.batches);
+    as->set_lost(a.lost);
+    as->set_duplicates(a.duplicates);
+    as->set_episodes(a.episodes);
+    alive += as->alive();
+    lost += a.lost;
+  }
+  s.set_actors_alive(alive);
+  uint64_t dropped_total = 0;
+  for (const auto& [reason, count] : dropped_) {
+    (*s.mutable_dropped())[reason] = count;
+    dropped_total += count;
+  }
+  s.set_dropped_total(dropped_total);
+  s.set_lost_total(lost);
+  return s;
+}
+
+absl::Status Learner::PublishStats(absl::Time now, bool done) {
+  proto::Stats s = MakeStats(now);
+  s.set_done(done);
+  last_stats_time_ = now;
+  last_stats_transitions_ = transitions_total_;
+  last_stats_planning_ = learner_.planning_updates();
+  stats_log_.push_back(s);
+  return stats_writer_->Write({options_.run_id, kLearnerSender, ++seq_stats_, s.SerializeAsString()},
+                              kWriteTimeout);
+}
+
+absl::Status Learner::Run(const std::atomic<bool>& stop) {
+  start_ = last_stats_time_ = absl::Now();
+  if (absl::Status s = config_writer_->Write(
+          {options_.run_id, kLearnerSender, 1, config_.SerializeAsString()}, kWriteTimeout);
+      !s.ok()) {
+    return s;
+  }
+  if (absl::Status s = Broadcast(false); !s.ok()) return s;
+  absl::Time next_broadcast = start_ + options_.broadcast_interval;
+  absl::Time next_stats = start_ + options_.stats_interval;
+  const absl::Time end = options_.max_time == absl::InfiniteDuration()
+                             ? absl::InfiniteFuture()
+                             : start_ + options_.max_time;
+  std::vector<Envelope> inbox;
+  while (!stop.load() && static_cast<int64_t>(episodes_.size()) < options_.max_episodes) {
+    const absl::Time now = absl::Now();
+    if (now >= end) break;
+    const absl::Time next = std::min({next_broadcast, next_stats, end});
+    transitions_reader_->Wait(std::clamp(next - now, absl::ZeroDuration(), absl::Milliseconds(20)));
+    inbox.clear();
+    absl::StatusOr<int> n = transitions_reader_->Take(&inbox, 64);
+    if (!n.ok()) return n.status();
+    for (const Envelope& e : inbox) {
+      Ingest(e);
+      if (static_cast<int64_t>(episodes_.size()) >= options_.max_episodes) break;
+      if (options_.lockstep && transitions_total_ != broadcast_transitions_) {
+        if (absl::Status s = Broadcast(false); !s.ok()) return s;
+      }
+    }
+    const absl::Time after = absl::Now();
+    if (after >= next_broadcast) {
+      if (transitions_total_ != broadcast_transitions_) {
+        if (absl::Status s = Broadcast(false); !s.ok()) return s;
+      }
+      next_broadcast = after + options_.broadcast_interval;
+    }
+    if (after >= next_stats) {
+      if (absl::Status s = PublishStats(after, false); !s.ok()) return s;
+      next_stats = after + options_.stats_interval;
+    }
+  }
+  if (absl::Status s = Broadcast(true); !s.ok()) return s;
+  return PublishStats(absl::Now(), true);
+}
+
+}  // namespace mndq

@@ -1,0 +1,115 @@
+// The central learner of the distributed system (DESIGN.md §8): it owns the k layered tables,
+// Q_e and the Dyna model (a DynaLearner), takes transition batches from every actor, checks
+// each against the run (common/wire.h), applies the direct update, the model insert and n_p
+// MNE-guided planning steps per real transition, broadcasts versioned snapshots of the tables,
+// publishes stats, and ends the run with a "done" snapshot.
+#ifndef MNDQ_LEARNER_LEARNER_H_
+#define MNDQ_LEARNER_LEARNER_H_
+
+#include <atomic>
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "absl/time/time.h"
+#include "common/dyna_learner.h"
+#include "common/run_setup.h"
+#include "common/transport.h"
+#include "proto/mndq.pb.h"
+
+namespace mndq {
+
+struct LearnerOptions {
+  std::string run_id;
+  absl::Duration broadcast_interval = absl::Milliseconds(50);
+  absl::Duration stats_interval = absl::Seconds(1);
+  int64_t max_episodes = 1000;                          // from all actors together
+  absl::Duration max_time = absl::InfiniteDuration();  // the run ends at whichever comes first
+  // Broadcast after every batch (mndq_train --lockstep: one actor, one step per batch).
+  bool lockstep = false;
+  // An actor whose last batch is older than this is not alive.
+  absl::Duration actor_timeout = absl::Seconds(3);
+  int stats_window = 100;  // episodes in the moving window
+};
+
+struct EpisodeLogRow {
+  uint32_t actor = 0;
+  EpisodeSummary summary;
+};
+
+class Learner {
+ public:
+  // The transport must outlive the learner.
+  static absl::StatusOr<std::unique_ptr<Learner>> Create(const proto::RunConfig& config,
+                                                         Transport* transport,
+                                                         const LearnerOptions& options);
+
+  // Publishes the configuration and a first table, then learns until the run ends (episodes,
+  // time) or `stop` becomes true; always ends with a "done" snapshot and final stats.
+  absl::Status Run(const std::atomic<bool>& stop);
+
+  // One envelope of the transitions topic: checked, then applied or dropped and counted.
+  void Ingest(const Envelope& envelope);
+  // The stats message as of now.
+  proto::Stats MakeStats(absl::Time now);
+
+  const RunSetup& setup() const { return *setup_; }
+  const proto::RunConfig& config() const { return config_; }
+  const AgentTables& tables() const { return learner_.tables(); }
+  uint64_t table_version() const { return version_; }
+  uint64_t transitions_total() const { return transitions_total_; }
+  const std::vector<EpisodeLogRow>& episodes() const { return episodes_; }
+  const std::vector<proto::Stats>& stats_log() const { return stats_log_; }
+  const std::map<std::string, uint64_t>& dropped() const { return dropped_; }
+  uint64_t snapshot_bytes() const { return snapshot_bytes_; }
+
+ private:
+  struct ActorState {
+    uint64_t last_seq = 0;
+    uint64_t transitions = 0;
+    uint64_t batches = 0;
+    uint64_t lost = 0;
+    uint64_t duplicates = 0;
+    uint64_t episodes = 0;
+    uint64_t policy_lag = 0;
+    uint64_t incarnations = 1;
+    absl::Time last_seen;
+  };
+
+  Learner(const proto::RunConfig& config, std::unique_ptr<RunSetup> setup, Transport* transport,
+          const LearnerOptions& options);
+  absl::Status Broadcast(bool done);
+  absl::Status PublishStats(absl::Time now, bool done);
+  void Drop(const char* reason) { ++dropped_[reason]; }
+
+  proto::RunConfig config_;
+  std::unique_ptr<RunSetup> setup_;
+  Transport* transport_;
+  LearnerOptions options_;
+  DynaLearner learner_;
+  std::unique_ptr<Writer> config_writer_, tables_writer_, stats_writer_;
+  std::unique_ptr<Reader> transitions_reader_;
+
+  uint64_t version_ = 0;
+  uint64_t broadcast_transitions_ = 0;  // transitions_total_ at the last broadcast
+  uint64_t transitions_total_ = 0;
+  uint64_t snapshot_bytes_ = 0;
+  uint64_t seq_tables_ = 0, seq_stats_ = 0;
+  std::map<uint32_t, ActorState> actors_;
+  std::map<std::string, uint64_t> dropped_;
+  std::vector<EpisodeLogRow> episodes_;
+  std::deque<EpisodeSummary> window_;
+  std::vector<proto::Stats> stats_log_;
+  absl::Time start_;
+  absl::Time last_stats_time_;
+  uint64_t last_stats_transitions_ = 0;
+  uint64_t last_stats_planning_ = 0;
+};
+
+}  // namespace mndq
+
+#endif  // MNDQ_LEARNER_LEARNER_H_
