@@ -117,7 +117,7 @@ absl::Status Actor::Flush(const std::atomic<bool>& stop) {
   const Envelope e{options_.run_id, options_.actor_id, ++seq_,
                    EncodeBatch(options_.actor_id, version_, batch_, batch_episodes_)};
   while (true) {
-    const absl::Status s = transitions_writer_->Write(e, absl::Seconds(1));
+    const absl::Status s = transitions_writer_->Write(e, absl::Milliseconds(100));
     if (s.ok()) break;
     if (!absl::IsDeadlineExceeded(s)) return s;
     ++counters_.write_retries;

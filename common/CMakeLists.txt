@@ -9,7 +9,7 @@ mndq_cc_library(NAME mndq_common
 
 # Flag parsing shared by the binaries.
 mndq_cc_library(NAME mndq_cli
-  SRCS cli.cc
+  SRCS cli.cc signals.cc
   DEPS absl::status absl::strings gflags)
 
 # The files a run writes (config.json, episodes.csv, eval.json, trajectory.csv).
@@ -23,3 +23,8 @@ mndq_cc_library(NAME mndq_transport
   DEPS mndq_envelope_idl CycloneDDS::ddsc absl::status absl::statusor absl::strings
        absl::synchronization absl::time)
 target_compile_definitions(mndq_transport PRIVATE MNDQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The algorithm flags of mndq_train and mndq_learner.
+mndq_cc_library(NAME mndq_run_flags
+  SRCS run_flags.cc
+  DEPS mndq_common mndq_run_files mndq_cli gflags)

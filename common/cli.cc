@@ -2,8 +2,10 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <vector>
 
 #include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_cat.h"
 #include "gflags/gflags.h"
 
@@ -32,18 +34,34 @@ void ExitBadInput(const absl::Status& status) {
   std::exit(kExitBadInput);
 }
 
-void ParseFlagsOrExit(int argc, char** argv, const std::string& usage,
-                      const std::string& help_filter) {
+void PrintHelp(const std::string& usage) {
+  std::printf("%s: %s\n\nflags:\n", ProgramName().c_str(), usage.c_str());
+  std::vector<google::CommandLineFlagInfo> flags;
+  google::GetAllFlags(&flags);
+  for (const auto& f : flags) {
+    // The project's own flags: defined in its tools/, learner/, actor/ or common/ sources.
+    const bool ours = absl::StrContains(f.filename, "tools/") ||
+                      absl::StrContains(f.filename, "learner/") ||
+                      absl::StrContains(f.filename, "actor/") ||
+                      absl::StrContains(f.filename, "common/");
+    if (!ours) continue;
+    std::printf("  --%s (%s, default %s)\n      %s\n", f.name.c_str(), f.type.c_str(),
+                f.type == "string" ? ("\"" + f.default_value + "\"").c_str()
+                                   : f.default_value.c_str(),
+                f.description.c_str());
+  }
+}
+
+void ParseFlagsOrExit(int argc, char** argv, const std::string& usage) {
   std::string program = argv[0];
   if (const size_t slash = program.rfind('/'); slash != std::string::npos) {
     program = program.substr(slash + 1);
   }
   ProgramName() = program;
-  google::SetUsageMessage(usage);
   for (int i = 1; i < argc; ++i) {
     std::string arg = argv[i];
     if (arg == "--help" || arg == "-help" || arg == "-h" || arg == "--helpshort") {
-      google::ShowUsageWithFlagsRestrict(argv[0], help_filter.c_str());
+      PrintHelp(usage);
       std::exit(0);
     }
     if (arg.size() < 2 || arg[0] != '-') {

@@ -13,10 +13,9 @@ namespace mndq {
 // Exit status for bad input: a flag, a map, a config or a checkpoint.
 inline constexpr int kExitBadInput = 2;
 
-// Parses argv into the defined gflags. --help prints the flags defined in files whose path
-// contains `help_filter` and exits 0; any error prints "<program>: <message>" and exits 2.
-void ParseFlagsOrExit(int argc, char** argv, const std::string& usage,
-                      const std::string& help_filter);
+// Parses argv into the defined gflags. --help prints the project's flags (not glog's) and
+// exits 0; any error prints "<program>: <message>" and exits 2.
+void ParseFlagsOrExit(int argc, char** argv, const std::string& usage);
 
 // Prints "<program>: <message>" to stderr and exits with kExitBadInput.
 [[noreturn]] void ExitBadInput(const absl::Status& status);

@@ -79,6 +79,7 @@ void Learner::Ingest(const Envelope& e) {
   for (const EpisodeSummary& s : batch.episodes) {
     ++a.episodes;
     episodes_.push_back({e.sender, s});
+    if (options_.on_episode) options_.on_episode(episodes_.back());
     window_.push_back(s);
     if (static_cast<int>(window_.size()) > options_.stats_window) window_.pop_front();
   }
@@ -152,6 +153,7 @@ absl::Status Learner::PublishStats(absl::Time now, bool done) {
   last_stats_transitions_ = transitions_total_;
   last_stats_planning_ = learner_.planning_updates();
   stats_log_.push_back(s);
+  if (options_.on_stats) options_.on_stats(s);
   return stats_writer_->Write({options_.run_id, kLearnerSender, ++seq_stats_, s.SerializeAsString()},
                               kWriteTimeout);
 }

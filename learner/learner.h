@@ -9,6 +9,7 @@
 #include <atomic>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -34,6 +35,10 @@ struct LearnerOptions {
   // An actor whose last batch is older than this is not alive.
   absl::Duration actor_timeout = absl::Seconds(3);
   int stats_window = 100;  // episodes in the moving window
+  // Called for every episode an actor reports (mndq_train's progress line), and for every
+  // stats message published.
+  std::function<void(const struct EpisodeLogRow&)> on_episode;
+  std::function<void(const proto::Stats&)> on_stats;
 };
 
 struct EpisodeLogRow {

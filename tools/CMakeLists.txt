@@ -1,5 +1,7 @@
 add_executable(mndq_train mndq_train.cc)
-target_link_libraries(mndq_train PRIVATE mndq_common mndq_run_files mndq_cli gflags glog::glog)
+target_link_libraries(mndq_train PRIVATE
+  mndq_common mndq_run_files mndq_run_flags mndq_cli mndq_transport mndq_learner_lib
+  mndq_actor_lib gflags glog::glog)
 
 add_executable(mndq_bench mndq_bench.cc)
 target_compile_definitions(mndq_bench PRIVATE MNDQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,69 +1,42 @@
-// mndq_train: trains MNDQ or one of its variants on a map in one process (Algorithm 2 run
-// directly), evaluates the greedy policy, and writes the run folder (README "Run files").
+// mndq_train: trains MNDQ or one of its variants on a map in one process, evaluates the greedy
+// policy, and writes the run folder (README "Run files").
+//   --actors=0 (default): Algorithm 2 run directly, no transport.
+//   --actors=N: the learner and N actor threads of the distributed system, over the in-process
+//   transport or Cyclone DDS on loopback; --lockstep with one actor reproduces --actors=0.
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <ctime>
 #include <deque>
 #include <filesystem>
 #include <string>
+#include <thread>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "actor/actor.h"
 #include "common/cli.h"
-#include "common/map.h"
-#include "common/params.h"
+#include "common/dds_transport.h"
+#include "common/inproc_transport.h"
 #include "common/run_files.h"
+#include "common/run_flags.h"
+#include "common/signals.h"
 #include "common/trainer.h"
-#include "common/variant.h"
 #include "gflags/gflags.h"
 #include "glog/logging.h"
+#include "learner/learner.h"
 
-DEFINE_string(map, "deploy/maps/scene2_20x20.txt", "map file (format: README, 'Maps')");
-DEFINE_string(algo, "mndq", "mndq, exp1, exp2, exp3, qlearning, dynaq or qlearning_mne");
-DEFINE_int32(episodes, 300, "training episodes");
-DEFINE_uint64(seed, 1, "seed of every random stream of the run");
+DEFINE_int32(episodes, 300, "training episodes (from all actors together)");
 DEFINE_string(out, "", "run folder (default runs/<timestamp>)");
-DEFINE_int32(eval_episodes, 100, "greedy (ε = 0) evaluation episodes after training");
-DEFINE_double(alpha, 0.1, "step size α, in (0, 1]");
-DEFINE_double(gamma, 0.95, "discount γ, in [0, 1]");
-DEFINE_double(epsilon, 0.1, "exploration rate ε, in [0, 1]");
-DEFINE_int32(planning_steps, 5, "Dyna planning steps n_p per real step (qlearning*: 0)");
-DEFINE_double(observation_radius, 5, "r_o: the patrolman's view and the robot's MNE switch");
-DEFINE_int32(sensing_range, -1, "d_max, Manhattan; -1: floor(observation_radius)");
-DEFINE_int32(theta_bins, 8, "sectors of the orientation θ in the risk state");
-DEFINE_double(p_track, 0.8, "probability the patrolman tracks a robot it sees");
-DEFINE_double(bump_reward, -10, "reward of a move into an obstacle or off the map");
-DEFINE_double(collision_reward, -10, "reward of being caught by the patrolman");
-DEFINE_double(target_reward, 1, "reward of collecting a target");
-DEFINE_double(exit_reward, 1, "reward of reaching the exit with every target");
-DEFINE_double(step_reward, 0, "reward of every other step");
-DEFINE_int32(max_steps, 0, "steps before an episode times out; 0: 4·W·H");
-DEFINE_bool(stay_action, true, "allow the action O (stay); false: N S E W only");
+DEFINE_int32(actors, 0, "0: direct, no transport; N: a learner and N actor threads");
+DEFINE_string(transport, "inproc", "with --actors: inproc or dds (Cyclone DDS on loopback)");
+DEFINE_bool(lockstep, false, "with --actors=1: exchange after every step (reproduces --actors=0)");
+DEFINE_int32(dds_domain, 0, "DDS domain id (--transport=dds)");
 
 namespace mndq {
 namespace {
-
-Params ParamsFromFlags() {
-  Params p;
-  p.alpha = FLAGS_alpha;
-  p.gamma = FLAGS_gamma;
-  p.epsilon = FLAGS_epsilon;
-  p.planning_steps = FLAGS_planning_steps;
-  p.observation_radius = FLAGS_observation_radius;
-  p.sensing_range = FLAGS_sensing_range;
-  p.theta_bins = FLAGS_theta_bins;
-  p.p_track = FLAGS_p_track;
-  p.bump_reward = FLAGS_bump_reward;
-  p.collision_reward = FLAGS_collision_reward;
-  p.target_reward = FLAGS_target_reward;
-  p.exit_reward = FLAGS_exit_reward;
-  p.step_reward = FLAGS_step_reward;
-  p.max_steps = FLAGS_max_steps;
-  p.stay_action = FLAGS_stay_action;
-  return p;
-}
 
 std::string DefaultRunFolder() {
   const std::time_t now = std::time(nullptr);
@@ -78,103 +51,193 @@ void Check(const absl::Status& status) {
   std::exit(1);
 }
 
-// Moving window of the last episodes, for the progress line.
-class Window {
+// The progress line: a moving window of the last 20 episodes.
+class Progress {
  public:
+  explicit Progress(int total) : total_(total), tty_(isatty(fileno(stderr))) {}
+
   void Add(const EpisodeSummary& s) {
+    ++done_;
     items_.push_back(s);
     if (items_.size() > 20) items_.pop_front();
-  }
-  std::string Describe() const {
+    const auto now = std::chrono::steady_clock::now();
+    const bool last = done_ == total_;
+    const bool due = tty_ ? now - last_print_ > std::chrono::milliseconds(100)
+                          : done_ % std::max(1, total_ / 10) == 0;
+    if (!due && !last) return;
+    last_print_ = now;
     double reward = 0, steps = 0, collisions = 0, success = 0;
-    for (const auto& s : items_) {
-      reward += s.reward;
-      steps += s.steps;
-      collisions += s.collisions;
-      success += s.success;
+    for (const auto& e : items_) {
+      reward += e.reward;
+      steps += e.steps;
+      collisions += e.collisions;
+      success += e.success;
     }
-    const double n = items_.empty() ? 1 : items_.size();
-    return absl::StrFormat("last %d: reward %7.2f  steps %6.1f  collisions %5.2f  success %3.0f%%",
-                           items_.size(), reward / n, steps / n, collisions / n,
-                           100 * success / n);
+    const double n = items_.size();
+    std::fprintf(stderr,
+                 "%sepisode %4d/%d  last %d: reward %7.2f  steps %6.1f  collisions %5.2f  "
+                 "success %3.0f%%%s",
+                 tty_ ? "\r" : "", done_, total_, static_cast<int>(items_.size()), reward / n,
+                 steps / n, collisions / n, 100 * success / n, (!tty_ || last) ? "\n" : "");
   }
 
  private:
+  int total_;
+  bool tty_;
+  int done_ = 0;
   std::deque<EpisodeSummary> items_;
+  std::chrono::steady_clock::time_point last_print_;
 };
+
+struct TrainResult {
+  std::vector<EpisodeSummary> episodes;
+  uint64_t steps = 0;
+  uint64_t planning_updates = 0;
+  EvalResult eval;
+  std::vector<TrajectoryStep> trajectory;
+  std::string extra;  // one more summary line
+};
+
+TrainResult TrainDirect(const proto::RunConfig& config) {
+  absl::StatusOr<GridMap> map = ParseMap(config.map_text(), config.map_path());
+  Check(map.status());
+  absl::StatusOr<std::unique_ptr<Trainer>> trainer =
+      Trainer::Create(*map, FromProto(config.params()), config.algo(), config.seed());
+  Check(trainer.status());
+  TrainResult r;
+  Progress progress(config.episodes());
+  for (int e = 1; e <= config.episodes(); ++e) {
+    r.episodes.push_back((*trainer)->TrainEpisode());
+    progress.Add(r.episodes.back());
+  }
+  r.steps = (*trainer)->env_steps();
+  r.planning_updates = (*trainer)->learner().planning_updates();
+  r.eval = (*trainer)->Evaluate(config.eval_episodes(), &r.trajectory);
+  return r;
+}
+
+TrainResult TrainDistributed(const proto::RunConfig& config, const std::atomic<bool>& stop) {
+  const std::string run_id = absl::StrCat("train-", getpid(), "-", absl::ToUnixMillis(absl::Now()));
+  InprocBus bus;
+  std::vector<std::unique_ptr<Transport>> transports;
+  auto make_transport = [&]() -> Transport* {
+    if (FLAGS_transport == "inproc") {
+      transports.push_back(std::make_unique<InprocTransport>(&bus, run_id));
+    } else {
+      auto t = DdsTransport::Create(FLAGS_dds_domain, run_id);
+      Check(t.status());
+      transports.push_back(std::move(*t));
+    }
+    return transports.back().get();
+  };
+  LearnerOptions lo;
+  lo.run_id = run_id;
+  lo.max_episodes = config.episodes();
+  lo.lockstep = FLAGS_lockstep;
+  Progress progress(config.episodes());
+  lo.on_episode = [&progress](const EpisodeLogRow& row) { progress.Add(row.summary); };
+  absl::StatusOr<std::unique_ptr<Learner>> learner =
+      Learner::Create(config, make_transport(), lo);
+  Check(learner.status());
+
+  std::atomic<bool> actors_stop{false};
+  std::vector<std::thread> threads;
+  std::vector<absl::Status> actor_status(FLAGS_actors);
+  std::vector<uint64_t> actor_published(FLAGS_actors, 0);
+  for (int i = 0; i < FLAGS_actors; ++i) {
+    Transport* t = make_transport();
+    threads.emplace_back([&, i, t] {
+      ActorOptions ao;
+      ao.run_id = run_id;
+      ao.actor_id = i;
+      ao.lockstep = FLAGS_lockstep;
+      absl::StatusOr<std::unique_ptr<Actor>> actor = Actor::Connect(t, ao, actors_stop);
+      if (!actor.ok()) {
+        actor_status[i] = actor.status();
+        return;
+      }
+      actor_status[i] = (*actor)->Run(actors_stop);
+      actor_published[i] = (*actor)->counters().transitions_published;
+    });
+  }
+  TrainResult r;
+  Check((*learner)->Run(stop));
+  actors_stop = true;
+  for (std::thread& th : threads) th.join();
+  for (const absl::Status& s : actor_status) Check(s);
+  for (const EpisodeLogRow& row : (*learner)->episodes()) {
+    r.episodes.push_back(row.summary);
+    r.steps += row.summary.steps;
+  }
+  uint64_t published = 0;
+  for (uint64_t p : actor_published) published += p;
+  const proto::Stats last = (*learner)->stats_log().back();
+  r.extra = absl::StrFormat(
+      "%s: %d actors, %d transitions published, %d applied, table version %d, "
+      "%d dropped, %d lost\n",
+      FLAGS_transport == "inproc" ? "in-process" : "Cyclone DDS", FLAGS_actors, published,
+      (*learner)->transitions_total(), (*learner)->table_version(), last.dropped_total(),
+      last.lost_total());
+  r.eval = (*learner)->setup().Evaluate((*learner)->tables(), config.seed(),
+                                        config.eval_episodes(), &r.trajectory);
+  return r;
+}
 
 int Main(int argc, char** argv) {
   FLAGS_logtostderr = true;
+  FLAGS_minloglevel = 1;
   ParseFlagsOrExit(argc, argv,
                    "trains MNDQ (or a variant) on a map in one process.\n"
-                   "  mndq_train --map=deploy/maps/scene2_20x20.txt [--algo=mndq] [flags]",
-                   "mndq_train");
+                   "  mndq_train --map=deploy/maps/scene2_20x20.txt [--algo=mndq] [flags]");
   google::InitGoogleLogging(argv[0]);
-
-  if (FLAGS_episodes < 0) ExitBadInput(absl::InvalidArgumentError(
-      absl::StrCat("--episodes=", FLAGS_episodes, ": must be >= 0")));
-  if (FLAGS_eval_episodes < 0) ExitBadInput(absl::InvalidArgumentError(
-      absl::StrCat("--eval_episodes=", FLAGS_eval_episodes, ": must be >= 0")));
-  absl::StatusOr<std::string> map_text = ReadFile(FLAGS_map);
-  if (!map_text.ok()) ExitBadInput(absl::InvalidArgumentError(
-      absl::StrCat("--map: ", map_text.status().message())));
-  absl::StatusOr<GridMap> map = ParseMap(*map_text, FLAGS_map);
-  if (!map.ok()) ExitBadInput(map.status());
-  absl::StatusOr<std::unique_ptr<Trainer>> made =
-      Trainer::Create(*map, ParamsFromFlags(), FLAGS_algo, FLAGS_seed);
-  if (!made.ok()) ExitBadInput(made.status());
-  Trainer& trainer = **made;
+  const proto::RunConfig config = RunConfigFromFlagsOrExit(FLAGS_episodes);
+  if (FLAGS_actors < 0) {
+    ExitBadInput(absl::InvalidArgumentError(absl::StrCat("--actors=", FLAGS_actors, ": must be >= 0")));
+  }
+  if (FLAGS_transport != "inproc" && FLAGS_transport != "dds") {
+    ExitBadInput(absl::InvalidArgumentError(
+        absl::StrCat("--transport=", FLAGS_transport, ": must be inproc or dds")));
+  }
+  if (FLAGS_lockstep && FLAGS_actors != 1) {
+    ExitBadInput(absl::InvalidArgumentError(
+        absl::StrCat("--lockstep needs --actors=1 (got --actors=", FLAGS_actors, ")")));
+  }
 
   const std::string out = FLAGS_out.empty() ? DefaultRunFolder() : FLAGS_out;
   std::error_code ec;
   std::filesystem::create_directories(out, ec);
-  if (ec) ExitBadInput(absl::InvalidArgumentError(
-      absl::StrCat("--out=", out, ": cannot create folder: ", ec.message())));
-
-  Check(WriteJson(out + "/config.json",
-                  MakeRunConfig(FLAGS_algo, FLAGS_seed, FLAGS_episodes, FLAGS_eval_episodes,
-                                FLAGS_map, *map_text, trainer.params())));
-  EpisodesCsv episodes_csv;
-  Check(episodes_csv.Open(out + "/episodes.csv"));
-
-  const bool tty = isatty(fileno(stderr));
-  const auto start = std::chrono::steady_clock::now();
-  auto last_print = start;
-  Window window;
-  for (int e = 1; e <= FLAGS_episodes; ++e) {
-    const EpisodeSummary s = trainer.TrainEpisode();
-    episodes_csv.Append(e, s);
-    window.Add(s);
-    const auto now = std::chrono::steady_clock::now();
-    const bool last = e == FLAGS_episodes;
-    const bool due = tty ? now - last_print > std::chrono::milliseconds(100)
-                         : e % std::max(1, FLAGS_episodes / 10) == 0;
-    if (due || last) {
-      last_print = now;
-      std::fprintf(stderr, "%sepisode %4d/%d  %s", tty ? "\r" : "", e, FLAGS_episodes,
-                   window.Describe().c_str());
-      if (!tty || last) std::fputc('\n', stderr);
-    }
+  if (ec) {
+    ExitBadInput(absl::InvalidArgumentError(
+        absl::StrCat("--out=", out, ": cannot create folder: ", ec.message())));
   }
-  Check(episodes_csv.Close());
+  Check(WriteJson(out + "/config.json", config));
+
+  const auto start = std::chrono::steady_clock::now();
+  const TrainResult r =
+      FLAGS_actors == 0 ? TrainDirect(config) : TrainDistributed(config, StopFlag());
   const double train_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
-  std::vector<TrajectoryStep> trajectory;
-  const EvalResult eval = trainer.Evaluate(FLAGS_eval_episodes, &trajectory);
-  Check(WriteJson(out + "/eval.json", ToProto(eval)));
-  Check(WriteTextFile(out + "/trajectory.csv", TrajectoryCsv(trajectory, trainer.map())));
+  EpisodesCsv episodes_csv;
+  Check(episodes_csv.Open(out + "/episodes.csv"));
+  for (size_t e = 0; e < r.episodes.size(); ++e) episodes_csv.Append(e + 1, r.episodes[e]);
+  Check(episodes_csv.Close());
+  Check(WriteJson(out + "/eval.json", ToProto(r.eval)));
+  absl::StatusOr<GridMap> map = ParseMap(config.map_text(), config.map_path());
+  Check(WriteTextFile(out + "/trajectory.csv", TrajectoryCsv(r.trajectory, *map)));
 
   std::printf(
-      "trained %s on %s: %d episodes, %llu steps, %llu planning updates in %.2f s\n"
+      "trained %s on %s: %d episodes, %llu steps%s in %.2f s\n%s"
       "greedy evaluation, %d episodes: success %.1f%%, collisions %.3f, steps %.1f, "
       "reward %.2f\n"
       "run folder: %s (config.json episodes.csv eval.json trajectory.csv)\n",
-      FLAGS_algo.c_str(), FLAGS_map.c_str(), FLAGS_episodes,
-      static_cast<unsigned long long>(trainer.env_steps()),
-      static_cast<unsigned long long>(trainer.learner().planning_updates()), train_s,
-      eval.episodes, 100 * eval.success_rate, eval.mean_collisions, eval.mean_steps,
-      eval.mean_reward, out.c_str());
+      config.algo().c_str(), config.map_path().c_str(), static_cast<int>(r.episodes.size()),
+      static_cast<unsigned long long>(r.steps),
+      FLAGS_actors == 0
+          ? absl::StrCat(", ", r.planning_updates, " planning updates").c_str()
+          : "",
+      train_s, r.extra.c_str(), r.eval.episodes, 100 * r.eval.success_rate,
+      r.eval.mean_collisions, r.eval.mean_steps, r.eval.mean_reward, out.c_str());
   return 0;
 }
 
