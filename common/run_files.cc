@@ -3,7 +3,9 @@
 #include "common/run_setup.h"
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/escaping.h"
 #include "absl/strings/str_format.h"
+#include <algorithm>
 #include "google/protobuf/util/json_util.h"
 
 namespace mndq {
@@ -63,17 +65,68 @@ proto::EvalSummary ToProto(const EvalResult& eval) {
   return e;
 }
 
-absl::Status EpisodesCsv::Open(const std::string& path) {
+absl::Status EpisodesCsv::Open(const std::string& path, bool with_actor) {
   path_ = path;
+  with_actor_ = with_actor;
   out_.open(path, std::ios::trunc);
   if (!out_) return absl::InternalError(absl::StrCat(path, ": cannot write file"));
-  out_ << kHeader << '\n';
+  out_ << (with_actor ? "episode,actor," : "episode,") << "reward,steps,collisions,targets,success\n";
   return absl::OkStatus();
 }
 
-void EpisodesCsv::Append(int episode, const EpisodeSummary& s) {
-  out_ << absl::StrFormat("%d,%.17g,%d,%d,%d,%d\n", episode, s.reward, s.steps, s.collisions,
-                          s.targets, s.success ? 1 : 0);
+void EpisodesCsv::Append(int episode, const EpisodeSummary& s, uint32_t actor) {
+  out_ << episode << ',';
+  if (with_actor_) out_ << actor << ',';
+  out_ << absl::StrFormat("%.17g,%d,%d,%d,%d\n", s.reward, s.steps, s.collisions, s.targets,
+                          s.success ? 1 : 0);
+}
+
+std::string StatsCsv(const std::vector<proto::Stats>& stats) {
+  std::string out =
+      "elapsed_s,table_version,transitions_total,transitions_per_s,planning_updates_per_s,"
+      "episodes_total,mean_reward,mean_steps,mean_collisions,success_rate,actors_alive,"
+      "dropped_total,lost_total\n";
+  for (const proto::Stats& s : stats) {
+    absl::StrAppendFormat(&out, "%.3f,%d,%d,%.1f,%.1f,%d,%.4f,%.2f,%.4f,%.4f,%d,%d,%d\n",
+                          s.elapsed_s(), s.table_version(), s.transitions_total(),
+                          s.transitions_per_s(), s.planning_updates_per_s(), s.episodes_total(),
+                          s.mean_reward(), s.mean_steps(), s.mean_collisions(), s.success_rate(),
+                          s.actors_alive(), s.dropped_total(), s.lost_total());
+  }
+  return out;
+}
+
+std::string StatsJson(const proto::Stats& s) {
+  std::string out = absl::StrFormat(
+      "{\"run_id\": \"%s\", \"elapsed_s\": %.3f, \"table_version\": %d, "
+      "\"transitions_total\": %d, \"transitions_per_s\": %.1f, "
+      "\"planning_updates_per_s\": %.1f, \"episodes_total\": %d, \"actors_alive\": %d, "
+      "\"dropped_total\": %d, \"lost_total\": %d, \"mean_reward\": %.4f, "
+      "\"mean_steps\": %.2f, \"mean_collisions\": %.4f, \"success_rate\": %.4f, "
+      "\"done\": %s, \"dropped\": {",
+      absl::CHexEscape(s.run_id()), s.elapsed_s(), s.table_version(), s.transitions_total(),
+      s.transitions_per_s(), s.planning_updates_per_s(), s.episodes_total(), s.actors_alive(),
+      s.dropped_total(), s.lost_total(), s.mean_reward(), s.mean_steps(), s.mean_collisions(),
+      s.success_rate(), s.done() ? "true" : "false");
+  std::vector<std::pair<std::string, uint64_t>> dropped(s.dropped().begin(), s.dropped().end());
+  std::sort(dropped.begin(), dropped.end());
+  for (size_t i = 0; i < dropped.size(); ++i) {
+    absl::StrAppendFormat(&out, "%s\"%s\": %d", i ? ", " : "", absl::CHexEscape(dropped[i].first),
+                          dropped[i].second);
+  }
+  out += "}, \"actors\": [";
+  for (int i = 0; i < s.actors_size(); ++i) {
+    const proto::ActorStats& a = s.actors(i);
+    absl::StrAppendFormat(&out,
+                          "%s{\"actor_id\": %d, \"alive\": %s, \"last_seen_s\": %.2f, "
+                          "\"policy_lag\": %d, \"transitions\": %d, \"lost\": %d, "
+                          "\"episodes\": %d}",
+                          i ? ", " : "", a.actor_id(), a.alive() ? "true" : "false",
+                          a.last_seen_s(), a.policy_lag(), a.transitions(), a.lost(),
+                          a.episodes());
+  }
+  out += "]}";
+  return out;
 }
 
 absl::Status EpisodesCsv::Close() {

@@ -33,18 +33,24 @@ absl::Status WriteJson(const std::string& path, const google::protobuf::Message&
 
 proto::EvalSummary ToProto(const EvalResult& eval);
 
-// episodes.csv: episode,reward,steps,collisions,targets,success — one row per episode.
+// episodes.csv: episode,reward,steps,collisions,targets,success — one row per episode; the
+// learner's has an actor column after the episode number.
 class EpisodesCsv {
  public:
-  static constexpr char kHeader[] = "episode,reward,steps,collisions,targets,success";
-  absl::Status Open(const std::string& path);
-  void Append(int episode, const EpisodeSummary& s);
+  absl::Status Open(const std::string& path, bool with_actor = false);
+  void Append(int episode, const EpisodeSummary& s, uint32_t actor = 0);
   absl::Status Close();
 
  private:
   std::string path_;
+  bool with_actor_ = false;
   std::ofstream out_;
 };
+
+// stats.csv: one row per stats message (README "Stats").
+std::string StatsCsv(const std::vector<proto::Stats>& stats);
+// One JSON object on one line: the stats a monitor prints with --json.
+std::string StatsJson(const proto::Stats& stats);
 
 // trajectory.csv: step,robot_x,robot_y,patrol_x,patrol_y,action,event.
 std::string TrajectoryCsv(const std::vector<TrajectoryStep>& steps, const GridMap& map);

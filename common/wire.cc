@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "absl/strings/str_cat.h"
+
 namespace mndq {
 namespace {
 
@@ -46,6 +48,17 @@ bool AllFinite(const google::protobuf::RepeatedField<double>& values) {
 }
 
 }  // namespace
+
+absl::Status ValidateRunId(absl::string_view run_id) {
+  bool ok = !run_id.empty() && run_id.size() <= 64 && run_id[0] != '.';
+  for (char c : run_id) {
+    ok &= (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' ||
+          c == '_' || c == '-';
+  }
+  if (ok) return absl::OkStatus();
+  return absl::InvalidArgumentError(absl::StrCat(
+      "--run_id=", run_id, ": must be 1-64 characters of A-Z a-z 0-9 . _ - (not starting with .)"));
+}
 
 std::string EncodeBatch(uint32_t actor_id, uint64_t table_version,
                         const std::vector<Transition>& transitions,

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "absl/status/status.h"
+#include "absl/strings/string_view.h"
 #include "common/agent_tables.h"
 #include "common/episode.h"
 #include "common/map.h"
@@ -33,6 +35,9 @@ inline constexpr char kDropRange[] = "range";          // an index outside the r
 inline constexpr char kDropNonFinite[] = "nonfinite";  // NaN or infinity
 inline constexpr char kDropDuplicate[] = "duplicate";  // a sequence number seen already
 inline constexpr char kDropStale[] = "stale";          // a table older than the one held
+
+// A run id names a DDS partition and a folder: 1–64 of [A-Za-z0-9._-], not starting with '.'.
+absl::Status ValidateRunId(absl::string_view run_id);
 
 struct DecodedBatch {
   uint32_t actor_id = 0;

@@ -1,0 +1,83 @@
+// mndq_actor: one environment actor of a distributed run (README "Distributed runs").
+#include "absl/strings/str_cat.h"
+#include "actor/actor.h"
+#include "common/cli.h"
+#include "common/dds_transport.h"
+#include "common/signals.h"
+#include "common/wire.h"
+#include "gflags/gflags.h"
+#include "glog/logging.h"
+
+DEFINE_string(run_id, "", "the run to join (the learner's --run_id)");
+DEFINE_int32(actor_id, 0, "this actor's id, unique in the run (0 to 65535)");
+DEFINE_uint64(seed, 0, "seeds the environment and policy with (seed, actor id); 0: the run's seed");
+DEFINE_int32(batch_size, 256, "a batch goes out at this many transitions…");
+DEFINE_int32(batch_ms, 20, "…or when its first transition is this old");
+DEFINE_double(wait_s, 10, "give up when no learner answers within this many seconds");
+DEFINE_int32(dds_domain, 0, "DDS domain id");
+
+namespace mndq {
+namespace {
+
+int Main(int argc, char** argv) {
+  FLAGS_logtostderr = true;
+  ParseFlagsOrExit(argc, argv,
+                   "an environment actor of a distributed MNDQ run.\n"
+                   "  mndq_actor --run_id=X --actor_id=N");
+  google::InitGoogleLogging(argv[0]);
+  if (absl::Status s = ValidateRunId(FLAGS_run_id); !s.ok()) ExitBadInput(s);
+  if (FLAGS_actor_id < 0 || FLAGS_actor_id > 65535) {
+    ExitBadInput(absl::InvalidArgumentError(
+        absl::StrCat("--actor_id=", FLAGS_actor_id, ": must be in [0, 65535]")));
+  }
+  if (FLAGS_batch_size < 1 || FLAGS_batch_size > kMaxBatchTransitions) {
+    ExitBadInput(absl::InvalidArgumentError(absl::StrCat(
+        "--batch_size=", FLAGS_batch_size, ": must be in [1, ", kMaxBatchTransitions, "]")));
+  }
+  if (FLAGS_batch_ms < 0) {
+    ExitBadInput(absl::InvalidArgumentError(absl::StrCat("--batch_ms=", FLAGS_batch_ms, ": must be >= 0")));
+  }
+  if (!(FLAGS_wait_s > 0)) {
+    ExitBadInput(absl::InvalidArgumentError(absl::StrCat("--wait_s=", FLAGS_wait_s, ": must be > 0")));
+  }
+  const std::atomic<bool>& stop = StopFlag();
+  absl::StatusOr<std::unique_ptr<DdsTransport>> transport =
+      DdsTransport::Create(FLAGS_dds_domain, FLAGS_run_id);
+  if (!transport.ok()) {
+    std::fprintf(stderr, "mndq_actor: %s\n", std::string(transport.status().message()).c_str());
+    return 1;
+  }
+  ActorOptions options;
+  options.run_id = FLAGS_run_id;
+  options.actor_id = FLAGS_actor_id;
+  options.seed = FLAGS_seed;
+  options.batch_size = FLAGS_batch_size;
+  options.batch_interval = absl::Milliseconds(FLAGS_batch_ms);
+  options.wait = absl::Seconds(FLAGS_wait_s);
+  absl::StatusOr<std::unique_ptr<Actor>> actor = Actor::Connect(transport->get(), options, stop);
+  if (!actor.ok()) {
+    if (absl::IsCancelled(actor.status())) return 0;
+    std::fprintf(stderr, "mndq_actor %d: %s\n", FLAGS_actor_id,
+                 std::string(actor.status().message()).c_str());
+    return 1;
+  }
+  LOG(INFO) << "actor " << FLAGS_actor_id << " joined run " << FLAGS_run_id << " ("
+            << (*actor)->config().algo() << " on " << (*actor)->config().map_path()
+            << "), table version " << (*actor)->table_version();
+  const absl::Status s = (*actor)->Run(stop);
+  const ActorCounters& c = (*actor)->counters();
+  LOG(INFO) << "actor " << FLAGS_actor_id << " stopped" << (stop.load() ? " (signal)" : " (run done)")
+            << ": " << c.episodes << " episodes, " << c.transitions_published << " transitions in "
+            << c.batches_published << " batches, " << c.table_swaps << " table swaps, "
+            << c.write_retries << " blocked writes";
+  if (!s.ok()) {
+    std::fprintf(stderr, "mndq_actor %d: %s\n", FLAGS_actor_id, std::string(s.message()).c_str());
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace
+}  // namespace mndq
+
+int main(int argc, char** argv) { return mndq::Main(argc, argv); }

@@ -1,0 +1,117 @@
+// mndq_learner: the central learner process of a distributed run (README "Distributed runs").
+#include <filesystem>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "common/cli.h"
+#include "common/dds_transport.h"
+#include "common/run_files.h"
+#include "common/run_flags.h"
+#include "common/signals.h"
+#include "common/wire.h"
+#include "gflags/gflags.h"
+#include "glog/logging.h"
+#include "learner/learner.h"
+
+DEFINE_string(run_id, "", "the run: DDS partition and the default run folder runs/<run_id>");
+DEFINE_int32(broadcast_interval_ms, 50, "table snapshot every this many ms (when changed)");
+DEFINE_int32(stats_interval_ms, 1000, "stats message every this many ms");
+DEFINE_int64(max_episodes, 1000, "the run ends after this many episodes from all actors");
+DEFINE_double(max_seconds, 0, "the run ends after this many seconds; 0: no limit");
+DEFINE_string(out, "", "run folder (default runs/<run_id>)");
+DEFINE_int32(dds_domain, 0, "DDS domain id");
+
+namespace mndq {
+namespace {
+
+void Check(const absl::Status& status, const char* what) {
+  if (status.ok()) return;
+  LOG(ERROR) << what << ": " << status;
+  std::fprintf(stderr, "mndq_learner: %s: %s\n", what, std::string(status.message()).c_str());
+  std::exit(1);
+}
+
+absl::Status Positive(const char* flag, int64_t value) {
+  if (value > 0) return absl::OkStatus();
+  return absl::InvalidArgumentError(absl::StrCat("--", flag, "=", value, ": must be > 0"));
+}
+
+int Main(int argc, char** argv) {
+  FLAGS_logtostderr = true;
+  ParseFlagsOrExit(argc, argv,
+                   "the learner of a distributed MNDQ run.\n"
+                   "  mndq_learner --run_id=X --map=deploy/maps/scene2_20x20.txt [flags]");
+  google::InitGoogleLogging(argv[0]);
+  if (absl::Status s = ValidateRunId(FLAGS_run_id); !s.ok()) ExitBadInput(s);
+  for (const absl::Status& s : {Positive("broadcast_interval_ms", FLAGS_broadcast_interval_ms),
+                                Positive("stats_interval_ms", FLAGS_stats_interval_ms),
+                                Positive("max_episodes", FLAGS_max_episodes)}) {
+    if (!s.ok()) ExitBadInput(s);
+  }
+  if (!(FLAGS_max_seconds >= 0)) {
+    ExitBadInput(absl::InvalidArgumentError(
+        absl::StrCat("--max_seconds=", FLAGS_max_seconds, ": must be >= 0")));
+  }
+  const proto::RunConfig config = RunConfigFromFlagsOrExit(
+      static_cast<int>(std::min<int64_t>(FLAGS_max_episodes, INT32_MAX)));
+  const std::string out = FLAGS_out.empty() ? "runs/" + FLAGS_run_id : FLAGS_out;
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec) {
+    ExitBadInput(absl::InvalidArgumentError(
+        absl::StrCat("--out=", out, ": cannot create folder: ", ec.message())));
+  }
+  const std::atomic<bool>& stop = StopFlag();
+
+  absl::StatusOr<std::unique_ptr<DdsTransport>> transport =
+      DdsTransport::Create(FLAGS_dds_domain, FLAGS_run_id);
+  Check(transport.status(), "DDS");
+  LearnerOptions options;
+  options.run_id = FLAGS_run_id;
+  options.broadcast_interval = absl::Milliseconds(FLAGS_broadcast_interval_ms);
+  options.stats_interval = absl::Milliseconds(FLAGS_stats_interval_ms);
+  options.max_episodes = FLAGS_max_episodes;
+  if (FLAGS_max_seconds > 0) options.max_time = absl::Seconds(FLAGS_max_seconds);
+  options.on_stats = [](const proto::Stats& s) {
+    LOG(INFO) << absl::StrFormat(
+        "v%d  %d transitions (%.0f/s)  %.0f planning/s  %d episodes  reward %.2f  success "
+        "%.0f%%  actors %d  dropped %d  lost %d",
+        s.table_version(), s.transitions_total(), s.transitions_per_s(),
+        s.planning_updates_per_s(), s.episodes_total(), s.mean_reward(), 100 * s.success_rate(),
+        s.actors_alive(), s.dropped_total(), s.lost_total());
+  };
+  absl::StatusOr<std::unique_ptr<Learner>> learner =
+      Learner::Create(config, transport->get(), options);
+  Check(learner.status(), "learner");
+  LOG(INFO) << "learner of run " << FLAGS_run_id << " on " << (*transport)->Describe()
+            << "; run folder " << out;
+  Check(WriteJson(out + "/config.json", config), "config.json");
+  Check((*learner)->Run(stop), "run");
+
+  EpisodesCsv episodes;
+  Check(episodes.Open(out + "/episodes.csv", /*with_actor=*/true), "episodes.csv");
+  int n = 0;
+  for (const EpisodeLogRow& row : (*learner)->episodes()) episodes.Append(++n, row.summary, row.actor);
+  Check(episodes.Close(), "episodes.csv");
+  Check(WriteTextFile(out + "/stats.csv", StatsCsv((*learner)->stats_log())), "stats.csv");
+  std::vector<TrajectoryStep> trajectory;
+  const EvalResult eval = (*learner)->setup().Evaluate((*learner)->tables(), config.seed(),
+                                                       FLAGS_eval_episodes, &trajectory);
+  Check(WriteJson(out + "/eval.json", ToProto(eval)), "eval.json");
+  Check(WriteTextFile(out + "/trajectory.csv", TrajectoryCsv(trajectory, (*learner)->setup().map())),
+        "trajectory.csv");
+  std::printf(
+      "run %s: %d episodes, %llu transitions, table version %llu%s\n"
+      "greedy evaluation, %d episodes: success %.1f%%, collisions %.3f, steps %.1f, reward %.2f\n"
+      "run folder: %s\n",
+      FLAGS_run_id.c_str(), n, static_cast<unsigned long long>((*learner)->transitions_total()),
+      static_cast<unsigned long long>((*learner)->table_version()),
+      stop.load() ? " (stopped by a signal)" : "", eval.episodes, 100 * eval.success_rate,
+      eval.mean_collisions, eval.mean_steps, eval.mean_reward, out.c_str());
+  return 0;
+}
+
+}  // namespace
+}  // namespace mndq
+
+int main(int argc, char** argv) { return mndq::Main(argc, argv); }

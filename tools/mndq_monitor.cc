@@ -1,0 +1,118 @@
+// mndq_monitor: watches a run's stats topic. A live one-screen view that refreshes with each
+// stats message; --json prints one JSON object a line; --once prints one and exits.
+#include <unistd.h>
+
+#include <cstdio>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "common/cli.h"
+#include "common/dds_transport.h"
+#include "common/run_files.h"
+#include "common/signals.h"
+#include "common/wire.h"
+#include "gflags/gflags.h"
+#include "glog/logging.h"
+
+DEFINE_string(run_id, "", "the run to watch");
+DEFINE_bool(json, false, "print each stats message as one JSON object on one line");
+DEFINE_bool(once, false, "print the first stats message and exit");
+DEFINE_double(timeout_s, 10, "give up when no stats come for this many seconds");
+DEFINE_int32(dds_domain, 0, "DDS domain id");
+
+namespace mndq {
+namespace {
+
+std::string Screen(const proto::Stats& s, uint64_t dropped_here) {
+  std::string out = absl::StrFormat(
+      "run %s%s   %.1f s\n"
+      "table version       %d\n"
+      "transitions         %d  (%.0f/s)\n"
+      "planning updates    %.0f/s\n"
+      "episodes            %d\n"
+      "last %3d episodes   reward %.2f  steps %.1f  collisions %.3f  success %.1f%%\n"
+      "actors alive        %d\n"
+      "dropped             %d  lost %d  (stats messages dropped here: %d)\n",
+      s.run_id(), s.done() ? "  (done)" : "", s.elapsed_s(), s.table_version(),
+      s.transitions_total(), s.transitions_per_s(), s.planning_updates_per_s(), s.episodes_total(),
+      s.window_episodes(), s.mean_reward(), s.mean_steps(), s.mean_collisions(),
+      100 * s.success_rate(), s.actors_alive(), s.dropped_total(), s.lost_total(), dropped_here);
+  for (const auto& [reason, count] : s.dropped()) {
+    absl::StrAppendFormat(&out, "  %-12s %d\n", reason, count);
+  }
+  out += "actor  alive  last seen  lag  transitions  episodes  lost\n";
+  for (const proto::ActorStats& a : s.actors()) {
+    absl::StrAppendFormat(&out, "%5d  %-5s  %7.1f s  %3d  %11d  %8d  %4d\n", a.actor_id(),
+                          a.alive() ? "yes" : "no", a.last_seen_s(), a.policy_lag(),
+                          a.transitions(), a.episodes(), a.lost());
+  }
+  return out;
+}
+
+int Main(int argc, char** argv) {
+  FLAGS_logtostderr = true;
+  ParseFlagsOrExit(argc, argv,
+                   "watches the stats of a distributed MNDQ run.\n"
+                   "  mndq_monitor --run_id=X [--json] [--once] [--timeout_s=10]");
+  google::InitGoogleLogging(argv[0]);
+  if (absl::Status s = ValidateRunId(FLAGS_run_id); !s.ok()) ExitBadInput(s);
+  if (!(FLAGS_timeout_s > 0)) {
+    ExitBadInput(absl::InvalidArgumentError(
+        absl::StrCat("--timeout_s=", FLAGS_timeout_s, ": must be > 0")));
+  }
+  const std::atomic<bool>& stop = StopFlag();
+  absl::StatusOr<std::unique_ptr<DdsTransport>> transport =
+      DdsTransport::Create(FLAGS_dds_domain, FLAGS_run_id);
+  if (!transport.ok()) {
+    std::fprintf(stderr, "mndq_monitor: %s\n", std::string(transport.status().message()).c_str());
+    return 1;
+  }
+  absl::StatusOr<std::unique_ptr<Reader>> reader = (*transport)->CreateReader(Topic::kStats);
+  if (!reader.ok()) {
+    std::fprintf(stderr, "mndq_monitor: %s\n", std::string(reader.status().message()).c_str());
+    return 1;
+  }
+  const bool tty = isatty(fileno(stdout)) && !FLAGS_json;
+  uint64_t dropped = 0;
+  absl::Time last = absl::Now();
+  std::vector<Envelope> got;
+  while (!stop.load()) {
+    if (absl::Now() - last > absl::Seconds(FLAGS_timeout_s)) {
+      std::fprintf(stderr, "mndq_monitor: no stats for run %s within %g s on %s\n",
+                   FLAGS_run_id.c_str(), FLAGS_timeout_s, (*transport)->Describe().c_str());
+      return 1;
+    }
+    (*reader)->Wait(absl::Milliseconds(100));
+    got.clear();
+    if (!(*reader)->Take(&got, 16).ok()) continue;
+    for (const Envelope& e : got) {
+      proto::Stats s;
+      if (e.run_id != FLAGS_run_id || e.payload.size() > kMaxPayloadBytes ||
+          !s.ParseFromString(e.payload) || s.schema() != kWireSchema ||
+          s.run_id() != FLAGS_run_id) {
+        ++dropped;
+        LOG_EVERY_N(WARNING, 100) << "dropped a stats message that is not this run's";
+        continue;
+      }
+      last = absl::Now();
+      if (FLAGS_json) {
+        std::printf("%s\n", StatsJson(s).c_str());
+      } else {
+        std::printf("%s%s", tty ? "\033[H\033[2J" : "", Screen(s, dropped).c_str());
+        if (!tty) std::printf("\n");
+      }
+      std::fflush(stdout);
+      if (FLAGS_once) return 0;
+      if (s.done()) {
+        if (!FLAGS_json) std::printf("run %s is done.\n", FLAGS_run_id.c_str());
+        return 0;
+      }
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+}  // namespace mndq
+
+int main(int argc, char** argv) { return mndq::Main(argc, argv); }
