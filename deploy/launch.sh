@@ -1,0 +1,76 @@
+#!/usr/bin/env bash
+# Starts a distributed run: one mndq_learner and N mndq_actor processes in the background,
+# over Cyclone DDS (deploy/cyclonedds.xml: loopback only, unless CYCLONEDDS_URI is set).
+#
+#   deploy/launch.sh --run_id=X --actors=N [--follow] [learner flags...]
+#
+# The learner's run folder is runs/X/ (its --out); logs go to runs/X/logs/, pids to
+# runs/X/pids. --follow shows the live monitor until the run ends, then the learner's summary.
+# ACTOR_FLAGS (environment) adds flags to every actor, e.g. ACTOR_FLAGS="--batch_size=512".
+# Stop a run with deploy/stop.sh X.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+run_id="" actors="" follow=0 learner_flags=()
+for arg in "$@"; do
+  case "$arg" in
+    --run_id=*) run_id="${arg#*=}" ;;
+    --actors=*) actors="${arg#*=}" ;;
+    --follow) follow=1 ;;
+    --out=*) echo "launch.sh: --out is runs/<run_id>; do not pass it" >&2; exit 2 ;;
+    -h|--help) sed -n '2,11p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *) learner_flags+=("$arg") ;;
+  esac
+done
+if [[ ! "$run_id" =~ ^[A-Za-z0-9_-][A-Za-z0-9._-]{0,63}$ ]]; then
+  echo "launch.sh: --run_id=$run_id: give 1-64 characters of A-Z a-z 0-9 . _ -" >&2; exit 2
+fi
+if [[ ! "$actors" =~ ^[0-9]+$ ]] || ((actors > 64)); then
+  echo "launch.sh: --actors=$actors: give a number of actors from 0 to 64" >&2; exit 2
+fi
+
+bin=build/bin
+if [[ ! -x $bin/mndq_learner || ! -x $bin/mndq_actor || ! -x $bin/mndq_monitor ]]; then
+  echo "launch.sh: building first"
+  cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+fi
+cmake --build build >/dev/null
+
+dir=runs/$run_id
+if [[ -f $dir/pids ]]; then
+  while read -r _ pid; do
+    if kill -0 "$pid" 2>/dev/null && grep -q mndq_ "/proc/$pid/cmdline" 2>/dev/null; then
+      echo "launch.sh: run $run_id is running (pid $pid); stop it with deploy/stop.sh $run_id" >&2
+      exit 2
+    fi
+  done < "$dir/pids"
+fi
+mkdir -p "$dir/logs"
+: > "$dir/pids"
+
+# Each process in its own session: a Ctrl-C in this terminal does not reach it; stop.sh does.
+setsid "$bin/mndq_learner" --run_id="$run_id" --out="$dir" "${learner_flags[@]}" \
+  > "$dir/logs/learner.log" 2>&1 < /dev/null &
+echo "learner $!" >> "$dir/pids"
+sleep 0.3
+if ! kill -0 "$(awk '$1=="learner"{print $2}' "$dir/pids")" 2>/dev/null; then
+  echo "launch.sh: the learner exited at once:" >&2
+  cat "$dir/logs/learner.log" >&2
+  exit 2
+fi
+for ((i = 0; i < actors; i++)); do
+  # shellcheck disable=SC2086
+  setsid "$bin/mndq_actor" --run_id="$run_id" --actor_id="$i" ${ACTOR_FLAGS:-} \
+    > "$dir/logs/actor_$i.log" 2>&1 < /dev/null &
+  echo "actor_$i $!" >> "$dir/pids"
+done
+
+echo "run $run_id: learner and $actors actor(s) started; logs in $dir/logs/, pids in $dir/pids"
+echo "  watch:  $bin/mndq_monitor --run_id=$run_id"
+echo "  stop:   deploy/stop.sh $run_id"
+if ((follow)); then
+  "$bin/mndq_monitor" --run_id="$run_id" --timeout_s=30 || true
+  learner_pid=$(awk '$1=="learner"{print $2}' "$dir/pids")
+  while kill -0 "$learner_pid" 2>/dev/null; do sleep 0.2; done
+  grep -v '^[IWEF][0-9]' "$dir/logs/learner.log" || true
+fi
