@@ -1,5 +1,9 @@
 #include "actor/actor.h"
 
+#include <unistd.h>
+
+#include <random>
+
 #include "absl/strings/str_cat.h"
 #include "common/wire.h"
 #include "glog/logging.h"
@@ -12,7 +16,11 @@ constexpr absl::Duration kPoll = absl::Milliseconds(20);
 }  // namespace
 
 Actor::Actor(Transport* transport, const ActorOptions& options)
-    : transport_(transport), options_(options) {}
+    : transport_(transport), options_(options) {
+  // Not a learning stream: only tells this process apart from an earlier one with the same id.
+  std::random_device device;
+  incarnation_ = (uint64_t{device()} << 32) ^ device() ^ static_cast<uint64_t>(getpid());
+}
 
 absl::StatusOr<std::unique_ptr<Actor>> Actor::Connect(Transport* transport,
                                                       const ActorOptions& options,
@@ -115,7 +123,7 @@ bool Actor::PollTables() {
 absl::Status Actor::Flush(const std::atomic<bool>& stop) {
   if (batch_.empty() && batch_episodes_.empty()) return absl::OkStatus();
   const Envelope e{options_.run_id, options_.actor_id, ++seq_,
-                   EncodeBatch(options_.actor_id, version_, batch_, batch_episodes_)};
+                   EncodeBatch(options_.actor_id, incarnation_, version_, batch_, batch_episodes_)};
   while (true) {
     const absl::Status s = transitions_writer_->Write(e, absl::Milliseconds(100));
     if (s.ok()) break;

@@ -73,6 +73,7 @@ class Actor {
   uint64_t applied_ = 0;  // transitions in the held tables (lock-step)
   bool done_ = false;
   bool have_table_ = false;
+  uint64_t incarnation_;
   uint64_t seq_ = 0;
   std::vector<Transition> batch_;
   std::vector<EpisodeSummary> batch_episodes_;

@@ -60,12 +60,13 @@ absl::Status ValidateRunId(absl::string_view run_id) {
       "--run_id=", run_id, ": must be 1-64 characters of A-Z a-z 0-9 . _ - (not starting with .)"));
 }
 
-std::string EncodeBatch(uint32_t actor_id, uint64_t table_version,
+std::string EncodeBatch(uint32_t actor_id, uint64_t incarnation, uint64_t table_version,
                         const std::vector<Transition>& transitions,
                         const std::vector<EpisodeSummary>& episodes) {
   proto::TransitionBatch b;
   b.set_schema(kWireSchema);
   b.set_actor_id(actor_id);
+  b.set_incarnation(incarnation);
   b.set_table_version(table_version);
   const int n = static_cast<int>(transitions.size());
   for (auto* field : {b.mutable_cell(), b.mutable_risk(), b.mutable_action(), b.mutable_layer(),
@@ -115,6 +116,7 @@ bool DecodeBatch(const std::string& payload, const GridMap& map, const Params& p
     return c >= 0 && c < layout.num_cells && !map.obstacle[c];
   };
   out->actor_id = b.actor_id();
+  out->incarnation = b.incarnation();
   out->table_version = b.table_version();
   out->transitions.clear();
   out->transitions.reserve(n);

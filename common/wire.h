@@ -41,12 +41,13 @@ absl::Status ValidateRunId(absl::string_view run_id);
 
 struct DecodedBatch {
   uint32_t actor_id = 0;
+  uint64_t incarnation = 0;
   uint64_t table_version = 0;
   std::vector<Transition> transitions;
   std::vector<EpisodeSummary> episodes;
 };
 
-std::string EncodeBatch(uint32_t actor_id, uint64_t table_version,
+std::string EncodeBatch(uint32_t actor_id, uint64_t incarnation, uint64_t table_version,
                         const std::vector<Transition>& transitions,
                         const std::vector<EpisodeSummary>& episodes);
 // False, with `reason` one of the kDrop* names, when the payload must be dropped.

@@ -55,9 +55,14 @@ void Learner::Ingest(const Envelope& e) {
   }
   if (batch.actor_id != e.sender) return Drop(kDropSender);
   ActorState& a = actors_[e.sender];
-  if (e.seq == 1 && a.last_seq > 0) {
-    // The same actor id started again: a new incarnation, its sequence starts over.
-    LOG(INFO) << "actor " << e.sender << " restarted (incarnation " << ++a.incarnations << ")";
+  if (a.incarnations == 0 || batch.incarnation != a.incarnation) {
+    // The first batch of this actor id, or the same id started again: a new incarnation,
+    // whose sequence starts over.
+    if (a.incarnations > 0) {
+      LOG(INFO) << "actor " << e.sender << " restarted (incarnation " << a.incarnations + 1 << ")";
+    }
+    ++a.incarnations;
+    a.incarnation = batch.incarnation;
     a.last_seq = 0;
   }
   if (e.seq <= a.last_seq) {

@@ -81,7 +81,8 @@ class Learner {
     uint64_t duplicates = 0;
     uint64_t episodes = 0;
     uint64_t policy_lag = 0;
-    uint64_t incarnations = 1;
+    uint64_t incarnation = 0;   // of the newest batch
+    uint64_t incarnations = 0;  // how many were seen
     absl::Time last_seen;
   };
 

@@ -13,3 +13,6 @@ mndq_cc_test(NAME mndq_train_test SRCS tools/mndq_train_test.cc DEPS mndq_common
 add_dependencies(mndq_train_test mndq_train)
 
 mndq_cc_test(NAME transport_test SRCS common/transport_test.cc DEPS mndq_transport)
+mndq_cc_test(NAME learner_test SRCS learner/learner_test.cc
+  DEPS mndq_learner_lib mndq_actor_lib mndq_run_files)
+mndq_cc_test(NAME actor_test SRCS actor/actor_test.cc DEPS mndq_actor_lib mndq_run_files)

@@ -1,0 +1,191 @@
+// The learner over the in-process transport: lock-step equivalence with the direct trainer,
+// and every kind of bad batch dropped and counted.
+#include "learner/learner.h"
+
+#include <cmath>
+#include <thread>
+
+#include "actor/actor.h"
+#include "common/inproc_transport.h"
+#include "common/run_files.h"
+#include "common/trainer.h"
+#include "common/wire.h"
+#include "gtest/gtest.h"
+
+namespace mndq {
+namespace {
+
+proto::RunConfig Config(const char* map_name, int episodes, uint64_t seed) {
+  const std::string path = std::string(MNDQ_SOURCE_DIR "/deploy/maps/") + map_name;
+  absl::StatusOr<std::string> text = ReadFile(path);
+  EXPECT_TRUE(text.ok());
+  absl::StatusOr<GridMap> map = ParseMap(*text, path);
+  EXPECT_TRUE(map.ok());
+  return MakeRunConfig("mndq", seed, episodes, 10, path, *text, ResolveParams(Params{}, *map));
+}
+
+TEST(LearnerTest, LockstepWithOneActorReproducesTheDirectRun) {
+  const proto::RunConfig config = Config("scene2_10x10.txt", 60, 5);
+  absl::StatusOr<GridMap> map = ParseMap(config.map_text(), config.map_path());
+  auto trainer = Trainer::Create(*map, Params{}, "mndq", 5);
+  ASSERT_TRUE(trainer.ok());
+  std::vector<EpisodeSummary> direct;
+  for (int e = 0; e < 60; ++e) direct.push_back((*trainer)->TrainEpisode());
+
+  InprocBus bus;
+  InprocTransport learner_side(&bus, "lockstep"), actor_side(&bus, "lockstep");
+  LearnerOptions lo;
+  lo.run_id = "lockstep";
+  lo.max_episodes = 60;
+  lo.lockstep = true;
+  auto learner = Learner::Create(config, &learner_side, lo);
+  ASSERT_TRUE(learner.ok()) << learner.status();
+  std::atomic<bool> stop{false};
+  std::thread actor_thread([&] {
+    ActorOptions ao;
+    ao.run_id = "lockstep";
+    ao.lockstep = true;
+    auto actor = Actor::Connect(&actor_side, ao, stop);
+    ASSERT_TRUE(actor.ok()) << actor.status();
+    ASSERT_TRUE((*actor)->Run(stop).ok());
+  });
+  ASSERT_TRUE((*learner)->Run(stop).ok());
+  actor_thread.join();
+
+  ASSERT_EQ((*learner)->episodes().size(), direct.size());
+  for (size_t e = 0; e < direct.size(); ++e) {
+    const EpisodeSummary& got = (*learner)->episodes()[e].summary;
+    EXPECT_EQ(got.steps, direct[e].steps) << "episode " << e + 1;
+    EXPECT_EQ(got.reward, direct[e].reward) << "episode " << e + 1;
+    EXPECT_EQ(got.collisions, direct[e].collisions) << "episode " << e + 1;
+  }
+  EXPECT_EQ((*learner)->tables().main.values(), (*trainer)->learner().tables().main.values());
+  EXPECT_EQ((*learner)->tables().risk.values(), (*trainer)->learner().tables().risk.values());
+}
+
+class IngestTest : public testing::Test {
+ protected:
+  IngestTest() : transport_(&bus_, "run") {
+    LearnerOptions lo;
+    lo.run_id = "run";
+    learner_ = std::move(*Learner::Create(Config("scene2_10x10.txt", 10, 1), &transport_, lo));
+  }
+
+  // A valid one-step batch: the robot moves S from its start.
+  static Transition Step() {
+    Transition t;
+    t.cell = 0;
+    t.next_cell = 10;
+    t.action = kSouth;
+    return t;
+  }
+  Envelope Batch(uint32_t sender, uint64_t seq, std::vector<Transition> ts,
+                 std::vector<EpisodeSummary> episodes = {}, uint64_t incarnation = 77) {
+    return {"run", sender, seq, EncodeBatch(sender, incarnation, 1, ts, episodes)};
+  }
+  uint64_t Dropped(const char* reason) {
+    auto it = learner_->dropped().find(reason);
+    return it == learner_->dropped().end() ? 0 : it->second;
+  }
+
+  InprocBus bus_;
+  InprocTransport transport_;
+  std::unique_ptr<Learner> learner_;
+};
+
+TEST_F(IngestTest, AppliesAValidBatch) {
+  learner_->Ingest(Batch(3, 1, {Step(), Step()}));
+  EXPECT_EQ(learner_->transitions_total(), 2u);
+  EXPECT_TRUE(learner_->dropped().empty());
+}
+
+TEST_F(IngestTest, DropsEachKindOfBadBatchAndCountsIt) {
+  Envelope other = Batch(3, 1, {Step()});
+  other.run_id = "another-run";
+  learner_->Ingest(other);
+  EXPECT_EQ(Dropped(kDropRunId), 1u);
+
+  learner_->Ingest({"run", 3, 1, "\xff\xff\xff garbage"});
+  EXPECT_EQ(Dropped(kDropDecode), 1u);
+
+  proto::TransitionBatch future;
+  future.set_schema(kWireSchema + 1);
+  learner_->Ingest({"run", 3, 1, future.SerializeAsString()});
+  EXPECT_EQ(Dropped(kDropSchema), 1u);
+
+  Envelope liar = Batch(3, 1, {Step()});
+  liar.sender = 4;
+  learner_->Ingest(liar);
+  EXPECT_EQ(Dropped(kDropSender), 1u);
+
+  proto::TransitionBatch ragged;
+  ragged.ParseFromString(Batch(3, 1, {Step()}).payload);
+  ragged.add_cell(5);
+  learner_->Ingest({"run", 3, 1, ragged.SerializeAsString()});
+  EXPECT_EQ(Dropped(kDropDims), 1u);
+
+  for (auto bad : std::vector<void (*)(Transition&)>{
+           [](Transition& t) { t.cell = 100; },        // off the map
+           [](Transition& t) { t.next_cell = 22; },    // an obstacle of scene2_10x10
+           [](Transition& t) { t.action = 5; },
+           [](Transition& t) { t.risk = 1000; },
+           [](Transition& t) { t.layer = 4; },
+           [](Transition& t) { t.mask = 8; },
+           [](Transition& t) { t.events.entered_target = 3; }}) {
+    Transition t = Step();
+    bad(t);
+    learner_->Ingest(Batch(3, 1, {Step(), t}));
+  }
+  EXPECT_EQ(Dropped(kDropRange), 7u);
+
+  EpisodeSummary nan;
+  nan.reward = std::nan("");
+  nan.steps = 3;
+  learner_->Ingest(Batch(3, 1, {Step()}, {nan}));
+  EXPECT_EQ(Dropped(kDropNonFinite), 1u);
+
+  // Nothing of the above touched the tables.
+  EXPECT_EQ(learner_->transitions_total(), 0u);
+  for (double v : learner_->tables().main.values()) ASSERT_EQ(v, 0.0);
+}
+
+TEST_F(IngestTest, CountsDuplicatesAndGapsPerActor) {
+  learner_->Ingest(Batch(1, 1, {Step()}));
+  learner_->Ingest(Batch(1, 1, {Step()}));  // replayed
+  learner_->Ingest(Batch(1, 5, {Step()}));  // 2, 3, 4 missing
+  learner_->Ingest(Batch(2, 1, {Step()}));  // another actor has its own sequence
+  EXPECT_EQ(Dropped(kDropDuplicate), 1u);
+  EXPECT_EQ(learner_->transitions_total(), 3u);
+  const proto::Stats s = learner_->MakeStats(absl::Now());
+  EXPECT_EQ(s.lost_total(), 3u);
+  EXPECT_EQ(s.dropped_total(), 1u);
+  ASSERT_EQ(s.actors_size(), 2);
+  EXPECT_EQ(s.actors(0).lost(), 3u);
+  EXPECT_EQ(s.actors(0).duplicates(), 1u);
+  EXPECT_EQ(s.actors_alive(), 2u);
+}
+
+TEST_F(IngestTest, AnActorThatRestartsStartsANewSequence) {
+  learner_->Ingest(Batch(1, 1, {Step()}));
+  learner_->Ingest(Batch(1, 2, {Step()}));
+  learner_->Ingest(Batch(1, 1, {Step()}, {}, 78));  // the same id, started again
+  learner_->Ingest(Batch(1, 2, {Step()}, {}, 78));
+  EXPECT_EQ(learner_->transitions_total(), 4u);
+  EXPECT_EQ(learner_->MakeStats(absl::Now()).lost_total(), 0u);
+  EXPECT_TRUE(learner_->dropped().empty());
+}
+
+TEST_F(IngestTest, EpisodesAreLoggedWithTheirActor) {
+  EpisodeSummary s;
+  s.reward = 2;
+  s.steps = 7;
+  s.targets = 1;
+  learner_->Ingest(Batch(6, 1, {Step()}, {s}));
+  ASSERT_EQ(learner_->episodes().size(), 1u);
+  EXPECT_EQ(learner_->episodes()[0].actor, 6u);
+  EXPECT_EQ(learner_->episodes()[0].summary.steps, 7);
+  EXPECT_EQ(learner_->MakeStats(absl::Now()).episodes_total(), 1u);
+}
+
+}  // namespace
+}  // namespace mndq
