@@ -16,3 +16,5 @@ mndq_cc_test(NAME transport_test SRCS common/transport_test.cc DEPS mndq_transpo
 mndq_cc_test(NAME learner_test SRCS learner/learner_test.cc
   DEPS mndq_learner_lib mndq_actor_lib mndq_run_files)
 mndq_cc_test(NAME actor_test SRCS actor/actor_test.cc DEPS mndq_actor_lib mndq_run_files)
+mndq_cc_test(NAME dds_run_test SRCS learner/dds_run_test.cc
+  DEPS mndq_learner_lib mndq_actor_lib mndq_run_files)

@@ -82,6 +82,28 @@ TEST(MndqTrainTest, SameSeedSameRun) {
   EXPECT_EQ(Slurp(a + "/trajectory.csv"), Slurp(b + "/trajectory.csv"));
 }
 
+TEST(MndqTrainTest, LockstepWithOneActorWritesTheSameFilesAsTheDirectRun) {
+  const std::string a = TempDir("direct"), b = TempDir("lockstep");
+  ASSERT_EQ(RunTrain(kMap + " --episodes=100 --eval_episodes=20 --out=" + a).exit_code, 0);
+  const Result r =
+      RunTrain(kMap + " --episodes=100 --eval_episodes=20 --actors=1 --lockstep --out=" + b);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(Slurp(a + "/episodes.csv"), Slurp(b + "/episodes.csv"));
+  EXPECT_EQ(Slurp(a + "/eval.json"), Slurp(b + "/eval.json"));
+  EXPECT_EQ(Slurp(a + "/trajectory.csv"), Slurp(b + "/trajectory.csv"));
+}
+
+TEST(MndqTrainTest, SingleProcessModeOverDds) {
+  const std::string out = TempDir("dds");
+  const Result r = RunTrain(kMap + " --episodes=600 --eval_episodes=20 --actors=2 "
+                                   "--transport=dds --out=" + out);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, testing::HasSubstr("Cyclone DDS: 2 actors"));
+  EXPECT_THAT(r.output, testing::HasSubstr(" 0 dropped, 0 lost"));
+  const std::string episodes = Slurp(out + "/episodes.csv");
+  EXPECT_EQ(std::count(episodes.begin(), episodes.end(), '\n'), 601);
+}
+
 struct BadInput {
   std::string args;
   std::string message;
@@ -113,6 +135,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{kMap + " --episodes=-3", "--episodes=-3: must be >= 0"},
         BadInput{kMap + " --episodes=abc", "--episodes=abc: not a valid int32"},
         BadInput{kMap + " --no_such_flag=1", "unknown flag --no_such_flag"},
-        BadInput{kMap + " stray", "unexpected argument 'stray'"}));
+        BadInput{kMap + " stray", "unexpected argument 'stray'"},
+        BadInput{kMap + " --actors=-1", "--actors=-1: must be >= 0"},
+        BadInput{kMap + " --actors=2 --transport=tcp", "--transport=tcp: must be inproc or dds"},
+        BadInput{kMap + " --actors=2 --lockstep", "--lockstep needs --actors=1"}));
 
 }  // namespace
