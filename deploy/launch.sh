@@ -5,11 +5,12 @@
 #   deploy/launch.sh --run_id=X --actors=N [--follow] [learner flags...]
 #
 # The learner's run folder is runs/X/ (its --out); logs go to runs/X/logs/, pids to
-# runs/X/pids. --follow shows the live monitor until the run ends, then the learner's summary.
+# runs/X/pids (MNDQ_RUNS_DIR replaces runs/). --follow shows the live monitor until the run ends, then the learner's summary.
 # ACTOR_FLAGS (environment) adds flags to every actor, e.g. ACTOR_FLAGS="--batch_size=512".
 # Stop a run with deploy/stop.sh X.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+runs=${MNDQ_RUNS_DIR:-runs}  # where run folders go
 
 run_id="" actors="" follow=0 learner_flags=()
 for arg in "$@"; do
@@ -36,7 +37,7 @@ if [[ ! -x $bin/mndq_learner || ! -x $bin/mndq_actor || ! -x $bin/mndq_monitor ]
 fi
 cmake --build build >/dev/null
 
-dir=runs/$run_id
+dir=$runs/$run_id
 if [[ -f $dir/pids ]]; then
   while read -r _ pid; do
     if kill -0 "$pid" 2>/dev/null && grep -q mndq_ "/proc/$pid/cmdline" 2>/dev/null; then

@@ -7,9 +7,10 @@
 #   deploy/stop.sh <run_id>
 set -uo pipefail
 cd "$(dirname "$0")/.."
+runs=${MNDQ_RUNS_DIR:-runs}  # where run folders go
 run_id=${1:-}
-if [[ -z "$run_id" || ! -f runs/$run_id/pids ]]; then
-  echo "stop.sh: no run '$run_id' (no runs/$run_id/pids)" >&2; exit 2
+if [[ -z "$run_id" || ! -f $runs/$run_id/pids ]]; then
+  echo "stop.sh: no run '$run_id' (no $runs/$run_id/pids)" >&2; exit 2
 fi
 
 ours() { kill -0 "$1" 2>/dev/null && grep -q mndq_ "/proc/$1/cmdline" 2>/dev/null; }
@@ -26,9 +27,9 @@ stop_one() {  # name pid
   echo "$name (pid $pid): did not stop within 10 s, killed"
 }
 
-while read -r name pid; do [[ $name == learner ]] && stop_one "$name" "$pid"; done < "runs/$run_id/pids"
-while read -r name pid; do [[ $name != learner ]] && stop_one "$name" "$pid"; done < "runs/$run_id/pids"
+while read -r name pid; do [[ $name == learner ]] && stop_one "$name" "$pid"; done < "$runs/$run_id/pids"
+while read -r name pid; do [[ $name != learner ]] && stop_one "$name" "$pid"; done < "$runs/$run_id/pids"
 left=0
-while read -r name pid; do ours "$pid" && left=1; done < "runs/$run_id/pids"
+while read -r name pid; do ours "$pid" && left=1; done < "$runs/$run_id/pids"
 if ((left)); then echo "stop.sh: some processes of run $run_id are still running" >&2; exit 1; fi
 echo "run $run_id: nothing left running"

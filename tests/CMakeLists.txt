@@ -18,3 +18,8 @@ mndq_cc_test(NAME learner_test SRCS learner/learner_test.cc
 mndq_cc_test(NAME actor_test SRCS actor/actor_test.cc DEPS mndq_actor_lib mndq_run_files)
 mndq_cc_test(NAME dds_run_test SRCS learner/dds_run_test.cc
   DEPS mndq_learner_lib mndq_actor_lib mndq_run_files)
+
+# Multi-process: deploy/launch.sh with learner and actor processes over DDS, kill -9, stop.sh.
+add_test(NAME launch_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy/launch_test.sh)
+set_tests_properties(launch_test PROPERTIES TIMEOUT 120 LABELS "multiprocess"
+  DEPENDS "mndq_train_test")
