@@ -1,5 +1,7 @@
 #include "common/dyna_learner.h"
 
+#include <bit>
+
 #include "common/rewards.h"
 
 namespace mndq {
@@ -51,27 +53,30 @@ void DynaLearner::Update(const Transition& t) {
 
 void DynaLearner::PlanStep() {
   const TableLayout& l = tables_.layout;
-  const int key = model_.SampleKey(rng_);
+  const Model::Entry& entry = model_.Sample(rng_);
   Observation obs;
-  l.Decode(model_.KeyState(key), &obs.cell, &obs.mask);
-  obs.risk = model_.KeyRisk(key);
+  l.Decode(model_.KeyState(entry.key), &obs.cell, &obs.mask);
+  obs.risk = model_.KeyRisk(entry.key);
   obs.seen = obs.risk != 0;
   if (obs.seen) obs.offset = risk_states_.Representative(obs.risk);
-  const int layer = model_.Layer(key);
-  int action = variant_.policy_search_control
-                   ? policy_.Act(tables_, obs, layer, params_.epsilon, rng_)
-                   : model_.RandomObservedAction(key, rng_);
-  const Model::Outcome* out = model_.Find(key, action);
-  if (out == nullptr) {
-    action = model_.RandomObservedAction(key, rng_);
-    out = model_.Find(key, action);
+  int action;
+  if (std::has_single_bit(entry.actions_seen)) {
+    // One action observed here: whatever the search control picks, the step replays it
+    // (an unobserved pick falls back to an observed one), so skip the choice.
+    action = std::countr_zero(entry.actions_seen);
+  } else if (variant_.policy_search_control) {
+    action = policy_.Act(tables_, obs, entry.layer, params_.epsilon, rng_);
+    if (entry.Find(action) == nullptr) action = entry.RandomObservedAction(rng_);
+  } else {
+    action = entry.RandomObservedAction(rng_);
   }
+  const Model::Outcome* out = entry.Find(action);
   Transition t;
   t.cell = obs.cell;
   t.mask = obs.mask;
   t.risk = obs.risk;
   t.action = action;
-  t.layer = layer;
+  t.layer = entry.layer;
   t.events = out->events;
   t.next_cell = out->next_cell;
   t.next_mask = out->next_mask;

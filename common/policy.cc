@@ -75,13 +75,16 @@ bool Policy::ThreatActive(const Observation& obs) const {
 }
 
 RiskGame Policy::BuildGame(const AgentTables& tables, const Observation& obs, int layer,
-                           Rng& rng) const {
+                           Rng& rng, const double* avoid) const {
   const TableLayout& l = tables.layout;
   const int n = l.num_actions;
   const double* q_m = tables.main.Row(l.State(obs.cell, obs.mask), layer);
   RiskGame game;
-  double avoid[5];
-  AvoidValues(tables, obs, layer, avoid);
+  double own_avoid[5];
+  if (avoid == nullptr) {
+    AvoidValues(tables, obs, layer, own_avoid);
+    avoid = own_avoid;
+  }
   game.avoid_action = QTable::ArgMaxOf(avoid, n, rng);
   game.explore_action = QTable::ArgMaxOf(q_m, n, rng);
   const Offset delta = obs.offset;
@@ -120,10 +123,12 @@ int Policy::Act(const AgentTables& tables, const Observation& obs, int layer, do
     double avoid[5];
     AvoidValues(tables, obs, layer, avoid);
     if (variant_.mne) {
-      const RiskGame game = BuildGame(tables, obs, layer, rng);
+      const RiskGame game = BuildGame(tables, obs, layer, rng, avoid);
       const MixedEquilibrium eq = SolveZeroSum2x2(game.payoff);
-      if (rng.Uniform() < eq.p[0]) return EpsilonGreedy(avoid, n, epsilon, rng);
-      return EpsilonGreedy(q_m, n, epsilon, rng);
+      // Avoid with probability p_1, else explore; each ε-greedy around the game's action.
+      const int greedy = rng.Uniform() < eq.p[0] ? game.avoid_action : game.explore_action;
+      if (epsilon > 0 && rng.Uniform() < epsilon) return static_cast<int>(rng.UniformInt(n));
+      return greedy;
     }
     return EpsilonGreedy(avoid, n, epsilon, rng);
   }

@@ -75,8 +75,9 @@ class Policy {
   void AvoidValues(const AgentTables& tables, const Observation& obs, int layer,
                    double* out) const;
   // Payoffs r_ij = Q_m(S, a_i) + R̂_e(i, j) + γ max_a Q_e(Ŝ_e(i, j), a) (DESIGN.md §4).
-  RiskGame BuildGame(const AgentTables& tables, const Observation& obs, int layer,
-                     Rng& rng) const;
+  // `avoid`: AvoidValues already computed by the caller, or null.
+  RiskGame BuildGame(const AgentTables& tables, const Observation& obs, int layer, Rng& rng,
+                     const double* avoid = nullptr) const;
 
   const Params& params() const { return params_; }
 

@@ -52,11 +52,5 @@ RiskStates::RiskStates(int sensing_range, int theta_bins)
   }
 }
 
-int RiskStates::Encode(int dx, int dy) const {
-  const int d = std::abs(dx) + std::abs(dy);
-  if (d > d_max_) return 0;
-  const int side = 2 * d_max_ + 1;
-  return 1 + bin_of_offset_[(dy + d_max_) * side + dx + d_max_] * (d_max_ + 1) + d;
-}
 
 }  // namespace mndq

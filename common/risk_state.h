@@ -28,7 +28,11 @@ class RiskStates {
   int count() const { return 1 + bins_ * (d_max_ + 1); }
   int sensing_range() const { return d_max_; }
   // The state of a patrolman seen at offset (dx, dy); 0 when it is beyond d_max.
-  int Encode(int dx, int dy) const;
+  int Encode(int dx, int dy) const {
+    const int d = (dx < 0 ? -dx : dx) + (dy < 0 ? -dy : dy);
+    if (d > d_max_) return 0;
+    return 1 + bin_of_offset_[(dy + d_max_) * (2 * d_max_ + 1) + dx + d_max_] * (d_max_ + 1) + d;
+  }
   int Distance(int state) const { return state == 0 ? -1 : (state - 1) % (d_max_ + 1); }
   int Bin(int state) const { return state == 0 ? -1 : (state - 1) / (d_max_ + 1); }
   // An offset of that distance whose θ is nearest the sector's centre: what the planner

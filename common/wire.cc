@@ -7,14 +7,12 @@
 namespace mndq {
 namespace {
 
-enum EventBit : uint32_t {
-  kBump = 1u << 0,
-  kCaught = 1u << 1,
-  kCollected = 1u << 2,
-  kEnteredExit = 1u << 3,
-  kSuccess = 1u << 4,
-  kTimeout = 1u << 5,
-};
+constexpr uint32_t kBump = 1u << 0;
+constexpr uint32_t kCaught = 1u << 1;
+constexpr uint32_t kCollected = 1u << 2;
+constexpr uint32_t kEnteredExit = 1u << 3;
+constexpr uint32_t kSuccess = 1u << 4;
+constexpr uint32_t kTimeout = 1u << 5;
 constexpr uint32_t kAllEventBits = (1u << 6) - 1;
 
 uint32_t PackEvents(const StepEvents& e) {

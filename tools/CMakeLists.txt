@@ -5,7 +5,8 @@ target_link_libraries(mndq_train PRIVATE
 
 add_executable(mndq_bench mndq_bench.cc)
 target_compile_definitions(mndq_bench PRIVATE MNDQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(mndq_bench PRIVATE mndq_common benchmark::benchmark glog::glog)
+target_link_libraries(mndq_bench PRIVATE
+  mndq_common mndq_run_files mndq_learner_lib mndq_transport benchmark::benchmark glog::glog)
 
 add_executable(mndq_monitor mndq_monitor.cc)
 target_link_libraries(mndq_monitor PRIVATE

@@ -8,7 +8,11 @@
 #include "common/map.h"
 #include "common/mne.h"
 #include "common/trainer.h"
+#include "common/inproc_transport.h"
+#include "common/run_files.h"
+#include "common/wire.h"
 #include "glog/logging.h"
+#include "learner/learner.h"
 
 #ifndef MNDQ_SOURCE_DIR
 #error "MNDQ_SOURCE_DIR must be defined"
@@ -111,6 +115,49 @@ void BM_Train300Episodes(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_Train300Episodes)->Unit(benchmark::kMillisecond);
+
+// The learner alone: batches of 256 real transitions from memory (recorded from training
+// episodes, encoded as on the wire), each decoded, checked and applied with n_p planning steps.
+void BM_LearnerIngest(benchmark::State& state) {
+  const std::string path = MNDQ_SOURCE_DIR "/deploy/maps/scene2_20x20.txt";
+  const std::string text = *ReadFile(path);
+  const GridMap map = LoadOrDie("scene2_20x20.txt");
+  Params params;
+  params.planning_steps = static_cast<int>(state.range(0));
+  const proto::RunConfig config =
+      MakeRunConfig("mndq", 1, 0, 0, path, text, ResolveParams(params, map));
+  auto setup = *RunSetup::FromConfig(config);
+  // Record transitions from a warm-up training run.
+  auto trainer = *Trainer::Create(map, params, "mndq", 1);
+  for (int e = 0; e < 30; ++e) trainer->TrainEpisode();
+  std::vector<Transition> recorded;
+  GridWorld env(setup->terrain(), setup->params(), Rng(2, 0, Stream::kEnvironment));
+  Observer observer(true, setup->risk_states(), map.width);
+  Rng rng(2, 0, Stream::kPolicy);
+  while (recorded.size() < 256 * 64) {
+    RunEpisode(env, observer, setup->policy(), trainer->learner().tables(), 0.1, rng,
+               [&](const Transition& t, const GridWorld&) {
+                 recorded.push_back(t);
+                 return true;
+               });
+  }
+  std::vector<std::string> payloads;
+  for (size_t i = 0; i + 256 <= recorded.size(); i += 256) {
+    payloads.push_back(EncodeBatch(1, 1, 0, {recorded.begin() + i, recorded.begin() + i + 256}, {}));
+  }
+  InprocBus bus;
+  InprocTransport transport(&bus, "bench");
+  LearnerOptions options;
+  options.run_id = "bench";
+  auto learner = *Learner::Create(config, &transport, options);
+  uint64_t seq = 0;
+  for (auto _ : state) {
+    learner->Ingest({"bench", 1, ++seq, payloads[seq % payloads.size()]});
+  }
+  state.SetItemsProcessed(state.iterations() * 256);
+  state.counters["bytes_per_batch"] = payloads[0].size();
+}
+BENCHMARK(BM_LearnerIngest)->Arg(5)->Arg(0);
 
 }  // namespace
 }  // namespace mndq

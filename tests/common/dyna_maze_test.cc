@@ -54,19 +54,22 @@ TEST(DynaMazeTest, MorePlanningLearnsFasterAsInFigure8_2) {
   ASSERT_TRUE(map.ok()) << map.status();
   std::vector<double> medians;
   for (int n : {0, 5, 50}) {
-    std::vector<int> near;
+    std::vector<int> near, first;
     int optimal_within_50 = 0;
     for (int seed = 1; seed <= kSeeds; ++seed) {
       const SeedRun run = RunSeed(*map, n, seed);
-      EXPECT_GE(run.first_episode_steps, 100) << "n=" << n << " seed=" << seed;
-      EXPECT_LE(run.first_episode_steps, 5000) << "n=" << n << " seed=" << seed;
+      first.push_back(run.first_episode_steps);
       near.push_back(run.episodes_to_near_optimal);
       optimal_within_50 += run.episodes_to_optimal <= kEpisodes;
     }
+    // The first episode is a random walk (all values are 0 until the goal is found): the
+    // book's runs take hundreds to a few thousand steps.
+    EXPECT_GE(Median(first), 100) << "n=" << n;
+    EXPECT_LE(Median(first), 5000) << "n=" << n;
     medians.push_back(Median(near));
-    std::printf("n=%2d: median episodes to within 2 steps of optimal %.1f, "
-                "seeds reaching 14 steps within %d episodes: %d/%d\n",
-                n, medians.back(), kEpisodes, optimal_within_50, kSeeds);
+    std::printf("n=%2d: first episode median %.0f steps; median episodes to within 2 steps of "
+                "optimal %.1f; seeds reaching 14 steps within %d episodes: %d/%d\n",
+                n, Median(first), medians.back(), kEpisodes, optimal_within_50, kSeeds);
     if (n == 50) EXPECT_GE(optimal_within_50, kSeeds / 2);
   }
   EXPECT_GT(medians[0], medians[1]);

@@ -34,16 +34,17 @@ TEST(ModelTest, KeepsTheLastOutcomeOfEachObservedTriple) {
   Transition again = At(2, 3, kEast, 4);
   again.events.caught = true;
   model.Insert(again);
-  const int key = 2 * 4 + 3;
-  ASSERT_NE(model.Find(key, kEast), nullptr);
-  EXPECT_EQ(model.Find(key, kEast)->next_cell, 4);
-  EXPECT_TRUE(model.Find(key, kEast)->events.caught);
-  EXPECT_EQ(model.Find(key, kWest), nullptr);
-  EXPECT_EQ(model.Find(key + 1, kEast), nullptr);  // another S_e
+  const Model::Entry* e = model.Find(2, 3);
+  ASSERT_NE(e, nullptr);
+  ASSERT_NE(e->Find(kEast), nullptr);
+  EXPECT_EQ(e->Find(kEast)->next_cell, 4);
+  EXPECT_TRUE(e->Find(kEast)->events.caught);
+  EXPECT_EQ(e->Find(kWest), nullptr);
+  EXPECT_EQ(model.Find(2, 2), nullptr);  // another S_e
   EXPECT_EQ(model.observed_states(), 1u);
-  EXPECT_EQ(model.Layer(key), 1);
-  EXPECT_EQ(model.KeyState(key), 2);
-  EXPECT_EQ(model.KeyRisk(key), 3);
+  EXPECT_EQ(e->layer, 1);
+  EXPECT_EQ(model.KeyState(e->key), 2);
+  EXPECT_EQ(model.KeyRisk(e->key), 3);
 }
 
 TEST(ModelTest, RandomObservedActionPicksOnlyObservedOnesAndAllOfThem) {
@@ -52,19 +53,19 @@ TEST(ModelTest, RandomObservedActionPicksOnlyObservedOnesAndAllOfThem) {
   model.Insert(At(1, 0, kStay, 1));
   Rng rng(1, 0, Stream::kPlanning);
   std::set<int> seen;
-  for (int i = 0; i < 200; ++i) seen.insert(model.RandomObservedAction(1 * 4 + 0, rng));
+  for (int i = 0; i < 200; ++i) seen.insert(model.Find(1, 0)->RandomObservedAction(rng));
   EXPECT_EQ(seen, (std::set<int>{kNorth, kStay}));
 }
 
 TEST(ModelTest, SamplesObservedStatesUniformly) {
   Model model(Layout());
   model.Insert(At(0, 0, kNorth, 0));
-  model.Insert(At(0, 0, kSouth, 1));  // same key: must not count twice
+  model.Insert(At(0, 0, kSouth, 1));  // same (S, S_e): must not count twice
   model.Insert(At(5, 2, kEast, 5));
   Rng rng(3, 0, Stream::kPlanning);
   int first = 0;
   const int n = 20000;
-  for (int i = 0; i < n; ++i) first += model.SampleKey(rng) == 0;
+  for (int i = 0; i < n; ++i) first += model.Sample(rng).key == 0;
   // Binomial(20000, 1/2): σ ≈ 71; 5σ leaves a false failure once in millions of runs.
   EXPECT_NEAR(first, n / 2, 5 * 71);
 }
