@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <random>
 
 #include "absl/strings/str_cat.h"
@@ -14,6 +15,14 @@ namespace {
 constexpr absl::Duration kPoll = absl::Milliseconds(20);
 
 }  // namespace
+
+double ActorCounters::SwapLatencyQuantile(double q) const {
+  if (swap_latency_ms.empty()) return 0;
+  std::vector<double> sorted = swap_latency_ms;
+  const size_t i = std::min(sorted.size() - 1, static_cast<size_t>(q * sorted.size()));
+  std::nth_element(sorted.begin(), sorted.begin() + i, sorted.end());
+  return sorted[i];
+}
 
 Actor::Actor(Transport* transport, const ActorOptions& options)
     : transport_(transport), options_(options) {
@@ -110,6 +119,10 @@ bool Actor::PollTables() {
     }
     tables_->main.values().swap(incoming.main.values());
     tables_->risk.values().swap(incoming.risk.values());
+    if (info.published_unix_ns > 0 && counters_.swap_latency_ms.size() < 100000) {
+      counters_.swap_latency_ms.push_back(
+          (absl::ToUnixNanos(absl::Now()) - info.published_unix_ns) / 1e6);
+    }
     version_ = info.version;
     applied_ = info.transitions_applied;
     done_ = info.done;
@@ -180,7 +193,11 @@ absl::Status Actor::Run(const std::atomic<bool>& stop) {
     if (!summary.completed) break;
     ++counters_.episodes;
     batch_episodes_.push_back(summary);
-    if (absl::Status s = Flush(stop); !s.ok()) return s;
+    const bool full = static_cast<int>(batch_.size()) >= options_.batch_size ||
+                      absl::Now() - batch_started_ >= options_.batch_interval;
+    if (options_.lockstep || full) {
+      if (absl::Status s = Flush(stop); !s.ok()) return s;
+    }
     if (options_.lockstep) {
       const uint64_t sent = counters_.transitions_published;
       while (applied_ < sent && !done_ && !stop.load()) {
@@ -192,6 +209,8 @@ absl::Status Actor::Run(const std::atomic<bool>& stop) {
     }
   }
   if (!error.ok()) return error;
+  // Stopped by a signal while the run goes on: what is left still goes out (one attempt).
+  if (!done_) return Flush(stop);
   return absl::OkStatus();
 }
 

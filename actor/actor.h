@@ -39,6 +39,10 @@ struct ActorCounters {
   uint64_t table_swaps = 0;
   uint64_t write_retries = 0;
   std::map<std::string, uint64_t> dropped;  // received snapshots and configs that failed
+  // From the learner sending a snapshot to this actor swapping it in, in ms (the newest
+  // 100000 swaps).
+  std::vector<double> swap_latency_ms;
+  double SwapLatencyQuantile(double q) const;
 };
 
 class Actor {

@@ -164,6 +164,7 @@ std::string EncodeSnapshot(const AgentTables& tables, const SnapshotInfo& info) 
   s.set_version(info.version);
   s.set_transitions_applied(info.transitions_applied);
   s.set_done(info.done);
+  s.set_published_unix_ns(info.published_unix_ns);
   s.set_num_states(tables.main.states());
   s.set_num_tables(tables.main.tables());
   s.set_num_actions(tables.main.actions());
@@ -192,6 +193,7 @@ bool DecodeSnapshot(const std::string& payload, AgentTables* tables, SnapshotInf
   info->version = s.version();
   info->transitions_applied = s.transitions_applied();
   info->done = s.done();
+  info->published_unix_ns = s.published_unix_ns();
   return true;
 }
 

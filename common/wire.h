@@ -58,6 +58,7 @@ struct SnapshotInfo {
   uint64_t version = 0;
   uint64_t transitions_applied = 0;
   bool done = false;
+  int64_t published_unix_ns = 0;
 };
 
 std::string EncodeSnapshot(const AgentTables& tables, const SnapshotInfo& info);

@@ -94,7 +94,8 @@ absl::Status Learner::Broadcast(bool done) {
   ++version_;
   broadcast_transitions_ = transitions_total_;
   const std::string payload =
-      EncodeSnapshot(learner_.tables(), {version_, transitions_total_, done});
+      EncodeSnapshot(learner_.tables(), {version_, transitions_total_, done,
+                                         absl::ToUnixNanos(absl::Now())});
   snapshot_bytes_ = payload.size();
   return tables_writer_->Write({options_.run_id, kLearnerSender, ++seq_tables_, payload},
                                kWriteTimeout);

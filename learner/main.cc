@@ -1,4 +1,6 @@
 // mndq_learner: the central learner process of a distributed run (README "Distributed runs").
+#include <sys/resource.h>
+
 #include <filesystem>
 
 #include "absl/strings/str_cat.h"
@@ -100,13 +102,18 @@ int Main(int argc, char** argv) {
   Check(WriteJson(out + "/eval.json", ToProto(eval)), "eval.json");
   Check(WriteTextFile(out + "/trajectory.csv", TrajectoryCsv(trajectory, (*learner)->setup().map())),
         "trajectory.csv");
+  struct rusage usage;
+  getrusage(RUSAGE_SELF, &usage);
   std::printf(
       "run %s: %d episodes, %llu transitions, table version %llu%s\n"
+      "snapshot %llu bytes; learner peak RSS %.1f MB\n"
       "greedy evaluation, %d episodes: success %.1f%%, collisions %.3f, steps %.1f, reward %.2f\n"
       "run folder: %s\n",
       FLAGS_run_id.c_str(), n, static_cast<unsigned long long>((*learner)->transitions_total()),
       static_cast<unsigned long long>((*learner)->table_version()),
-      stop.load() ? " (stopped by a signal)" : "", eval.episodes, 100 * eval.success_rate,
+      stop.load() ? " (stopped by a signal)" : "",
+      static_cast<unsigned long long>((*learner)->snapshot_bytes()), usage.ru_maxrss / 1024.0,
+      eval.episodes, 100 * eval.success_rate,
       eval.mean_collisions, eval.mean_steps, eval.mean_reward, out.c_str());
   return 0;
 }

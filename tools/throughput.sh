@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# End-to-end figures of a distributed run over Cyclone DDS on this machine: one learner and N
+# actor processes (deploy/launch.sh) for a fixed time, then, from the run's files and logs:
+# transitions/s processed by the learner (mean over the stats after the first second), lost
+# and dropped, snapshot bytes, table latency (learner send → actor swap) p50/p99 per actor,
+# and the learner's peak RSS.
+#
+#   tools/throughput.sh [--actors=2] [--seconds=10] [learner flags...]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+actors=2 seconds=10 flags=()
+for arg in "$@"; do
+  case "$arg" in
+    --actors=*) actors="${arg#*=}" ;;
+    --seconds=*) seconds="${arg#*=}" ;;
+    *) flags+=("$arg") ;;
+  esac
+done
+export MNDQ_RUNS_DIR=${MNDQ_RUNS_DIR:-$(mktemp -d)}
+run="throughput-$$"
+dir=$MNDQ_RUNS_DIR/$run
+deploy/launch.sh --run_id="$run" --actors="$actors" --max_episodes=2000000000 \
+  --max_seconds="$seconds" --stats_interval_ms=500 "${flags[@]}" > /dev/null
+learner=$(awk '$1=="learner"{print $2}' "$dir/pids")
+while kill -0 "$learner" 2>/dev/null; do sleep 0.2; done
+for ((t = 0; t < 50; t++)); do
+  alive=0
+  while read -r name pid; do kill -0 "$pid" 2>/dev/null && alive=1; done < "$dir/pids"
+  ((alive)) || break
+  sleep 0.2
+done
+deploy/stop.sh "$run" > /dev/null || true
+
+echo "run $run: learner + $actors actor processes, ${seconds} s, flags: ${flags[*]:-(defaults)}"
+awk -F, 'NR > 1 && $1 > 1.0 && $4 > 0 {s += $4; n++} END {
+  if (n) printf "transitions/s processed by the learner: %.0f (mean of %d stats intervals)\n", s/n, n }' \
+  "$dir/stats.csv"
+tail -1 "$dir/stats.csv" | awk -F, '{printf "transitions total %d, episodes %d, dropped %d, lost %d\n", $3, $6, $12, $13}'
+grep -h '^snapshot' "$dir/logs/learner.log" || true
+for f in "$dir"/logs/actor_*.log; do
+  a=$(basename "$f" .log)
+  grep -ho 'table latency.*' "$f" | sed "s/^/$a: /" || true
+done
+rm -rf "$dir"
