@@ -82,6 +82,8 @@ void Learner::Ingest(const Envelope& e) {
   for (const Transition& t : batch.transitions) learner_.Learn(t);
   transitions_total_ += batch.transitions.size();
   for (const EpisodeSummary& s : batch.episodes) {
+    // A batch can finish several episodes; the run's log stops at max_episodes exactly.
+    if (static_cast<int64_t>(episodes_.size()) >= options_.max_episodes) break;
     ++a.episodes;
     episodes_.push_back({e.sender, s});
     if (options_.on_episode) options_.on_episode(episodes_.back());
