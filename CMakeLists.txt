@@ -30,16 +30,21 @@ function(mndq_cc_library)
   target_link_libraries(${ARG_NAME} PUBLIC ${ARG_DEPS})
 endfunction()
 
-# mndq_cc_test(NAME n SRCS ... DEPS ... [LABELS ...]): one gtest binary, tests discovered.
+# mndq_cc_test(NAME n SRCS ... DEPS ... [LABELS ...] [SERIAL]): one gtest binary, tests
+# discovered; SERIAL ones run alone (statistical tests whose threads must not compete).
 function(mndq_cc_test)
-  cmake_parse_arguments(ARG "" "NAME" "SRCS;DEPS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "SERIAL" "NAME" "SRCS;DEPS;LABELS" ${ARGN})
+  set(serial FALSE)
+  if(ARG_SERIAL)
+    set(serial TRUE)
+  endif()
   add_executable(${ARG_NAME} ${ARG_SRCS})
   target_compile_options(${ARG_NAME} PRIVATE -Wall -Wextra)
   target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main GTest::gmock)
   target_compile_definitions(${ARG_NAME} PRIVATE
     MNDQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}" MNDQ_BINARY_DIR="${CMAKE_BINARY_DIR}")
   gtest_discover_tests(${ARG_NAME} DISCOVERY_TIMEOUT 60
-    PROPERTIES LABELS "${ARG_LABELS}")
+    PROPERTIES LABELS "${ARG_LABELS}" RUN_SERIAL ${serial})
 endfunction()
 
 add_subdirectory(proto)

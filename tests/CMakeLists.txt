@@ -24,4 +24,4 @@ add_test(NAME launch_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy/launch
 set_tests_properties(launch_test PROPERTIES TIMEOUT 120 LABELS "multiprocess"
   DEPENDS "mndq_train_test")
 mndq_cc_test(NAME distributed_quality_test SRCS learner/distributed_quality_test.cc
-  DEPS mndq_learner_lib mndq_actor_lib mndq_run_files LABELS slow)
+  DEPS mndq_learner_lib mndq_actor_lib mndq_run_files LABELS slow SERIAL)

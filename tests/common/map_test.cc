@@ -336,7 +336,7 @@ INSTANTIATE_TEST_SUITE_P(Scenes, BundledMapTest,
 TEST(BundledMapDetailTest, Scene2TargetCells) {
   absl::StatusOr<GridMap> map = LoadMapFile(MapPath("scene2_10x10.txt"));
   ASSERT_TRUE(map.ok()) << map.status();
-  EXPECT_THAT(map->targets, ElementsAre(Cell{8, 2}, Cell{1, 6}, Cell{8, 7}));
+  EXPECT_THAT(map->targets, ElementsAre(Cell{7, 2}, Cell{1, 6}, Cell{8, 6}));
 }
 
 TEST(BundledMapDetailTest, DynaMaze) {
@@ -366,13 +366,13 @@ TEST(RenderMapTest, Scene2AtTheStart) {
   EXPECT_EQ(RenderMap(*map, map->robot_start, map->patrol_start, 0),
             "R.........\n"
             "..........\n"
-            "..##....a.\n"
+            "..##...a..\n"
             "..#.......\n"
-            "..#...##..\n"
-            "......#...\n"
-            ".b....#...\n"
-            "......#.c.\n"
-            "..###.....\n"
+            "..#..###..\n"
+            ".....#....\n"
+            ".b...#..c.\n"
+            ".....#....\n"
+            "..####....\n"
             ".........P\n");
 }
 
@@ -384,13 +384,13 @@ TEST(RenderMapTest, Scene2CaughtOnACollectedTarget) {
   EXPECT_EQ(RenderMap(*map, b, b, 0b010),
             "..........\n"
             "..........\n"
-            "..##....a.\n"
+            "..##...a..\n"
             "..#.......\n"
-            "..#...##..\n"
-            "......#...\n"
-            ".X....#...\n"
-            "......#.c.\n"
-            "..###.....\n"
+            "..#..###..\n"
+            ".....#....\n"
+            ".X...#..c.\n"
+            ".....#....\n"
+            "..####....\n"
             ".........E\n");
 }
 

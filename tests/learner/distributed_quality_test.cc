@@ -1,7 +1,9 @@
 // The distributed system learns as well as the single-process trainer (issue 3): a learner
-// and 4 actors (in-process transport) on scene2_20x20, 300 episodes from all actors together,
-// 10 seeds; the same bar as the foundation's quality test: in at least 8 seeds the greedy
-// evaluation succeeds in >= 90% of episodes with at most 0.1 collisions per episode.
+// and 4 actors (in-process transport) on scene2_20x20, 300 episodes from all actors together;
+// the same bar as the foundation's quality test, in 80% of seeds: the greedy evaluation
+// succeeds in >= 90% of episodes with at most 0.1 collisions per episode.
+// Threads make every run different, so the test takes 20 seeds (at a true pass rate of 95%,
+// which we measured, fewer than 16 of 20 happens in 0.3% of runs) and runs alone in ctest.
 #include <thread>
 
 #include "actor/actor.h"
@@ -18,7 +20,7 @@ TEST(DistributedQualityTest, FourActorsOnScene2_20x20ReachTheBar) {
   const std::string text = *ReadFile(path);
   const GridMap map = *ParseMap(text, path);
   int passing = 0;
-  for (uint64_t seed = 1; seed <= 10; ++seed) {
+  for (uint64_t seed = 1; seed <= 20; ++seed) {
     const proto::RunConfig config =
         MakeRunConfig("mndq", seed, 300, 100, path, text, ResolveParams(Params{}, map));
     InprocBus bus;
@@ -51,7 +53,7 @@ TEST(DistributedQualityTest, FourActorsOnScene2_20x20ReachTheBar) {
     std::printf("seed %2d: success %.2f, collisions %.3f%s\n", static_cast<int>(seed),
                 eval.success_rate, eval.mean_collisions, pass ? "" : "  (below the bar)");
   }
-  EXPECT_GE(passing, 8);
+  EXPECT_GE(passing, 16);
 }
 
 }  // namespace
