@@ -34,9 +34,12 @@ endfunction()
 # discovered; SERIAL ones run alone (statistical tests whose threads must not compete).
 function(mndq_cc_test)
   cmake_parse_arguments(ARG "SERIAL" "NAME" "SRCS;DEPS;LABELS" ${ARGN})
-  set(serial FALSE)
+  set(properties RUN_SERIAL FALSE)
   if(ARG_SERIAL)
-    set(serial TRUE)
+    set(properties RUN_SERIAL TRUE)
+  endif()
+  if(ARG_LABELS)
+    list(APPEND properties LABELS "${ARG_LABELS}")
   endif()
   add_executable(${ARG_NAME} ${ARG_SRCS})
   target_compile_options(${ARG_NAME} PRIVATE -Wall -Wextra)
@@ -44,7 +47,7 @@ function(mndq_cc_test)
   target_compile_definitions(${ARG_NAME} PRIVATE
     MNDQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}" MNDQ_BINARY_DIR="${CMAKE_BINARY_DIR}")
   gtest_discover_tests(${ARG_NAME} DISCOVERY_TIMEOUT 60
-    PROPERTIES LABELS "${ARG_LABELS}" RUN_SERIAL ${serial})
+    PROPERTIES ${properties})
 endfunction()
 
 add_subdirectory(proto)
