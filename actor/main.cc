@@ -26,20 +26,12 @@ int Main(int argc, char** argv) {
                    "  mndq_actor --run_id=X --actor_id=N");
   google::InitGoogleLogging(argv[0]);
   if (absl::Status s = ValidateRunId(FLAGS_run_id); !s.ok()) ExitBadInput(s);
-  if (FLAGS_actor_id < 0 || FLAGS_actor_id > 65535) {
-    ExitBadInput(absl::InvalidArgumentError(
-        absl::StrCat("--actor_id=", FLAGS_actor_id, ": must be in [0, 65535]")));
-  }
-  if (FLAGS_batch_size < 1 || FLAGS_batch_size > kMaxBatchTransitions) {
-    ExitBadInput(absl::InvalidArgumentError(absl::StrCat(
-        "--batch_size=", FLAGS_batch_size, ": must be in [1, ", kMaxBatchTransitions, "]")));
-  }
-  if (FLAGS_batch_ms < 0) {
-    ExitBadInput(absl::InvalidArgumentError(absl::StrCat("--batch_ms=", FLAGS_batch_ms, ": must be >= 0")));
-  }
-  if (!(FLAGS_wait_s > 0)) {
-    ExitBadInput(absl::InvalidArgumentError(absl::StrCat("--wait_s=", FLAGS_wait_s, ": must be > 0")));
-  }
+  RequireFlag(FLAGS_actor_id >= 0 && FLAGS_actor_id <= 65535, "actor_id", FLAGS_actor_id,
+              "must be in [0, 65535]");
+  RequireFlag(FLAGS_batch_size >= 1 && FLAGS_batch_size <= kMaxBatchTransitions, "batch_size",
+              FLAGS_batch_size, absl::StrCat("must be in [1, ", kMaxBatchTransitions, "]"));
+  RequireFlag(FLAGS_batch_ms >= 0, "batch_ms", FLAGS_batch_ms, "must be >= 0");
+  RequireFlag(FLAGS_wait_s > 0, "wait_s", FLAGS_wait_s, "must be > 0");
   const std::atomic<bool>& stop = StopFlag();
   absl::StatusOr<std::unique_ptr<DdsTransport>> transport =
       DdsTransport::Create(FLAGS_dds_domain, FLAGS_run_id);

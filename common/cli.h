@@ -7,6 +7,8 @@
 #include <string>
 
 #include "absl/status/status.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/string_view.h"
 
 namespace mndq {
 
@@ -19,6 +21,12 @@ void ParseFlagsOrExit(int argc, char** argv, const std::string& usage);
 
 // Prints "<program>: <message>" to stderr and exits with kExitBadInput.
 [[noreturn]] void ExitBadInput(const absl::Status& status);
+
+// Unless `ok`, exits through ExitBadInput with "--<flag>=<value>: <rule>".
+template <typename T>
+void RequireFlag(bool ok, absl::string_view flag, const T& value, absl::string_view rule) {
+  if (!ok) ExitBadInput(absl::InvalidArgumentError(absl::StrCat("--", flag, "=", value, ": ", rule)));
+}
 
 }  // namespace mndq
 

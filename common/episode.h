@@ -21,6 +21,33 @@ struct EpisodeSummary {
   bool completed = true;  // false when on_step stopped the episode early
 };
 
+// Means over a set of episodes (all 0 for none).
+struct EpisodeMeans {
+  int episodes = 0;
+  double reward = 0;
+  double steps = 0;
+  double collisions = 0;
+  double success_rate = 0;
+};
+template <typename Range>
+EpisodeMeans Average(const Range& summaries) {
+  EpisodeMeans m;
+  for (const EpisodeSummary& s : summaries) {
+    ++m.episodes;
+    m.reward += s.reward;
+    m.steps += s.steps;
+    m.collisions += s.collisions;
+    m.success_rate += s.success;
+  }
+  if (m.episodes > 0) {
+    m.reward /= m.episodes;
+    m.steps /= m.episodes;
+    m.collisions /= m.episodes;
+    m.success_rate /= m.episodes;
+  }
+  return m;
+}
+
 // Resets `env` and `observer`, then steps until the episode ends or `on_step` returns false.
 // `tables` may change inside `on_step` (the direct learner updates them in place; an actor
 // swaps in a newer snapshot).

@@ -49,13 +49,8 @@ Params ParamsFromFlags() {
 }
 
 proto::RunConfig RunConfigFromFlagsOrExit(int episodes) {
-  if (episodes < 0) {
-    ExitBadInput(absl::InvalidArgumentError(absl::StrCat("--episodes=", episodes, ": must be >= 0")));
-  }
-  if (FLAGS_eval_episodes < 0) {
-    ExitBadInput(absl::InvalidArgumentError(
-        absl::StrCat("--eval_episodes=", FLAGS_eval_episodes, ": must be >= 0")));
-  }
+  RequireFlag(episodes >= 0, "episodes", episodes, "must be >= 0");
+  RequireFlag(FLAGS_eval_episodes >= 0, "eval_episodes", FLAGS_eval_episodes, "must be >= 0");
   absl::StatusOr<std::string> text = ReadFile(FLAGS_map);
   if (!text.ok()) {
     ExitBadInput(absl::InvalidArgumentError(absl::StrCat("--map: ", text.status().message())));

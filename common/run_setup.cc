@@ -41,15 +41,15 @@ EvalResult RunSetup::Evaluate(const AgentTables& tables, uint64_t seed, int epis
   auto patrol_cell = [this](int cell) {
     return map_.has_patrolman ? map_.CellAt(cell) : Cell{-1, -1};
   };
-  EvalResult result;
-  result.episodes = episodes;
+  std::vector<EpisodeSummary> summaries;
+  summaries.reserve(episodes);
   for (int e = 0; e < episodes; ++e) {
     const bool record = trajectory != nullptr && e == 0;
     if (record) {
       trajectory->clear();
       trajectory->push_back({0, map_.robot_start, patrol_cell(env.patrol()), -1, {}});
     }
-    const EpisodeSummary s = RunEpisode(
+    summaries.push_back(RunEpisode(
         env, observer, policy_, tables, /*epsilon=*/0, rng,
         [&](const Transition& t, const GridWorld& w) {
           if (record) {
@@ -57,19 +57,10 @@ EvalResult RunSetup::Evaluate(const AgentTables& tables, uint64_t seed, int epis
                                    t.action, t.events});
           }
           return true;
-        });
-    result.success_rate += s.success;
-    result.mean_collisions += s.collisions;
-    result.mean_steps += s.steps;
-    result.mean_reward += s.reward;
+        }));
   }
-  if (episodes > 0) {
-    result.success_rate /= episodes;
-    result.mean_collisions /= episodes;
-    result.mean_steps /= episodes;
-    result.mean_reward /= episodes;
-  }
-  return result;
+  const EpisodeMeans m = Average(summaries);
+  return {episodes, m.success_rate, m.collisions, m.steps, m.reward};
 }
 
 proto::Params ToProto(const Params& p) {

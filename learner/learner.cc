@@ -115,18 +115,11 @@ proto::Stats Learner::MakeStats(absl::Time now) {
   s.set_planning_updates_per_s((learner_.planning_updates() - last_stats_planning_) / dt);
   s.set_episodes_total(episodes_.size());
   s.set_window_episodes(window_.size());
-  double reward = 0, steps = 0, collisions = 0, success = 0;
-  for (const EpisodeSummary& e : window_) {
-    reward += e.reward;
-    steps += e.steps;
-    collisions += e.collisions;
-    success += e.success;
-  }
-  const double n = std::max<size_t>(1, window_.size());
-  s.set_mean_reward(reward / n);
-  s.set_mean_steps(steps / n);
-  s.set_mean_collisions(collisions / n);
-  s.set_success_rate(success / n);
+  const EpisodeMeans window = Average(window_);
+  s.set_mean_reward(window.reward);
+  s.set_mean_steps(window.steps);
+  s.set_mean_collisions(window.collisions);
+  s.set_success_rate(window.success_rate);
   uint32_t alive = 0;
   uint64_t lost = 0;
   for (const auto& [id, a] : actors_) {

@@ -33,11 +33,6 @@ void Check(const absl::Status& status, const char* what) {
   std::exit(1);
 }
 
-absl::Status Positive(const char* flag, int64_t value) {
-  if (value > 0) return absl::OkStatus();
-  return absl::InvalidArgumentError(absl::StrCat("--", flag, "=", value, ": must be > 0"));
-}
-
 int Main(int argc, char** argv) {
   FLAGS_logtostderr = true;
   ParseFlagsOrExit(argc, argv,
@@ -45,15 +40,12 @@ int Main(int argc, char** argv) {
                    "  mndq_learner --run_id=X --map=deploy/maps/scene2_20x20.txt [flags]");
   google::InitGoogleLogging(argv[0]);
   if (absl::Status s = ValidateRunId(FLAGS_run_id); !s.ok()) ExitBadInput(s);
-  for (const absl::Status& s : {Positive("broadcast_interval_ms", FLAGS_broadcast_interval_ms),
-                                Positive("stats_interval_ms", FLAGS_stats_interval_ms),
-                                Positive("max_episodes", FLAGS_max_episodes)}) {
-    if (!s.ok()) ExitBadInput(s);
-  }
-  if (!(FLAGS_max_seconds >= 0)) {
-    ExitBadInput(absl::InvalidArgumentError(
-        absl::StrCat("--max_seconds=", FLAGS_max_seconds, ": must be >= 0")));
-  }
+  RequireFlag(FLAGS_broadcast_interval_ms > 0, "broadcast_interval_ms",
+              FLAGS_broadcast_interval_ms, "must be > 0");
+  RequireFlag(FLAGS_stats_interval_ms > 0, "stats_interval_ms", FLAGS_stats_interval_ms,
+              "must be > 0");
+  RequireFlag(FLAGS_max_episodes > 0, "max_episodes", FLAGS_max_episodes, "must be > 0");
+  RequireFlag(FLAGS_max_seconds >= 0, "max_seconds", FLAGS_max_seconds, "must be >= 0");
   const proto::RunConfig config = RunConfigFromFlagsOrExit(
       static_cast<int>(std::min<int64_t>(FLAGS_max_episodes, INT32_MAX)));
   const std::string out = FLAGS_out.empty() ? "runs/" + FLAGS_run_id : FLAGS_out;

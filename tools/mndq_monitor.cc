@@ -56,10 +56,7 @@ int Main(int argc, char** argv) {
                    "  mndq_monitor --run_id=X [--json] [--once] [--timeout_s=10]");
   google::InitGoogleLogging(argv[0]);
   if (absl::Status s = ValidateRunId(FLAGS_run_id); !s.ok()) ExitBadInput(s);
-  if (!(FLAGS_timeout_s > 0)) {
-    ExitBadInput(absl::InvalidArgumentError(
-        absl::StrCat("--timeout_s=", FLAGS_timeout_s, ": must be > 0")));
-  }
+  RequireFlag(FLAGS_timeout_s > 0, "timeout_s", FLAGS_timeout_s, "must be > 0");
   const std::atomic<bool>& stop = StopFlag();
   absl::StatusOr<std::unique_ptr<DdsTransport>> transport =
       DdsTransport::Create(FLAGS_dds_domain, FLAGS_run_id);

@@ -66,19 +66,12 @@ class Progress {
                           : done_ % std::max(1, total_ / 10) == 0;
     if (!due && !last) return;
     last_print_ = now;
-    double reward = 0, steps = 0, collisions = 0, success = 0;
-    for (const auto& e : items_) {
-      reward += e.reward;
-      steps += e.steps;
-      collisions += e.collisions;
-      success += e.success;
-    }
-    const double n = items_.size();
+    const EpisodeMeans m = Average(items_);
     std::fprintf(stderr,
                  "%sepisode %4d/%d  last %d: reward %7.2f  steps %6.1f  collisions %5.2f  "
                  "success %3.0f%%%s",
-                 tty_ ? "\r" : "", done_, total_, static_cast<int>(items_.size()), reward / n,
-                 steps / n, collisions / n, 100 * success / n, (!tty_ || last) ? "\n" : "");
+                 tty_ ? "\r" : "", done_, total_, m.episodes, m.reward, m.steps, m.collisions,
+                 100 * m.success_rate, (!tty_ || last) ? "\n" : "");
   }
 
  private:
@@ -191,13 +184,9 @@ int Main(int argc, char** argv) {
                    "  mndq_train --map=deploy/maps/scene2_20x20.txt [--algo=mndq] [flags]");
   google::InitGoogleLogging(argv[0]);
   const proto::RunConfig config = RunConfigFromFlagsOrExit(FLAGS_episodes);
-  if (FLAGS_actors < 0) {
-    ExitBadInput(absl::InvalidArgumentError(absl::StrCat("--actors=", FLAGS_actors, ": must be >= 0")));
-  }
-  if (FLAGS_transport != "inproc" && FLAGS_transport != "dds") {
-    ExitBadInput(absl::InvalidArgumentError(
-        absl::StrCat("--transport=", FLAGS_transport, ": must be inproc or dds")));
-  }
+  RequireFlag(FLAGS_actors >= 0, "actors", FLAGS_actors, "must be >= 0");
+  RequireFlag(FLAGS_transport == "inproc" || FLAGS_transport == "dds", "transport",
+              FLAGS_transport, "must be inproc or dds");
   if (FLAGS_lockstep && FLAGS_actors != 1) {
     ExitBadInput(absl::InvalidArgumentError(
         absl::StrCat("--lockstep needs --actors=1 (got --actors=", FLAGS_actors, ")")));
