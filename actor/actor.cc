@@ -123,6 +123,11 @@ bool Actor::PollTables() {
       counters_.swap_latency_ms.push_back(
           (absl::ToUnixNanos(absl::Now()) - info.published_unix_ns) / 1e6);
     }
+    for (const ActorAck& ack : info.acks) {
+      if (ack.actor_id == options_.actor_id && ack.incarnation == incarnation_) {
+        acked_seq_ = std::max(acked_seq_, ack.seq);
+      }
+    }
     version_ = info.version;
     applied_ = info.transitions_applied;
     done_ = info.done;
@@ -135,6 +140,19 @@ bool Actor::PollTables() {
 
 absl::Status Actor::Flush(const std::atomic<bool>& stop) {
   if (batch_.empty() && batch_episodes_.empty()) return absl::OkStatus();
+  // Flow control: wait while too many of our batches are not yet acknowledged. The learner
+  // acknowledges in every snapshot (every broadcast interval), so this caps each actor's share
+  // of a saturated learner instead of letting DDS favour one writer over another.
+  if (!options_.lockstep && seq_ >= acked_seq_ + options_.max_in_flight) {
+    const absl::Time start = absl::Now();
+    ++counters_.flow_waits;
+    while (seq_ >= acked_seq_ + options_.max_in_flight && !stop.load() && !done_) {
+      tables_reader_->Wait(kPoll);
+      PollTables();
+    }
+    counters_.flow_wait_time += absl::Now() - start;
+    if (stop.load() && done_) return absl::OkStatus();
+  }
   const Envelope e{options_.run_id, options_.actor_id, ++seq_,
                    EncodeBatch(options_.actor_id, incarnation_, version_, batch_, batch_episodes_)};
   while (true) {

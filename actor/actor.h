@@ -29,6 +29,8 @@ struct ActorOptions {
   absl::Duration batch_interval = absl::Milliseconds(20);
   // Publish every step and wait for the table that includes it (mndq_train --lockstep).
   bool lockstep = false;
+  // Flow control: at most this many batches beyond the learner's last acknowledgement.
+  int max_in_flight = 128;
   absl::Duration wait = absl::Seconds(10);  // for the configuration and the first table
 };
 
@@ -38,6 +40,8 @@ struct ActorCounters {
   uint64_t episodes = 0;
   uint64_t table_swaps = 0;
   uint64_t write_retries = 0;
+  uint64_t flow_waits = 0;             // times it waited for the learner's acknowledgement
+  absl::Duration flow_wait_time;
   std::map<std::string, uint64_t> dropped;  // received snapshots and configs that failed
   // From the learner sending a snapshot to this actor swapping it in, in ms (the newest
   // 100000 swaps).
@@ -79,6 +83,7 @@ class Actor {
   bool have_table_ = false;
   uint64_t incarnation_;
   uint64_t seq_ = 0;
+  uint64_t acked_seq_ = 0;  // the newest of our batches the learner says it applied
   std::vector<Transition> batch_;
   std::vector<EpisodeSummary> batch_episodes_;
   absl::Time batch_started_;

@@ -61,7 +61,8 @@ int Main(int argc, char** argv) {
   LOG(INFO) << "actor " << FLAGS_actor_id << " stopped" << (stop.load() ? " (signal)" : " (run done)")
             << ": " << c.episodes << " episodes, " << c.transitions_published << " transitions in "
             << c.batches_published << " batches, " << c.table_swaps << " table swaps, "
-            << c.write_retries << " blocked writes; table latency p50 "
+            << c.write_retries << " blocked writes, " << c.flow_waits << " flow-control waits ("
+            << absl::FormatDuration(c.flow_wait_time) << "); table latency p50 "
             << c.SwapLatencyQuantile(0.5) << " ms, p99 " << c.SwapLatencyQuantile(0.99) << " ms";
   if (!s.ok()) {
     std::fprintf(stderr, "mndq_actor %d: %s\n", FLAGS_actor_id, std::string(s.message()).c_str());

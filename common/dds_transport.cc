@@ -12,8 +12,11 @@
 namespace mndq {
 namespace {
 
-// Samples a reader's history holds on the transitions topic before the writer blocks.
-constexpr int32_t kTransitionsDepth = 64;
+// Transitions: samples a reader holds per sender (the topic is keyed by sender) before that
+// sender's writes block. Per sender, so a fast actor cannot take a slow one's room.
+constexpr int32_t kTransitionsDepthPerSender = 256;
+// Senders (instances) a reader keeps apart on one topic.
+constexpr int32_t kMaxSenders = 256;
 
 absl::Status DdsError(dds_return_t rc, absl::string_view what) {
   return absl::UnavailableError(absl::StrCat(what, ": ", dds_strretcode(rc < 0 ? -rc : rc)));
@@ -41,10 +44,12 @@ class Qos {
     dds_qset_reliability(q_, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
     if (topic == Topic::kTransitions) {
       dds_qset_history(q_, DDS_HISTORY_KEEP_ALL, 0);
-      dds_qset_resource_limits(q_, kTransitionsDepth, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
+      dds_qset_resource_limits(q_, kTransitionsDepthPerSender * kMaxSenders, kMaxSenders,
+                               kTransitionsDepthPerSender);
     } else {
       dds_qset_history(q_, DDS_HISTORY_KEEP_LAST, 1);
       dds_qset_durability(q_, DDS_DURABILITY_TRANSIENT_LOCAL);
+      dds_qset_resource_limits(q_, kMaxSenders, kMaxSenders, 1);
     }
   }
   ~Qos() { dds_delete_qos(q_); }

@@ -22,14 +22,17 @@ const char* TopicName(Topic topic) {
   return "mndq_unknown";
 }
 
+// Like the DDS topics, keyed by sender: on transitions each sender has `capacity` places in
+// every reader; on the other topics each sender's newest sample is kept.
 struct InprocBus::Channel {
   struct Queue {
     std::deque<Envelope> items;
+    std::map<uint32_t, size_t> per_sender;  // items of each sender (transitions)
   };
   bool keep_all = false;
   size_t capacity = 0;
   absl::Mutex mu;
-  std::optional<Envelope> last ABSL_GUARDED_BY(mu);  // transient-local
+  std::map<uint32_t, Envelope> last ABSL_GUARDED_BY(mu);  // transient-local, per sender
   std::vector<Queue*> readers ABSL_GUARDED_BY(mu);
 };
 
@@ -58,9 +61,9 @@ class InprocWriter : public Writer {
   absl::Status Write(const Envelope& e, absl::Duration timeout) override {
     absl::MutexLock lock(&c_->mu);
     if (c_->keep_all) {
-      auto has_room = [this]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(c_->mu) {
+      auto has_room = [this, &e]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(c_->mu) {
         for (Channel::Queue* q : c_->readers) {
-          if (q->items.size() >= c_->capacity) return false;
+          if (q->per_sender[e.sender] >= c_->capacity) return false;
         }
         return true;
       };
@@ -72,11 +75,14 @@ class InprocWriter : public Writer {
         blocked_time_ += absl::Now() - start;
         if (!room) return absl::DeadlineExceededError("transitions reader full");
       }
-      for (Channel::Queue* q : c_->readers) q->items.push_back(e);
-    } else {
-      c_->last = e;
       for (Channel::Queue* q : c_->readers) {
-        q->items.clear();
+        q->items.push_back(e);
+        ++q->per_sender[e.sender];
+      }
+    } else {
+      c_->last[e.sender] = e;
+      for (Channel::Queue* q : c_->readers) {
+        std::erase_if(q->items, [&e](const Envelope& x) { return x.sender == e.sender; });
         q->items.push_back(e);
       }
     }
@@ -95,7 +101,9 @@ class InprocReader : public Reader {
  public:
   explicit InprocReader(Channel* c) : c_(c) {
     absl::MutexLock lock(&c_->mu);
-    if (!c_->keep_all && c_->last) queue_.items.push_back(*c_->last);
+    if (!c_->keep_all) {
+      for (const auto& [sender, e] : c_->last) queue_.items.push_back(e);
+    }
     c_->readers.push_back(&queue_);
   }
   ~InprocReader() override {
@@ -107,6 +115,7 @@ class InprocReader : public Reader {
     absl::MutexLock lock(&c_->mu);
     int n = 0;
     while (n < max && !queue_.items.empty()) {
+      if (c_->keep_all) --queue_.per_sender[queue_.items.front().sender];
       out->push_back(std::move(queue_.items.front()));
       queue_.items.pop_front();
       ++n;

@@ -16,8 +16,8 @@ namespace mndq {
 // Shared by every InprocTransport that should see each other. Thread-safe.
 class InprocBus {
  public:
-  // Envelopes a transitions reader holds before writers block.
-  explicit InprocBus(size_t transitions_capacity = 64);
+  // Envelopes of one sender a transitions reader holds before that sender's writes block.
+  explicit InprocBus(size_t transitions_capacity = 256);
   ~InprocBus();
 
   struct Channel;

@@ -3,11 +3,12 @@
 // and in-process (common/inproc_transport.h), which the contract tests check alike.
 //
 // Topic semantics, which both implementations keep:
-//   transitions  reliable, keep-all, bounded: a writer blocks while a reader is full
-//                (backpressure), it never drops.
+//   transitions  reliable, keep-all, bounded per sender: a writer blocks while a reader holds
+//                its sender's quota (backpressure), it never drops; one sender cannot take
+//                another's room.
 //   config, tables, stats
-//                reliable, keep-last 1, transient-local: a reader created late still gets
-//                the newest sample; a slow reader sees only the newest.
+//                reliable, keep-last 1 per sender, transient-local: a reader created late
+//                still gets each sender's newest sample; a slow reader sees only the newest.
 // Every topic is partitioned by the run id the transport was made for.
 #ifndef MNDQ_COMMON_TRANSPORT_H_
 #define MNDQ_COMMON_TRANSPORT_H_

@@ -165,6 +165,12 @@ std::string EncodeSnapshot(const AgentTables& tables, const SnapshotInfo& info) 
   s.set_transitions_applied(info.transitions_applied);
   s.set_done(info.done);
   s.set_published_unix_ns(info.published_unix_ns);
+  for (const ActorAck& a : info.acks) {
+    proto::ActorAck* p = s.add_acks();
+    p->set_actor_id(a.actor_id);
+    p->set_incarnation(a.incarnation);
+    p->set_seq(a.seq);
+  }
   s.set_num_states(tables.main.states());
   s.set_num_tables(tables.main.tables());
   s.set_num_actions(tables.main.actions());
@@ -194,6 +200,8 @@ bool DecodeSnapshot(const std::string& payload, AgentTables* tables, SnapshotInf
   info->transitions_applied = s.transitions_applied();
   info->done = s.done();
   info->published_unix_ns = s.published_unix_ns();
+  info->acks.clear();
+  for (const proto::ActorAck& a : s.acks()) info->acks.push_back({a.actor_id(), a.incarnation(), a.seq()});
   return true;
 }
 

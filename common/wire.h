@@ -54,11 +54,18 @@ std::string EncodeBatch(uint32_t actor_id, uint64_t incarnation, uint64_t table_
 bool DecodeBatch(const std::string& payload, const GridMap& map, const Params& params,
                  const TableLayout& layout, DecodedBatch* out, const char** reason);
 
+struct ActorAck {
+  uint32_t actor_id = 0;
+  uint64_t incarnation = 0;
+  uint64_t seq = 0;
+};
+
 struct SnapshotInfo {
   uint64_t version = 0;
   uint64_t transitions_applied = 0;
   bool done = false;
   int64_t published_unix_ns = 0;
+  std::vector<ActorAck> acks;
 };
 
 std::string EncodeSnapshot(const AgentTables& tables, const SnapshotInfo& info);

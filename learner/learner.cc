@@ -95,9 +95,9 @@ void Learner::Ingest(const Envelope& e) {
 absl::Status Learner::Broadcast(bool done) {
   ++version_;
   broadcast_transitions_ = transitions_total_;
-  const std::string payload =
-      EncodeSnapshot(learner_.tables(), {version_, transitions_total_, done,
-                                         absl::ToUnixNanos(absl::Now())});
+  SnapshotInfo info{version_, transitions_total_, done, absl::ToUnixNanos(absl::Now()), {}};
+  for (const auto& [id, a] : actors_) info.acks.push_back({id, a.incarnation, a.last_seq});
+  const std::string payload = EncodeSnapshot(learner_.tables(), info);
   snapshot_bytes_ = payload.size();
   return tables_writer_->Write({options_.run_id, kLearnerSender, ++seq_tables_, payload},
                                kWriteTimeout);
@@ -179,7 +179,9 @@ absl::Status Learner::Run(const std::atomic<bool>& stop) {
     const absl::Time next = std::min({next_broadcast, next_stats, end});
     transitions_reader_->Wait(std::clamp(next - now, absl::ZeroDuration(), absl::Milliseconds(20)));
     inbox.clear();
-    absl::StatusOr<int> n = transitions_reader_->Take(&inbox, 64);
+    // Everything the reader holds: a keyed DDS take returns one sender after another, so a
+    // partial take could leave the same sender behind every time.
+    absl::StatusOr<int> n = transitions_reader_->Take(&inbox, 4096);
     if (!n.ok()) return n.status();
     for (const Envelope& e : inbox) {
       Ingest(e);

@@ -1,5 +1,7 @@
 #include "common/trainer.h"
 
+#include "common/run_files.h"
+
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 
@@ -62,6 +64,19 @@ TEST(TrainerTest, RefusesUnknownAlgorithmsBadParametersAndHugeFlatTables) {
   EXPECT_TRUE(Trainer::Create(*many, Params{}, "mndq", 1).ok());  // layered: 27 tables
   EXPECT_THAT(Trainer::Create(*many, Params{}, "dynaq", 1).status().message(),
               testing::HasSubstr("many.txt: --algo=dynaq needs a table of"));
+}
+
+}  // namespace
+}  // namespace mndq
+
+namespace mndq {
+namespace {
+
+TEST(RunFilesTest, MapHashIsStandardFnv1a64) {
+  // Test vectors of the FNV-1a 64 reference (Fowler, Noll, Vo).
+  EXPECT_EQ(HashHex(""), "cbf29ce484222325");
+  EXPECT_EQ(HashHex("a"), "af63dc4c8601ec8c");
+  EXPECT_EQ(HashHex("foobar"), "85944171f73967e8");
 }
 
 }  // namespace

@@ -110,6 +110,48 @@ TYPED_TEST(TransportContractTest, ASlowReaderBlocksTheWriterInsteadOfLosingData)
   EXPECT_GT((*writer)->blocked_writes(), 0u);
 }
 
+TYPED_TEST(TransportContractTest, ASaturatedReaderServesEverySender) {
+  const std::string run = UniqueRunId("fair");
+  auto reader_side = this->factory_.Make(run);
+  auto reader = reader_side->CreateReader(Topic::kTransitions);
+  ASSERT_TRUE(reader.ok());
+  constexpr int kSenders = 3;
+  std::vector<std::unique_ptr<Transport>> sides;
+  std::vector<std::unique_ptr<Writer>> writers;
+  for (int i = 0; i < kSenders; ++i) {
+    sides.push_back(this->factory_.Make(run));
+    writers.push_back(std::move(*sides.back()->CreateWriter(Topic::kTransitions)));
+  }
+  absl::SleepFor(TypeParam::kDiscovery);
+  std::atomic<bool> stop{false};
+  std::vector<std::thread> threads;
+  for (int i = 0; i < kSenders; ++i) {
+    threads.emplace_back([&, i] {
+      for (uint64_t seq = 1; !stop; ++seq) {
+        Envelope e{run, static_cast<uint32_t>(i), seq, std::string(2000, 'x')};
+        while (!stop && !writers[i]->Write(e, absl::Milliseconds(50)).ok()) {
+        }
+      }
+    });
+  }
+  // The reader is the bottleneck: it takes a little every millisecond.
+  std::vector<int> got(kSenders, 0);
+  const absl::Time end = absl::Now() + absl::Seconds(2);
+  while (absl::Now() < end) {
+    std::vector<Envelope> batch;
+    ASSERT_TRUE((*reader)->Take(&batch, 4).ok());
+    for (const Envelope& e : batch) ++got[e.sender];
+    absl::SleepFor(absl::Milliseconds(1));
+  }
+  stop = true;
+  for (std::thread& t : threads) t.join();
+  const int total = got[0] + got[1] + got[2];
+  ASSERT_GT(total, 100);
+  for (int i = 0; i < kSenders; ++i) {
+    EXPECT_GT(got[i], total / (2 * kSenders)) << "sender " << i << " starved: " << got[i] << " of " << total;
+  }
+}
+
 TYPED_TEST(TransportContractTest, ALateReaderGetsTheNewestTableOnly) {
   const std::string run = UniqueRunId("late");
   auto a = this->factory_.Make(run);
