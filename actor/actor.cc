@@ -138,8 +138,39 @@ bool Actor::PollTables() {
   return swapped;
 }
 
+absl::Status Actor::WaitForLearner(const std::atomic<bool>& stop) {
+  if (transitions_writer_->MatchedReaders() > 0) return absl::OkStatus();
+  const absl::Time since = absl::Now();
+  // Right after joining, discovery of the learner's reader can take a moment: say nothing then.
+  bool said = false;
+  while (transitions_writer_->MatchedReaders() == 0) {
+    if (stop.load()) return absl::OkStatus();
+    const absl::Duration gone = absl::Now() - since;
+    if (!said && gone > absl::Seconds(1)) {
+      LOG(WARNING) << "actor " << options_.actor_id << ": the learner of run " << options_.run_id
+                   << " is gone (nobody reads transitions); waiting up to "
+                   << absl::FormatDuration(options_.orphan_timeout) << " for it";
+      said = true;
+      ++counters_.learner_gone;
+    }
+    if (gone > options_.orphan_timeout) {
+      return absl::UnavailableError(absl::StrCat(
+          "the learner of run ", options_.run_id, " is gone: nobody read transitions for ",
+          absl::FormatDuration(options_.orphan_timeout), " on ", transport_->Describe()));
+    }
+    absl::SleepFor(absl::Milliseconds(100));
+  }
+  if (said) {
+    LOG(INFO) << "actor " << options_.actor_id << ": a learner is back after "
+              << absl::FormatDuration(absl::Now() - since);
+    acked_seq_ = seq_;  // what was in flight went with the old learner
+  }
+  return absl::OkStatus();
+}
+
 absl::Status Actor::Flush(const std::atomic<bool>& stop) {
   if (batch_.empty() && batch_episodes_.empty()) return absl::OkStatus();
+  if (absl::Status s = WaitForLearner(stop); !s.ok()) return s;
   // Flow control: wait while too many of our batches are not yet acknowledged. The learner
   // acknowledges in every snapshot (every broadcast interval), so this caps each actor's share
   // of a saturated learner instead of letting DDS favour one writer over another.
@@ -149,6 +180,7 @@ absl::Status Actor::Flush(const std::atomic<bool>& stop) {
     while (seq_ >= acked_seq_ + options_.max_in_flight && !stop.load() && !done_) {
       tables_reader_->Wait(kPoll);
       PollTables();
+      if (absl::Status s = WaitForLearner(stop); !s.ok()) return s;
     }
     counters_.flow_wait_time += absl::Now() - start;
     if (stop.load() && done_) return absl::OkStatus();
@@ -163,6 +195,7 @@ absl::Status Actor::Flush(const std::atomic<bool>& stop) {
     // The learner is not taking: keep the batch and try again, unless the run is over.
     PollTables();
     if (stop.load() || done_) return absl::OkStatus();
+    if (absl::Status s = WaitForLearner(stop); !s.ok()) return s;
   }
   counters_.transitions_published += batch_.size();
   ++counters_.batches_published;
@@ -195,6 +228,10 @@ absl::Status Actor::Run(const std::atomic<bool>& stop) {
             while (applied_ < sent && !done_ && !stop.load()) {
               tables_reader_->Wait(kPoll);
               PollTables();
+              if (absl::Status s = WaitForLearner(stop); !s.ok()) {
+                error = s;
+                return false;
+              }
             }
           } else {
             if (static_cast<int>(batch_.size()) >= options_.batch_size ||

@@ -32,6 +32,9 @@ struct ActorOptions {
   // Flow control: at most this many batches beyond the learner's last acknowledgement.
   int max_in_flight = 128;
   absl::Duration wait = absl::Seconds(10);  // for the configuration and the first table
+  // When the learner is gone (no reader on the transitions topic), wait this long for one to
+  // come back, then stop with an error.
+  absl::Duration orphan_timeout = absl::Seconds(60);
 };
 
 struct ActorCounters {
@@ -41,6 +44,7 @@ struct ActorCounters {
   uint64_t table_swaps = 0;
   uint64_t write_retries = 0;
   uint64_t flow_waits = 0;             // times it waited for the learner's acknowledgement
+  uint64_t learner_gone = 0;           // times it found no learner and waited for one
   absl::Duration flow_wait_time;
   std::map<std::string, uint64_t> dropped;  // received snapshots and configs that failed
   // From the learner sending a snapshot to this actor swapping it in, in ms (the newest
@@ -69,6 +73,9 @@ class Actor {
   // Takes what the tables topic holds; swaps in a newer valid snapshot. Returns true if it did.
   bool PollTables();
   absl::Status Flush(const std::atomic<bool>& stop);
+  // Returns at once while a learner reads our transitions; otherwise says so, waits for one
+  // (up to orphan_timeout) and fails if none comes.
+  absl::Status WaitForLearner(const std::atomic<bool>& stop);
 
   Transport* transport_;
   ActorOptions options_;

@@ -14,7 +14,8 @@ DEFINE_uint64(seed, 0, "seeds the environment and policy with (seed, actor id); 
 DEFINE_int32(batch_size, 256, "a batch goes out at this many transitions…");
 DEFINE_int32(batch_ms, 20, "…or when its first transition is this old");
 DEFINE_double(wait_s, 10, "give up when no learner answers within this many seconds");
-DEFINE_int32(dds_domain, 0, "DDS domain id");
+DEFINE_double(orphan_timeout_s, 60, "when the learner is gone, wait this long for one, then exit 1");
+DEFINE_int32(dds_domain, 0, "DDS domain id (0 to 232)");
 
 namespace mndq {
 namespace {
@@ -32,6 +33,8 @@ int Main(int argc, char** argv) {
               FLAGS_batch_size, absl::StrCat("must be in [1, ", kMaxBatchTransitions, "]"));
   RequireFlag(FLAGS_batch_ms >= 0, "batch_ms", FLAGS_batch_ms, "must be >= 0");
   RequireFlag(FLAGS_wait_s > 0, "wait_s", FLAGS_wait_s, "must be > 0");
+  RequireFlag(FLAGS_orphan_timeout_s > 0, "orphan_timeout_s", FLAGS_orphan_timeout_s, "must be > 0");
+  if (absl::Status s = ValidateDdsDomain(FLAGS_dds_domain); !s.ok()) ExitBadInput(s);
   const std::atomic<bool>& stop = StopFlag();
   absl::StatusOr<std::unique_ptr<DdsTransport>> transport =
       DdsTransport::Create(FLAGS_dds_domain, FLAGS_run_id);
@@ -46,6 +49,7 @@ int Main(int argc, char** argv) {
   options.batch_size = FLAGS_batch_size;
   options.batch_interval = absl::Milliseconds(FLAGS_batch_ms);
   options.wait = absl::Seconds(FLAGS_wait_s);
+  options.orphan_timeout = absl::Seconds(FLAGS_orphan_timeout_s);
   absl::StatusOr<std::unique_ptr<Actor>> actor = Actor::Connect(transport->get(), options, stop);
   if (!actor.ok()) {
     if (absl::IsCancelled(actor.status())) return 0;

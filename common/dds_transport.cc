@@ -97,6 +97,11 @@ class DdsWriter : public Writer {
   }
   uint64_t blocked_writes() const override { return blocked_writes_; }
   absl::Duration blocked_time() const override { return blocked_time_; }
+  int MatchedReaders() const override {
+    dds_publication_matched_status_t status;
+    if (dds_get_publication_matched_status(w_.get(), &status) != DDS_RETCODE_OK) return 0;
+    return static_cast<int>(status.current_count);
+  }
 
  private:
   Entity w_;
@@ -176,8 +181,15 @@ absl::StatusOr<std::string> UseProjectDdsConfig() {
       "deploy/cyclonedds.xml not found; set CYCLONEDDS_URI to a Cyclone DDS configuration");
 }
 
+absl::Status ValidateDdsDomain(int64_t domain) {
+  if (domain >= 0 && domain <= kMaxDdsDomain) return absl::OkStatus();
+  return absl::InvalidArgumentError(absl::StrCat("--dds_domain=", domain, ": must be in [0, ",
+                                                 kMaxDdsDomain, "] (Cyclone's port mapping)"));
+}
+
 absl::StatusOr<std::unique_ptr<DdsTransport>> DdsTransport::Create(uint32_t domain,
                                                                    const std::string& run_id) {
+  if (absl::Status s = ValidateDdsDomain(domain); !s.ok()) return s;
   if (absl::StatusOr<std::string> config = UseProjectDdsConfig(); !config.ok()) {
     return config.status();
   }

@@ -21,6 +21,10 @@ namespace mndq {
 // Returns the configuration in use (a file URI or the user's setting).
 absl::StatusOr<std::string> UseProjectDdsConfig();
 
+// Largest domain id whose ports fit Cyclone's default port mapping (7400 + 250·domain + …).
+inline constexpr int kMaxDdsDomain = 232;
+absl::Status ValidateDdsDomain(int64_t domain);
+
 class DdsTransport : public Transport {
  public:
   static absl::StatusOr<std::unique_ptr<DdsTransport>> Create(uint32_t domain,

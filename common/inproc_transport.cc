@@ -90,6 +90,10 @@ class InprocWriter : public Writer {
   }
   uint64_t blocked_writes() const override { return blocked_writes_; }
   absl::Duration blocked_time() const override { return blocked_time_; }
+  int MatchedReaders() const override {
+    absl::MutexLock lock(&c_->mu);
+    return static_cast<int>(c_->readers.size());
+  }
 
  private:
   Channel* c_;

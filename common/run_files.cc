@@ -120,10 +120,10 @@ std::string StatsJson(const proto::Stats& s) {
     absl::StrAppendFormat(&out,
                           "%s{\"actor_id\": %d, \"alive\": %s, \"last_seen_s\": %.2f, "
                           "\"policy_lag\": %d, \"transitions\": %d, \"lost\": %d, "
-                          "\"episodes\": %d}",
+                          "\"episodes\": %d, \"processes\": %d}",
                           i ? ", " : "", a.actor_id(), a.alive() ? "true" : "false",
                           a.last_seen_s(), a.policy_lag(), a.transitions(), a.lost(),
-                          a.episodes());
+                          a.episodes(), a.processes());
   }
   out += "]}";
   return out;

@@ -47,12 +47,17 @@ class Writer {
   // Writes that had to wait at least once (backpressure), and the total time spent waiting.
   virtual uint64_t blocked_writes() const = 0;
   virtual absl::Duration blocked_time() const = 0;
+  // Readers of this topic (in this run) the writer is connected to; 0 when, for instance, the
+  // learner is gone (DDS notices a crashed process after its lease).
+  virtual int MatchedReaders() const = 0;
 };
 
 class Reader {
  public:
   virtual ~Reader() = default;
-  // Appends up to `max` received envelopes to `out`; returns how many.
+  // Appends up to `max` received envelopes to `out`; returns how many. DDS returns one
+  // sender's envelopes after another's: a reader that must serve every sender fairly takes
+  // everything it holds.
   virtual absl::StatusOr<int> Take(std::vector<Envelope>* out, int max) = 0;
   // Waits until something can be taken or `timeout` passes; true if something can.
   virtual bool Wait(absl::Duration timeout) = 0;

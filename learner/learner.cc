@@ -55,27 +55,36 @@ void Learner::Ingest(const Envelope& e) {
   }
   if (batch.actor_id != e.sender) return Drop(kDropSender);
   ActorState& a = actors_[e.sender];
-  if (a.incarnations == 0 || batch.incarnation != a.incarnation) {
-    // The first batch of this actor id, or the same id started again: a new incarnation,
-    // whose sequence starts over.
-    if (a.incarnations > 0) {
-      LOG(INFO) << "actor " << e.sender << " restarted (incarnation " << a.incarnations + 1 << ")";
-    }
-    ++a.incarnations;
-    a.incarnation = batch.incarnation;
-    a.last_seq = 0;
+  const absl::Time now = absl::Now();
+  auto [it, first] = a.incarnations.try_emplace(batch.incarnation);
+  Incarnation& inc = it->second;
+  if (first && a.incarnations.size() > 1) {
+    LOG(INFO) << "actor " << e.sender << ": a new process (incarnation " << batch.incarnation
+              << ")";
   }
-  if (e.seq <= a.last_seq) {
+  // Forget processes of this id not heard from for a minute.
+  std::erase_if(a.incarnations, [&](const auto& entry) {
+    return &entry.second != &inc && now - entry.second.last_seen > absl::Minutes(1);
+  });
+  int concurrent = 0;
+  for (const auto& [number, other] : a.incarnations) {
+    concurrent += &other == &inc || now - other.last_seen <= options_.actor_timeout;
+  }
+  if (concurrent > 1) {
+    LOG_EVERY_T(WARNING, 5) << "actor id " << e.sender << " is used by " << concurrent
+                            << " processes at once; give each actor its own --actor_id";
+  }
+  if (e.seq <= inc.last_seq) {
     ++a.duplicates;
     return Drop(kDropDuplicate);
   }
-  if (e.seq > a.last_seq + 1) {
-    a.lost += e.seq - a.last_seq - 1;
-    LOG(WARNING) << "actor " << e.sender << ": " << e.seq - a.last_seq - 1
+  if (e.seq > inc.last_seq + 1) {
+    a.lost += e.seq - inc.last_seq - 1;
+    LOG(WARNING) << "actor " << e.sender << ": " << e.seq - inc.last_seq - 1
                  << " batch(es) missing before seq " << e.seq;
   }
-  a.last_seq = e.seq;
-  a.last_seen = absl::Now();
+  inc.last_seq = e.seq;
+  inc.last_seen = a.last_seen = now;
   ++a.batches;
   a.transitions += batch.transitions.size();
   a.policy_lag = version_ > batch.table_version ? version_ - batch.table_version : 0;
@@ -96,7 +105,9 @@ absl::Status Learner::Broadcast(bool done) {
   ++version_;
   broadcast_transitions_ = transitions_total_;
   SnapshotInfo info{version_, transitions_total_, done, absl::ToUnixNanos(absl::Now()), {}};
-  for (const auto& [id, a] : actors_) info.acks.push_back({id, a.incarnation, a.last_seq});
+  for (const auto& [id, a] : actors_) {
+    for (const auto& [number, inc] : a.incarnations) info.acks.push_back({id, number, inc.last_seq});
+  }
   const std::string payload = EncodeSnapshot(learner_.tables(), info);
   snapshot_bytes_ = payload.size();
   return tables_writer_->Write({options_.run_id, kLearnerSender, ++seq_tables_, payload},
@@ -133,6 +144,11 @@ proto::Stats Learner::MakeStats(absl::Time now) {
     as->set_lost(a.lost);
     as->set_duplicates(a.duplicates);
     as->set_episodes(a.episodes);
+    int processes = 0;
+    for (const auto& [number, inc] : a.incarnations) {
+      processes += now - inc.last_seen <= options_.actor_timeout;
+    }
+    as->set_processes(processes);
     alive += as->alive();
     lost += a.lost;
   }

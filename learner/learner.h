@@ -73,16 +73,19 @@ class Learner {
   uint64_t snapshot_bytes() const { return snapshot_bytes_; }
 
  private:
-  struct ActorState {
+  // One process of an actor id: its sequence numbers are its own.
+  struct Incarnation {
     uint64_t last_seq = 0;
+    absl::Time last_seen;
+  };
+  struct ActorState {
+    std::map<uint64_t, Incarnation> incarnations;  // by the batch's incarnation number
     uint64_t transitions = 0;
     uint64_t batches = 0;
     uint64_t lost = 0;
     uint64_t duplicates = 0;
     uint64_t episodes = 0;
     uint64_t policy_lag = 0;
-    uint64_t incarnation = 0;   // of the newest batch
-    uint64_t incarnations = 0;  // how many were seen
     absl::Time last_seen;
   };
 

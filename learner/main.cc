@@ -21,14 +21,13 @@ DEFINE_int32(stats_interval_ms, 1000, "stats message every this many ms");
 DEFINE_int64(max_episodes, 1000, "the run ends after this many episodes from all actors");
 DEFINE_double(max_seconds, 0, "the run ends after this many seconds; 0: no limit");
 DEFINE_string(out, "", "run folder (default runs/<run_id>)");
-DEFINE_int32(dds_domain, 0, "DDS domain id");
+DEFINE_int32(dds_domain, 0, "DDS domain id (0 to 232)");
 
 namespace mndq {
 namespace {
 
 void Check(const absl::Status& status, const char* what) {
   if (status.ok()) return;
-  LOG(ERROR) << what << ": " << status;
   std::fprintf(stderr, "mndq_learner: %s: %s\n", what, std::string(status.message()).c_str());
   std::exit(1);
 }
@@ -46,6 +45,7 @@ int Main(int argc, char** argv) {
               "must be > 0");
   RequireFlag(FLAGS_max_episodes > 0, "max_episodes", FLAGS_max_episodes, "must be > 0");
   RequireFlag(FLAGS_max_seconds >= 0, "max_seconds", FLAGS_max_seconds, "must be >= 0");
+  if (absl::Status s = ValidateDdsDomain(FLAGS_dds_domain); !s.ok()) ExitBadInput(s);
   const proto::RunConfig config = RunConfigFromFlagsOrExit(
       static_cast<int>(std::min<int64_t>(FLAGS_max_episodes, INT32_MAX)));
   const std::string out = FLAGS_out.empty() ? "runs/" + FLAGS_run_id : FLAGS_out;

@@ -18,7 +18,7 @@ DEFINE_string(run_id, "", "the run to watch");
 DEFINE_bool(json, false, "print each stats message as one JSON object on one line");
 DEFINE_bool(once, false, "print the first stats message and exit");
 DEFINE_double(timeout_s, 10, "give up when no stats come for this many seconds");
-DEFINE_int32(dds_domain, 0, "DDS domain id");
+DEFINE_int32(dds_domain, 0, "DDS domain id (0 to 232)");
 
 namespace mndq {
 namespace {
@@ -57,6 +57,7 @@ int Main(int argc, char** argv) {
   google::InitGoogleLogging(argv[0]);
   if (absl::Status s = ValidateRunId(FLAGS_run_id); !s.ok()) ExitBadInput(s);
   RequireFlag(FLAGS_timeout_s > 0, "timeout_s", FLAGS_timeout_s, "must be > 0");
+  if (absl::Status s = ValidateDdsDomain(FLAGS_dds_domain); !s.ok()) ExitBadInput(s);
   const std::atomic<bool>& stop = StopFlag();
   absl::StatusOr<std::unique_ptr<DdsTransport>> transport =
       DdsTransport::Create(FLAGS_dds_domain, FLAGS_run_id);

@@ -33,7 +33,7 @@ DEFINE_string(out, "", "run folder (default runs/<timestamp>)");
 DEFINE_int32(actors, 0, "0: direct, no transport; N: a learner and N actor threads");
 DEFINE_string(transport, "inproc", "with --actors: inproc or dds (Cyclone DDS on loopback)");
 DEFINE_bool(lockstep, false, "with --actors=1: exchange after every step (reproduces --actors=0)");
-DEFINE_int32(dds_domain, 0, "DDS domain id (--transport=dds)");
+DEFINE_int32(dds_domain, 0, "DDS domain id, 0 to 232 (--transport=dds)");
 
 namespace mndq {
 namespace {
@@ -185,6 +185,7 @@ int Main(int argc, char** argv) {
   google::InitGoogleLogging(argv[0]);
   const proto::RunConfig config = RunConfigFromFlagsOrExit(FLAGS_episodes);
   RequireFlag(FLAGS_actors >= 0, "actors", FLAGS_actors, "must be >= 0");
+  if (absl::Status s = ValidateDdsDomain(FLAGS_dds_domain); !s.ok()) ExitBadInput(s);
   RequireFlag(FLAGS_transport == "inproc" || FLAGS_transport == "dds", "transport",
               FLAGS_transport, "must be inproc or dds");
   if (FLAGS_lockstep && FLAGS_actors != 1) {

@@ -3,6 +3,7 @@
 #include "actor/actor.h"
 
 #include <cmath>
+#include <thread>
 
 #include "common/inproc_transport.h"
 #include "common/run_files.h"
@@ -89,6 +90,42 @@ TEST_F(ActorTest, NeverGoesBackToAnOlderTableAndDropsBadOnes) {
   PublishTable(6, 1.0, /*done=*/true);
   ASSERT_TRUE(a->Run(stop_).ok());  // stops on "done"
   EXPECT_EQ(a->table_version(), 6u);
+}
+
+TEST_F(ActorTest, WhenNobodyReadsTransitionsItWaitsThenSaysTheLearnerIsGone) {
+  PublishConfig();
+  PublishTable(1, 0.0);
+  ActorOptions o;
+  o.run_id = "r";
+  o.batch_size = 1;
+  o.orphan_timeout = absl::Milliseconds(300);
+  auto a = Actor::Connect(&actor_side_, o, stop_);
+  ASSERT_TRUE(a.ok()) << a.status();
+  // No learner reads the transitions topic here.
+  const absl::Status s = (*a)->Run(stop_);
+  EXPECT_TRUE(absl::IsUnavailable(s)) << s;
+  EXPECT_THAT(std::string(s.message()), testing::HasSubstr("the learner of run r is gone"));
+  EXPECT_EQ((*a)->counters().transitions_published, 0u);
+}
+
+TEST_F(ActorTest, PublishesOnlyWhileALearnerReads) {
+  PublishConfig();
+  PublishTable(1, 0.0);
+  auto reader = std::move(*learner_side_.CreateReader(Topic::kTransitions));
+  ActorOptions o;
+  o.run_id = "r";
+  o.batch_size = 8;
+  auto a = Actor::Connect(&actor_side_, o, stop_);
+  ASSERT_TRUE(a.ok());
+  std::thread run([&] { EXPECT_TRUE((*a)->Run(stop_).ok()); });
+  std::vector<Envelope> got;
+  while (got.size() < 5) {
+    reader->Wait(absl::Milliseconds(50));
+    ASSERT_TRUE(reader->Take(&got, 100).ok());
+  }
+  PublishTable(2, 0.0, /*done=*/true);
+  run.join();
+  EXPECT_GE((*a)->counters().transitions_published, 40u);
 }
 
 }  // namespace

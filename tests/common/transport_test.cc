@@ -134,14 +134,17 @@ TYPED_TEST(TransportContractTest, ASaturatedReaderServesEverySender) {
       }
     });
   }
-  // The reader is the bottleneck: it takes a little every millisecond.
+  // The reader is the bottleneck, as a busy learner is: it takes everything there is (a
+  // keyed DDS take returns one sender's samples after another's, so a partial take would
+  // favour the first) and then spends 200 µs on each envelope.
   std::vector<int> got(kSenders, 0);
   const absl::Time end = absl::Now() + absl::Seconds(2);
   while (absl::Now() < end) {
     std::vector<Envelope> batch;
-    ASSERT_TRUE((*reader)->Take(&batch, 4).ok());
+    (*reader)->Wait(absl::Milliseconds(10));
+    ASSERT_TRUE((*reader)->Take(&batch, 100000).ok());
     for (const Envelope& e : batch) ++got[e.sender];
-    absl::SleepFor(absl::Milliseconds(1));
+    absl::SleepFor(absl::Microseconds(200) * static_cast<double>(batch.size()));
   }
   stop = true;
   for (std::thread& t : threads) t.join();

@@ -175,6 +175,19 @@ TEST_F(IngestTest, AnActorThatRestartsStartsANewSequence) {
   EXPECT_TRUE(learner_->dropped().empty());
 }
 
+TEST_F(IngestTest, TwoProcessesWithOneActorIdKeepTheirOwnSequences) {
+  for (uint64_t seq = 1; seq <= 5; ++seq) {
+    learner_->Ingest(Batch(1, seq, {Step()}, {}, 100));
+    learner_->Ingest(Batch(1, seq, {Step()}, {}, 200));
+  }
+  EXPECT_EQ(learner_->transitions_total(), 10u);
+  const proto::Stats s = learner_->MakeStats(absl::Now());
+  EXPECT_EQ(s.lost_total(), 0u);
+  EXPECT_TRUE(learner_->dropped().empty());
+  ASSERT_EQ(s.actors_size(), 1);
+  EXPECT_EQ(s.actors(0).processes(), 2u);
+}
+
 TEST_F(IngestTest, EpisodesAreLoggedWithTheirActor) {
   EpisodeSummary s;
   s.reward = 2;
