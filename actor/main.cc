@@ -62,7 +62,8 @@ int Main(int argc, char** argv) {
             << "), table version " << (*actor)->table_version();
   const absl::Status s = (*actor)->Run(stop);
   const ActorCounters& c = (*actor)->counters();
-  LOG(INFO) << "actor " << FLAGS_actor_id << " stopped" << (stop.load() ? " (signal)" : " (run done)")
+  LOG(INFO) << "actor " << FLAGS_actor_id << " stopped"
+            << (!s.ok() ? " (error)" : stop.load() ? " (signal)" : " (run done)")
             << ": " << c.episodes << " episodes, " << c.transitions_published << " transitions in "
             << c.batches_published << " batches, " << c.table_swaps << " table swaps, "
             << c.write_retries << " blocked writes, " << c.flow_waits << " flow-control waits ("

@@ -6,6 +6,7 @@
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "absl/strings/str_cat.h"
 #include "gflags/gflags.h"
 
@@ -45,10 +46,11 @@ void PrintHelp(const std::string& usage) {
                       absl::StrContains(f.filename, "actor/") ||
                       absl::StrContains(f.filename, "common/");
     if (!ours) continue;
+    std::string shown = f.default_value;
+    if (f.type == "string") shown = "\"" + shown + "\"";
+    if (f.type == "double") shown = absl::StrFormat("%g", std::stod(f.default_value));
     std::printf("  --%s (%s, default %s)\n      %s\n", f.name.c_str(), f.type.c_str(),
-                f.type == "string" ? ("\"" + f.default_value + "\"").c_str()
-                                   : f.default_value.c_str(),
-                f.description.c_str());
+                shown.c_str(), f.description.c_str());
   }
 }
 

@@ -9,6 +9,7 @@
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/match.h"
 #include "absl/strings/str_split.h"
 
 namespace mndq {
@@ -56,9 +57,13 @@ absl::StatusOr<GridMap> ParseMap(absl::string_view text, absl::string_view sourc
   std::vector<int> row_lines;  // 1-based file line of each row
 
   int line_no = 0;
+  if (absl::StartsWith(text, "\xEF\xBB\xBF")) text.remove_prefix(3);  // a UTF-8 byte-order mark
   for (absl::string_view line : absl::StrSplit(text, '\n')) {
     ++line_no;
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    // Trailing white space (and a CR) is not part of the map.
+    while (!line.empty() && (line.back() == '\r' || line.back() == ' ' || line.back() == '\t')) {
+      line.remove_suffix(1);
+    }
     if (!line.empty() && line.front() == ';') continue;
     if (line.find_first_not_of(" \t") == absl::string_view::npos) continue;
     if (!rows.empty() && line.size() != rows.front().size()) {

@@ -51,6 +51,7 @@ Params ParamsFromFlags() {
 proto::RunConfig RunConfigFromFlagsOrExit(int episodes) {
   RequireFlag(episodes >= 0, "episodes", episodes, "must be >= 0");
   RequireFlag(FLAGS_eval_episodes >= 0, "eval_episodes", FLAGS_eval_episodes, "must be >= 0");
+  if (FLAGS_map.empty()) ExitBadInput(absl::InvalidArgumentError("--map is empty: give a map file"));
   absl::StatusOr<std::string> text = ReadFile(FLAGS_map);
   if (!text.ok()) {
     ExitBadInput(absl::InvalidArgumentError(absl::StrCat("--map: ", text.status().message())));

@@ -48,6 +48,7 @@ bool AllFinite(const google::protobuf::RepeatedField<double>& values) {
 }  // namespace
 
 absl::Status ValidateRunId(absl::string_view run_id) {
+  if (run_id.empty()) return absl::InvalidArgumentError("--run_id is required");
   bool ok = !run_id.empty() && run_id.size() <= 64 && run_id[0] != '.';
   for (char c : run_id) {
     ok &= (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' ||

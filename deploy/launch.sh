@@ -19,10 +19,13 @@ for arg in "$@"; do
     --actors=*) actors="${arg#*=}" ;;
     --follow) follow=1 ;;
     --out=*) echo "launch.sh: --out is runs/<run_id>; do not pass it" >&2; exit 2 ;;
-    -h|--help) sed -n '2,11p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,/^set -euo/p' "$0" | sed '$d' | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) learner_flags+=("$arg") ;;
   esac
 done
+if [[ -z "$run_id" ]]; then
+  echo "launch.sh: --run_id is required (see --help)" >&2; exit 2
+fi
 if [[ ! "$run_id" =~ ^[A-Za-z0-9_-][A-Za-z0-9._-]{0,63}$ ]]; then
   echo "launch.sh: --run_id=$run_id: give 1-64 characters of A-Z a-z 0-9 . _ -" >&2; exit 2
 fi
@@ -46,6 +49,12 @@ if [[ -f $dir/pids ]]; then
     fi
   done < "$dir/pids"
 fi
+if [[ -e $dir/episodes.csv || -e $dir/stats.csv || -e $dir/logs ]]; then
+  # An earlier run of this id: keep it, under another name.
+  old="$dir.$(date +%Y%m%d-%H%M%S)"
+  mv "$dir" "$old"
+  echo "launch.sh: $dir held an earlier run; moved it to $old"
+fi
 mkdir -p "$dir/logs"
 : > "$dir/pids"
 
@@ -65,6 +74,18 @@ for ((i = 0; i < actors; i++)); do
     > "$dir/logs/actor_$i.log" 2>&1 < /dev/null &
   echo "actor_$i $!" >> "$dir/pids"
 done
+
+# A bad flag in ACTOR_FLAGS shows at once: the actors exit with code 2.
+sleep 0.3
+while read -r name pid; do
+  [[ $name == learner ]] && continue
+  if ! kill -0 "$pid" 2>/dev/null; then
+    echo "launch.sh: $name exited at once:" >&2
+    cat "$dir/logs/$name.log" >&2
+    while read -r _ other; do kill -TERM "$other" 2>/dev/null; done < "$dir/pids"
+    exit 2
+  fi
+done < "$dir/pids"
 
 echo "run $run_id: learner and $actors actor(s) started; logs in $dir/logs/, pids in $dir/pids"
 echo "  watch:  $bin/mndq_monitor --run_id=$run_id"

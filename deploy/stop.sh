@@ -8,8 +8,13 @@
 set -uo pipefail
 cd "$(dirname "$0")/.."
 runs=${MNDQ_RUNS_DIR:-runs}  # where run folders go
-run_id=${1:-}
-if [[ -z "$run_id" || ! -f $runs/$run_id/pids ]]; then
+if [[ $# -ne 1 || $1 == -h || $1 == --help ]]; then
+  sed -n '2,/^set -uo/p' "$0" | sed '$d' | sed 's/^# \{0,1\}//'
+  [[ $# -eq 1 ]] && exit 0
+  exit 2
+fi
+run_id=$1
+if [[ ! -f $runs/$run_id/pids ]]; then
   echo "stop.sh: no run '$run_id' (no $runs/$run_id/pids)" >&2; exit 2
 fi
 

@@ -46,8 +46,10 @@ int Main(int argc, char** argv) {
   RequireFlag(FLAGS_max_episodes > 0, "max_episodes", FLAGS_max_episodes, "must be > 0");
   RequireFlag(FLAGS_max_seconds >= 0, "max_seconds", FLAGS_max_seconds, "must be >= 0");
   if (absl::Status s = ValidateDdsDomain(FLAGS_dds_domain); !s.ok()) ExitBadInput(s);
-  const proto::RunConfig config = RunConfigFromFlagsOrExit(
+  proto::RunConfig config = RunConfigFromFlagsOrExit(
       static_cast<int>(std::min<int64_t>(FLAGS_max_episodes, INT32_MAX)));
+  config.set_transport("dds");
+  config.set_max_seconds(FLAGS_max_seconds);
   const std::string out = FLAGS_out.empty() ? "runs/" + FLAGS_run_id : FLAGS_out;
   std::error_code ec;
   std::filesystem::create_directories(out, ec);

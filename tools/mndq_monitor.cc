@@ -76,8 +76,8 @@ int Main(int argc, char** argv) {
   std::vector<Envelope> got;
   while (!stop.load()) {
     if (absl::Now() - last > absl::Seconds(FLAGS_timeout_s)) {
-      std::fprintf(stderr, "mndq_monitor: no stats for run %s within %g s on %s\n",
-                   FLAGS_run_id.c_str(), FLAGS_timeout_s, (*transport)->Describe().c_str());
+      std::fprintf(stderr, "mndq_monitor: no stats within %g s on %s\n", FLAGS_timeout_s,
+                   (*transport)->Describe().c_str());
       return 1;
     }
     (*reader)->Wait(absl::Milliseconds(100));

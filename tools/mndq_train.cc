@@ -38,11 +38,14 @@ DEFINE_int32(dds_domain, 0, "DDS domain id, 0 to 232 (--transport=dds)");
 namespace mndq {
 namespace {
 
+// runs/<timestamp>, or runs/<timestamp>-2, -3 … when a run of the same second has it.
 std::string DefaultRunFolder() {
   const std::time_t now = std::time(nullptr);
   char stamp[32];
   std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
-  return absl::StrCat("runs/", stamp);
+  std::string folder = absl::StrCat("runs/", stamp);
+  for (int n = 2; std::filesystem::exists(folder); ++n) folder = absl::StrCat("runs/", stamp, "-", n);
+  return folder;
 }
 
 void Check(const absl::Status& status) {
@@ -166,9 +169,10 @@ TrainResult TrainDistributed(const proto::RunConfig& config, const std::atomic<b
   for (uint64_t p : actor_published) published += p;
   const proto::Stats last = (*learner)->stats_log().back();
   r.extra = absl::StrFormat(
-      "%s: %d actors, %d transitions published, %d applied, table version %d, "
+      "%s: %d actor%s, %d transitions published, %d applied, table version %d, "
       "%d dropped, %d lost\n",
-      FLAGS_transport == "inproc" ? "in-process" : "Cyclone DDS", FLAGS_actors, published,
+      FLAGS_transport == "inproc" ? "in-process" : "Cyclone DDS", FLAGS_actors,
+      FLAGS_actors == 1 ? "" : "s", published,
       (*learner)->transitions_total(), (*learner)->table_version(), last.dropped_total(),
       last.lost_total());
   r.eval = (*learner)->setup().Evaluate((*learner)->tables(), config.seed(),
@@ -183,16 +187,22 @@ int Main(int argc, char** argv) {
                    "trains MNDQ (or a variant) on a map in one process.\n"
                    "  mndq_train --map=deploy/maps/scene2_20x20.txt [--algo=mndq] [flags]");
   google::InitGoogleLogging(argv[0]);
-  const proto::RunConfig config = RunConfigFromFlagsOrExit(FLAGS_episodes);
+  proto::RunConfig config = RunConfigFromFlagsOrExit(FLAGS_episodes);
   RequireFlag(FLAGS_actors >= 0, "actors", FLAGS_actors, "must be >= 0");
   if (absl::Status s = ValidateDdsDomain(FLAGS_dds_domain); !s.ok()) ExitBadInput(s);
   RequireFlag(FLAGS_transport == "inproc" || FLAGS_transport == "dds", "transport",
               FLAGS_transport, "must be inproc or dds");
+  if (FLAGS_actors == 0 && !google::GetCommandLineFlagInfoOrDie("transport").is_default) {
+    ExitBadInput(absl::InvalidArgumentError("--transport needs --actors=N (N >= 1)"));
+  }
   if (FLAGS_lockstep && FLAGS_actors != 1) {
     ExitBadInput(absl::InvalidArgumentError(
         absl::StrCat("--lockstep needs --actors=1 (got --actors=", FLAGS_actors, ")")));
   }
 
+  config.set_actors(FLAGS_actors);
+  config.set_transport(FLAGS_actors == 0 ? "none" : FLAGS_transport);
+  config.set_lockstep(FLAGS_lockstep);
   const std::string out = FLAGS_out.empty() ? DefaultRunFolder() : FLAGS_out;
   std::error_code ec;
   std::filesystem::create_directories(out, ec);

@@ -6,6 +6,8 @@
 # and the learner's peak RSS.
 #
 #   tools/throughput.sh [--actors=2] [--seconds=10] [learner flags...]
+#
+# Stats come every 500 ms, so a 10 s run gives about 19 intervals after the first second.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 actors=2 seconds=10 flags=()
@@ -13,10 +15,12 @@ for arg in "$@"; do
   case "$arg" in
     --actors=*) actors="${arg#*=}" ;;
     --seconds=*) seconds="${arg#*=}" ;;
+    -h|--help) sed -n '2,/^set -euo/p' "$0" | sed '$d' | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) flags+=("$arg") ;;
   esac
 done
-export MNDQ_RUNS_DIR=${MNDQ_RUNS_DIR:-$(mktemp -d)}
+export MNDQ_RUNS_DIR=$(mktemp -d)
+trap 'rm -rf "$MNDQ_RUNS_DIR"' EXIT
 run="throughput-$$"
 dir=$MNDQ_RUNS_DIR/$run
 deploy/launch.sh --run_id="$run" --actors="$actors" --max_episodes=2000000000 \
@@ -41,4 +45,3 @@ for f in "$dir"/logs/actor_*.log; do
   a=$(basename "$f" .log)
   grep -ho 'table latency.*' "$f" | sed "s/^/$a: /" || true
 done
-rm -rf "$dir"

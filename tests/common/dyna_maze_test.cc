@@ -70,7 +70,9 @@ TEST(DynaMazeTest, MorePlanningLearnsFasterAsInFigure8_2) {
     std::printf("n=%2d: first episode median %.0f steps; median episodes to within 2 steps of "
                 "optimal %.1f; seeds reaching 14 steps within %d episodes: %d/%d\n",
                 n, Median(first), medians.back(), kEpisodes, optimal_within_50, kSeeds);
-    if (n == 50) EXPECT_GE(optimal_within_50, kSeeds / 2);
+    if (n == 50) {
+      EXPECT_GE(optimal_within_50, kSeeds / 2);
+    }
   }
   EXPECT_GT(medians[0], medians[1]);
   EXPECT_GT(medians[1], medians[2]);
