@@ -11,6 +11,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_split.h"
+#include "glog/logging.h"
 
 namespace mndq {
 namespace {
@@ -60,12 +61,19 @@ absl::StatusOr<GridMap> ParseMap(absl::string_view text, absl::string_view sourc
   if (absl::StartsWith(text, "\xEF\xBB\xBF")) text.remove_prefix(3);  // a UTF-8 byte-order mark
   for (absl::string_view line : absl::StrSplit(text, '\n')) {
     ++line_no;
-    // Trailing white space (and a CR) is not part of the map.
-    while (!line.empty() && (line.back() == '\r' || line.back() == ' ' || line.back() == '\t')) {
-      line.remove_suffix(1);
-    }
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
     if (!line.empty() && line.front() == ';') continue;
     if (line.find_first_not_of(" \t") == absl::string_view::npos) continue;
+    // Characters first: a stray one (a trailing blank, say) is named where it stands.
+    const size_t bad = line.find_first_not_of("#.REPabcdefghijklmnopqrstuvwxyz");
+    if (bad != absl::string_view::npos) {
+      const char ch = line[bad];
+      std::string shown = (ch >= 0x20 && ch < 0x7f) ? absl::StrCat("'", std::string(1, ch), "'")
+                                                     : absl::StrCat("byte ", int(uint8_t(ch)));
+      return Error(source, line_no, static_cast<int>(bad) + 1,
+                   absl::StrCat("unknown character ", shown,
+                                " (expected # . R E P or a target a-z)"));
+    }
     if (!rows.empty() && line.size() != rows.front().size()) {
       const int column = static_cast<int>(std::min(line.size(), rows.front().size())) + 1;
       return Error(source, line_no, column,
@@ -114,11 +122,7 @@ absl::StatusOr<GridMap> ParseMap(absl::string_view text, absl::string_view sourc
       } else if (ch >= 'a' && ch <= 'z') {
         placed = place(targets[ch - 'a'], here, absl::StrCat("target '", std::string(1, ch), "'"));
       } else {
-        std::string shown = (ch >= 0x20 && ch < 0x7f) ? absl::StrCat("'", std::string(1, ch), "'")
-                                                       : absl::StrCat("byte ", int(uint8_t(ch)));
-        return Error(source, here.line, here.column,
-                     absl::StrCat("unknown character ", shown,
-                                  " (expected # . R E P or a target a-z)"));
+        LOG(FATAL) << "unknown character passed the first check: " << int(ch);
       }
       if (!placed.ok()) return placed;
     }

@@ -36,7 +36,7 @@ class ActorTest : public testing::Test {
     AgentTables t(setup_->layout());
     t.main.values()[0] = value;
     ASSERT_TRUE(tables_writer_->Write({"r", kLearnerSender, version,
-                                       EncodeSnapshot(t, {version, 0, done})},
+                                       EncodeSnapshot(t, {version, 0, done, 0, {}})},
                                       absl::Seconds(1)).ok());
   }
   std::unique_ptr<Actor> Connect() {
@@ -84,7 +84,7 @@ TEST_F(ActorTest, NeverGoesBackToAnOlderTableAndDropsBadOnes) {
   PublishTable(3, 9.0);  // older: refused
   AgentTables nan(setup_->layout());
   nan.main.values()[1] = std::nan("");
-  ASSERT_TRUE(tables_writer_->Write({"r", kLearnerSender, 9, EncodeSnapshot(nan, {9, 0, false})},
+  ASSERT_TRUE(tables_writer_->Write({"r", kLearnerSender, 9, EncodeSnapshot(nan, {9, 0, false, 0, {}})},
                                     absl::Seconds(1)).ok());
   ASSERT_TRUE(tables_writer_->Write({"r", kLearnerSender, 10, "not a snapshot"}, absl::Seconds(1)).ok());
   PublishTable(6, 1.0, /*done=*/true);

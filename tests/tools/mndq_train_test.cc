@@ -121,7 +121,7 @@ INSTANTIATE_TEST_SUITE_P(
     Flags, MndqTrainBadInputTest,
     testing::Values(
         BadInput{"--map=/nonexistent/map.txt", "/nonexistent/map.txt: cannot open file"},
-        BadInput{"--map=" MNDQ_SOURCE_DIR "/CMakeLists.txt", "CMakeLists.txt:2:30: ragged row"},
+        BadInput{"--map=" MNDQ_SOURCE_DIR "/CMakeLists.txt", "CMakeLists.txt:1:6: unknown character '_'"},
         BadInput{kMap + " --algo=sarsa", "--algo=sarsa: unknown algorithm"},
         BadInput{kMap + " --alpha=0", "--alpha=0: must be in (0, 1]"},
         BadInput{kMap + " --alpha=1.5", "--alpha=1.5: must be in (0, 1]"},
