@@ -35,6 +35,9 @@ class DynaLearner {
   const AgentTables& tables() const { return tables_; }
   AgentTables& mutable_tables() { return tables_; }
   const Model& model() const { return model_; }
+  Model& mutable_model() { return model_; }
+  Rng& planning_rng() { return rng_; }
+  void set_planning_updates(uint64_t n) { planning_updates_ = n; }
   int planning_steps() const { return planning_steps_; }
   uint64_t planning_updates() const { return planning_updates_; }
 

@@ -27,6 +27,22 @@ void Model::Insert(const Transition& t) {
                           static_cast<int16_t>(t.next_risk), t.next_mask};
 }
 
+bool Model::Restore(std::vector<Entry> entries) {
+  std::vector<int32_t> index(index_.size(), -1);
+  for (size_t i = 0; i < entries.size(); ++i) {
+    const Entry& e = entries[i];
+    if (e.key < 0 || static_cast<size_t>(e.key) >= index.size() || index[e.key] >= 0 ||
+        e.actions_seen == 0 || e.actions_seen >> layout_.num_actions != 0 || e.layer < 0 ||
+        e.layer >= layout_.NumTables()) {
+      return false;
+    }
+    index[e.key] = static_cast<int32_t>(i);
+  }
+  index_ = std::move(index);
+  entries_ = std::move(entries);
+  return true;
+}
+
 int Model::Entry::RandomObservedAction(Rng& rng) const {
   uint32_t bits = actions_seen;
   int pick = static_cast<int>(rng.UniformInt(std::popcount(bits)));

@@ -52,6 +52,11 @@ class Model {
     const int32_t i = index_[static_cast<size_t>(state) * layout_.num_risk_states + risk];
     return i < 0 ? nullptr : &entries_[i];
   }
+  // All entries, in insertion order (checkpoints), and putting them back.
+  const std::vector<Entry>& entries() const { return entries_; }
+  // False (the model unchanged) when an entry does not fit the layout.
+  bool Restore(std::vector<Entry> entries);
+
   int KeyState(int key) const { return key / layout_.num_risk_states; }
   int KeyRisk(int key) const { return key % layout_.num_risk_states; }
 

@@ -7,6 +7,7 @@
 #ifndef MNDQ_COMMON_RANDOM_H_
 #define MNDQ_COMMON_RANDOM_H_
 
+#include <array>
 #include <cstdint>
 #include <random>
 
@@ -32,6 +33,12 @@ class Rng {
     seq.generate(words, words + 8);
     for (int i = 0; i < 4; ++i) s_[i] = (uint64_t{words[2 * i]} << 32) | words[2 * i + 1];
     if ((s_[0] | s_[1] | s_[2] | s_[3]) == 0) s_[0] = 1;  // the one state xoshiro must avoid
+  }
+
+  // The whole state, for checkpoints: SetState(GetState()) continues the same sequence.
+  std::array<uint64_t, 4> GetState() const { return {s_[0], s_[1], s_[2], s_[3]}; }
+  void SetState(const std::array<uint64_t, 4>& s) {
+    for (int i = 0; i < 4; ++i) s_[i] = s[i];
   }
 
   uint64_t Next() {

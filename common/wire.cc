@@ -7,13 +7,26 @@
 namespace mndq {
 namespace {
 
+bool Fail(const char** reason, const char* why) {
+  *reason = why;
+  return false;
+}
+
+bool AllFinite(const google::protobuf::RepeatedField<double>& values) {
+  for (double v : values) {
+    if (!std::isfinite(v)) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
 constexpr uint32_t kBump = 1u << 0;
 constexpr uint32_t kCaught = 1u << 1;
 constexpr uint32_t kCollected = 1u << 2;
 constexpr uint32_t kEnteredExit = 1u << 3;
 constexpr uint32_t kSuccess = 1u << 4;
 constexpr uint32_t kTimeout = 1u << 5;
-constexpr uint32_t kAllEventBits = (1u << 6) - 1;
 
 uint32_t PackEvents(const StepEvents& e) {
   return (e.bump ? kBump : 0) | (e.caught ? kCaught : 0) | (e.collected ? kCollected : 0) |
@@ -32,20 +45,6 @@ StepEvents UnpackEvents(uint32_t bits, int entered_target) {
   e.entered_target = static_cast<int8_t>(entered_target);
   return e;
 }
-
-bool Fail(const char** reason, const char* why) {
-  *reason = why;
-  return false;
-}
-
-bool AllFinite(const google::protobuf::RepeatedField<double>& values) {
-  for (double v : values) {
-    if (!std::isfinite(v)) return false;
-  }
-  return true;
-}
-
-}  // namespace
 
 absl::Status ValidateRunId(absl::string_view run_id) {
   if (run_id.empty()) return absl::InvalidArgumentError("--run_id is required");

@@ -39,6 +39,11 @@ inline constexpr char kDropStale[] = "stale";          // a table older than the
 // A run id names a DDS partition and a folder: 1–64 of [A-Za-z0-9._-], not starting with '.'.
 absl::Status ValidateRunId(absl::string_view run_id);
 
+// A step's events as the bits of TransitionBatch.event_bits (proto/README.md), and back.
+inline constexpr uint32_t kAllEventBits = (1u << 6) - 1;
+uint32_t PackEvents(const StepEvents& events);
+StepEvents UnpackEvents(uint32_t bits, int entered_target);
+
 struct DecodedBatch {
   uint32_t actor_id = 0;
   uint64_t incarnation = 0;

@@ -3,8 +3,11 @@
 # over Cyclone DDS (deploy/cyclonedds.xml: loopback only, unless CYCLONEDDS_URI is set).
 #
 #   deploy/launch.sh --run_id=X --actors=N [--follow] [learner flags...]
+#   deploy/launch.sh --resume=runs/X --actors=N [--follow]
 #
-# The learner's run folder is runs/X/ (its --out); logs go to runs/X/logs/, pids to
+# --resume goes on with the run whose checkpoint.pb is in that folder (the run id is the
+# folder's name; the learner needs no other flag). The learner's run folder is runs/X/ (its
+# --out); logs go to runs/X/logs/, pids to
 # runs/X/pids (MNDQ_RUNS_DIR replaces runs/). --follow shows the live monitor until the run ends, then the learner's summary.
 # ACTOR_FLAGS (environment) adds flags to every actor, e.g. ACTOR_FLAGS="--batch_size=512".
 # Stop a run with deploy/stop.sh X.
@@ -12,17 +15,25 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 runs=${MNDQ_RUNS_DIR:-runs}  # where run folders go
 
-run_id="" actors="" follow=0 learner_flags=()
+run_id="" actors="" follow=0 resume="" learner_flags=()
 for arg in "$@"; do
   case "$arg" in
     --run_id=*) run_id="${arg#*=}" ;;
     --actors=*) actors="${arg#*=}" ;;
     --follow) follow=1 ;;
+    --resume=*) resume="${arg#*=}" ;;
     --out=*) echo "launch.sh: --out is runs/<run_id>; do not pass it" >&2; exit 2 ;;
     -h|--help) sed -n '2,/^set -euo/p' "$0" | sed '$d' | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) learner_flags+=("$arg") ;;
   esac
 done
+if [[ -n "$resume" ]]; then
+  if [[ ! -f $resume/checkpoint.pb ]]; then
+    echo "launch.sh: --resume=$resume: no checkpoint.pb there" >&2; exit 2
+  fi
+  [[ -z "$run_id" ]] && run_id=$(basename "$resume")
+  runs=$(dirname "$resume")
+fi
 if [[ -z "$run_id" ]]; then
   echo "launch.sh: --run_id is required (see --help)" >&2; exit 2
 fi
@@ -49,7 +60,7 @@ if [[ -f $dir/pids ]]; then
     fi
   done < "$dir/pids"
 fi
-if [[ -e $dir/episodes.csv || -e $dir/stats.csv || -e $dir/logs ]]; then
+if [[ -z "$resume" ]] && [[ -e $dir/episodes.csv || -e $dir/stats.csv || -e $dir/logs ]]; then
   # An earlier run of this id: keep it, under another name.
   old="$dir.$(date +%Y%m%d-%H%M%S)"
   mv "$dir" "$old"
@@ -59,8 +70,13 @@ mkdir -p "$dir/logs"
 : > "$dir/pids"
 
 # Each process in its own session: a Ctrl-C in this terminal does not reach it; stop.sh does.
-setsid "$bin/mndq_learner" --run_id="$run_id" --out="$dir" "${learner_flags[@]}" \
-  > "$dir/logs/learner.log" 2>&1 < /dev/null &
+if [[ -n "$resume" ]]; then
+  learner_flags+=("--resume=$dir")
+  echo "--- resumed $(date)" >> "$dir/logs/learner.log"
+else
+  learner_flags+=("--run_id=$run_id" "--out=$dir")
+fi
+setsid "$bin/mndq_learner" "${learner_flags[@]}" >> "$dir/logs/learner.log" 2>&1 < /dev/null &
 echo "learner $!" >> "$dir/pids"
 sleep 0.3
 if ! kill -0 "$(awk '$1=="learner"{print $2}' "$dir/pids")" 2>/dev/null; then
@@ -71,7 +87,7 @@ fi
 for ((i = 0; i < actors; i++)); do
   # shellcheck disable=SC2086
   setsid "$bin/mndq_actor" --run_id="$run_id" --actor_id="$i" ${ACTOR_FLAGS:-} \
-    > "$dir/logs/actor_$i.log" 2>&1 < /dev/null &
+    >> "$dir/logs/actor_$i.log" 2>&1 < /dev/null &
   echo "actor_$i $!" >> "$dir/pids"
 done
 

@@ -1,6 +1,6 @@
 mndq_cc_library(NAME mndq_learner_lib
-  SRCS learner.cc
-  DEPS mndq_common mndq_transport glog::glog absl::time)
+  SRCS learner.cc checkpoint.cc
+  DEPS mndq_common mndq_run_files mndq_transport glog::glog absl::time)
 
 add_executable(mndq_learner main.cc)
 target_link_libraries(mndq_learner PRIVATE

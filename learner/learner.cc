@@ -1,7 +1,10 @@
 #include "learner/learner.h"
 
+#include <bit>
+
 #include "absl/strings/str_cat.h"
 #include "common/wire.h"
+#include "learner/checkpoint.h"
 #include "glog/logging.h"
 
 namespace mndq {
@@ -41,6 +44,132 @@ Learner::Learner(const proto::RunConfig& config, std::unique_ptr<RunSetup> setup
       learner_(setup_->variant(), setup_->params(), setup_->risk_states(), setup_->layout(),
                Rng(config.seed(), Rng::kLearnerOwner, Stream::kPlanning)) {
   start_ = last_stats_time_ = absl::Now();
+}
+
+proto::Checkpoint Learner::MakeCheckpoint() const {
+  proto::Checkpoint c;
+  c.set_schema(kWireSchema);
+  *c.mutable_config() = config_;
+  c.mutable_tables()->ParseFromString(EncodeSnapshot(
+      learner_.tables(), {version_, transitions_total_, false, 0, {}}));
+  for (const Model::Entry& e : learner_.model().entries()) {
+    proto::ModelEntry* m = c.add_model();
+    m->set_key(e.key);
+    m->set_actions_seen(e.actions_seen);
+    m->set_layer(e.layer);
+    for (int a = 0; a < 5; ++a) {
+      if (!(e.actions_seen >> a & 1u)) continue;
+      const Model::Outcome& o = e.outcomes[a];
+      m->add_next_cell(o.next_cell);
+      m->add_next_risk(o.next_risk);
+      m->add_next_mask(o.next_mask);
+      m->add_event_bits(PackEvents(o.events));
+      m->add_entered_target(o.events.entered_target);
+    }
+  }
+  for (uint64_t word : const_cast<DynaLearner&>(learner_).planning_rng().GetState()) {
+    c.add_planning_rng(word);
+  }
+  c.set_planning_updates(learner_.planning_updates());
+  c.set_transitions_total(transitions_total_);
+  for (const EpisodeLogRow& row : episodes_) {
+    proto::EpisodeRecord* r = c.add_episodes();
+    r->set_reward(row.summary.reward);
+    r->set_steps(row.summary.steps);
+    r->set_collisions(row.summary.collisions);
+    r->set_targets(row.summary.targets);
+    r->set_success(row.summary.success);
+    c.add_episode_actors(row.actor);
+  }
+  for (const auto& [id, a] : actors_) {
+    for (const auto& [number, inc] : a.incarnations) {
+      proto::ActorAck* ack = c.add_actors();
+      ack->set_actor_id(id);
+      ack->set_incarnation(number);
+      ack->set_seq(inc.last_seq);
+    }
+  }
+  c.set_written_unix_ns(absl::ToUnixNanos(absl::Now()));
+  c.set_run_id(options_.run_id);
+  return c;
+}
+
+absl::Status Learner::WriteCheckpoint() const {
+  if (options_.checkpoint_path.empty()) return absl::OkStatus();
+  return WriteFileAtomically(options_.checkpoint_path, EncodeCheckpointFile(MakeCheckpoint()));
+}
+
+absl::StatusOr<std::unique_ptr<Learner>> Learner::Resume(const proto::Checkpoint& c,
+                                                         Transport* transport,
+                                                         const LearnerOptions& options) {
+  absl::StatusOr<std::unique_ptr<Learner>> made = Create(c.config(), transport, options);
+  if (!made.ok()) return made.status();
+  Learner& l = **made;
+  auto refuse = [](absl::string_view why) {
+    return absl::InvalidArgumentError(absl::StrCat("checkpoint does not fit its configuration: ", why));
+  };
+  SnapshotInfo info;
+  const char* reason = nullptr;
+  if (!DecodeSnapshot(c.tables().SerializeAsString(), &l.learner_.mutable_tables(), &info,
+                      &reason)) {
+    return refuse(absl::StrCat("tables: ", reason));
+  }
+  const TableLayout& layout = l.setup_->layout();
+  std::vector<Model::Entry> entries;
+  entries.reserve(c.model_size());
+  for (const proto::ModelEntry& m : c.model()) {
+    Model::Entry e;
+    e.key = m.key();
+    e.actions_seen = static_cast<uint8_t>(m.actions_seen());
+    e.layer = static_cast<int8_t>(m.layer());
+    const int n = std::popcount(m.actions_seen());
+    if (m.actions_seen() > 0xFF || m.next_cell_size() != n || m.next_risk_size() != n ||
+        m.next_mask_size() != n || m.event_bits_size() != n || m.entered_target_size() != n) {
+      return refuse("a model entry's sizes");
+    }
+    int i = 0;
+    for (int a = 0; a < 5; ++a) {
+      if (!(m.actions_seen() >> a & 1u)) continue;
+      if (m.next_cell(i) < 0 || m.next_cell(i) >= layout.num_cells || m.next_risk(i) < 0 ||
+          m.next_risk(i) >= layout.num_risk_states ||
+          m.next_mask(i) >= (uint32_t{1} << layout.num_targets) ||
+          (m.event_bits(i) & ~kAllEventBits) != 0 || m.entered_target(i) < -1 ||
+          m.entered_target(i) >= layout.num_targets) {
+        return refuse("a model outcome out of range");
+      }
+      e.outcomes[a] = {UnpackEvents(m.event_bits(i), m.entered_target(i)),
+                       static_cast<int16_t>(m.next_cell(i)), static_cast<int16_t>(m.next_risk(i)),
+                       m.next_mask(i)};
+      ++i;
+    }
+    entries.push_back(e);
+  }
+  if (!l.learner_.mutable_model().Restore(std::move(entries))) return refuse("the model's keys");
+  if (c.planning_rng_size() != 4) return refuse("the planning stream");
+  l.learner_.planning_rng().SetState(
+      {c.planning_rng(0), c.planning_rng(1), c.planning_rng(2), c.planning_rng(3)});
+  l.learner_.set_planning_updates(c.planning_updates());
+  if (c.episodes_size() != c.episode_actors_size()) return refuse("the episode log");
+  for (int i = 0; i < c.episodes_size(); ++i) {
+    const proto::EpisodeRecord& r = c.episodes(i);
+    const EpisodeSummary s{r.reward(), r.steps(), r.collisions(), r.targets(), r.success(), true};
+    l.episodes_.push_back({c.episode_actors(i), s});
+    l.window_.push_back(s);
+    if (static_cast<int>(l.window_.size()) > options.stats_window) l.window_.pop_front();
+  }
+  const absl::Time now = absl::Now();
+  for (const proto::ActorAck& ack : c.actors()) {
+    ActorState& a = l.actors_[ack.actor_id()];
+    // Not seen since the checkpoint: not alive until it sends again.
+    a.incarnations[ack.incarnation()] = {ack.seq(), now - options.actor_timeout - absl::Seconds(1)};
+    a.last_seen = now - options.actor_timeout - absl::Seconds(1);
+  }
+  l.version_ = info.version;
+  l.transitions_total_ = c.transitions_total();
+  l.broadcast_transitions_ = l.transitions_total_;
+  LOG(INFO) << "resumed run " << options.run_id << " at table version " << l.version_ << ", "
+            << l.transitions_total_ << " transitions, " << l.episodes_.size() << " episodes";
+  return made;
 }
 
 void Learner::Ingest(const Envelope& e) {
@@ -185,6 +314,7 @@ absl::Status Learner::Run(const std::atomic<bool>& stop) {
   if (absl::Status s = Broadcast(false); !s.ok()) return s;
   absl::Time next_broadcast = start_ + options_.broadcast_interval;
   absl::Time next_stats = start_ + options_.stats_interval;
+  absl::Time next_checkpoint = start_ + options_.checkpoint_interval;
   const absl::Time end = options_.max_time == absl::InfiniteDuration()
                              ? absl::InfiniteFuture()
                              : start_ + options_.max_time;
@@ -217,6 +347,15 @@ absl::Status Learner::Run(const std::atomic<bool>& stop) {
       if (absl::Status s = PublishStats(after, false); !s.ok()) return s;
       next_stats = after + options_.stats_interval;
     }
+    if (!options_.checkpoint_path.empty() && after >= next_checkpoint) {
+      if (absl::Status s = WriteCheckpoint(); !s.ok()) {
+        LOG(ERROR) << "checkpoint not written (the previous one stays): " << s;
+      }
+      next_checkpoint = absl::Now() + options_.checkpoint_interval;
+    }
+  }
+  if (absl::Status s = WriteCheckpoint(); !s.ok()) {
+    LOG(ERROR) << "checkpoint not written (the previous one stays): " << s;
   }
   if (absl::Status s = Broadcast(true); !s.ok()) return s;
   return PublishStats(absl::Now(), true);

@@ -39,6 +39,9 @@ struct LearnerOptions {
   // stats message published.
   std::function<void(const struct EpisodeLogRow&)> on_episode;
   std::function<void(const proto::Stats&)> on_stats;
+  // Checkpoints: written to this path (empty: none) every interval and when the run ends.
+  std::string checkpoint_path;
+  absl::Duration checkpoint_interval = absl::Seconds(30);
 };
 
 struct EpisodeLogRow {
@@ -52,6 +55,17 @@ class Learner {
   static absl::StatusOr<std::unique_ptr<Learner>> Create(const proto::RunConfig& config,
                                                          Transport* transport,
                                                          const LearnerOptions& options);
+
+  // Goes on with the run a checkpoint holds: its configuration, tables, model, planning
+  // stream, counters, episodes and each actor's sequence. Refuses, saying why, a checkpoint
+  // whose contents do not fit its own configuration.
+  static absl::StatusOr<std::unique_ptr<Learner>> Resume(const proto::Checkpoint& checkpoint,
+                                                         Transport* transport,
+                                                         const LearnerOptions& options);
+  // Everything Resume needs, as of now.
+  proto::Checkpoint MakeCheckpoint() const;
+  // Writes MakeCheckpoint() to options.checkpoint_path (atomically).
+  absl::Status WriteCheckpoint() const;
 
   // Publishes the configuration and a first table, then learns until the run ends (episodes,
   // time) or `stop` becomes true; always ends with a "done" snapshot and final stats.

@@ -2,6 +2,9 @@
 #include <sys/resource.h>
 
 #include <filesystem>
+#include <optional>
+
+#include "google/protobuf/util/json_util.h"
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -13,6 +16,7 @@
 #include "common/wire.h"
 #include "gflags/gflags.h"
 #include "glog/logging.h"
+#include "learner/checkpoint.h"
 #include "learner/learner.h"
 
 DEFINE_string(run_id, "", "the run: DDS partition and the default run folder runs/<run_id>");
@@ -22,6 +26,8 @@ DEFINE_int64(max_episodes, 1000, "the run ends after this many episodes from all
 DEFINE_double(max_seconds, 0, "the run ends after this many seconds; 0: no limit");
 DEFINE_string(out, "", "run folder (default runs/<run_id>)");
 DEFINE_int32(dds_domain, 0, "DDS domain id (0 to 232)");
+DEFINE_double(checkpoint_interval_s, 30, "write <run folder>/checkpoint.pb this often (and at the end)");
+DEFINE_string(resume, "", "go on with the run whose checkpoint.pb is in this folder; no other flag is needed");
 
 namespace mndq {
 namespace {
@@ -38,6 +44,45 @@ int Main(int argc, char** argv) {
                    "the learner of a distributed MNDQ run.\n"
                    "  mndq_learner --run_id=X --map=deploy/maps/scene2_20x20.txt [flags]");
   google::InitGoogleLogging(argv[0]);
+  RequireFlag(FLAGS_checkpoint_interval_s > 0, "checkpoint_interval_s", FLAGS_checkpoint_interval_s,
+              "must be > 0");
+  std::optional<proto::Checkpoint> checkpoint;
+  if (!FLAGS_resume.empty()) {
+    absl::StatusOr<proto::Checkpoint> c =
+        ReadCheckpointFile(FLAGS_resume + "/" + kCheckpointFile);
+    if (!c.ok()) ExitBadInput(c.status());
+    checkpoint = *c;
+    // The checkpoint says what the run is; flags that say otherwise are a mistake.
+    auto explicit_flag = [](const char* name) {
+      return !google::GetCommandLineFlagInfoOrDie(name).is_default;
+    };
+    if (explicit_flag("run_id") && FLAGS_run_id != c->run_id()) {
+      ExitBadInput(absl::InvalidArgumentError(absl::StrCat(
+          "--run_id=", FLAGS_run_id, ": the checkpoint in ", FLAGS_resume, " is run ", c->run_id())));
+    }
+    for (const char* flag : {"map", "algo"}) {
+      const std::string given = google::GetCommandLineFlagInfoOrDie(flag).current_value;
+      const std::string held = std::string(flag) == "map" ? c->config().map_path() : c->config().algo();
+      if (explicit_flag(flag) && given != held) {
+        ExitBadInput(absl::InvalidArgumentError(absl::StrCat(
+            "--", flag, "=", given, ": foreign checkpoint, ", FLAGS_resume, " holds a run of ",
+            held, " (resume needs no other flag)")));
+      }
+    }
+    if (absl::StatusOr<std::string> json = ReadFile(FLAGS_resume + "/config.json"); json.ok()) {
+      proto::RunConfig written;
+      google::protobuf::util::JsonParseOptions o;
+      o.ignore_unknown_fields = true;
+      if (google::protobuf::util::JsonStringToMessage(*json, &written, o).ok() &&
+          written.map_hash() != c->config().map_hash()) {
+        ExitBadInput(absl::InvalidArgumentError(absl::StrCat(
+            FLAGS_resume, "/", kCheckpointFile, ": foreign checkpoint: its map hash ",
+            c->config().map_hash(), " is not the run folder's (config.json: ", written.map_hash(), ")")));
+      }
+    }
+    FLAGS_run_id = c->run_id();
+    if (FLAGS_out.empty()) FLAGS_out = FLAGS_resume;
+  }
   if (absl::Status s = ValidateRunId(FLAGS_run_id); !s.ok()) ExitBadInput(s);
   RequireFlag(FLAGS_broadcast_interval_ms > 0, "broadcast_interval_ms",
               FLAGS_broadcast_interval_ms, "must be > 0");
@@ -46,10 +91,15 @@ int Main(int argc, char** argv) {
   RequireFlag(FLAGS_max_episodes > 0, "max_episodes", FLAGS_max_episodes, "must be > 0");
   RequireFlag(FLAGS_max_seconds >= 0, "max_seconds", FLAGS_max_seconds, "must be >= 0");
   if (absl::Status s = ValidateDdsDomain(FLAGS_dds_domain); !s.ok()) ExitBadInput(s);
-  proto::RunConfig config = RunConfigFromFlagsOrExit(
-      static_cast<int>(std::min<int64_t>(FLAGS_max_episodes, INT32_MAX)));
-  config.set_transport("dds");
-  config.set_max_seconds(FLAGS_max_seconds);
+  proto::RunConfig config;
+  if (checkpoint) {
+    config = checkpoint->config();
+  } else {
+    config = RunConfigFromFlagsOrExit(
+        static_cast<int>(std::min<int64_t>(FLAGS_max_episodes, INT32_MAX)));
+    config.set_transport("dds");
+    config.set_max_seconds(FLAGS_max_seconds);
+  }
   const std::string out = FLAGS_out.empty() ? "runs/" + FLAGS_run_id : FLAGS_out;
   std::error_code ec;
   std::filesystem::create_directories(out, ec);
@@ -66,8 +116,11 @@ int Main(int argc, char** argv) {
   options.run_id = FLAGS_run_id;
   options.broadcast_interval = absl::Milliseconds(FLAGS_broadcast_interval_ms);
   options.stats_interval = absl::Milliseconds(FLAGS_stats_interval_ms);
-  options.max_episodes = FLAGS_max_episodes;
-  if (FLAGS_max_seconds > 0) options.max_time = absl::Seconds(FLAGS_max_seconds);
+  options.max_episodes = checkpoint ? config.episodes() : FLAGS_max_episodes;
+  const double max_seconds = checkpoint ? config.max_seconds() : FLAGS_max_seconds;
+  if (max_seconds > 0) options.max_time = absl::Seconds(max_seconds);
+  options.checkpoint_path = out + "/" + kCheckpointFile;
+  options.checkpoint_interval = absl::Seconds(FLAGS_checkpoint_interval_s);
   options.on_stats = [](const proto::Stats& s) {
     LOG(INFO) << absl::StrFormat(
         "v%d  %d transitions (%.0f/s)  %.0f planning/s  %d episodes  reward %.2f  success "
@@ -77,7 +130,9 @@ int Main(int argc, char** argv) {
         s.actors_alive(), s.dropped_total(), s.lost_total());
   };
   absl::StatusOr<std::unique_ptr<Learner>> learner =
-      Learner::Create(config, transport->get(), options);
+      checkpoint ? Learner::Resume(*checkpoint, transport->get(), options)
+                 : Learner::Create(config, transport->get(), options);
+  if (!learner.ok() && checkpoint) ExitBadInput(learner.status());
   Check(learner.status(), "learner");
   LOG(INFO) << "learner of run " << FLAGS_run_id << " on " << (*transport)->Describe()
             << "; run folder " << out;

@@ -25,3 +25,5 @@ set_tests_properties(launch_test PROPERTIES TIMEOUT 120 LABELS "multiprocess"
   DEPENDS "mndq_train_test")
 mndq_cc_test(NAME distributed_quality_test SRCS learner/distributed_quality_test.cc
   DEPS mndq_learner_lib mndq_actor_lib mndq_run_files LABELS slow SERIAL)
+mndq_cc_test(NAME checkpoint_test SRCS learner/checkpoint_test.cc
+  DEPS mndq_learner_lib mndq_actor_lib mndq_run_files)

@@ -11,3 +11,7 @@ target_link_libraries(mndq_bench PRIVATE
 add_executable(mndq_monitor mndq_monitor.cc)
 target_link_libraries(mndq_monitor PRIVATE
   mndq_common mndq_run_files mndq_cli mndq_transport gflags glog::glog)
+
+add_executable(mndq_eval mndq_eval.cc)
+target_link_libraries(mndq_eval PRIVATE
+  mndq_learner_lib mndq_common mndq_run_files mndq_cli gflags glog::glog)

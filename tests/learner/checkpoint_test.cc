@@ -1,0 +1,135 @@
+// Checkpoints: a bit-identical round trip, every kind of damage refused, and a resumed learner
+// that goes on from where the run was.
+#include "learner/checkpoint.h"
+
+#include <filesystem>
+#include <thread>
+
+#include "actor/actor.h"
+#include "common/inproc_transport.h"
+#include "common/run_files.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "learner/learner.h"
+
+namespace mndq {
+namespace {
+
+proto::RunConfig Config(int episodes) {
+  const std::string path = MNDQ_SOURCE_DIR "/deploy/maps/scene2_10x10.txt";
+  const std::string text = *ReadFile(path);
+  return MakeRunConfig("mndq", 3, episodes, 10, path, text,
+                       ResolveParams(Params{}, *ParseMap(text, path)));
+}
+
+// Trains `episodes` episodes with one in-process actor.
+void Train(Learner& learner, InprocBus& bus, const std::string& run) {
+  InprocTransport side(&bus, run);
+  std::atomic<bool> stop{false};
+  std::thread actor([&] {
+    ActorOptions o;
+    o.run_id = run;
+    auto a = Actor::Connect(&side, o, stop);
+    ASSERT_TRUE(a.ok()) << a.status();
+    EXPECT_TRUE((*a)->Run(stop).ok());
+  });
+  ASSERT_TRUE(learner.Run(stop).ok());
+  stop = true;
+  actor.join();
+}
+
+class CheckpointTest : public testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = testing::TempDir() + "checkpoint_test";
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+    LearnerOptions o;
+    o.run_id = "ck";
+    o.max_episodes = 50;
+    o.checkpoint_path = dir_ + "/" + kCheckpointFile;
+    auto l = Learner::Create(Config(50), &transport_, o);
+    ASSERT_TRUE(l.ok());
+    learner_ = std::move(*l);
+    Train(*learner_, bus_, "ck");
+  }
+  std::string Path() const { return dir_ + "/" + kCheckpointFile; }
+
+  std::string dir_;
+  InprocBus bus_;
+  InprocTransport transport_{&bus_, "ck"};
+  std::unique_ptr<Learner> learner_;
+};
+
+TEST_F(CheckpointTest, RoundTripIsBitIdentical) {
+  absl::StatusOr<proto::Checkpoint> c = ReadCheckpointFile(Path());
+  ASSERT_TRUE(c.ok()) << c.status();
+  InprocBus bus;
+  InprocTransport t(&bus, "ck");
+  LearnerOptions o;
+  o.run_id = "ck";
+  auto resumed = Learner::Resume(*c, &t, o);
+  ASSERT_TRUE(resumed.ok()) << resumed.status();
+  EXPECT_EQ((*resumed)->tables().main.values(), learner_->tables().main.values());
+  EXPECT_EQ((*resumed)->tables().risk.values(), learner_->tables().risk.values());
+  EXPECT_EQ((*resumed)->transitions_total(), learner_->transitions_total());
+  EXPECT_EQ((*resumed)->episodes().size(), learner_->episodes().size());
+  // The whole state, model and planning stream included, survives: a second checkpoint of
+  // the resumed learner is the same message.
+  proto::Checkpoint again = (*resumed)->MakeCheckpoint();
+  again.set_written_unix_ns(c->written_unix_ns());
+  EXPECT_EQ(again.SerializeAsString(), c->SerializeAsString());
+}
+
+TEST_F(CheckpointTest, ResumeGoesOnFromTheVersionAndTheEpisodes) {
+  absl::StatusOr<proto::Checkpoint> c = ReadCheckpointFile(Path());
+  ASSERT_TRUE(c.ok());
+  const uint64_t version = learner_->table_version();
+  proto::Checkpoint more = *c;
+  more.mutable_config()->set_episodes(90);
+  InprocBus bus;
+  InprocTransport t(&bus, "ck");
+  LearnerOptions o;
+  o.run_id = "ck";
+  o.max_episodes = 90;
+  auto resumed = Learner::Resume(more, &t, o);
+  ASSERT_TRUE(resumed.ok());
+  Train(**resumed, bus, "ck");
+  EXPECT_GT((*resumed)->table_version(), version);
+  EXPECT_EQ((*resumed)->episodes().size(), 90u);
+  EXPECT_GT((*resumed)->transitions_total(), learner_->transitions_total());
+}
+
+TEST_F(CheckpointTest, RefusesDamageSayingWhich) {
+  const std::string good = *ReadFile(Path());
+  EXPECT_THAT(std::string(DecodeCheckpointFile(good.substr(0, good.size() - 10), "f").status().message()),
+              testing::HasSubstr("truncated checkpoint"));
+  EXPECT_THAT(std::string(DecodeCheckpointFile(good.substr(0, 20), "f").status().message()),
+              testing::HasSubstr("truncated checkpoint"));
+  std::string flipped = good;
+  flipped[good.size() / 2] ^= 0x10;
+  EXPECT_THAT(std::string(DecodeCheckpointFile(flipped, "f").status().message()),
+              testing::HasSubstr("checksum mismatch"));
+  EXPECT_THAT(std::string(DecodeCheckpointFile("R..E\n", "f").status().message()),
+              testing::HasSubstr("not an MNDQ checkpoint"));
+  EXPECT_THAT(std::string(DecodeCheckpointFile(good + "x", "f").status().message()),
+              testing::HasSubstr("bytes after its payload"));
+  // A checkpoint whose tables are another map's size is refused whole.
+  proto::Checkpoint c = *DecodeCheckpointFile(good, "f");
+  c.mutable_tables()->add_main(0.5);
+  InprocBus bus;
+  InprocTransport t(&bus, "ck");
+  LearnerOptions o;
+  o.run_id = "ck";
+  EXPECT_THAT(std::string(Learner::Resume(c, &t, o).status().message()),
+              testing::HasSubstr("does not fit its configuration"));
+}
+
+TEST_F(CheckpointTest, WritingReplacesTheFileWholeAndLeavesNoTemporary) {
+  ASSERT_TRUE(learner_->WriteCheckpoint().ok());
+  EXPECT_FALSE(std::filesystem::exists(Path() + ".tmp"));
+  EXPECT_TRUE(ReadCheckpointFile(Path()).ok());
+}
+
+}  // namespace
+}  // namespace mndq

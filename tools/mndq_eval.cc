@@ -1,0 +1,72 @@
+// mndq_eval: evaluates the greedy policy (ε = 0) of a learner checkpoint and writes eval.json
+// and trajectory.csv (README "Checkpoints").
+#include <filesystem>
+
+#include "absl/strings/str_cat.h"
+#include "common/cli.h"
+#include "common/run_files.h"
+#include "common/run_setup.h"
+#include "common/wire.h"
+#include "gflags/gflags.h"
+#include "glog/logging.h"
+#include "learner/checkpoint.h"
+
+DEFINE_string(checkpoint, "", "a checkpoint.pb written by mndq_learner");
+DEFINE_int32(episodes, 100, "greedy evaluation episodes");
+DEFINE_string(out, "", "folder for eval.json and trajectory.csv (default: the checkpoint's)");
+
+namespace mndq {
+namespace {
+
+int Main(int argc, char** argv) {
+  FLAGS_logtostderr = true;
+  ParseFlagsOrExit(argc, argv,
+                   "evaluates the greedy policy of a learner checkpoint.\n"
+                   "  mndq_eval --checkpoint=runs/X/checkpoint.pb [--episodes=100]");
+  google::InitGoogleLogging(argv[0]);
+  if (FLAGS_checkpoint.empty()) ExitBadInput(absl::InvalidArgumentError("--checkpoint is required"));
+  RequireFlag(FLAGS_episodes >= 1, "episodes", FLAGS_episodes, "must be >= 1");
+  absl::StatusOr<proto::Checkpoint> c = ReadCheckpointFile(FLAGS_checkpoint);
+  if (!c.ok()) ExitBadInput(c.status());
+  absl::StatusOr<std::unique_ptr<RunSetup>> setup = RunSetup::FromConfig(c->config());
+  if (!setup.ok()) ExitBadInput(absl::InvalidArgumentError(
+      absl::StrCat(FLAGS_checkpoint, ": its configuration: ", setup.status().message())));
+  AgentTables tables((*setup)->layout());
+  SnapshotInfo info;
+  const char* reason = nullptr;
+  if (!DecodeSnapshot(c->tables().SerializeAsString(), &tables, &info, &reason)) {
+    ExitBadInput(absl::InvalidArgumentError(
+        absl::StrCat(FLAGS_checkpoint, ": its tables do not fit its configuration (", reason, ")")));
+  }
+  const std::string out = FLAGS_out.empty()
+                              ? std::filesystem::path(FLAGS_checkpoint).parent_path().string()
+                              : FLAGS_out;
+  std::error_code ec;
+  if (!out.empty()) std::filesystem::create_directories(out, ec);
+  const std::string dir = out.empty() ? "." : out;
+  std::vector<TrajectoryStep> trajectory;
+  const EvalResult eval = (*setup)->Evaluate(tables, c->config().seed(), FLAGS_episodes, &trajectory);
+  for (const absl::Status& s : {WriteJson(dir + "/eval.json", ToProto(eval)),
+                                WriteTextFile(dir + "/trajectory.csv",
+                                              TrajectoryCsv(trajectory, (*setup)->map()))}) {
+    if (!s.ok()) {
+      std::fprintf(stderr, "mndq_eval: %s\n", std::string(s.message()).c_str());
+      return 1;
+    }
+  }
+  std::printf(
+      "checkpoint of run %s: %s on %s, table version %llu, %llu transitions\n"
+      "greedy evaluation, %d episodes: success %.1f%%, collisions %.3f, steps %.1f, reward %.2f\n"
+      "wrote %s/eval.json and %s/trajectory.csv\n",
+      c->run_id().c_str(), c->config().algo().c_str(), c->config().map_path().c_str(),
+      static_cast<unsigned long long>(info.version),
+      static_cast<unsigned long long>(c->transitions_total()), eval.episodes,
+      100 * eval.success_rate, eval.mean_collisions, eval.mean_steps, eval.mean_reward,
+      dir.c_str(), dir.c_str());
+  return 0;
+}
+
+}  // namespace
+}  // namespace mndq
+
+int main(int argc, char** argv) { return mndq::Main(argc, argv); }
