@@ -27,3 +27,6 @@ mndq_cc_test(NAME distributed_quality_test SRCS learner/distributed_quality_test
   DEPS mndq_learner_lib mndq_actor_lib mndq_run_files LABELS slow SERIAL)
 mndq_cc_test(NAME checkpoint_test SRCS learner/checkpoint_test.cc
   DEPS mndq_learner_lib mndq_actor_lib mndq_run_files)
+mndq_cc_test(NAME checkpoint_tools_test SRCS tools/checkpoint_tools_test.cc
+  DEPS mndq_learner_lib mndq_run_files)
+add_dependencies(checkpoint_tools_test mndq_learner mndq_eval)

@@ -1,7 +1,5 @@
 // mndq_train end to end: the run folder's files and columns, and bad input stopping with a
 // message that names the flag or file and exit code 2.
-#include <sys/wait.h>
-
 #include <cstdio>
 #include <algorithm>
 #include <filesystem>
@@ -11,22 +9,12 @@
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "tests/tools/run_command.h"
 
 namespace {
 
-struct Result {
-  int exit_code;
-  std::string output;  // stdout and stderr
-};
-
-Result RunTrain(const std::string& args) {
-  const std::string cmd = std::string(MNDQ_BINARY_DIR "/bin/mndq_train ") + args + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (size_t n = fread(buf, 1, sizeof buf, pipe)) out.append(buf, n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+mndq::CommandResult RunTrain(const std::string& args) {
+  return mndq::RunCommand(std::string(MNDQ_BINARY_DIR "/bin/mndq_train ") + args);
 }
 
 std::string Slurp(const std::string& path) {
@@ -46,7 +34,7 @@ const std::string kMap = "--map=" MNDQ_SOURCE_DIR "/deploy/maps/scene2_10x10.txt
 
 TEST(MndqTrainTest, WritesEveryRunFile) {
   const std::string out = TempDir("files");
-  const Result r = RunTrain(kMap + " --episodes=20 --eval_episodes=5 --out=" + out);
+  const mndq::CommandResult r = RunTrain(kMap + " --episodes=20 --eval_episodes=5 --out=" + out);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_THAT(r.output, testing::HasSubstr("episode   20/20"));
   EXPECT_THAT(r.output, testing::HasSubstr("greedy evaluation, 5 episodes"));
@@ -85,7 +73,7 @@ TEST(MndqTrainTest, SameSeedSameRun) {
 TEST(MndqTrainTest, LockstepWithOneActorWritesTheSameFilesAsTheDirectRun) {
   const std::string a = TempDir("direct"), b = TempDir("lockstep");
   ASSERT_EQ(RunTrain(kMap + " --episodes=100 --eval_episodes=20 --out=" + a).exit_code, 0);
-  const Result r =
+  const mndq::CommandResult r =
       RunTrain(kMap + " --episodes=100 --eval_episodes=20 --actors=1 --lockstep --out=" + b);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(Slurp(a + "/episodes.csv"), Slurp(b + "/episodes.csv"));
@@ -95,7 +83,7 @@ TEST(MndqTrainTest, LockstepWithOneActorWritesTheSameFilesAsTheDirectRun) {
 
 TEST(MndqTrainTest, SingleProcessModeOverDds) {
   const std::string out = TempDir("dds");
-  const Result r = RunTrain(kMap + " --episodes=600 --eval_episodes=20 --actors=2 "
+  const mndq::CommandResult r = RunTrain(kMap + " --episodes=600 --eval_episodes=20 --actors=2 "
                                    "--transport=dds --out=" + out);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_THAT(r.output, testing::HasSubstr("Cyclone DDS: 2 actors"));
@@ -112,7 +100,7 @@ struct BadInput {
 class MndqTrainBadInputTest : public testing::TestWithParam<BadInput> {};
 
 TEST_P(MndqTrainBadInputTest, StopsWithExitCode2AndNamesTheProblem) {
-  const Result r = RunTrain("--episodes=1 --out=" + TempDir("bad") + " " + GetParam().args);
+  const mndq::CommandResult r = RunTrain("--episodes=1 --out=" + TempDir("bad") + " " + GetParam().args);
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_THAT(r.output, testing::HasSubstr(GetParam().message));
 }
