@@ -2,6 +2,8 @@
 // that goes on from where the run was.
 #include "learner/checkpoint.h"
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <thread>
 
@@ -41,7 +43,10 @@ void Train(Learner& learner, InprocBus& bus, const std::string& run) {
 class CheckpointTest : public testing::Test {
  protected:
   void SetUp() override {
-    dir_ = testing::TempDir() + "checkpoint_test";
+    // One folder per test and process: ctest runs the tests of this file in parallel.
+    dir_ = testing::TempDir() + "checkpoint_test_" +
+           testing::UnitTest::GetInstance()->current_test_info()->name() + "_" +
+           std::to_string(getpid());
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_);
     LearnerOptions o;

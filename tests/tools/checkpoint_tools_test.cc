@@ -1,5 +1,7 @@
 // mndq_learner --resume and mndq_eval on checkpoints: a damaged or foreign checkpoint stops
 // with exit code 2 and says which; a good one evaluates.
+#include <unistd.h>
+
 #include <filesystem>
 
 #include "common/inproc_transport.h"
@@ -16,7 +18,10 @@ namespace {
 class CheckpointToolsTest : public testing::Test {
  protected:
   void SetUp() override {
-    dir_ = testing::TempDir() + "checkpoint_tools_test";
+    // One folder per test and process: ctest runs the tests of this file in parallel.
+    dir_ = testing::TempDir() + "checkpoint_tools_test_" +
+           testing::UnitTest::GetInstance()->current_test_info()->name() + "_" +
+           std::to_string(getpid());
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_);
     const std::string path = MNDQ_SOURCE_DIR "/deploy/maps/scene2_10x10.txt";

@@ -1,6 +1,8 @@
 // mndq_train end to end: the run folder's files and columns, and bad input stopping with a
 // message that names the flag or file and exit code 2.
 #include <cstdio>
+#include <unistd.h>
+
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
@@ -25,7 +27,9 @@ std::string Slurp(const std::string& path) {
 }
 
 std::string TempDir(const std::string& name) {
-  const std::string dir = testing::TempDir() + "mndq_train_test_" + name;
+  // The process id too: ctest runs these tests in parallel, each in its own process.
+  const std::string dir =
+      testing::TempDir() + "mndq_train_test_" + name + "_" + std::to_string(getpid());
   std::filesystem::remove_all(dir);
   return dir;
 }
