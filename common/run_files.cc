@@ -10,14 +10,16 @@
 
 namespace mndq {
 
-std::string HashHex(absl::string_view bytes) {
-  uint64_t h = 14695981039346656037ull;  // FNV-1a 64 offset basis
+uint64_t Fnv1a64(absl::string_view bytes) {
+  uint64_t h = 14695981039346656037ull;  // offset basis
   for (unsigned char c : bytes) {
     h ^= c;
-    h *= 1099511628211ull;
+    h *= 1099511628211ull;  // prime
   }
-  return absl::StrFormat("%016x", h);
+  return h;
 }
+
+std::string HashHex(absl::string_view bytes) { return absl::StrFormat("%016x", Fnv1a64(bytes)); }
 
 proto::RunConfig MakeRunConfig(absl::string_view algo, uint64_t seed, int episodes,
                                int eval_episodes, const std::string& map_path,

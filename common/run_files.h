@@ -20,7 +20,8 @@ namespace mndq {
 
 inline constexpr uint32_t kRunConfigSchemaVersion = 1;
 
-// FNV-1a 64 of the bytes, as 16 hex digits.
+// FNV-1a 64 of the bytes, and as 16 hex digits.
+uint64_t Fnv1a64(absl::string_view bytes);
 std::string HashHex(absl::string_view bytes);
 
 proto::RunConfig MakeRunConfig(absl::string_view algo, uint64_t seed, int episodes,

@@ -46,6 +46,24 @@ StepEvents UnpackEvents(uint32_t bits, int entered_target) {
   return e;
 }
 
+void ToProto(const EpisodeSummary& s, proto::EpisodeRecord* r) {
+  r->set_reward(s.reward);
+  r->set_steps(s.steps);
+  r->set_collisions(s.collisions);
+  r->set_targets(s.targets);
+  r->set_success(s.success);
+}
+
+EpisodeSummary FromProto(const proto::EpisodeRecord& r) {
+  EpisodeSummary s;
+  s.reward = r.reward();
+  s.steps = r.steps();
+  s.collisions = r.collisions();
+  s.targets = r.targets();
+  s.success = r.success();
+  return s;
+}
+
 absl::Status ValidateRunId(absl::string_view run_id) {
   if (run_id.empty()) return absl::InvalidArgumentError("--run_id is required");
   bool ok = !run_id.empty() && run_id.size() <= 64 && run_id[0] != '.';
@@ -83,14 +101,7 @@ std::string EncodeBatch(uint32_t actor_id, uint64_t incarnation, uint64_t table_
     b.add_next_mask(t.next_mask);
     b.add_next_risk(t.next_risk);
   }
-  for (const EpisodeSummary& s : episodes) {
-    proto::EpisodeRecord* r = b.add_episodes();
-    r->set_reward(s.reward);
-    r->set_steps(s.steps);
-    r->set_collisions(s.collisions);
-    r->set_targets(s.targets);
-    r->set_success(s.success);
-  }
+  for (const EpisodeSummary& s : episodes) ToProto(s, b.add_episodes());
   return b.SerializeAsString();
 }
 
@@ -147,13 +158,7 @@ bool DecodeBatch(const std::string& payload, const GridMap& map, const Params& p
         r.collisions() > 2 * r.steps() || r.targets() < 0 || r.targets() > layout.num_targets) {
       return Fail(reason, kDropRange);
     }
-    EpisodeSummary s;
-    s.reward = r.reward();
-    s.steps = r.steps();
-    s.collisions = r.collisions();
-    s.targets = r.targets();
-    s.success = r.success();
-    out->episodes.push_back(s);
+    out->episodes.push_back(FromProto(r));
   }
   return true;
 }

@@ -44,6 +44,10 @@ inline constexpr uint32_t kAllEventBits = (1u << 6) - 1;
 uint32_t PackEvents(const StepEvents& events);
 StepEvents UnpackEvents(uint32_t bits, int entered_target);
 
+// An episode's summary on the wire (and in checkpoints), and back.
+void ToProto(const EpisodeSummary& s, proto::EpisodeRecord* r);
+EpisodeSummary FromProto(const proto::EpisodeRecord& r);
+
 struct DecodedBatch {
   uint32_t actor_id = 0;
   uint64_t incarnation = 0;

@@ -73,12 +73,7 @@ proto::Checkpoint Learner::MakeCheckpoint() const {
   c.set_planning_updates(learner_.planning_updates());
   c.set_transitions_total(transitions_total_);
   for (const EpisodeLogRow& row : episodes_) {
-    proto::EpisodeRecord* r = c.add_episodes();
-    r->set_reward(row.summary.reward);
-    r->set_steps(row.summary.steps);
-    r->set_collisions(row.summary.collisions);
-    r->set_targets(row.summary.targets);
-    r->set_success(row.summary.success);
+    ToProto(row.summary, c.add_episodes());
     c.add_episode_actors(row.actor);
   }
   for (const auto& [id, a] : actors_) {
@@ -151,8 +146,7 @@ absl::StatusOr<std::unique_ptr<Learner>> Learner::Resume(const proto::Checkpoint
   l.learner_.set_planning_updates(c.planning_updates());
   if (c.episodes_size() != c.episode_actors_size()) return refuse("the episode log");
   for (int i = 0; i < c.episodes_size(); ++i) {
-    const proto::EpisodeRecord& r = c.episodes(i);
-    const EpisodeSummary s{r.reward(), r.steps(), r.collisions(), r.targets(), r.success(), true};
+    const EpisodeSummary s = FromProto(c.episodes(i));
     l.episodes_.push_back({c.episode_actors(i), s});
     l.window_.push_back(s);
     if (static_cast<int>(l.window_.size()) > options.stats_window) l.window_.pop_front();
