@@ -37,6 +37,7 @@ class DynaLearner {
   const Model& model() const { return model_; }
   Model& mutable_model() { return model_; }
   Rng& planning_rng() { return rng_; }
+  const Rng& planning_rng() const { return rng_; }
   void set_planning_updates(uint64_t n) { planning_updates_ = n; }
   int planning_steps() const { return planning_steps_; }
   uint64_t planning_updates() const { return planning_updates_; }

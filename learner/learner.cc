@@ -67,7 +67,7 @@ proto::Checkpoint Learner::MakeCheckpoint() const {
       m->add_entered_target(o.events.entered_target);
     }
   }
-  for (uint64_t word : const_cast<DynaLearner&>(learner_).planning_rng().GetState()) {
+  for (uint64_t word : learner_.planning_rng().GetState()) {
     c.add_planning_rng(word);
   }
   c.set_planning_updates(learner_.planning_updates());
