@@ -112,11 +112,20 @@ bool Actor::PollTables() {
       LOG_EVERY_N(WARNING, 100) << "dropped a table snapshot: " << reason;
       continue;
     }
-    if (have_table_ && info.version <= version_) {
-      if (info.version < version_) ++counters_.dropped[kDropStale];
-      done_ |= info.done && info.version == version_;
+    // Newer means a later learner (epoch: a run resumed from a checkpoint) or a later version.
+    const bool same = info.epoch == epoch_ && info.version == version_;
+    const bool older = info.epoch < epoch_ || (info.epoch == epoch_ && info.version < version_);
+    if (have_table_ && (same || older)) {
+      if (older) ++counters_.dropped[kDropStale];
+      done_ |= info.done && same;
       continue;
     }
+    if (have_table_ && info.epoch > epoch_) {
+      LOG(INFO) << "actor " << options_.actor_id << ": tables of a resumed learner (epoch "
+                << info.epoch << ", version " << info.version << ")";
+      acked_seq_ = seq_;  // the new learner acknowledges from its checkpoint on
+    }
+    epoch_ = info.epoch;
     tables_->main.values().swap(incoming.main.values());
     tables_->risk.values().swap(incoming.risk.values());
     if (info.published_unix_ns > 0 && counters_.swap_latency_ms.size() < 100000) {

@@ -85,6 +85,7 @@ class Actor {
   std::unique_ptr<Reader> tables_reader_;
   std::unique_ptr<Writer> transitions_writer_;
   uint64_t version_ = 0;
+  uint64_t epoch_ = 0;    // of the learner that sent the held tables
   uint64_t applied_ = 0;  // transitions in the held tables (lock-step)
   bool done_ = false;
   bool have_table_ = false;

@@ -170,6 +170,7 @@ std::string EncodeSnapshot(const AgentTables& tables, const SnapshotInfo& info) 
   s.set_transitions_applied(info.transitions_applied);
   s.set_done(info.done);
   s.set_published_unix_ns(info.published_unix_ns);
+  s.set_epoch(info.epoch);
   for (const ActorAck& a : info.acks) {
     proto::ActorAck* p = s.add_acks();
     p->set_actor_id(a.actor_id);
@@ -205,6 +206,7 @@ bool DecodeSnapshot(const std::string& payload, AgentTables* tables, SnapshotInf
   info->transitions_applied = s.transitions_applied();
   info->done = s.done();
   info->published_unix_ns = s.published_unix_ns();
+  info->epoch = s.epoch();
   info->acks.clear();
   for (const proto::ActorAck& a : s.acks()) info->acks.push_back({a.actor_id(), a.incarnation(), a.seq()});
   return true;

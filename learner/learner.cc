@@ -86,6 +86,7 @@ proto::Checkpoint Learner::MakeCheckpoint() const {
   }
   c.set_written_unix_ns(absl::ToUnixNanos(absl::Now()));
   c.set_run_id(options_.run_id);
+  c.set_epoch(epoch_);
   return c;
 }
 
@@ -159,6 +160,7 @@ absl::StatusOr<std::unique_ptr<Learner>> Learner::Resume(const proto::Checkpoint
     a.last_seen = now - options.actor_timeout - absl::Seconds(1);
   }
   l.version_ = info.version;
+  l.epoch_ = c.epoch() + 1;
   l.transitions_total_ = c.transitions_total();
   l.broadcast_transitions_ = l.transitions_total_;
   LOG(INFO) << "resumed run " << options.run_id << " at table version " << l.version_ << ", "
@@ -227,7 +229,8 @@ void Learner::Ingest(const Envelope& e) {
 absl::Status Learner::Broadcast(bool done) {
   ++version_;
   broadcast_transitions_ = transitions_total_;
-  SnapshotInfo info{version_, transitions_total_, done, absl::ToUnixNanos(absl::Now()), {}};
+  SnapshotInfo info{version_, transitions_total_, done, absl::ToUnixNanos(absl::Now()), {},
+                    epoch_};
   for (const auto& [id, a] : actors_) {
     for (const auto& [number, inc] : a.incarnations) info.acks.push_back({id, number, inc.last_seq});
   }

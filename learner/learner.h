@@ -118,6 +118,7 @@ class Learner {
   std::unique_ptr<Reader> transitions_reader_;
 
   uint64_t version_ = 0;
+  uint64_t epoch_ = 0;  // 0 for a fresh run, +1 per resume
   uint64_t broadcast_transitions_ = 0;  // transitions_total_ at the last broadcast
   uint64_t transitions_total_ = 0;
   uint64_t snapshot_bytes_ = 0;

@@ -30,3 +30,6 @@ mndq_cc_test(NAME checkpoint_test SRCS learner/checkpoint_test.cc
 mndq_cc_test(NAME checkpoint_tools_test SRCS tools/checkpoint_tools_test.cc
   DEPS mndq_learner_lib mndq_run_files)
 add_dependencies(checkpoint_tools_test mndq_learner mndq_eval)
+# Multi-process: kill -9 of an actor and of the learner, resume from the checkpoint.
+add_test(NAME crash_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy/crash_test.sh)
+set_tests_properties(crash_test PROPERTIES TIMEOUT 180 LABELS "multiprocess" RUN_SERIAL TRUE)
