@@ -82,7 +82,9 @@ TEST_F(CheckpointTest, RoundTripIsBitIdentical) {
   // The whole state, model and planning stream included, survives: a second checkpoint of
   // the resumed learner is the same message.
   proto::Checkpoint again = (*resumed)->MakeCheckpoint();
+  EXPECT_EQ(again.epoch(), c->epoch() + 1);  // a resumed learner is the next epoch
   again.set_written_unix_ns(c->written_unix_ns());
+  again.set_epoch(c->epoch());
   EXPECT_EQ(again.SerializeAsString(), c->SerializeAsString());
 }
 
