@@ -32,11 +32,11 @@ class ActorTest : public testing::Test {
     ASSERT_TRUE(config_writer_->Write({"r", kLearnerSender, 1, Config().SerializeAsString()},
                                       absl::Seconds(1)).ok());
   }
-  void PublishTable(uint64_t version, double value, bool done = false) {
+  void PublishTable(uint64_t version, double value, bool done = false, uint64_t epoch = 0) {
     AgentTables t(setup_->layout());
     t.main.values()[0] = value;
     ASSERT_TRUE(tables_writer_->Write({"r", kLearnerSender, version,
-                                       EncodeSnapshot(t, {version, 0, done, 0, {}})},
+                                       EncodeSnapshot(t, {version, 0, done, 0, {}, epoch})},
                                       absl::Seconds(1)).ok());
   }
   std::unique_ptr<Actor> Connect() {
@@ -90,6 +90,16 @@ TEST_F(ActorTest, NeverGoesBackToAnOlderTableAndDropsBadOnes) {
   PublishTable(6, 1.0, /*done=*/true);
   ASSERT_TRUE(a->Run(stop_).ok());  // stops on "done"
   EXPECT_EQ(a->table_version(), 6u);
+}
+
+TEST_F(ActorTest, TakesTheTablesOfAResumedLearnerThoughTheirVersionIsLower) {
+  PublishConfig();
+  PublishTable(50, 1.0);
+  std::unique_ptr<Actor> a = Connect();
+  ASSERT_NE(a, nullptr);
+  PublishTable(40, 2.0, /*done=*/true, /*epoch=*/1);  // resumed from an older checkpoint
+  ASSERT_TRUE(a->Run(stop_).ok());                    // and its "done" stops the actor
+  EXPECT_EQ(a->table_version(), 40u);
 }
 
 TEST_F(ActorTest, WhenNobodyReadsTransitionsItWaitsThenSaysTheLearnerIsGone) {
