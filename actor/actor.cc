@@ -195,7 +195,9 @@ absl::Status Actor::Flush(const std::atomic<bool>& stop) {
     if (stop.load() && done_) return absl::OkStatus();
   }
   const Envelope e{options_.run_id, options_.actor_id, ++seq_,
-                   EncodeBatch(options_.actor_id, incarnation_, version_, batch_, batch_episodes_)};
+                   EncodeBatch(options_.actor_id, incarnation_, version_, batch_, batch_episodes_,
+                               absl::ToDoubleSeconds(transitions_writer_->blocked_time() +
+                                                     counters_.flow_wait_time))};
   while (true) {
     const absl::Status s = transitions_writer_->Write(e, absl::Milliseconds(100));
     if (s.ok()) break;

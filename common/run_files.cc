@@ -122,10 +122,10 @@ std::string StatsJson(const proto::Stats& s) {
     absl::StrAppendFormat(&out,
                           "%s{\"actor_id\": %d, \"alive\": %s, \"last_seen_s\": %.2f, "
                           "\"policy_lag\": %d, \"transitions\": %d, \"lost\": %d, "
-                          "\"episodes\": %d, \"processes\": %d}",
+                          "\"episodes\": %d, \"processes\": %d, \"blocked_s\": %.3f}",
                           i ? ", " : "", a.actor_id(), a.alive() ? "true" : "false",
                           a.last_seen_s(), a.policy_lag(), a.transitions(), a.lost(),
-                          a.episodes(), a.processes());
+                          a.episodes(), a.processes(), a.blocked_s());
   }
   out += "]}";
   return out;

@@ -78,11 +78,12 @@ absl::Status ValidateRunId(absl::string_view run_id) {
 
 std::string EncodeBatch(uint32_t actor_id, uint64_t incarnation, uint64_t table_version,
                         const std::vector<Transition>& transitions,
-                        const std::vector<EpisodeSummary>& episodes) {
+                        const std::vector<EpisodeSummary>& episodes, double blocked_s) {
   proto::TransitionBatch b;
   b.set_schema(kWireSchema);
   b.set_actor_id(actor_id);
   b.set_incarnation(incarnation);
+  b.set_blocked_s(blocked_s);
   b.set_table_version(table_version);
   const int n = static_cast<int>(transitions.size());
   for (auto* field : {b.mutable_cell(), b.mutable_risk(), b.mutable_action(), b.mutable_layer(),
@@ -126,6 +127,8 @@ bool DecodeBatch(const std::string& payload, const GridMap& map, const Params& p
   };
   out->actor_id = b.actor_id();
   out->incarnation = b.incarnation();
+  if (!std::isfinite(b.blocked_s()) || b.blocked_s() < 0) return Fail(reason, kDropNonFinite);
+  out->blocked_s = b.blocked_s();
   out->table_version = b.table_version();
   out->transitions.clear();
   out->transitions.reserve(n);

@@ -52,13 +52,14 @@ struct DecodedBatch {
   uint32_t actor_id = 0;
   uint64_t incarnation = 0;
   uint64_t table_version = 0;
+  double blocked_s = 0;
   std::vector<Transition> transitions;
   std::vector<EpisodeSummary> episodes;
 };
 
 std::string EncodeBatch(uint32_t actor_id, uint64_t incarnation, uint64_t table_version,
                         const std::vector<Transition>& transitions,
-                        const std::vector<EpisodeSummary>& episodes);
+                        const std::vector<EpisodeSummary>& episodes, double blocked_s = 0);
 // False, with `reason` one of the kDrop* names, when the payload must be dropped.
 bool DecodeBatch(const std::string& payload, const GridMap& map, const Params& params,
                  const TableLayout& layout, DecodedBatch* out, const char** reason);

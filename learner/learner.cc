@@ -156,7 +156,7 @@ absl::StatusOr<std::unique_ptr<Learner>> Learner::Resume(const proto::Checkpoint
   for (const proto::ActorAck& ack : c.actors()) {
     ActorState& a = l.actors_[ack.actor_id()];
     // Not seen since the checkpoint: not alive until it sends again.
-    a.incarnations[ack.incarnation()] = {ack.seq(), now - options.actor_timeout - absl::Seconds(1)};
+    a.incarnations[ack.incarnation()] = {ack.seq(), 0, now - options.actor_timeout - absl::Seconds(1)};
     a.last_seen = now - options.actor_timeout - absl::Seconds(1);
   }
   l.version_ = info.version;
@@ -210,6 +210,9 @@ void Learner::Ingest(const Envelope& e) {
   }
   inc.last_seq = e.seq;
   inc.last_seen = a.last_seen = now;
+  inc.blocked_s = batch.blocked_s;
+  a.blocked_s = 0;
+  for (const auto& [number, other] : a.incarnations) a.blocked_s += other.blocked_s;
   ++a.batches;
   a.transitions += batch.transitions.size();
   a.policy_lag = version_ > batch.table_version ? version_ - batch.table_version : 0;
@@ -275,6 +278,7 @@ proto::Stats Learner::MakeStats(absl::Time now) {
       processes += now - inc.last_seen <= options_.actor_timeout;
     }
     as->set_processes(processes);
+    as->set_blocked_s(a.blocked_s);
     alive += as->alive();
     lost += a.lost;
   }

@@ -90,6 +90,7 @@ class Learner {
   // One process of an actor id: its sequence numbers are its own.
   struct Incarnation {
     uint64_t last_seq = 0;
+    double blocked_s = 0;
     absl::Time last_seen;
   };
   struct ActorState {
@@ -100,6 +101,7 @@ class Learner {
     uint64_t duplicates = 0;
     uint64_t episodes = 0;
     uint64_t policy_lag = 0;
+    double blocked_s = 0;  // summed over its processes' newest reports
     absl::Time last_seen;
   };
 

@@ -40,11 +40,12 @@ std::string Screen(const proto::Stats& s, uint64_t dropped_here) {
   for (const auto& [reason, count] : s.dropped()) {
     absl::StrAppendFormat(&out, "  %-12s %d\n", reason, count);
   }
-  out += "actor  alive  last seen  lag  transitions  episodes  lost\n";
+  out += "actor  alive  last seen  lag  transitions  episodes  lost  blocked\n";
   for (const proto::ActorStats& a : s.actors()) {
-    absl::StrAppendFormat(&out, "%5d  %-5s  %7.1f s  %3d  %11d  %8d  %4d\n", a.actor_id(),
-                          a.alive() ? "yes" : "no", a.last_seen_s(), a.policy_lag(),
-                          a.transitions(), a.episodes(), a.lost());
+    absl::StrAppendFormat(&out, "%5d  %-5s  %7.1f s  %3d  %11d  %8d  %4d  %6.1f s%s\n",
+                          a.actor_id(), a.alive() ? "yes" : "no", a.last_seen_s(),
+                          a.policy_lag(), a.transitions(), a.episodes(), a.lost(), a.blocked_s(),
+                          a.processes() > 1 ? "  (id used by several processes)" : "");
   }
   return out;
 }
