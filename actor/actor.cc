@@ -205,7 +205,10 @@ absl::Status Actor::Flush(const std::atomic<bool>& stop) {
     ++counters_.write_retries;
     // The learner is not taking: keep the batch and try again, unless the run is over.
     PollTables();
-    if (stop.load() || done_) return absl::OkStatus();
+    if (stop.load() || done_) {
+      counters_.unsent_transitions += batch_.size();  // said in the log, never silent
+      return absl::OkStatus();
+    }
     if (absl::Status s = WaitForLearner(stop); !s.ok()) return s;
   }
   counters_.transitions_published += batch_.size();

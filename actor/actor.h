@@ -45,6 +45,7 @@ struct ActorCounters {
   uint64_t write_retries = 0;
   uint64_t flow_waits = 0;             // times it waited for the learner's acknowledgement
   uint64_t learner_gone = 0;           // times it found no learner and waited for one
+  uint64_t unsent_transitions = 0;     // held when it stopped and the learner did not take them
   absl::Duration flow_wait_time;
   std::map<std::string, uint64_t> dropped;  // received snapshots and configs that failed
   // From the learner sending a snapshot to this actor swapping it in, in ms (the newest

@@ -66,7 +66,8 @@ int Main(int argc, char** argv) {
             << (!s.ok() ? " (error)" : stop.load() ? " (signal)" : " (run done)")
             << ": " << c.episodes << " episodes, " << c.transitions_published << " transitions in "
             << c.batches_published << " batches, " << c.table_swaps << " table swaps, "
-            << c.write_retries << " blocked writes, " << c.flow_waits << " flow-control waits ("
+            << c.write_retries << " blocked writes, " << c.unsent_transitions
+            << " transitions not sent at the end, " << c.flow_waits << " flow-control waits ("
             << absl::FormatDuration(c.flow_wait_time) << "); table latency p50 "
             << c.SwapLatencyQuantile(0.5) << " ms, p99 " << c.SwapLatencyQuantile(0.99) << " ms";
   if (!s.ok()) {

@@ -33,3 +33,5 @@ add_dependencies(checkpoint_tools_test mndq_learner mndq_eval)
 # Multi-process: kill -9 of an actor and of the learner, resume from the checkpoint.
 add_test(NAME crash_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy/crash_test.sh)
 set_tests_properties(crash_test PROPERTIES TIMEOUT 180 LABELS "multiprocess" RUN_SERIAL TRUE)
+mndq_cc_test(NAME loss_accounting_test SRCS learner/loss_accounting_test.cc
+  DEPS mndq_learner_lib mndq_actor_lib mndq_run_files SERIAL)
