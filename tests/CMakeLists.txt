@@ -35,3 +35,7 @@ add_test(NAME crash_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy/crash_t
 set_tests_properties(crash_test PROPERTIES TIMEOUT 180 LABELS "multiprocess" RUN_SERIAL TRUE)
 mndq_cc_test(NAME loss_accounting_test SRCS learner/loss_accounting_test.cc
   DEPS mndq_learner_lib mndq_actor_lib mndq_run_files SERIAL)
+# Several hosts: network namespaces and veth pairs (root and ip netns; skips otherwise).
+add_test(NAME netns_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy/netns_test.sh)
+set_tests_properties(netns_test PROPERTIES TIMEOUT 180 LABELS "multiprocess" RUN_SERIAL TRUE
+  SKIP_RETURN_CODE 77)
