@@ -27,6 +27,7 @@ while (($(date +%s) < end)); do
   id=$((RANDOM % 3))
   kill -KILL "$(pid_of actor_$id)" 2>/dev/null
   build/bin/mndq_actor --run_id="$run" --actor_id="$id" >> "$dir/logs/actor_$id.log" 2>&1 &
+  disown
   echo "actor_$id $!" >> "$dir/pids"
   actor_restarts=$((actor_restarts + 1))
   if ((!resumed && $(date +%s) >= half)); then
