@@ -42,6 +42,7 @@ int Main(int argc, char** argv) {
     std::fprintf(stderr, "mndq_actor: %s\n", std::string(transport.status().message()).c_str());
     return 1;
   }
+  const ShutdownWatchdog watchdog;  // after the transport: it goes first
   ActorOptions options;
   options.run_id = FLAGS_run_id;
   options.actor_id = FLAGS_actor_id;

@@ -1,6 +1,11 @@
 #include "common/signals.h"
 
+#include <unistd.h>
+
+#include <chrono>
 #include <csignal>
+#include <cstdio>
+#include <thread>
 
 namespace mndq {
 namespace {
@@ -22,6 +27,16 @@ const std::atomic<bool>& StopFlag() {
   }();
   (void)installed;
   return g_stop;
+}
+
+ShutdownWatchdog::~ShutdownWatchdog() {
+  std::thread([] {
+    std::this_thread::sleep_for(std::chrono::seconds(10));
+    static const char kMessage[] =
+        "shutdown took more than 10 s (a DDS thread did not stop); exiting with code 1\n";
+    (void)!write(2, kMessage, sizeof kMessage - 1);
+    _exit(1);
+  }).detach();
 }
 
 }  // namespace mndq

@@ -112,6 +112,7 @@ int Main(int argc, char** argv) {
   absl::StatusOr<std::unique_ptr<DdsTransport>> transport =
       DdsTransport::Create(FLAGS_dds_domain, FLAGS_run_id);
   Check(transport.status(), "DDS");
+  const ShutdownWatchdog watchdog;  // after the transport: it goes first
   LearnerOptions options;
   options.run_id = FLAGS_run_id;
   options.broadcast_interval = absl::Milliseconds(FLAGS_broadcast_interval_ms);

@@ -66,6 +66,7 @@ int Main(int argc, char** argv) {
     std::fprintf(stderr, "mndq_monitor: %s\n", std::string(transport.status().message()).c_str());
     return 1;
   }
+  const ShutdownWatchdog watchdog;  // after the transport: it goes first
   absl::StatusOr<std::unique_ptr<Reader>> reader = (*transport)->CreateReader(Topic::kStats);
   if (!reader.ok()) {
     std::fprintf(stderr, "mndq_monitor: %s\n", std::string(reader.status().message()).c_str());

@@ -116,6 +116,7 @@ TrainResult TrainDistributed(const proto::RunConfig& config, const std::atomic<b
   const std::string run_id = absl::StrCat("train-", getpid(), "-", absl::ToUnixMillis(absl::Now()));
   InprocBus bus;
   std::vector<std::unique_ptr<Transport>> transports;
+  const ShutdownWatchdog watchdog;  // after the transports: it goes first
   auto make_transport = [&]() -> Transport* {
     if (FLAGS_transport == "inproc") {
       transports.push_back(std::make_unique<InprocTransport>(&bus, run_id));

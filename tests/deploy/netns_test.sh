@@ -19,7 +19,11 @@ run="netns-$tag"
 pids=()
 fail() { echo "FAIL: $*"; tail -3 "$work"/*.log 2>/dev/null; exit 1; }
 cleanup() {
+  # The processes first, and gone, then their namespaces.
   for pid in "${pids[@]}"; do kill -KILL "$pid" 2>/dev/null; done
+  for pid in "${pids[@]}"; do
+    for ((i = 0; i < 50; i++)); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
+  done
   for ns in "$ns_l" "$ns_1" "$ns_2"; do ip netns del "$ns" 2>/dev/null; done
   rm -rf "$work"
 }
@@ -49,12 +53,14 @@ config() {  # own address → a Cyclone config naming all three peers
       deploy/cyclonedds-hosts.xml.template > "$work/$1.xml"
   echo "file://$work/$1.xml"
 }
-in_ns() {  # ns address command...
+in_ns() {  # ns address command... (exec: started with &, $! is then the command's own pid)
   local ns=$1 addr=$2; shift 2
-  ip netns exec "$ns" env CYCLONEDDS_URI="$(config "$addr")" "$@"
+  local uri
+  uri=$(config "$addr")
+  exec ip netns exec "$ns" env CYCLONEDDS_URI="$uri" "$@"
 }
 stat() {
-  in_ns "$ns_l" 10.77.0.1 build/bin/mndq_monitor --run_id="$run" --json --once --timeout_s=10 |
+  (in_ns "$ns_l" 10.77.0.1 build/bin/mndq_monitor --run_id="$run" --json --once --timeout_s=10) |
     grep -o "\"$1\": [0-9.]*" | head -1 | awk '{print $2}'
 }
 wait_for() {  # key op value seconds
@@ -93,5 +99,6 @@ echo "actor 1's link up: it came back"
 for pid in "${pids[@]}"; do kill -TERM "$pid"; done
 for pid in "${pids[@]}"; do
   for ((i = 0; i < 50; i++)); do kill -0 "$pid" 2>/dev/null || break; sleep 0.2; done
+  kill -0 "$pid" 2>/dev/null && fail "pid $pid did not stop on SIGTERM within 10 s"
 done
 echo "PASS"
