@@ -28,3 +28,9 @@ target_compile_definitions(mndq_transport PRIVATE MNDQ_SOURCE_DIR="${PROJECT_SOU
 mndq_cc_library(NAME mndq_run_flags
   SRCS run_flags.cc
   DEPS mndq_common mndq_run_files mndq_cli gflags)
+
+# Runs tools/plot.py.
+mndq_cc_library(NAME mndq_plot
+  SRCS plot.cc
+  DEPS absl::status absl::strings)
+target_compile_definitions(mndq_plot PRIVATE MNDQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -13,6 +13,7 @@ packages=(
   libprotobuf-dev protobuf-compiler
   libabsl-dev libgflags-dev libgoogle-glog-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  python3 python3-matplotlib
 )
 
 missing=()

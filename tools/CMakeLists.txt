@@ -1,7 +1,7 @@
 add_executable(mndq_train mndq_train.cc)
 target_link_libraries(mndq_train PRIVATE
   mndq_common mndq_run_files mndq_run_flags mndq_cli mndq_transport mndq_learner_lib
-  mndq_actor_lib gflags glog::glog)
+  mndq_actor_lib mndq_plot gflags glog::glog)
 
 add_executable(mndq_bench mndq_bench.cc)
 target_compile_definitions(mndq_bench PRIVATE MNDQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -14,4 +14,4 @@ target_link_libraries(mndq_monitor PRIVATE
 
 add_executable(mndq_eval mndq_eval.cc)
 target_link_libraries(mndq_eval PRIVATE
-  mndq_learner_lib mndq_common mndq_run_files mndq_cli gflags glog::glog)
+  mndq_learner_lib mndq_common mndq_run_files mndq_cli mndq_plot gflags glog::glog)

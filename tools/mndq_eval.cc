@@ -4,6 +4,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "common/cli.h"
+#include "common/plot.h"
 #include "common/run_files.h"
 #include "common/run_setup.h"
 #include "common/wire.h"
@@ -14,6 +15,7 @@
 DEFINE_string(checkpoint, "", "a checkpoint.pb written by mndq_learner");
 DEFINE_int32(episodes, 100, "greedy evaluation episodes");
 DEFINE_string(out, "", "folder for eval.json and trajectory.csv (default: the checkpoint's)");
+DEFINE_bool(plot, false, "render trajectory.png (tools/plot.py, matplotlib)");
 
 namespace mndq {
 namespace {
@@ -52,6 +54,14 @@ int Main(int argc, char** argv) {
     if (!s.ok()) {
       std::fprintf(stderr, "mndq_eval: %s\n", std::string(s.message()).c_str());
       return 1;
+    }
+  }
+  if (FLAGS_plot) {
+    // The plot reads the map from config.json beside the trajectory.
+    if (absl::Status s = WriteJson(dir + "/config.json", c->config()); !s.ok()) {
+      std::fprintf(stderr, "mndq_eval: %s\n", std::string(s.message()).c_str());
+    } else if (absl::Status p = RunPlot("trajectory", dir); !p.ok()) {
+      std::fprintf(stderr, "mndq_eval: --plot: %s\n", std::string(p.message()).c_str());
     }
   }
   std::printf(

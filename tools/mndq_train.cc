@@ -21,6 +21,7 @@
 #include "common/dds_transport.h"
 #include "common/inproc_transport.h"
 #include "common/run_files.h"
+#include "common/plot.h"
 #include "common/run_flags.h"
 #include "common/signals.h"
 #include "common/trainer.h"
@@ -33,6 +34,7 @@ DEFINE_string(out, "", "run folder (default runs/<timestamp>)");
 DEFINE_int32(actors, 0, "0: direct, no transport; N: a learner and N actor threads");
 DEFINE_string(transport, "inproc", "with --actors: inproc or dds (Cyclone DDS on loopback)");
 DEFINE_bool(lockstep, false, "with --actors=1: exchange after every step (reproduces --actors=0)");
+DEFINE_bool(plot, false, "render trajectory.png and curves.png (tools/plot.py, matplotlib)");
 DEFINE_int32(dds_domain, 0, "DDS domain id, 0 to 232 (--transport=dds)");
 
 namespace mndq {
@@ -227,6 +229,13 @@ int Main(int argc, char** argv) {
   absl::StatusOr<GridMap> map = ParseMap(config.map_text(), config.map_path());
   Check(WriteTextFile(out + "/trajectory.csv", TrajectoryCsv(r.trajectory, *map)));
 
+  if (FLAGS_plot) {
+    for (const char* what : {"trajectory", "curves"}) {
+      if (absl::Status s = RunPlot(what, out); !s.ok()) {
+        std::fprintf(stderr, "mndq_train: --plot: %s\n", std::string(s.message()).c_str());
+      }
+    }
+  }
   std::printf(
       "trained %s on %s: %d episodes, %llu steps%s in %.2f s\n%s"
       "greedy evaluation, %d episodes: success %.1f%%, collisions %.3f, steps %.1f, "

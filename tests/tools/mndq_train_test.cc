@@ -96,6 +96,17 @@ TEST(MndqTrainTest, SingleProcessModeOverDds) {
   EXPECT_EQ(std::count(episodes.begin(), episodes.end(), '\n'), 601);
 }
 
+TEST(MndqTrainTest, PlotRendersTheTrajectoryAndTheCurves) {
+  const std::string out = TempDir("plot");
+  const mndq::CommandResult r = RunTrain(kMap + " --episodes=30 --eval_episodes=2 --plot --out=" + out);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char* name : {"trajectory.png", "curves.png", "trajectory.svg", "curves.svg"}) {
+    const std::string image = Slurp(out + "/" + name);
+    EXPECT_GT(image.size(), 1000u) << name << ": " << r.output;
+  }
+  EXPECT_EQ(Slurp(out + "/trajectory.png").substr(0, 8), "\x89PNG\r\n\x1a\n");
+}
+
 struct BadInput {
   std::string args;
   std::string message;

@@ -1,0 +1,36 @@
+#include "common/plot.h"
+
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+
+#include "absl/strings/str_cat.h"
+
+namespace mndq {
+
+absl::Status RunPlot(const std::string& what, const std::string& run_dir) {
+  std::filesystem::path script;
+#ifdef MNDQ_SOURCE_DIR
+  script = std::filesystem::path(MNDQ_SOURCE_DIR) / "tools/plot.py";
+#endif
+  std::error_code ec;
+  if (script.empty() || !std::filesystem::exists(script, ec)) {
+    const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+    script = exe.parent_path() / "../../tools/plot.py";
+  }
+  // The run folder goes through the shell quoted; a quote in it is refused.
+  if (run_dir.find('\'') != std::string::npos) {
+    return absl::InvalidArgumentError(absl::StrCat(run_dir, ": a quote in the folder name"));
+  }
+  const std::string command = absl::StrCat("/usr/bin/python3 '", script.string(), "' ", what,
+                                           " '", run_dir, "' > /dev/null");
+  const int status = std::system(command.c_str());
+  if (status != 0) {
+    return absl::UnavailableError(absl::StrCat(
+        "plotting failed (", command, "); is python3-matplotlib installed (deploy/setup.sh)?"));
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace mndq
