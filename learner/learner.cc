@@ -319,6 +319,28 @@ absl::Status Learner::Run(const std::atomic<bool>& stop) {
   const absl::Time end = options_.max_time == absl::InfiniteDuration()
                              ? absl::InfiniteFuture()
                              : start_ + options_.max_time;
+  // Snapshots, stats and checkpoints when they are due; also between the batches of a big
+  // inbox, so that a long backlog does not delay the snapshots the actors wait for.
+  auto tick = [&]() -> absl::Status {
+    const absl::Time now = absl::Now();
+    if (now >= next_broadcast) {
+      if (transitions_total_ != broadcast_transitions_) {
+        if (absl::Status s = Broadcast(false); !s.ok()) return s;
+      }
+      next_broadcast = now + options_.broadcast_interval;
+    }
+    if (now >= next_stats) {
+      if (absl::Status s = PublishStats(now, false); !s.ok()) return s;
+      next_stats = now + options_.stats_interval;
+    }
+    if (!options_.checkpoint_path.empty() && now >= next_checkpoint) {
+      if (absl::Status s = WriteCheckpoint(); !s.ok()) {
+        LOG(ERROR) << "checkpoint not written (the previous one stays): " << s;
+      }
+      next_checkpoint = absl::Now() + options_.checkpoint_interval;
+    }
+    return absl::OkStatus();
+  };
   std::vector<Envelope> inbox;
   while (!stop.load() && static_cast<int64_t>(episodes_.size()) < options_.max_episodes) {
     const absl::Time now = absl::Now();
@@ -336,24 +358,9 @@ absl::Status Learner::Run(const std::atomic<bool>& stop) {
       if (options_.lockstep && transitions_total_ != broadcast_transitions_) {
         if (absl::Status s = Broadcast(false); !s.ok()) return s;
       }
+      if (absl::Status s = tick(); !s.ok()) return s;
     }
-    const absl::Time after = absl::Now();
-    if (after >= next_broadcast) {
-      if (transitions_total_ != broadcast_transitions_) {
-        if (absl::Status s = Broadcast(false); !s.ok()) return s;
-      }
-      next_broadcast = after + options_.broadcast_interval;
-    }
-    if (after >= next_stats) {
-      if (absl::Status s = PublishStats(after, false); !s.ok()) return s;
-      next_stats = after + options_.stats_interval;
-    }
-    if (!options_.checkpoint_path.empty() && after >= next_checkpoint) {
-      if (absl::Status s = WriteCheckpoint(); !s.ok()) {
-        LOG(ERROR) << "checkpoint not written (the previous one stays): " << s;
-      }
-      next_checkpoint = absl::Now() + options_.checkpoint_interval;
-    }
+    if (absl::Status s = tick(); !s.ok()) return s;
   }
   if (absl::Status s = WriteCheckpoint(); !s.ok()) {
     LOG(ERROR) << "checkpoint not written (the previous one stays): " << s;
