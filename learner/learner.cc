@@ -163,6 +163,8 @@ absl::StatusOr<std::unique_ptr<Learner>> Learner::Resume(const proto::Checkpoint
   l.epoch_ = c.epoch() + 1;
   l.transitions_total_ = c.transitions_total();
   l.broadcast_transitions_ = l.transitions_total_;
+  l.last_stats_transitions_ = l.transitions_total_;  // rates count from the resume on
+  l.last_stats_planning_ = c.planning_updates();
   LOG(INFO) << "resumed run " << options.run_id << " at table version " << l.version_ << ", "
             << l.transitions_total_ << " transitions, " << l.episodes_.size() << " episodes";
   return made;
@@ -362,10 +364,11 @@ absl::Status Learner::Run(const std::atomic<bool>& stop) {
     }
     if (absl::Status s = tick(); !s.ok()) return s;
   }
+  if (absl::Status s = Broadcast(true); !s.ok()) return s;
+  // After the last broadcast, so that the checkpoint holds the final version.
   if (absl::Status s = WriteCheckpoint(); !s.ok()) {
     LOG(ERROR) << "checkpoint not written (the previous one stays): " << s;
   }
-  if (absl::Status s = Broadcast(true); !s.ok()) return s;
   return PublishStats(absl::Now(), true);
 }
 

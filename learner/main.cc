@@ -48,6 +48,10 @@ int Main(int argc, char** argv) {
               "must be > 0");
   std::optional<proto::Checkpoint> checkpoint;
   if (!FLAGS_resume.empty()) {
+    if (!std::filesystem::exists(FLAGS_resume + "/" + kCheckpointFile)) {
+      ExitBadInput(absl::InvalidArgumentError(
+          absl::StrCat("--resume=", FLAGS_resume, ": no ", kCheckpointFile, " in that folder")));
+    }
     absl::StatusOr<proto::Checkpoint> c =
         ReadCheckpointFile(FLAGS_resume + "/" + kCheckpointFile);
     if (!c.ok()) ExitBadInput(c.status());
@@ -117,8 +121,13 @@ int Main(int argc, char** argv) {
   options.run_id = FLAGS_run_id;
   options.broadcast_interval = absl::Milliseconds(FLAGS_broadcast_interval_ms);
   options.stats_interval = absl::Milliseconds(FLAGS_stats_interval_ms);
-  options.max_episodes = checkpoint ? config.episodes() : FLAGS_max_episodes;
-  const double max_seconds = checkpoint ? config.max_seconds() : FLAGS_max_seconds;
+  // On resume the checkpoint's limits hold, unless given again.
+  auto given = [](const char* flag) { return !google::GetCommandLineFlagInfoOrDie(flag).is_default; };
+  options.max_episodes = checkpoint && !given("max_episodes") ? config.episodes() : FLAGS_max_episodes;
+  const double max_seconds =
+      checkpoint && !given("max_seconds") ? config.max_seconds() : FLAGS_max_seconds;
+  config.set_episodes(static_cast<int>(std::min<int64_t>(options.max_episodes, INT32_MAX)));
+  config.set_max_seconds(max_seconds);
   if (max_seconds > 0) options.max_time = absl::Seconds(max_seconds);
   options.checkpoint_path = out + "/" + kCheckpointFile;
   options.checkpoint_interval = absl::Seconds(FLAGS_checkpoint_interval_s);
@@ -145,7 +154,14 @@ int Main(int argc, char** argv) {
   int n = 0;
   for (const EpisodeLogRow& row : (*learner)->episodes()) episodes.Append(++n, row.summary, row.actor);
   Check(episodes.Close(), "episodes.csv");
-  Check(WriteTextFile(out + "/stats.csv", StatsCsv((*learner)->stats_log())), "stats.csv");
+  // A resumed run adds its rows to the earlier ones.
+  std::string stats = StatsCsv((*learner)->stats_log());
+  if (checkpoint) {
+    if (absl::StatusOr<std::string> earlier = ReadFile(out + "/stats.csv"); earlier.ok()) {
+      stats = *earlier + stats.substr(stats.find('\n') + 1);
+    }
+  }
+  Check(WriteTextFile(out + "/stats.csv", stats), "stats.csv");
   std::vector<TrajectoryStep> trajectory;
   const EvalResult eval = (*learner)->setup().Evaluate((*learner)->tables(), config.seed(),
                                                        FLAGS_eval_episodes, &trajectory);

@@ -14,7 +14,7 @@
 
 DEFINE_string(checkpoint, "", "a checkpoint.pb written by mndq_learner");
 DEFINE_int32(episodes, 100, "greedy evaluation episodes");
-DEFINE_string(out, "", "folder for eval.json and trajectory.csv (default: the checkpoint's)");
+DEFINE_string(out, "", "folder for eval.json and trajectory.csv (default: checkpoint_eval/ beside the checkpoint)");
 DEFINE_bool(plot, false, "render trajectory.png (tools/plot.py, matplotlib)");
 
 namespace mndq {
@@ -40,9 +40,11 @@ int Main(int argc, char** argv) {
     ExitBadInput(absl::InvalidArgumentError(
         absl::StrCat(FLAGS_checkpoint, ": its tables do not fit its configuration (", reason, ")")));
   }
-  const std::string out = FLAGS_out.empty()
-                              ? std::filesystem::path(FLAGS_checkpoint).parent_path().string()
-                              : FLAGS_out;
+  // Beside the checkpoint, but not over the run's own eval.json and trajectory.csv.
+  const std::string out =
+      FLAGS_out.empty()
+          ? (std::filesystem::path(FLAGS_checkpoint).parent_path() / "checkpoint_eval").string()
+          : FLAGS_out;
   std::error_code ec;
   if (!out.empty()) std::filesystem::create_directories(out, ec);
   const std::string dir = out.empty() ? "." : out;
@@ -67,12 +69,12 @@ int Main(int argc, char** argv) {
   std::printf(
       "checkpoint of run %s: %s on %s, table version %llu, %llu transitions\n"
       "greedy evaluation, %d episodes: success %.1f%%, collisions %.3f, steps %.1f, reward %.2f\n"
-      "wrote %s/eval.json and %s/trajectory.csv\n",
+      "wrote %s/eval.json and %s/trajectory.csv%s\n",
       c->run_id().c_str(), c->config().algo().c_str(), c->config().map_path().c_str(),
       static_cast<unsigned long long>(info.version),
       static_cast<unsigned long long>(c->transitions_total()), eval.episodes,
       100 * eval.success_rate, eval.mean_collisions, eval.mean_steps, eval.mean_reward,
-      dir.c_str(), dir.c_str());
+      dir.c_str(), dir.c_str(), FLAGS_plot ? " (and trajectory.png, .svg)" : "");
   return 0;
 }
 

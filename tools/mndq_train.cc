@@ -240,14 +240,15 @@ int Main(int argc, char** argv) {
       "trained %s on %s: %d episodes, %llu steps%s in %.2f s\n%s"
       "greedy evaluation, %d episodes: success %.1f%%, collisions %.3f, steps %.1f, "
       "reward %.2f\n"
-      "run folder: %s (config.json episodes.csv eval.json trajectory.csv)\n",
+      "run folder: %s (config.json episodes.csv eval.json trajectory.csv%s)\n",
       config.algo().c_str(), config.map_path().c_str(), static_cast<int>(r.episodes.size()),
       static_cast<unsigned long long>(r.steps),
       FLAGS_actors == 0
           ? absl::StrCat(", ", r.planning_updates, " planning updates").c_str()
           : "",
       train_s, r.extra.c_str(), r.eval.episodes, 100 * r.eval.success_rate,
-      r.eval.mean_collisions, r.eval.mean_steps, r.eval.mean_reward, out.c_str());
+      r.eval.mean_collisions, r.eval.mean_steps, r.eval.mean_reward, out.c_str(),
+      FLAGS_plot ? " trajectory.png curves.png, .svg" : "");
   return 0;
 }
 

@@ -48,11 +48,12 @@ TEST_F(CheckpointToolsTest, EvalWritesEvalJson) {
                        Checkpoint());
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_THAT(r.output, testing::HasSubstr("greedy evaluation, 5 episodes"));
-  EXPECT_TRUE(std::filesystem::exists(dir_ + "/eval.json"));
+  EXPECT_TRUE(std::filesystem::exists(dir_ + "/checkpoint_eval/eval.json"));
   const CommandResult plot = RunCommand(
       std::string(MNDQ_BINARY_DIR "/bin/mndq_eval --episodes=2 --plot --checkpoint=") + Checkpoint());
   EXPECT_EQ(plot.exit_code, 0) << plot.output;
-  EXPECT_GT(std::filesystem::file_size(dir_ + "/trajectory.png"), 1000u) << plot.output;
+  EXPECT_GT(std::filesystem::file_size(dir_ + "/checkpoint_eval/trajectory.png"), 1000u)
+      << plot.output;
 }
 
 TEST_F(CheckpointToolsTest, ADamagedCheckpointIsRefusedWithExitCode2) {
