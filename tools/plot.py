@@ -78,7 +78,7 @@ def plot_trajectory(run_dir):
             elif ch == "E":
                 ax.add_patch(Rectangle((x - 0.45, y - 0.45), 0.9, 0.9, fill=False, lw=2,
                                        color="tab:purple"))
-                ax.text(x, y + 0.75, "exit", ha="center", va="center", fontsize=7,
+                ax.text(x, y - 0.72, "exit", ha="center", va="center", fontsize=7,
                         color="tab:purple")
     rx = [int(s["robot_x"]) for s in steps]
     ry = [int(s["robot_y"]) for s in steps]
@@ -104,13 +104,14 @@ def plot_trajectory(run_dir):
             ax.add_patch(Circle((px[i], py[i]), r_o, fill=False, ls=":", lw=1, color="tab:blue",
                                 alpha=0.45))
             ax.plot(px[i], py[i], "o", color="tab:blue", ms=7)
+            ax.annotate(f"{n + 1}", (px[i], py[i]), textcoords="offset points", xytext=(-10, -10),
+                        fontsize=7, color="tab:blue")
     last = steps[-1]["event"]
     outcome = "success" if "success" in last else ("timeout" if "timeout" in last else last)
     collisions = sum(("bump" in s["event"]) + ("caught" in s["event"]) for s in steps)
     ax.set_title(f"{config.get('algo', '?')} on {os.path.basename(config.get('map_path', '?'))}: "
                  f"{len(steps) - 1} steps, {collisions} collision{'' if collisions == 1 else 's'}, "
-                 f"{outcome}; key steps with the robot's sensing range (red) and the "
-                 f"patrolman's view (blue)", fontsize=9, wrap=True)
+                 f"{outcome}", fontsize=10)
     ax.set_xlim(-0.5, width - 0.5)
     ax.set_ylim(height - 0.5, -0.5)  # row 0 at the top, as in the map file
     ax.set_aspect("equal")
@@ -120,7 +121,22 @@ def plot_trajectory(run_dir):
     ax.grid(True, lw=0.3, color="0.85")
     ax.set_xlabel("x (column)")
     ax.set_ylabel("y (row)")
-    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1), fontsize=8)
+    from matplotlib.lines import Line2D
+    handles = [
+        Line2D([], [], color="tab:red", lw=2, label="robot path"),
+        Line2D([], [], color="tab:blue", lw=1.5, ls="--", label="patrolman path"),
+        Line2D([], [], color="tab:red", marker="o", ls="", label="robot at key step n"),
+        Line2D([], [], color="tab:blue", marker="o", ls="", label="patrolman at key step n"),
+        Line2D([], [], color="tab:red", ls=":", label=f"robot's sensing range (d_max {d_max})"),
+        Line2D([], [], color="tab:blue", ls=":", label=f"patrolman's view (r_o {r_o:g})"),
+        Line2D([], [], color="tab:green", marker="o", ls="", mfc="none", label="target"),
+        Line2D([], [], color="tab:purple", marker="s", ls="", mfc="none", label="exit"),
+        Rectangle((0, 0), 1, 1, color="0.25", label="obstacle"),
+    ]
+    if not has_patrol:
+        handles = [h for h in handles if "patrolman" not in h.get_label()]
+    ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1), fontsize=8,
+              title="key steps: targets, catches, end", title_fontsize=8)
     save(fig, run_dir, "trajectory")
 
 
