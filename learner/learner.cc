@@ -19,7 +19,7 @@ absl::StatusOr<std::unique_ptr<Learner>> Learner::Create(const proto::RunConfig&
                                                          const LearnerOptions& options) {
   absl::StatusOr<std::unique_ptr<RunSetup>> setup = RunSetup::FromConfig(config);
   if (!setup.ok()) return setup.status();
-  std::unique_ptr<Learner> l(new Learner(config, std::move(*setup), transport, options));
+  std::unique_ptr<Learner> l(new Learner(config, std::move(*setup), options));
   auto config_writer = transport->CreateWriter(Topic::kConfig);
   auto tables_writer = transport->CreateWriter(Topic::kTables);
   auto stats_writer = transport->CreateWriter(Topic::kStats);
@@ -36,10 +36,9 @@ absl::StatusOr<std::unique_ptr<Learner>> Learner::Create(const proto::RunConfig&
 }
 
 Learner::Learner(const proto::RunConfig& config, std::unique_ptr<RunSetup> setup,
-                 Transport* transport, const LearnerOptions& options)
+                 const LearnerOptions& options)
     : config_(config),
       setup_(std::move(setup)),
-      transport_(transport),
       options_(options),
       learner_(setup_->variant(), setup_->params(), setup_->risk_states(), setup_->layout(),
                Rng(config.seed(), Rng::kLearnerOwner, Stream::kPlanning)) {

@@ -105,7 +105,7 @@ class Learner {
     absl::Time last_seen;
   };
 
-  Learner(const proto::RunConfig& config, std::unique_ptr<RunSetup> setup, Transport* transport,
+  Learner(const proto::RunConfig& config, std::unique_ptr<RunSetup> setup,
           const LearnerOptions& options);
   absl::Status Broadcast(bool done);
   absl::Status PublishStats(absl::Time now, bool done);
@@ -113,7 +113,6 @@ class Learner {
 
   proto::RunConfig config_;
   std::unique_ptr<RunSetup> setup_;
-  Transport* transport_;
   LearnerOptions options_;
   DynaLearner learner_;
   std::unique_ptr<Writer> config_writer_, tables_writer_, stats_writer_;
