@@ -1,11 +1,12 @@
 # The algorithm with no transport (DESIGN.md §9).
 mndq_cc_library(NAME mndq_common
   SRCS
-    agent_tables.cc dyna_learner.cc episode.cc events.cc grid_world.cc map.cc model.cc mne.cc
-    params.cc policy.cc rewards.cc risk_state.cc run_setup.cc wire.cc terrain.cc trainer.cc variant.cc
+    agent_tables.cc ddpg.cc ddpg_trainer.cc dyna_learner.cc episode.cc episodic_trainer.cc
+    events.cc grid_world.cc map.cc mlp.cc model.cc mne.cc params.cc policy.cc rewards.cc
+    risk_state.cc run_setup.cc wire.cc terrain.cc trainer.cc variant.cc
   DEPS
     mndq_proto absl::status absl::statusor absl::strings absl::str_format absl::function_ref
-    glog::glog)
+    glog::glog Eigen3::Eigen)
 
 # Flag parsing shared by the binaries.
 mndq_cc_library(NAME mndq_cli

@@ -30,9 +30,7 @@ EpisodeSummary RunEpisode(GridWorld& env, Observer& observer, const Policy& poli
     t.next_mask = next.mask;
     t.next_risk = next.risk;
     const bool go_on = on_step(t, env);
-    summary.collisions += events.Collisions();
-    summary.reward += RewardsFor(events, policy.params(), layout.num_targets).task;
-    summary.success = events.success;
+    AddStep(events, RewardsFor(events, policy.params(), layout.num_targets).task, summary);
     obs = next;
     if (!go_on && !events.Done()) {
       summary.completed = false;
@@ -42,9 +40,19 @@ EpisodeSummary RunEpisode(GridWorld& env, Observer& observer, const Policy& poli
       layer = policy.ChooseLayer(tables, obs.cell, obs.mask, rng);
     }
   }
+  FinishSummary(env, summary);
+  return summary;
+}
+
+void AddStep(const StepEvents& events, double task_reward, EpisodeSummary& summary) {
+  summary.collisions += events.Collisions();
+  summary.reward += task_reward;
+  summary.success = events.success;
+}
+
+void FinishSummary(const GridWorld& env, EpisodeSummary& summary) {
   summary.steps = env.steps();
   summary.targets = std::popcount(env.collected());
-  return summary;
 }
 
 }  // namespace mndq

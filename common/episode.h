@@ -21,6 +21,10 @@ struct EpisodeSummary {
   bool completed = true;  // false when on_step stopped the episode early
 };
 
+// Adds one step's events and task reward to `summary`; Finish sets steps and targets.
+void AddStep(const StepEvents& events, double task_reward, EpisodeSummary& summary);
+void FinishSummary(const GridWorld& env, EpisodeSummary& summary);
+
 // Means over a set of episodes (all 0 for none).
 struct EpisodeMeans {
   int episodes = 0;

@@ -37,6 +37,26 @@ absl::Status ValidateParams(const Params& p) {
     if (!std::isfinite(value)) return Bad(flag, value, "must be finite");
   }
   if (p.max_steps < 0) return Bad("max_steps", p.max_steps, "must be >= 0 (0: 4·W·H)");
+  return ValidateDdpgParams(p.ddpg);
+}
+
+absl::Status ValidateDdpgParams(const DdpgParams& d) {
+  if (d.hidden < 1 || d.hidden > 4096) return Bad("ddpg_hidden", d.hidden, "must be in [1, 4096]");
+  if (!(d.actor_lr > 0 && d.actor_lr <= 1)) return Bad("ddpg_actor_lr", d.actor_lr, "must be in (0, 1]");
+  if (!(d.critic_lr > 0 && d.critic_lr <= 1)) {
+    return Bad("ddpg_critic_lr", d.critic_lr, "must be in (0, 1]");
+  }
+  if (!(d.tau > 0 && d.tau <= 1)) return Bad("ddpg_tau", d.tau, "must be in (0, 1]");
+  if (d.batch < 1 || d.batch > 65536) return Bad("ddpg_batch", d.batch, "must be in [1, 65536]");
+  if (d.buffer < d.batch || d.buffer > 100000000) {
+    return Bad("ddpg_buffer", d.buffer, "must be in [--ddpg_batch, 1e8]");
+  }
+  if (!(d.noise >= 0 && d.noise <= 10)) return Bad("ddpg_noise", d.noise, "must be in [0, 10]");
+  if (d.warmup < 0) return Bad("ddpg_warmup", d.warmup, "must be >= 0");
+  if (d.train_every < 1) return Bad("ddpg_train_every", d.train_every, "must be >= 1");
+  if (!(d.reward_scale > 0 && std::isfinite(d.reward_scale))) {
+    return Bad("ddpg_reward_scale", d.reward_scale, "must be a finite number > 0");
+  }
   return absl::OkStatus();
 }
 

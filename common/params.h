@@ -7,6 +7,20 @@
 
 namespace mndq {
 
+// The DDPG baseline's own parameters (--algo=ddpg, DESIGN.md §7); its discount is Params::gamma.
+struct DdpgParams {
+  int hidden = 32;            // units in each of the two hidden layers (actor and critic)
+  double actor_lr = 1e-3;     // Adam step size of the actor
+  double critic_lr = 1e-3;    // Adam step size of the critic
+  double tau = 0.005;         // soft update of the target networks
+  int batch = 32;             // minibatch size
+  int buffer = 100000;        // replay buffer capacity, transitions
+  double noise = 0.3;         // std of the Gaussian exploration noise on each action component
+  int warmup = 1000;          // steps of uniformly random actions before learning starts
+  int train_every = 2;        // one gradient step per this many environment steps
+  double reward_scale = 0.1;  // rewards are multiplied by this before learning
+};
+
 struct Params {
   double alpha = 0.1;    // step size α
   double gamma = 0.95;   // discount γ
@@ -24,11 +38,13 @@ struct Params {
   int max_steps = 0;               // 0: 4·W·H
   bool stay_action = true;         // false: actions N S E W only (the Dyna maze)
 
+  DdpgParams ddpg;
   int NumActions() const { return stay_action ? 5 : 4; }
 };
 
 // Checks ranges. Messages name the flag: "--alpha=1.5: must be in (0, 1]".
 absl::Status ValidateParams(const Params& params);
+absl::Status ValidateDdpgParams(const DdpgParams& params);
 
 // Fills the defaults that depend on the map (sensing_range, max_steps).
 Params ResolveParams(Params params, const GridMap& map);

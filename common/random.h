@@ -20,6 +20,7 @@ enum class Stream : uint32_t {
   kPlanning = 3,
   kEvaluationEnvironment = 4,
   kEvaluationPolicy = 5,
+  kNetworkInit = 6,  // the DDPG networks' initial weights
 };
 
 class Rng {

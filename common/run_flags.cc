@@ -7,7 +7,7 @@
 #include "common/run_setup.h"
 
 DEFINE_string(map, "deploy/maps/scene2_20x20.txt", "map file (format: README, 'Maps')");
-DEFINE_string(algo, "mndq", "mndq, exp1, exp2, exp3, qlearning, dynaq or qlearning_mne");
+DEFINE_string(algo, "mndq", "mndq, exp1, exp2, exp3, qlearning, dynaq, qlearning_mne or ddpg");
 DEFINE_uint64(seed, 1, "seed of every random stream of the run");
 DEFINE_int32(eval_episodes, 100, "greedy (ε = 0) evaluation episodes after training");
 DEFINE_double(alpha, 0.1, "step size α, in (0, 1]");
@@ -25,6 +25,17 @@ DEFINE_double(exit_reward, 1, "reward of reaching the exit with every target");
 DEFINE_double(step_reward, 0, "reward of every other step");
 DEFINE_int32(max_steps, 0, "steps before an episode times out; 0: 4·W·H");
 DEFINE_bool(stay_action, true, "allow the action O (stay); false: N S E W only");
+// --algo=ddpg only (DESIGN.md §7, README "The DDPG baseline").
+DEFINE_int32(ddpg_hidden, 32, "ddpg: units in each of the two hidden layers");
+DEFINE_double(ddpg_actor_lr, 1e-3, "ddpg: Adam step size of the actor");
+DEFINE_double(ddpg_critic_lr, 1e-3, "ddpg: Adam step size of the critic");
+DEFINE_double(ddpg_tau, 0.005, "ddpg: soft update rate of the target networks");
+DEFINE_int32(ddpg_batch, 32, "ddpg: minibatch size");
+DEFINE_int32(ddpg_buffer, 100000, "ddpg: replay buffer capacity (transitions)");
+DEFINE_double(ddpg_noise, 0.3, "ddpg: std of the Gaussian exploration noise per action component");
+DEFINE_int32(ddpg_warmup, 1000, "ddpg: steps of random actions before learning starts");
+DEFINE_int32(ddpg_train_every, 2, "ddpg: one gradient step per this many environment steps");
+DEFINE_double(ddpg_reward_scale, 0.1, "ddpg: rewards are multiplied by this before learning");
 
 namespace mndq {
 
@@ -45,6 +56,16 @@ Params ParamsFromFlags() {
   p.step_reward = FLAGS_step_reward;
   p.max_steps = FLAGS_max_steps;
   p.stay_action = FLAGS_stay_action;
+  p.ddpg.hidden = FLAGS_ddpg_hidden;
+  p.ddpg.actor_lr = FLAGS_ddpg_actor_lr;
+  p.ddpg.critic_lr = FLAGS_ddpg_critic_lr;
+  p.ddpg.tau = FLAGS_ddpg_tau;
+  p.ddpg.batch = FLAGS_ddpg_batch;
+  p.ddpg.buffer = FLAGS_ddpg_buffer;
+  p.ddpg.noise = FLAGS_ddpg_noise;
+  p.ddpg.warmup = FLAGS_ddpg_warmup;
+  p.ddpg.train_every = FLAGS_ddpg_train_every;
+  p.ddpg.reward_scale = FLAGS_ddpg_reward_scale;
   return p;
 }
 

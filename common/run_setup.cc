@@ -35,8 +35,20 @@ RunSetup::RunSetup(const GridMap& map, const Params& params, const Variant& vari
 
 EvalResult RunSetup::Evaluate(const AgentTables& tables, uint64_t seed, int episodes,
                               std::vector<TrajectoryStep>* trajectory) const {
-  GridWorld env(terrain_, params_, Rng(seed, 0, Stream::kEvaluationEnvironment));
   Observer observer(variant_.risk, risk_states_, map_.width);
+  return EvaluateWith(seed, episodes, trajectory, [&](GridWorld& env, Rng& rng, StepRecord record) {
+    return RunEpisode(env, observer, policy_, tables, /*epsilon=*/0, rng,
+                      [&](const Transition& t, const GridWorld&) {
+                        record(t.action, t.events);
+                        return true;
+                      });
+  });
+}
+
+EvalResult RunSetup::EvaluateWith(uint64_t seed, int episodes,
+                                  std::vector<TrajectoryStep>* trajectory,
+                                  EpisodeFn episode) const {
+  GridWorld env(terrain_, params_, Rng(seed, 0, Stream::kEvaluationEnvironment));
   Rng rng(seed, 0, Stream::kEvaluationPolicy);
   auto patrol_cell = [this](int cell) {
     return map_.has_patrolman ? map_.CellAt(cell) : Cell{-1, -1};
@@ -49,15 +61,12 @@ EvalResult RunSetup::Evaluate(const AgentTables& tables, uint64_t seed, int epis
       trajectory->clear();
       trajectory->push_back({0, map_.robot_start, patrol_cell(env.patrol()), -1, {}});
     }
-    summaries.push_back(RunEpisode(
-        env, observer, policy_, tables, /*epsilon=*/0, rng,
-        [&](const Transition& t, const GridWorld& w) {
-          if (record) {
-            trajectory->push_back({w.steps(), map_.CellAt(w.robot()), patrol_cell(w.patrol()),
-                                   t.action, t.events});
-          }
-          return true;
-        }));
+    summaries.push_back(episode(env, rng, [&](int action, const StepEvents& events) {
+      if (record) {
+        trajectory->push_back(
+            {env.steps(), map_.CellAt(env.robot()), patrol_cell(env.patrol()), action, events});
+      }
+    }));
   }
   const EpisodeMeans m = Average(summaries);
   return {episodes, m.success_rate, m.collisions, m.steps, m.reward};
@@ -80,6 +89,17 @@ proto::Params ToProto(const Params& p) {
   q.set_step_reward(p.step_reward);
   q.set_max_steps(p.max_steps);
   q.set_stay_action(p.stay_action);
+  proto::DdpgParams* d = q.mutable_ddpg();
+  d->set_hidden(p.ddpg.hidden);
+  d->set_actor_lr(p.ddpg.actor_lr);
+  d->set_critic_lr(p.ddpg.critic_lr);
+  d->set_tau(p.ddpg.tau);
+  d->set_batch(p.ddpg.batch);
+  d->set_buffer(p.ddpg.buffer);
+  d->set_noise(p.ddpg.noise);
+  d->set_warmup(p.ddpg.warmup);
+  d->set_train_every(p.ddpg.train_every);
+  d->set_reward_scale(p.ddpg.reward_scale);
   return q;
 }
 
@@ -100,6 +120,19 @@ Params FromProto(const proto::Params& q) {
   p.step_reward = q.step_reward();
   p.max_steps = q.max_steps();
   p.stay_action = q.stay_action();
+  if (q.has_ddpg()) {  // configurations written before DDPG existed keep the defaults
+    const proto::DdpgParams& d = q.ddpg();
+    p.ddpg.hidden = d.hidden();
+    p.ddpg.actor_lr = d.actor_lr();
+    p.ddpg.critic_lr = d.critic_lr();
+    p.ddpg.tau = d.tau();
+    p.ddpg.batch = d.batch();
+    p.ddpg.buffer = d.buffer();
+    p.ddpg.noise = d.noise();
+    p.ddpg.warmup = d.warmup();
+    p.ddpg.train_every = d.train_every();
+    p.ddpg.reward_scale = d.reward_scale();
+  }
   return p;
 }
 

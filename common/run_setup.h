@@ -8,6 +8,7 @@
 #include <memory>
 #include <vector>
 
+#include "absl/functional/function_ref.h"
 #include "absl/status/statusor.h"
 #include "common/agent_tables.h"
 #include "common/episode.h"
@@ -62,6 +63,14 @@ class RunSetup {
   // for the same tables and seed. `trajectory`, if given, receives the first episode.
   EvalResult Evaluate(const AgentTables& tables, uint64_t seed, int episodes,
                       std::vector<TrajectoryStep>* trajectory) const;
+
+  // The greedy-evaluation loop every algorithm shares (the same environment and policy
+  // streams): `episode` runs one whole episode in `env` (it resets it) and calls `record`
+  // after every step.
+  using StepRecord = absl::FunctionRef<void(int action, const StepEvents& events)>;
+  using EpisodeFn = absl::FunctionRef<EpisodeSummary(GridWorld& env, Rng& rng, StepRecord record)>;
+  EvalResult EvaluateWith(uint64_t seed, int episodes, std::vector<TrajectoryStep>* trajectory,
+                          EpisodeFn episode) const;
 
  private:
   RunSetup(const GridMap& map, const Params& params, const Variant& variant,

@@ -1,5 +1,7 @@
 #include "common/trainer.h"
 
+#include "absl/strings/str_cat.h"
+
 namespace mndq {
 
 absl::StatusOr<std::unique_ptr<Trainer>> Trainer::Create(const GridMap& map, const Params& params,
@@ -27,6 +29,14 @@ EpisodeSummary Trainer::TrainEpisode() {
                                 });
   env_steps_ += s.steps;
   return s;
+}
+
+}  // namespace mndq
+
+namespace mndq {
+
+std::string Trainer::UpdatesSummary() const {
+  return absl::StrCat(learner_.planning_updates(), " planning updates");
 }
 
 }  // namespace mndq

@@ -11,6 +11,7 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 #include "common/dyna_learner.h"
+#include "common/episodic_trainer.h"
 #include "common/episode.h"
 #include "common/grid_world.h"
 #include "common/map.h"
@@ -22,26 +23,28 @@
 
 namespace mndq {
 
-class Trainer {
+class Trainer : public EpisodicTrainer {
  public:
   // Validates the parameters and sizes the tables; errors name the flag or the map file.
   static absl::StatusOr<std::unique_ptr<Trainer>> Create(const GridMap& map, const Params& params,
                                                          absl::string_view algo, uint64_t seed);
 
   // One training episode: act ε-greedily / MNE, learn from every step.
-  EpisodeSummary TrainEpisode();
+  EpisodeSummary TrainEpisode() override;
   // Greedy episodes (ε = 0) with the current tables, no learning; the same result every call.
   // `trajectory`, if given, receives the first episode.
-  EvalResult Evaluate(int episodes, std::vector<TrajectoryStep>* trajectory) const {
+  EvalResult Evaluate(int episodes, std::vector<TrajectoryStep>* trajectory) const override {
     return setup_->Evaluate(learner_.tables(), seed_, episodes, trajectory);
   }
 
-  const RunSetup& setup() const { return *setup_; }
+  const RunSetup& setup() const override { return *setup_; }
+  std::string UpdatesSummary() const override;
+  const AgentTables* tables() const override { return &learner_.tables(); }
   const GridMap& map() const { return setup_->map(); }
   const Params& params() const { return setup_->params(); }
   const Variant& variant() const { return setup_->variant(); }
   const DynaLearner& learner() const { return learner_; }
-  uint64_t env_steps() const { return env_steps_; }
+  uint64_t env_steps() const override { return env_steps_; }
 
  private:
   Trainer(std::unique_ptr<RunSetup> setup, uint64_t seed);

@@ -15,6 +15,7 @@ const std::vector<Variant>& AllVariants() {
       {"qlearning", false, false, false, false, false},
       {"dynaq", false, false, false, true, false},
       {"qlearning_mne", true, true, true, false, true},
+      {"ddpg", false, false, false, false, false, true},
   };
   return *variants;
 }

@@ -8,6 +8,7 @@
 //   qlearning      no       no          no   0         -
 //   dynaq          no       no          no   n_p       uniform; the same agent as exp3
 //   qlearning_mne  yes      yes         yes  0         -
+//   ddpg           neural: actor–critic MLPs (common/ddpg.h); the switches do not apply
 // Search control "the policy" picks the planning action as the agent would act (DESIGN.md §5);
 // "uniform" picks a uniformly random action observed in the state (Sutton & Barto §8.2).
 #ifndef MNDQ_COMMON_VARIANT_H_
@@ -28,6 +29,7 @@ struct Variant {
   bool mne = true;      // the MNE policy when the patrolman is seen (§5.3); needs risk
   bool planning = true;  // Dyna planning with n_p steps; else n_p = 0
   bool policy_search_control = true;  // planning acts by the policy; else uniformly
+  bool neural = false;  // the DDPG baseline: no tables; trained in one process only
 };
 
 absl::StatusOr<Variant> VariantByName(absl::string_view name);

@@ -12,7 +12,7 @@ packages=(
   cyclonedds-dev cyclonedds-tools libddsc0debian
   libprotobuf-dev protobuf-compiler
   libabsl-dev libgflags-dev libgoogle-glog-dev
-  libgtest-dev libgmock-dev libbenchmark-dev
+  libgtest-dev libgmock-dev libbenchmark-dev libeigen3-dev
   python3 python3-matplotlib
 )
 

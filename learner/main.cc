@@ -104,6 +104,11 @@ int Main(int argc, char** argv) {
     config.set_transport("dds");
     config.set_max_seconds(FLAGS_max_seconds);
   }
+  if (config.algo() == "ddpg") {
+    ExitBadInput(absl::InvalidArgumentError(
+        "--algo=ddpg: the distributed learner holds tables; DDPG trains in one process only "
+        "(mndq_train --algo=ddpg)"));
+  }
   const std::string out = FLAGS_out.empty() ? "runs/" + FLAGS_run_id : FLAGS_out;
   std::error_code ec;
   std::filesystem::create_directories(out, ec);

@@ -24,7 +24,7 @@
 #include "common/plot.h"
 #include "common/run_flags.h"
 #include "common/signals.h"
-#include "common/trainer.h"
+#include "common/episodic_trainer.h"
 #include "gflags/gflags.h"
 #include "glog/logging.h"
 #include "learner/learner.h"
@@ -90,7 +90,7 @@ class Progress {
 struct TrainResult {
   std::vector<EpisodeSummary> episodes;
   uint64_t steps = 0;
-  uint64_t planning_updates = 0;
+  std::string updates;  // "1234 planning updates" (direct runs only)
   EvalResult eval;
   std::vector<TrajectoryStep> trajectory;
   std::string extra;  // one more summary line
@@ -99,8 +99,8 @@ struct TrainResult {
 TrainResult TrainDirect(const proto::RunConfig& config) {
   absl::StatusOr<GridMap> map = ParseMap(config.map_text(), config.map_path());
   Check(map.status());
-  absl::StatusOr<std::unique_ptr<Trainer>> trainer =
-      Trainer::Create(*map, FromProto(config.params()), config.algo(), config.seed());
+  absl::StatusOr<std::unique_ptr<EpisodicTrainer>> trainer =
+      MakeTrainer(*map, FromProto(config.params()), config.algo(), config.seed());
   Check(trainer.status());
   TrainResult r;
   Progress progress(config.episodes());
@@ -109,7 +109,7 @@ TrainResult TrainDirect(const proto::RunConfig& config) {
     progress.Add(r.episodes.back());
   }
   r.steps = (*trainer)->env_steps();
-  r.planning_updates = (*trainer)->learner().planning_updates();
+  r.updates = (*trainer)->UpdatesSummary();
   r.eval = (*trainer)->Evaluate(config.eval_episodes(), &r.trajectory);
   return r;
 }
@@ -198,6 +198,11 @@ int Main(int argc, char** argv) {
   if (FLAGS_actors == 0 && !google::GetCommandLineFlagInfoOrDie("transport").is_default) {
     ExitBadInput(absl::InvalidArgumentError("--transport needs --actors=N (N >= 1)"));
   }
+  if (FLAGS_algo == "ddpg" && FLAGS_actors != 0) {
+    ExitBadInput(absl::InvalidArgumentError(
+        absl::StrCat("--algo=ddpg trains in one process only: it needs --actors=0 (got --actors=",
+                     FLAGS_actors, ")")));
+  }
   if (FLAGS_lockstep && FLAGS_actors != 1) {
     ExitBadInput(absl::InvalidArgumentError(
         absl::StrCat("--lockstep needs --actors=1 (got --actors=", FLAGS_actors, ")")));
@@ -243,9 +248,7 @@ int Main(int argc, char** argv) {
       "run folder: %s (config.json episodes.csv eval.json trajectory.csv%s)\n",
       config.algo().c_str(), config.map_path().c_str(), static_cast<int>(r.episodes.size()),
       static_cast<unsigned long long>(r.steps),
-      FLAGS_actors == 0
-          ? absl::StrCat(", ", r.planning_updates, " planning updates").c_str()
-          : "",
+      r.updates.empty() ? "" : absl::StrCat(", ", r.updates).c_str(),
       train_s, r.extra.c_str(), r.eval.episodes, 100 * r.eval.success_rate,
       r.eval.mean_collisions, r.eval.mean_steps, r.eval.mean_reward, out.c_str(),
       FLAGS_plot ? " trajectory.png curves.png, .svg" : "");
