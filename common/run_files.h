@@ -56,6 +56,11 @@ std::string StatsJson(const proto::Stats& stats);
 // trajectory.csv: step,robot_x,robot_y,patrol_x,patrol_y,action,event.
 std::string TrajectoryCsv(const std::vector<TrajectoryStep>& steps, const GridMap& map);
 
+// risk.csv: dx,dy,state,max_q — max_a Q_e(S_e, a) for every offset (Δx, Δy) of the
+// patrolman from the robot within the sensing range (|Δx| + |Δy| <= d_max, not both 0): the
+// paper's Fig. 8c. Empty (the header only) for tables without a risk table.
+std::string RiskCsv(const AgentTables& tables, const RiskStates& risk_states);
+
 }  // namespace mndq
 
 #endif  // MNDQ_COMMON_RUN_FILES_H_

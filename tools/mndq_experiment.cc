@@ -1,0 +1,395 @@
+// mndq_experiment: the paper's §6 experiments (README "Results"), every run single-process and
+// seeded, so a suite is reproduced seed for seed whatever --jobs is.
+//
+//   ablation  mndq exp1 exp2 exp3 on scene2 at 20×20 (Fig. 10)
+//   scene1    mndq qlearning_mne dynaq qlearning ddpg on scene1 at 20×20 and 10×10 (Fig. 13)
+//   scene2    the same on scene2 (Fig. 15)
+//   table2    the greedy evaluation after training of those five on all four maps (Table 2)
+//   all       every one of the above; a (map, algorithm) pair is trained once per seed
+//
+// Writes to --out: curves.csv, table2.csv, table2.md, runs.csv (the evaluation of every run),
+// experiment.json, and seed1/<map>/<algo>/ (config.json, episodes.csv, eval.json,
+// trajectory.csv, risk.csv: a run folder tools/plot.py reads).
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "absl/strings/str_split.h"
+#include "common/cli.h"
+#include "common/episodic_trainer.h"
+#include "common/plot.h"
+#include "common/run_files.h"
+#include "common/run_flags.h"
+#include "common/signals.h"
+#include "gflags/gflags.h"
+
+DEFINE_string(suite, "all", "ablation, scene1, scene2, table2 or all");
+DEFINE_int32(seeds, 10, "seeds per (map, algorithm): 1 … N");
+DEFINE_int32(episodes, 300, "training episodes of every run");
+DEFINE_int32(jobs, 0, "runs trained at once; 0: the number of cores");
+DEFINE_string(out, "experiment", "output folder");
+DEFINE_string(sizes, "20x20,10x10", "map sizes to run (ablation: its largest)");
+DEFINE_string(maps_dir, "deploy/maps", "folder with scene1_<size>.txt and scene2_<size>.txt");
+DEFINE_bool(plot, false, "render the curves, trajectories and risk contours (tools/plot.py)");
+
+namespace mndq {
+namespace {
+
+const std::vector<std::string> kAblation = {"mndq", "exp1", "exp2", "exp3"};
+const std::vector<std::string> kCompared = {"mndq", "qlearning_mne", "dynaq", "qlearning",
+                                            "ddpg"};
+
+// One curve set: a suite's algorithms on one map.
+struct SuitePart {
+  std::string suite;
+  std::string map;  // "scene2_20x20"
+  std::vector<std::string> algos;
+};
+
+struct Job {
+  std::string map;
+  std::string algo;
+  uint64_t seed;
+};
+
+struct JobResult {
+  std::vector<EpisodeSummary> episodes;
+  EvalResult eval;
+  double seconds = 0;
+};
+
+std::vector<SuitePart> Plan(const std::string& suite, const std::vector<std::string>& sizes) {
+  std::vector<SuitePart> parts;
+  const bool all = suite == "all";
+  if (all || suite == "ablation") parts.push_back({"ablation", "scene2_" + sizes.front(), kAblation});
+  for (const char* scene : {"scene1", "scene2"}) {
+    if (all || suite == scene) {
+      for (const std::string& size : sizes) {
+        parts.push_back({scene, absl::StrCat(scene, "_", size), kCompared});
+      }
+    }
+  }
+  if (suite == "table2") {  // its runs without their curves
+    for (const char* scene : {"scene1", "scene2"}) {
+      for (const std::string& size : sizes) {
+        parts.push_back({"table2", absl::StrCat(scene, "_", size), kCompared});
+      }
+    }
+  }
+  return parts;
+}
+
+// Mean and population standard deviation (0 for one value).
+std::pair<double, double> MeanStd(const std::vector<double>& xs) {
+  double mean = 0;
+  for (double x : xs) mean += x;
+  mean /= xs.size();
+  double var = 0;
+  for (double x : xs) var += (x - mean) * (x - mean);
+  return {mean, std::sqrt(var / xs.size())};
+}
+
+// The progress bar over all runs of the suite, on stderr.
+class ProgressBar {
+ public:
+  explicit ProgressBar(int total)
+      : total_(total), tty_(isatty(fileno(stderr))), start_(std::chrono::steady_clock::now()) {}
+
+  void Done(const Job& job) {
+    std::lock_guard<std::mutex> lock(mu_);
+    ++done_;
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    if (!tty_ && done_ % std::max(1, total_ / 20) != 0 && done_ != total_) return;
+    constexpr int kWidth = 30;
+    const int filled = kWidth * done_ / total_;
+    const double left = elapsed / done_ * (total_ - done_);
+    std::fprintf(stderr, "%s[%s%s] %d/%d runs  %.0f s elapsed, ~%.0f s left  (%s %s seed %llu)%s",
+                 tty_ ? "\r" : "", std::string(filled, '#').c_str(),
+                 std::string(kWidth - filled, ' ').c_str(), done_, total_, elapsed, left,
+                 job.algo.c_str(), job.map.c_str(), static_cast<unsigned long long>(job.seed),
+                 tty_ && done_ != total_ ? "\033[K" : "\n");
+  }
+
+ private:
+  std::mutex mu_;
+  int total_;
+  bool tty_;
+  int done_ = 0;
+  std::chrono::steady_clock::time_point start_;
+};
+
+void Check(const absl::Status& status) {
+  if (status.ok()) return;
+  std::fprintf(stderr, "mndq_experiment: %s\n", std::string(status.message()).c_str());
+  std::exit(1);
+}
+
+struct LoadedMap {
+  std::string path;
+  std::string text;
+  GridMap map;
+};
+
+// A seed-1 run's folder, readable by tools/plot.py.
+void WriteRunFolder(const std::string& dir, const LoadedMap& m, const Job& job,
+                    const EpisodicTrainer& trainer, const JobResult& r,
+                    const std::vector<TrajectoryStep>& trajectory) {
+  std::filesystem::create_directories(dir);
+  Check(WriteJson(dir + "/config.json",
+                  MakeRunConfig(job.algo, job.seed, FLAGS_episodes, FLAGS_eval_episodes, m.path,
+                                m.text, trainer.setup().params())));
+  EpisodesCsv csv;
+  Check(csv.Open(dir + "/episodes.csv"));
+  for (size_t e = 0; e < r.episodes.size(); ++e) csv.Append(e + 1, r.episodes[e]);
+  Check(csv.Close());
+  Check(WriteJson(dir + "/eval.json", ToProto(r.eval)));
+  Check(WriteTextFile(dir + "/trajectory.csv", TrajectoryCsv(trajectory, m.map)));
+  if (trainer.tables() != nullptr) {
+    Check(WriteTextFile(dir + "/risk.csv",
+                        RiskCsv(*trainer.tables(), trainer.setup().risk_states())));
+  }
+}
+
+std::string PaperName(const std::string& algo) {
+  static const std::map<std::string, std::string> names = {
+      {"mndq", "MNDQ"},
+      {"dynaq", "Dyna-Q"},
+      {"qlearning", "Q-learning"},
+      {"qlearning_mne", "Q-learning with MNE policy"},
+      {"ddpg", "DDPG"}};
+  auto it = names.find(algo);
+  return it == names.end() ? algo : it->second;
+}
+
+std::string SceneName(const std::string& map) {  // "scene2_20x20" → "Scene 2 (20×20)"
+  const std::vector<std::string> parts = absl::StrSplit(map, '_');
+  const std::vector<std::string> wh = absl::StrSplit(parts.back(), 'x');
+  return absl::StrCat("Scene ", parts.front().substr(5), " (", wh.front(), "×", wh.back(), ")");
+}
+
+int Main(int argc, char** argv) {
+  ParseFlagsOrExit(argc, argv,
+                   "the paper's experiments: learning curves, Table 2, trajectories.\n"
+                   "  mndq_experiment --suite=all --seeds=10 --episodes=300 --plot");
+  RequireFlag(FLAGS_suite == "ablation" || FLAGS_suite == "scene1" || FLAGS_suite == "scene2" ||
+                  FLAGS_suite == "table2" || FLAGS_suite == "all",
+              "suite", FLAGS_suite, "must be ablation, scene1, scene2, table2 or all");
+  RequireFlag(FLAGS_seeds >= 1 && FLAGS_seeds <= 1000, "seeds", FLAGS_seeds, "must be in [1, 1000]");
+  RequireFlag(FLAGS_episodes >= 1, "episodes", FLAGS_episodes, "must be >= 1");
+  RequireFlag(FLAGS_eval_episodes >= 1, "eval_episodes", FLAGS_eval_episodes, "must be >= 1");
+  RequireFlag(FLAGS_jobs >= 0, "jobs", FLAGS_jobs, "must be >= 0 (0: the number of cores)");
+  for (const char* flag : {"map", "algo", "seed"}) {
+    if (!google::GetCommandLineFlagInfoOrDie(flag).is_default) {
+      ExitBadInput(absl::InvalidArgumentError(absl::StrCat(
+          "--", flag, ": mndq_experiment picks maps, algorithms and seeds by --suite and "
+          "--seeds; for one run use mndq_train")));
+    }
+  }
+  std::vector<std::string> sizes = absl::StrSplit(FLAGS_sizes, ',', absl::SkipEmpty());
+  for (const std::string& size : sizes) {
+    RequireFlag(size == "20x20" || size == "10x10", "sizes", FLAGS_sizes,
+                "must list 20x20 and/or 10x10");
+  }
+  RequireFlag(!sizes.empty(), "sizes", FLAGS_sizes, "must list 20x20 and/or 10x10");
+  const Params params = ParamsFromFlags();
+  if (absl::Status s = ValidateParams(params); !s.ok()) ExitBadInput(s);
+
+  const std::vector<SuitePart> parts = Plan(FLAGS_suite, sizes);
+  std::map<std::string, LoadedMap> maps;
+  for (const SuitePart& part : parts) {
+    if (maps.count(part.map)) continue;
+    LoadedMap m;
+    m.path = absl::StrCat(FLAGS_maps_dir, "/", part.map, ".txt");
+    absl::StatusOr<std::string> text = ReadFile(m.path);
+    if (!text.ok()) {
+      ExitBadInput(absl::InvalidArgumentError(absl::StrCat("--maps_dir: ", text.status().message())));
+    }
+    absl::StatusOr<GridMap> map = ParseMap(*text, m.path);
+    if (!map.ok()) ExitBadInput(map.status());
+    m.text = *text;
+    m.map = *map;
+    maps[part.map] = std::move(m);
+  }
+  // Every (map, algorithm, seed) once; DDPG and the big maps first, for an even load.
+  std::set<std::pair<std::string, std::string>> pairs;
+  for (const SuitePart& part : parts) {
+    for (const std::string& algo : part.algos) pairs.insert({part.map, algo});
+  }
+  std::vector<Job> jobs;
+  for (const auto& [map, algo] : pairs) {
+    for (int seed = 1; seed <= FLAGS_seeds; ++seed) jobs.push_back({map, algo, uint64_t(seed)});
+  }
+  auto cost = [&](const Job& j) {
+    return (j.algo == "ddpg" ? 100 : 1) * maps[j.map].map.width * maps[j.map].map.height;
+  };
+  std::stable_sort(jobs.begin(), jobs.end(),
+                   [&](const Job& a, const Job& b) { return cost(a) > cost(b); });
+
+  std::error_code ec;
+  std::filesystem::create_directories(FLAGS_out, ec);
+  if (ec) {
+    ExitBadInput(absl::InvalidArgumentError(
+        absl::StrCat("--out=", FLAGS_out, ": cannot create folder: ", ec.message())));
+  }
+  const int threads = std::max(
+      1, std::min<int>(FLAGS_jobs > 0 ? FLAGS_jobs : std::thread::hardware_concurrency(),
+                       static_cast<int>(jobs.size())));
+  std::fprintf(stderr, "mndq_experiment: suite %s, %zu runs (%d seed%s × %zu map/algorithm pairs), "
+               "%d episodes each, %d job%s\n",
+               FLAGS_suite.c_str(), jobs.size(), FLAGS_seeds, FLAGS_seeds == 1 ? "" : "s",
+               pairs.size(), FLAGS_episodes, threads, threads == 1 ? "" : "s");
+
+  std::vector<JobResult> results(jobs.size());
+  std::atomic<size_t> next{0};
+  const std::atomic<bool>& stop = StopFlag();
+  ProgressBar bar(static_cast<int>(jobs.size()));
+  const auto start = std::chrono::steady_clock::now();
+  auto worker = [&] {
+    for (size_t i; !stop && (i = next++) < jobs.size();) {
+      const Job& job = jobs[i];
+      const LoadedMap& m = maps.at(job.map);
+      const auto t0 = std::chrono::steady_clock::now();
+      absl::StatusOr<std::unique_ptr<EpisodicTrainer>> trainer =
+          MakeTrainer(m.map, params, job.algo, job.seed);
+      Check(trainer.status());
+      JobResult& r = results[i];
+      for (int e = 0; e < FLAGS_episodes && !stop; ++e) r.episodes.push_back((*trainer)->TrainEpisode());
+      if (stop) return;
+      std::vector<TrajectoryStep> trajectory;
+      r.eval = (*trainer)->Evaluate(FLAGS_eval_episodes, job.seed == 1 ? &trajectory : nullptr);
+      r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (job.seed == 1) {
+        WriteRunFolder(absl::StrCat(FLAGS_out, "/seed1/", job.map, "/", job.algo), m, job,
+                       **trainer, r, trajectory);
+      }
+      bar.Done(job);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
+  for (std::thread& t : pool) t.join();
+  if (stop) {
+    std::fprintf(stderr, "mndq_experiment: stopped by a signal; nothing written but seed1/\n");
+    return 1;
+  }
+  const double total_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  // (map, algo) → the results of its seeds, in seed order.
+  std::map<std::pair<std::string, std::string>, std::vector<const JobResult*>> by_pair;
+  for (size_t i = 0; i < jobs.size(); ++i) {
+    std::vector<const JobResult*>& rs = by_pair[{jobs[i].map, jobs[i].algo}];
+    rs.resize(FLAGS_seeds);
+    rs[jobs[i].seed - 1] = &results[i];
+  }
+
+  std::string curves =
+      "suite,map,algo,episode,reward_mean,reward_std,steps_mean,steps_std,collisions_mean\n";
+  for (const SuitePart& part : parts) {
+    if (part.suite == "table2") continue;
+    for (const std::string& algo : part.algos) {
+      const std::vector<const JobResult*>& rs = by_pair.at({part.map, algo});
+      for (int e = 0; e < FLAGS_episodes; ++e) {
+        std::vector<double> reward, steps, collisions;
+        for (const JobResult* r : rs) {
+          reward.push_back(r->episodes[e].reward);
+          steps.push_back(r->episodes[e].steps);
+          collisions.push_back(r->episodes[e].collisions);
+        }
+        const auto [rm, rsd] = MeanStd(reward);
+        const auto [sm, ssd] = MeanStd(steps);
+        absl::StrAppendFormat(&curves, "%s,%s,%s,%d,%.6g,%.6g,%.6g,%.6g,%.6g\n", part.suite,
+                              part.map, algo, e + 1, rm, rsd, sm, ssd, MeanStd(collisions).first);
+      }
+    }
+  }
+  Check(WriteTextFile(FLAGS_out + "/curves.csv", curves));
+
+  std::string runs = "map,algo,seed,success_rate,collisions,steps,reward,train_seconds\n";
+  for (size_t i = 0; i < jobs.size(); ++i) {
+    const EvalResult& e = results[i].eval;
+    absl::StrAppendFormat(&runs, "%s,%s,%d,%.4f,%.4f,%.2f,%.4f,%.3f\n", jobs[i].map, jobs[i].algo,
+                          jobs[i].seed, e.success_rate, e.mean_collisions, e.mean_steps,
+                          e.mean_reward, results[i].seconds);
+  }
+  Check(WriteTextFile(FLAGS_out + "/runs.csv", runs));
+
+  // Table 2: the five compared algorithms on every map of scene1/scene2 that ran.
+  std::vector<std::string> table_maps;
+  for (const SuitePart& part : parts) {
+    if (part.suite != "ablation" &&
+        std::find(table_maps.begin(), table_maps.end(), part.map) == table_maps.end()) {
+      table_maps.push_back(part.map);
+    }
+  }
+  std::string table_csv =
+      "map,algo,seeds,collisions_mean,collisions_std,success_rate,reward_mean,steps_mean\n";
+  std::string md = absl::StrCat(
+      "Mean collisions per greedy episode after training (success rate), mean over ",
+      FLAGS_seeds, " seed", FLAGS_seeds == 1 ? "" : "s", ", ", FLAGS_eval_episodes,
+      " evaluation episodes each, ", FLAGS_episodes, " training episodes.\n\n| Scene |");
+  for (const std::string& algo : kCompared) absl::StrAppend(&md, " ", PaperName(algo), " |");
+  absl::StrAppend(&md, "\n|---|");
+  for (size_t i = 0; i < kCompared.size(); ++i) absl::StrAppend(&md, "---|");
+  absl::StrAppend(&md, "\n");
+  for (const std::string& map : table_maps) {
+    absl::StrAppend(&md, "| ", SceneName(map), " |");
+    for (const std::string& algo : kCompared) {
+      std::vector<double> collisions, success, reward, steps;
+      for (const JobResult* r : by_pair.at({map, algo})) {
+        collisions.push_back(r->eval.mean_collisions);
+        success.push_back(r->eval.success_rate);
+        reward.push_back(r->eval.mean_reward);
+        steps.push_back(r->eval.mean_steps);
+      }
+      const auto [cm, csd] = MeanStd(collisions);
+      const double sr = MeanStd(success).first;
+      absl::StrAppendFormat(&table_csv, "%s,%s,%d,%.4f,%.4f,%.4f,%.4f,%.2f\n", map, algo,
+                            FLAGS_seeds, cm, csd, sr, MeanStd(reward).first, MeanStd(steps).first);
+      absl::StrAppendFormat(&md, " %.2f (%.0f%%) |", cm, 100 * sr);
+    }
+    absl::StrAppend(&md, "\n");
+  }
+  Check(WriteTextFile(FLAGS_out + "/table2.csv", table_csv));
+  Check(WriteTextFile(FLAGS_out + "/table2.md", md));
+
+  char host[256] = "?";
+  gethostname(host, sizeof host);
+  Check(WriteTextFile(
+      FLAGS_out + "/experiment.json",
+      absl::StrFormat("{\"suite\": \"%s\", \"seeds\": %d, \"episodes\": %d, \"eval_episodes\": %d, "
+                      "\"sizes\": \"%s\", \"jobs\": %d, \"runs\": %zu, \"cores\": %u, "
+                      "\"seconds\": %.1f}\n",
+                      FLAGS_suite, FLAGS_seeds, FLAGS_episodes, FLAGS_eval_episodes, FLAGS_sizes,
+                      threads, jobs.size(), std::thread::hardware_concurrency(), total_s)));
+  if (FLAGS_plot) {
+    if (absl::Status s = RunPlot("experiment", FLAGS_out); !s.ok()) {
+      std::fprintf(stderr, "mndq_experiment: --plot: %s\n", std::string(s.message()).c_str());
+    }
+  }
+  std::printf("%s\n%zu runs in %.1f s with %d job%s; files in %s/ (curves.csv table2.csv "
+              "table2.md runs.csv seed1/%s)\n",
+              md.c_str(), jobs.size(), total_s, threads, threads == 1 ? "" : "s",
+              FLAGS_out.c_str(), FLAGS_plot ? ", plots in plots/" : "");
+  return 0;
+}
+
+}  // namespace
+}  // namespace mndq
+
+int main(int argc, char** argv) { return mndq::Main(argc, argv); }
