@@ -12,6 +12,8 @@ mndq_cc_test(NAME dyna_maze_test SRCS common/dyna_maze_test.cc DEPS mndq_common 
 mndq_cc_test(NAME mndq_quality_test SRCS common/mndq_quality_test.cc DEPS mndq_common LABELS slow)
 mndq_cc_test(NAME mndq_train_test SRCS tools/mndq_train_test.cc DEPS mndq_common)
 add_dependencies(mndq_train_test mndq_train)
+mndq_cc_test(NAME mndq_experiment_test SRCS tools/mndq_experiment_test.cc DEPS mndq_common absl::strings)
+add_dependencies(mndq_experiment_test mndq_experiment)
 
 mndq_cc_test(NAME transport_test SRCS common/transport_test.cc DEPS mndq_transport)
 mndq_cc_test(NAME learner_test SRCS learner/learner_test.cc

@@ -94,7 +94,12 @@ struct TrainResult {
   EvalResult eval;
   std::vector<TrajectoryStep> trajectory;
   std::string extra;  // one more summary line
+  std::string risk_csv;  // empty for an algorithm without a risk table
 };
+
+std::string RiskCsvOf(const AgentTables* tables, const RunSetup& setup) {
+  return tables != nullptr && tables->layout.risk ? RiskCsv(*tables, setup.risk_states()) : "";
+}
 
 TrainResult TrainDirect(const proto::RunConfig& config) {
   absl::StatusOr<GridMap> map = ParseMap(config.map_text(), config.map_path());
@@ -111,6 +116,7 @@ TrainResult TrainDirect(const proto::RunConfig& config) {
   r.steps = (*trainer)->env_steps();
   r.updates = (*trainer)->UpdatesSummary();
   r.eval = (*trainer)->Evaluate(config.eval_episodes(), &r.trajectory);
+  r.risk_csv = RiskCsvOf((*trainer)->tables(), (*trainer)->setup());
   return r;
 }
 
@@ -180,6 +186,7 @@ TrainResult TrainDistributed(const proto::RunConfig& config, const std::atomic<b
       last.lost_total());
   r.eval = (*learner)->setup().Evaluate((*learner)->tables(), config.seed(),
                                         config.eval_episodes(), &r.trajectory);
+  r.risk_csv = RiskCsvOf(&(*learner)->tables(), (*learner)->setup());
   return r;
 }
 
@@ -234,8 +241,12 @@ int Main(int argc, char** argv) {
   absl::StatusOr<GridMap> map = ParseMap(config.map_text(), config.map_path());
   Check(WriteTextFile(out + "/trajectory.csv", TrajectoryCsv(r.trajectory, *map)));
 
+  if (!r.risk_csv.empty()) Check(WriteTextFile(out + "/risk.csv", r.risk_csv));
+
   if (FLAGS_plot) {
-    for (const char* what : {"trajectory", "curves"}) {
+    std::vector<const char*> plots = {"trajectory", "curves"};
+    if (!r.risk_csv.empty()) plots.push_back("risk");
+    for (const char* what : plots) {
       if (absl::Status s = RunPlot(what, out); !s.ok()) {
         std::fprintf(stderr, "mndq_train: --plot: %s\n", std::string(s.message()).c_str());
       }
@@ -245,13 +256,15 @@ int Main(int argc, char** argv) {
       "trained %s on %s: %d episodes, %llu steps%s in %.2f s\n%s"
       "greedy evaluation, %d episodes: success %.1f%%, collisions %.3f, steps %.1f, "
       "reward %.2f\n"
-      "run folder: %s (config.json episodes.csv eval.json trajectory.csv%s)\n",
+      "run folder: %s (config.json episodes.csv eval.json trajectory.csv%s%s)\n",
       config.algo().c_str(), config.map_path().c_str(), static_cast<int>(r.episodes.size()),
       static_cast<unsigned long long>(r.steps),
       r.updates.empty() ? "" : absl::StrCat(", ", r.updates).c_str(),
       train_s, r.extra.c_str(), r.eval.episodes, 100 * r.eval.success_rate,
       r.eval.mean_collisions, r.eval.mean_steps, r.eval.mean_reward, out.c_str(),
-      FLAGS_plot ? " trajectory.png curves.png, .svg" : "");
+      r.risk_csv.empty() ? "" : " risk.csv",
+      !FLAGS_plot ? "" : r.risk_csv.empty() ? " trajectory.png curves.png, .svg"
+                                            : " trajectory.png curves.png risk.png, .svg");
   return 0;
 }
 

@@ -3,12 +3,19 @@
 
   tools/plot.py trajectory RUN_DIR   # RUN_DIR/trajectory.png and .svg
   tools/plot.py curves RUN_DIR       # RUN_DIR/curves.png and .svg (from episodes.csv)
+  tools/plot.py risk RUN_DIR         # RUN_DIR/risk.png and .svg (from risk.csv)
+  tools/plot.py experiment OUT_DIR   # OUT_DIR/plots/: mndq_experiment's figures
 
 trajectory: the map from RUN_DIR/config.json (obstacles, targets, exit), the robot's path
 (red) and the patrolman's (blue) from trajectory.csv, and at each key step (a target
 collected, a catch, the end) both positions with the robot's sensing range (d_max, Manhattan:
 a diamond) and the patrolman's observation radius (r_o: a circle).
 curves: reward and steps per training episode, with a moving average over 20 episodes.
+risk: the contour of max_a Q_e over the patrolman's offset from the robot (the paper's Fig. 8c).
+experiment: from mndq_experiment's curves.csv, one figure per suite and map with the mean
+reward and steps per episode over the seeds and a ±1 std band per algorithm (Fig. 10, 13, 15);
+the seed-1 trajectories of every algorithm on each map side by side (Fig. 16); each seed-1 run
+folder's trajectory and risk plots (Fig. 11, 12, 14; Fig. 8c).
 """
 import csv
 import json
@@ -56,18 +63,29 @@ def save(fig, run_dir, name):
     print(os.path.join(run_dir, f"{name}.png"))
 
 
-def plot_trajectory(run_dir):
+def read_trajectory(run_dir):
     config = read_config(run_dir)
-    rows = map_rows(config)
     steps = read_csv(os.path.join(run_dir, "trajectory.csv"))
     if not steps:
         fail(f"{run_dir}/trajectory.csv: no steps")
+    return config, steps
+
+
+def plot_trajectory(run_dir):
+    config, steps = read_trajectory(run_dir)
+    rows = map_rows(config)
+    height, width = len(rows), len(rows[0])
+    fig, ax = plt.subplots(figsize=(max(5, width * 0.42), max(5, height * 0.42)))
+    draw_trajectory(ax, config, steps, legend=True)
+    save(fig, run_dir, "trajectory")
+
+
+def draw_trajectory(ax, config, steps, legend, title=None):
+    rows = map_rows(config)
     height, width = len(rows), len(rows[0])
     params = config.get("params", {})
     r_o = float(params.get("observation_radius", 5))
     d_max = int(params.get("sensing_range", int(r_o)))
-
-    fig, ax = plt.subplots(figsize=(max(5, width * 0.42), max(5, height * 0.42)))
     for y, row in enumerate(rows):
         for x, ch in enumerate(row):
             if ch == "#":
@@ -90,8 +108,10 @@ def plot_trajectory(run_dir):
         py = [int(s["patrol_y"]) for s in steps]
         ax.plot(px, py, "--", color="tab:blue", lw=1.5, alpha=0.7, label="patrolman")
     # Key steps: collections, catches, the last step.
-    keys = [i for i, s in enumerate(steps)
-            if "target:" in s["event"] or "caught" in s["event"] or i == len(steps) - 1]
+    # (at most the first 3 catches: a policy caught every few steps would bury the picture).
+    catches = [i for i, s in enumerate(steps) if "caught" in s["event"]]
+    keys = sorted(set([i for i, s in enumerate(steps) if "target:" in s["event"]] + catches[:3]
+                      + [len(steps) - 1]))
     for n, i in enumerate(keys):
         x, y = rx[i], ry[i]
         diamond = [(x + d_max, y), (x, y + d_max), (x - d_max, y), (x, y - d_max)]
@@ -109,18 +129,25 @@ def plot_trajectory(run_dir):
     last = steps[-1]["event"]
     outcome = "success" if "success" in last else ("timeout" if "timeout" in last else last)
     collisions = sum(("bump" in s["event"]) + ("caught" in s["event"]) for s in steps)
-    ax.set_title(f"{config.get('algo', '?')} on {os.path.basename(config.get('map_path', '?'))}: "
-                 f"{len(steps) - 1} steps, {collisions} collision{'' if collisions == 1 else 's'}, "
-                 f"{outcome}", fontsize=10)
+    summary = (f"{len(steps) - 1} steps, {collisions} collision{'' if collisions == 1 else 's'}, "
+               f"{outcome}")
+    if title is None:
+        title = (f"{config.get('algo', '?')} on "
+                 f"{os.path.basename(config.get('map_path', '?'))}: {summary}")
+    else:
+        title = f"{title}\n{summary}"
+    ax.set_title(title, fontsize=10)
     ax.set_xlim(-0.5, width - 0.5)
     ax.set_ylim(height - 0.5, -0.5)  # row 0 at the top, as in the map file
     ax.set_aspect("equal")
-    ax.set_xticks(range(width))
-    ax.set_yticks(range(height))
+    ax.set_xticks(range(0, width, 1 if width <= 10 else 2))
+    ax.set_yticks(range(0, height, 1 if height <= 10 else 2))
     ax.tick_params(labelsize=7)
     ax.grid(True, lw=0.3, color="0.85")
     ax.set_xlabel("x (column)")
     ax.set_ylabel("y (row)")
+    if not legend:
+        return
     from matplotlib.lines import Line2D
     handles = [
         Line2D([], [], color="tab:red", lw=2, label="robot path"),
@@ -136,11 +163,11 @@ def plot_trajectory(run_dir):
     if not has_patrol:
         handles = [h for h in handles if "patrolman" not in h.get_label()]
     ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1), fontsize=8,
-              title="key steps: targets, catches, end", title_fontsize=8)
-    save(fig, run_dir, "trajectory")
+              title="key steps: targets, first 3 catches, end", title_fontsize=8)
 
 
 def moving_average(values, n=20):
+    """The mean of the last n values at each point (fewer at the start)."""
     out, total = [], 0.0
     for i, v in enumerate(values):
         total += v
@@ -178,12 +205,129 @@ def plot_curves(run_dir):
     save(fig, run_dir, "curves")
 
 
+def plot_risk(run_dir):
+    rows = read_csv(os.path.join(run_dir, "risk.csv"))
+    if not rows:
+        fail(f"{run_dir}/risk.csv: no rows (the algorithm has no risk table Q_e)")
+    config = read_config(run_dir)
+    cells = {(int(r["dx"]), int(r["dy"])): float(r["max_q"]) for r in rows}
+    d = max(abs(dx) + abs(dy) for dx, dy in cells)
+    grid = [[cells.get((dx, dy), float("nan")) for dx in range(-d, d + 1)]
+            for dy in range(-d, d + 1)]
+    fig, ax = plt.subplots(figsize=(6, 5))
+    coords = list(range(-d, d + 1))
+    # One square per offset (the states are discrete), contour lines over them.
+    mesh = ax.pcolormesh(coords, coords, grid, shading="nearest", cmap="viridis")
+    if max(cells.values()) > min(cells.values()):
+        lines = ax.contour(coords, coords, grid, levels=6, colors="k", linewidths=0.6)
+        ax.clabel(lines, fontsize=6, fmt="%.2g")
+    fig.colorbar(mesh, ax=ax, label="max_a Q_e(S_e, a)")
+    ax.plot(0, 0, "o", color="tab:red", ms=9, label="robot (offset 0, 0)")
+    ax.set_xlim(-d - 0.5, d + 0.5)
+    ax.set_ylim(d + 0.5, -d - 0.5)  # +Δy down the map, as in the map file
+    ax.set_aspect("equal")
+    ax.set_xlabel("Δx: patrolman x − robot x")
+    ax.set_ylabel("Δy: patrolman y − robot y (down the map)")
+    ax.legend(loc="upper right", fontsize=8)
+    ax.set_title(f"risk table of {config.get('algo', '?')} on "
+                 f"{os.path.basename(config.get('map_path', '?'))}\n"
+                 f"max_a Q_e by the patrolman's offset, |Δx| + |Δy| ≤ {d}", fontsize=9)
+    save(fig, run_dir, "risk")
+
+
+ALGO_STYLE = {  # one colour per algorithm in every figure
+    "mndq": "tab:red", "exp1": "tab:orange", "exp2": "tab:olive", "exp3": "tab:brown",
+    "qlearning_mne": "tab:purple", "dynaq": "tab:blue", "qlearning": "tab:green",
+    "ddpg": "tab:gray",
+}
+SUITE_FIGURE = {"ablation": "Fig. 10", "scene1": "Fig. 13", "scene2": "Fig. 15"}
+
+
+def plot_experiment(out_dir, smooth=10):
+    rows = read_csv(os.path.join(out_dir, "curves.csv"))
+    if not rows:
+        fail(f"{out_dir}/curves.csv: no rows")
+    plots = os.path.join(out_dir, "plots")
+    os.makedirs(plots, exist_ok=True)
+    seeds = "?"
+    try:
+        with open(os.path.join(out_dir, "experiment.json")) as f:
+            seeds = json.load(f).get("seeds", "?")
+    except (OSError, ValueError):
+        pass
+    groups = {}
+    for r in rows:
+        groups.setdefault((r["suite"], r["map"]), {}).setdefault(r["algo"], []).append(r)
+    for (suite, map_name), by_algo in groups.items():
+        fig, axes = plt.subplots(1, 2, figsize=(12, 4.2))
+        for ax, key, label in ((axes[0], "reward", "reward"), (axes[1], "steps", "steps")):
+            for algo, series in by_algo.items():
+                episodes = [int(r["episode"]) for r in series]
+                mean = moving_average([float(r[f"{key}_mean"]) for r in series], smooth)
+                std = moving_average([float(r[f"{key}_std"]) for r in series], smooth)
+                colour = ALGO_STYLE.get(algo, None)
+                ax.plot(episodes, mean, color=colour, lw=1.6, label=algo)
+                ax.fill_between(episodes, [m - s for m, s in zip(mean, std)],
+                                [m + s for m, s in zip(mean, std)], color=colour, alpha=0.15,
+                                lw=0)
+            ax.set_xlabel("training episode")
+            ax.set_ylabel(f"{label} per episode")
+            ax.grid(True, lw=0.3)
+        if all(float(r["reward_mean"]) < 0 for s in by_algo.values() for r in s[:1]):
+            # The first episodes' large negative rewards would flatten the rest.
+            tail = [float(r["reward_mean"]) - float(r["reward_std"])
+                    for s in by_algo.values() for r in s[len(s) // 10:]]
+            top = [float(r["reward_mean"]) + float(r["reward_std"])
+                   for s in by_algo.values() for r in s]
+            low = min(tail)
+            axes[0].set_ylim(max(low, -200), max(top) + 1)
+            if low < -200:
+                axes[0].text(0.01, 0.02, "axis cut at -200", transform=axes[0].transAxes,
+                             fontsize=7, color="0.4")
+        axes[0].legend(fontsize=8, loc="lower right")
+        fig.suptitle(f"{SUITE_FIGURE.get(suite, suite)} ({suite}): {map_name}, mean over {seeds} "
+                     f"seeds ± 1 std (moving average over {smooth} episodes)", fontsize=10)
+        fig.tight_layout()
+        save(fig, plots, f"curves_{suite}_{map_name}")
+    seed1 = os.path.join(out_dir, "seed1")
+    if not os.path.isdir(seed1):
+        return
+    for map_name in sorted(os.listdir(seed1)):
+        algos = sorted(os.listdir(os.path.join(seed1, map_name)),
+                       key=lambda a: list(ALGO_STYLE).index(a) if a in ALGO_STYLE else 99)
+        for algo in algos:
+            run_dir = os.path.join(seed1, map_name, algo)
+            plot_trajectory(run_dir)
+            if len(read_csv(os.path.join(run_dir, "risk.csv")) if os.path.exists(
+                    os.path.join(run_dir, "risk.csv")) else []) > 0:
+                plot_risk(run_dir)
+        columns = min(4, len(algos))
+        lines = (len(algos) + columns - 1) // columns
+        config, _ = read_trajectory(os.path.join(seed1, map_name, algos[0]))
+        rows_ = map_rows(config)
+        size = max(3.2, len(rows_) * 0.2)
+        fig, axes = plt.subplots(lines, columns, figsize=(columns * size, lines * (size + 0.4)),
+                                 squeeze=False)
+        for n, algo in enumerate(algos):
+            config, steps = read_trajectory(os.path.join(seed1, map_name, algo))
+            draw_trajectory(axes[n // columns][n % columns], config, steps, legend=False,
+                            title=algo)
+        for n in range(len(algos), lines * columns):
+            axes[n // columns][n % columns].axis("off")
+        fig.suptitle(f"Greedy trajectories after training, seed 1, {map_name} (Fig. 16): robot "
+                     f"red, patrolman blue dashed", fontsize=10)
+        fig.tight_layout()
+        save(fig, plots, f"trajectories_{map_name}")
+
+
 def main(argv):
-    if len(argv) != 3 or argv[1] not in ("trajectory", "curves"):
-        fail("usage: plot.py trajectory|curves RUN_DIR")
+    commands = {"trajectory": plot_trajectory, "curves": plot_curves, "risk": plot_risk,
+                "experiment": plot_experiment}
+    if len(argv) != 3 or argv[1] not in commands:
+        fail("usage: plot.py trajectory|curves|risk RUN_DIR, or plot.py experiment OUT_DIR")
     if not os.path.isdir(argv[2]):
         fail(f"{argv[2]}: not a folder")
-    {"trajectory": plot_trajectory, "curves": plot_curves}[argv[1]](argv[2])
+    commands[argv[1]](argv[2])
 
 
 if __name__ == "__main__":

@@ -96,11 +96,12 @@ TEST(MndqTrainTest, SingleProcessModeOverDds) {
   EXPECT_EQ(std::count(episodes.begin(), episodes.end(), '\n'), 601);
 }
 
-TEST(MndqTrainTest, PlotRendersTheTrajectoryAndTheCurves) {
+TEST(MndqTrainTest, PlotRendersTheTrajectoryTheCurvesAndTheRiskContour) {
   const std::string out = TempDir("plot");
   const mndq::CommandResult r = RunTrain(kMap + " --episodes=30 --eval_episodes=2 --plot --out=" + out);
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  for (const char* name : {"trajectory.png", "curves.png", "trajectory.svg", "curves.svg"}) {
+  for (const char* name :
+       {"trajectory.png", "curves.png", "risk.png", "trajectory.svg", "curves.svg", "risk.svg"}) {
     const std::string image = Slurp(out + "/" + name);
     EXPECT_GT(image.size(), 1000u) << name << ": " << r.output;
   }
