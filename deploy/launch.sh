@@ -4,23 +4,29 @@
 #
 #   deploy/launch.sh --run_id=X --actors=N [--follow] [learner flags...]
 #   deploy/launch.sh --resume=runs/X --actors=N [--follow]
+#   deploy/launch.sh --secure --run_id=X --actors=N [--follow] [learner flags...]
 #
 # --resume goes on with the run whose checkpoint.pb is in that folder (the run id is the
 # folder's name; the learner needs no other flag). The learner's run folder is runs/X/ (its
 # --out); logs go to runs/X/logs/, pids to
 # runs/X/pids (MNDQ_RUNS_DIR replaces runs/). --follow shows the live monitor until the run ends, then the learner's summary.
 # ACTOR_FLAGS (environment) adds flags to every actor, e.g. ACTOR_FLAGS="--batch_size=512".
+# --secure turns DDS Security on (README "Security"): deploy/security/make_certs.sh makes the CAs,
+# identities and permissions in MNDQ_SECURITY_DIR (runs/security/; reused when there) and each
+# process gets CYCLONEDDS_URI pointing at its role's configuration there (learner.xml,
+# actor-<i>.xml); the monitor command printed carries monitor.xml.
 # Stop a run with deploy/stop.sh X.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 runs=${MNDQ_RUNS_DIR:-runs}  # where run folders go
 
-run_id="" actors="" follow=0 resume="" learner_flags=()
+run_id="" actors="" follow=0 resume="" secure=0 learner_flags=()
 for arg in "$@"; do
   case "$arg" in
     --run_id=*) run_id="${arg#*=}" ;;
     --actors=*) actors="${arg#*=}" ;;
     --follow) follow=1 ;;
+    --secure) secure=1 ;;
     --resume=*) resume="${arg#*=}" ;;
     --out=*) echo "launch.sh: --out is runs/<run_id>; do not pass it" >&2; exit 2 ;;
     -h|--help) sed -n '2,/^set -euo/p' "$0" | sed '$d' | sed 's/^# \{0,1\}//'; exit 0 ;;
@@ -51,6 +57,17 @@ if [[ ! -x $bin/mndq_learner || ! -x $bin/mndq_actor || ! -x $bin/mndq_monitor ]
 fi
 cmake --build build >/dev/null
 
+# Without --secure every process keeps the environment's CYCLONEDDS_URI (or the project's file).
+sec="" uri_learner=() uri_monitor=()
+if ((secure)); then
+  sec=${MNDQ_SECURITY_DIR:-$runs/security}
+  deploy/security/make_certs.sh "$sec" --actors="$((actors > 0 ? actors : 1))" > /dev/null ||
+    { echo "launch.sh: --secure: deploy/security/make_certs.sh $sec failed" >&2; exit 2; }
+  sec=$(cd "$sec" && pwd)
+  uri_learner=(env "CYCLONEDDS_URI=file://$sec/learner.xml")
+  uri_monitor=(env "CYCLONEDDS_URI=file://$sec/monitor.xml")
+fi
+
 dir=$runs/$run_id
 if [[ -f $dir/pids ]]; then
   while read -r _ pid; do
@@ -76,7 +93,7 @@ if [[ -n "$resume" ]]; then
 else
   learner_flags+=("--run_id=$run_id" "--out=$dir")
 fi
-setsid "$bin/mndq_learner" "${learner_flags[@]}" >> "$dir/logs/learner.log" 2>&1 < /dev/null &
+setsid "${uri_learner[@]}" "$bin/mndq_learner" "${learner_flags[@]}" >> "$dir/logs/learner.log" 2>&1 < /dev/null &
 echo "learner $!" >> "$dir/pids"
 sleep 0.3
 if ! kill -0 "$(awk '$1=="learner"{print $2}' "$dir/pids")" 2>/dev/null; then
@@ -86,7 +103,9 @@ if ! kill -0 "$(awk '$1=="learner"{print $2}' "$dir/pids")" 2>/dev/null; then
 fi
 for ((i = 0; i < actors; i++)); do
   # shellcheck disable=SC2086
-  setsid "$bin/mndq_actor" --run_id="$run_id" --actor_id="$i" ${ACTOR_FLAGS:-} \
+  uri_actor=()
+  [[ -n $sec ]] && uri_actor=(env "CYCLONEDDS_URI=file://$sec/actor-$i.xml")
+  setsid "${uri_actor[@]}" "$bin/mndq_actor" --run_id="$run_id" --actor_id="$i" ${ACTOR_FLAGS:-} \
     >> "$dir/logs/actor_$i.log" 2>&1 < /dev/null &
   echo "actor_$i $!" >> "$dir/pids"
 done
@@ -104,10 +123,10 @@ while read -r name pid; do
 done < "$dir/pids"
 
 echo "run $run_id: learner and $actors actor(s) started; logs in $dir/logs/, pids in $dir/pids"
-echo "  watch:  $bin/mndq_monitor --run_id=$run_id"
+echo "  watch:  ${sec:+CYCLONEDDS_URI=file://$sec/monitor.xml }$bin/mndq_monitor --run_id=$run_id"
 echo "  stop:   deploy/stop.sh $run_id"
 if ((follow)); then
-  "$bin/mndq_monitor" --run_id="$run_id" --timeout_s=30 || true
+  "${uri_monitor[@]}" "$bin/mndq_monitor" --run_id="$run_id" --timeout_s=30 || true
   learner_pid=$(awk '$1=="learner"{print $2}' "$dir/pids")
   while kill -0 "$learner_pid" 2>/dev/null; do sleep 0.2; done
   grep -v '^[IWEF][0-9]' "$dir/logs/learner.log" || true

@@ -46,11 +46,10 @@ umask 077
 new_key() {  # file: an EC P-256 key (Cyclone's authentication takes RSA-2048 or P-256)
   [[ -s $1 ]] || openssl genpkey -algorithm EC -pkeyopt ec_paramgen_curve:P-256 -out "$1" 2> /dev/null
 }
-new_ca() {  # name subject
+new_ca() {  # name subject (no keyUsage: S/MIME verification wants the signer's to allow signing)
   new_key "$out/$1.key"
   [[ -s $out/$1.pem ]] || openssl req -x509 -new -key "$out/$1.key" -out "$out/$1.pem" \
-    -days "$days" -subj "$2" -addext "basicConstraints=critical,CA:TRUE" \
-    -addext "keyUsage=critical,keyCertSign,cRLSign"
+    -days "$days" -subj "$2" -addext "basicConstraints=critical,CA:TRUE"
 }
 # The CAs' subjects carry a random serial, so that two CAs made by this script never look alike.
 new_ca identity_ca "/O=MNDQ/OU=identity/CN=MNDQ identity CA $(openssl rand -hex 4)"
@@ -70,7 +69,7 @@ cat > "$out/governance.xml" <<XML
      xsi:noNamespaceSchemaLocation="http://www.omg.org/spec/DDS-SECURITY/20170901/omg_shared_ca_governance.xsd">
   <domain_access_rules>
     <domain_rule>
-      <domains><id_range><min>0</min><max>232</max></id_range></domains>
+      <domains><id_range><min>0</min><max>230</max></id_range></domains>
       <allow_unauthenticated_participants>false</allow_unauthenticated_participants>
       <enable_join_access_control>true</enable_join_access_control>
       <discovery_protection_kind>ENCRYPT</discovery_protection_kind>
@@ -123,7 +122,7 @@ role() {  # name "publish topics" "subscribe topics"
     echo "      <subject_name>$subject</subject_name>"
     echo "      <validity><not_before>$not_before</not_before><not_after>$not_after</not_after></validity>"
     echo '      <allow_rule>'
-    echo '        <domains><id_range><min>0</min><max>232</max></id_range></domains>'
+    echo '        <domains><id_range><min>0</min><max>230</max></id_range></domains>'
     # shellcheck disable=SC2086
     [[ -n $2 ]] && topics_xml publish $2
     # shellcheck disable=SC2086
