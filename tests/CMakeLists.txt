@@ -35,6 +35,11 @@ add_test(NAME crash_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy/crash_t
 set_tests_properties(crash_test PROPERTIES TIMEOUT 180 LABELS "multiprocess" RUN_SERIAL TRUE)
 mndq_cc_test(NAME loss_accounting_test SRCS learner/loss_accounting_test.cc
   DEPS mndq_learner_lib mndq_actor_lib mndq_run_files SERIAL)
+# DDS Security: launch.sh --secure trains; no credentials, a foreign CA, an actor identity
+# publishing tables all stay out. Own run id and DDS domain: runs beside the others.
+add_test(NAME security_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy/security_test.sh)
+set_tests_properties(security_test PROPERTIES TIMEOUT 120 LABELS "multiprocess"
+  DEPENDS "mndq_train_test")
 # Several hosts: network namespaces and veth pairs (root and ip netns; skips otherwise).
 add_test(NAME netns_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy/netns_test.sh)
 set_tests_properties(netns_test PROPERTIES TIMEOUT 180 LABELS "multiprocess" RUN_SERIAL TRUE

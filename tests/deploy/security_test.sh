@@ -1,0 +1,145 @@
+#!/usr/bin/env bash
+# Multi-process test of DDS Security (README "Security"): deploy/launch.sh --secure runs a
+# learner and 2 actors that train. Then processes without the run's credentials try to get in:
+#   (a) an actor with no credentials (the plain deploy/cyclonedds.xml), and a monitor likewise;
+#   (b) an actor whose certificate comes from another identity CA (same subject name, and the
+#       run's own governance and permissions), and one with a whole other CA set;
+#   (c) an actor identity trying to publish tables: mndq_learner under actor-0's identity (it
+#       must fail to create its writers), and build/bin/mndq_inject --topic=tables when built.
+# None of them gets anything in: none joins, the learner's stats never list their actor ids,
+# nothing is dropped or lost, every transition counted comes from the two real actors, and the
+# actors only hold tables the learner published. Own run id and DDS domain (parallel-safe); kills
+# only the pids it started.
+set -uo pipefail
+cd "$(dirname "$0")/../.."
+tmp=$(mktemp -d)
+export MNDQ_RUNS_DIR=$tmp/runs MNDQ_SECURITY_DIR=$tmp/security
+run="sectest-$$"
+domain=$((180 + $$ % 40))  # not the other tests' domain 0; within 0-230 (secured domains)
+dir=$MNDQ_RUNS_DIR/$run
+sec=$MNDQ_SECURITY_DIR
+bin=build/bin
+started=()  # pids started here, not by launch.sh
+
+fail() { echo "FAIL: $*"; exit 1; }
+cleanup() {
+  local pid
+  for pid in "${started[@]}" $( [[ -f $dir/pids ]] && awk '{print $2}' "$dir/pids"); do
+    grep -q mndq_ "/proc/$pid/cmdline" 2>/dev/null && kill -KILL "$pid" 2>/dev/null
+  done
+  rm -rf "$tmp"
+}
+trap cleanup EXIT
+
+stats() {  # the newest stats message, as the monitor identity reads it
+  CYCLONEDDS_URI=file://$sec/monitor.xml $bin/mndq_monitor --run_id="$run" --dds_domain="$domain" \
+    --json --once --timeout_s=10
+}
+key() { grep -o "\"$1\": [0-9.]*" | head -1 | awk '{print $2}'; }  # key < json
+wait_for() {  # key op value seconds
+  local v
+  for ((i = 0; i < $4 * 5; i++)); do
+    v=$(stats | key "$1")
+    if [[ -n "$v" ]] && awk "BEGIN{exit !($v $2 $3)}"; then return 0; fi
+    sleep 0.2
+  done
+  fail "$1 $2 $3 not reached within $4 s (last: ${v:-none})"
+}
+
+# Bad input: exit code 2 and a message.
+deploy/security/make_certs.sh > /dev/null 2>&1; [[ $? == 2 ]] || fail "make_certs.sh without a folder: not exit 2"
+deploy/security/make_certs.sh "$tmp/x" --actors=many > /dev/null 2>&1
+[[ $? == 2 ]] || fail "make_certs.sh --actors=many: not exit 2"
+
+# The authorised run.
+ACTOR_FLAGS="--dds_domain=$domain" deploy/launch.sh --secure --run_id="$run" --actors=2 \
+  --dds_domain="$domain" --max_episodes=1000000000 --max_seconds=90 --stats_interval_ms=200 \
+  > /dev/null || fail "launch.sh --secure"
+for f in identity_ca.pem permissions_ca.pem governance.p7s learner.xml actor-0.xml actor-1.xml monitor.xml; do
+  [[ -s $sec/$f ]] || fail "launch.sh --secure did not make $sec/$f"
+done
+grep -q '<Security>' "$sec/actor-0.xml" || fail "actor-0.xml has no Security section"
+wait_for actors_alive == 2 15
+wait_for episodes_total '>' 0 10
+before=$(stats)
+echo "secure run: 2 actors alive, $(key episodes_total <<< "$before") episodes"
+
+# A second CA set (another identity CA and permissions CA), for (b).
+deploy/security/make_certs.sh "$tmp/rogue" --actors=1 > /dev/null || fail "make_certs.sh (second CA)"
+sed -e "s|file:$tmp/rogue/permissions_ca.pem|file:$sec/permissions_ca.pem|" \
+  -e "s|file:$tmp/rogue/governance.p7s|file:$sec/governance.p7s|" \
+  -e "s|file:$tmp/rogue/actor-0.permissions.p7s|file:$sec/actor-0.permissions.p7s|" \
+  "$tmp/rogue/actor-0.xml" > "$tmp/foreign-identity.xml"
+grep -q "file:$sec/actor-0.permissions.p7s" "$tmp/foreign-identity.xml" || fail "foreign-identity.xml"
+
+intruder() {  # name config actor_id: an actor that must never get in
+  CYCLONEDDS_URI=$2 $bin/mndq_actor --run_id="$run" --actor_id="$3" --dds_domain="$domain" \
+    --wait_s=5 > "$tmp/$1.log" 2>&1 &
+  started+=($!)
+}
+intruder no_credentials "file://$PWD/deploy/cyclonedds.xml" 5
+intruder foreign_identity "file://$tmp/foreign-identity.xml" 6
+intruder foreign_ca_set "file://$tmp/rogue/actor-0.xml" 7
+intruders=("${started[@]}")
+
+# (c) An actor identity publishing tables: the learner under actor-0's credentials.
+CYCLONEDDS_URI=file://$sec/actor-0.xml timeout 20 $bin/mndq_learner --run_id="$run" \
+  --dds_domain="$domain" --out="$tmp/impostor" --max_seconds=10 > "$tmp/impostor.log" 2>&1
+rc=$?
+((rc != 0 && rc != 124)) || fail "mndq_learner under an actor identity: exit $rc ($(tail -2 "$tmp/impostor.log"))"
+grep -q "Not Allowed By Security" "$tmp/impostor.log" ||
+  fail "mndq_learner under an actor identity: no security denial: $(tail -2 "$tmp/impostor.log")"
+[[ -e $tmp/impostor/stats.csv ]] && fail "the impostor learner wrote stats"
+echo "(c) learner under actor-0's identity: exit $rc, $(grep -o 'dds_create_[a-z]*: Not Allowed By Security' "$tmp/impostor.log" | head -1)"
+if [[ -x $bin/mndq_inject ]]; then
+  CYCLONEDDS_URI=file://$sec/actor-0.xml timeout 20 $bin/mndq_inject --run_id="$run" \
+    --dds_domain="$domain" --topic=tables --kind=forged --sender=4294967295 > "$tmp/inject.log" 2>&1
+  rc=$?
+  ((rc != 0)) || fail "mndq_inject --topic=tables under actor-0's identity succeeded: $(tail -2 "$tmp/inject.log")"
+  echo "(c) mndq_inject --topic=tables under actor-0's identity: exit $rc: $(tail -1 "$tmp/inject.log")"
+else
+  echo "(c) $bin/mndq_inject not built: only the impostor learner"
+fi
+
+for i in "${!intruders[@]}"; do
+  wait "${intruders[$i]}"
+  rc=$?
+  name=$(sed -n "$((i + 1))p" <<< $'no_credentials\nforeign_identity\nforeign_ca_set')
+  [[ $rc == 1 ]] || fail "$name actor: exit $rc, not 1: $(tail -2 "$tmp/$name.log")"
+  grep -q "joined run" "$tmp/$name.log" && fail "$name actor joined the run"
+  echo "($name) actor: exit 1: $(grep -v '^[IWEF][0-9]' "$tmp/$name.log" | tail -1)"
+done
+CYCLONEDDS_URI=file://$PWD/deploy/cyclonedds.xml $bin/mndq_monitor --run_id="$run" \
+  --dds_domain="$domain" --json --once --timeout_s=3 > "$tmp/plain_monitor.log" 2>&1 &&
+  fail "a monitor without credentials read the stats: $(head -c 200 "$tmp/plain_monitor.log")"
+echo "(no_credentials) monitor: read nothing"
+
+after=$(stats)
+t1=$(key transitions_total <<< "$before"); t2=$(key transitions_total <<< "$after")
+awk "BEGIN{exit !($t2 > $t1)}" || fail "training stopped ($t1 -> $t2)"
+ids=$(grep -o '"actor_id": [0-9]*' <<< "$after" | awk '{print $2}' | sort -n | tr '\n' ' ')
+[[ $ids == "0 1 " ]] || fail "the learner's stats list actors '$ids', not '0 1'"
+[[ $(key dropped_total <<< "$after") == 0 ]] || fail "dropped: $(grep -o '"dropped": {[^}]*}' <<< "$after")"
+[[ $(key lost_total <<< "$after") == 0 ]] || fail "lost batches"
+per_actor=$(grep -o '"transitions": [0-9]*' <<< "$after" | awk '{s += $2} END {print s}')
+[[ $per_actor == "$t2" ]] || fail "transitions_total $t2, but the two actors sent $per_actor"
+version=$(key table_version <<< "$after")
+for lag in $(grep -o '"policy_lag": [0-9]*' <<< "$after" | awk '{print $2}'); do
+  ((lag <= version)) || fail "an actor's policy lag $lag exceeds the learner's version $version"
+done
+echo "learner: actors '$ids', transitions $t1 -> $t2 all from them, nothing dropped or lost"
+
+deploy/stop.sh "$run" > /dev/null || fail "stop.sh"
+final=$(grep -o 'table version [0-9]*' "$dir/logs/learner.log" | tail -1 | awk '{print $3}')
+for a in 0 1; do
+  log=$dir/logs/actor_$a.log
+  swaps=$(grep -o '[0-9]* table swaps' "$log" | awk '{print $1}')
+  [[ -n $swaps && -n $final ]] || fail "actor $a or the learner did not report (swaps '$swaps', version '$final')"
+  ((swaps <= final)) || fail "actor $a swapped $swaps tables, the learner published $final versions"
+done
+for f in config.json episodes.csv stats.csv eval.json trajectory.csv; do
+  [[ -s $dir/$f ]] || fail "the learner did not write $f"
+done
+(($(wc -l < "$dir/episodes.csv") > 1)) || fail "no episodes recorded"
+echo "final: table version $final, greedy evaluation $(cat "$dir/eval.json" | tr -d '\n ' | head -c 120)"
+echo "PASS"
