@@ -14,6 +14,7 @@ packages=(
   libabsl-dev libgflags-dev libgoogle-glog-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-matplotlib
+  openssl strace
 )
 
 missing=()

@@ -5,16 +5,19 @@
 # and dropped, snapshot bytes, table latency (learner send → actor swap) p50/p99 per actor,
 # and the learner's peak RSS.
 #
-#   tools/throughput.sh [--actors=2] [--seconds=10] [learner flags...]
+#   tools/throughput.sh [--actors=2] [--seconds=10] [--secure] [learner flags...]
 #
+# --secure: with DDS Security (launch.sh --secure; certificates made afresh in the temporary
+# runs folder), to measure what authentication, access control and encryption cost.
 # Stats come every 500 ms, so a 10 s run gives about 19 intervals after the first second.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-actors=2 seconds=10 flags=()
+actors=2 seconds=10 secure=() flags=()
 for arg in "$@"; do
   case "$arg" in
     --actors=*) actors="${arg#*=}" ;;
     --seconds=*) seconds="${arg#*=}" ;;
+    --secure) secure=(--secure) ;;
     -h|--help) sed -n '2,/^set -euo/p' "$0" | sed '$d' | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) flags+=("$arg") ;;
   esac
@@ -23,7 +26,7 @@ export MNDQ_RUNS_DIR=$(mktemp -d)
 trap 'rm -rf "$MNDQ_RUNS_DIR"' EXIT
 run="throughput-$$"
 dir=$MNDQ_RUNS_DIR/$run
-deploy/launch.sh --run_id="$run" --actors="$actors" --max_episodes=2000000000 \
+deploy/launch.sh "${secure[@]}" --run_id="$run" --actors="$actors" --max_episodes=2000000000 \
   --max_seconds="$seconds" --stats_interval_ms=500 "${flags[@]}" > /dev/null
 learner=$(awk '$1=="learner"{print $2}' "$dir/pids")
 while kill -0 "$learner" 2>/dev/null; do sleep 0.2; done
@@ -35,7 +38,7 @@ for ((t = 0; t < 50; t++)); do
 done
 deploy/stop.sh "$run" > /dev/null || true
 
-echo "run $run: learner + $actors actor processes, ${seconds} s, flags: ${flags[*]:-(defaults)}"
+echo "run $run: learner + $actors actor processes, ${seconds} s, ${secure[*]:+DDS Security on, }flags: ${flags[*]:-(defaults)}"
 awk -F, 'NR > 1 && $1 > 1.0 && $4 > 0 {s += $4; n++} END {
   if (n) printf "transitions/s processed by the learner: %.0f (mean of %d stats intervals)\n", s/n, n }' \
   "$dir/stats.csv"

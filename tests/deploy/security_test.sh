@@ -8,7 +8,9 @@
 #       must fail to create its writers), and build/bin/mndq_inject --topic=tables when built.
 # None of them gets anything in: none joins, the learner's stats never list their actor ids,
 # nothing is dropped or lost, every transition counted comes from the two real actors, and the
-# actors only hold tables the learner published. Own run id and DDS domain (parallel-safe); kills
+# actors only hold tables the learner published. On the wire (strace of one more actor's sends,
+# when strace works here), the run id, in every sample without security, never shows in clear.
+# Own run id and DDS domain (parallel-safe); kills
 # only the pids it started.
 set -uo pipefail
 cd "$(dirname "$0")/../.."
@@ -129,7 +131,38 @@ for lag in $(grep -o '"policy_lag": [0-9]*' <<< "$after" | awk '{print $2}'); do
 done
 echo "learner: actors '$ids', transitions $t1 -> $t2 all from them, nothing dropped or lost"
 
+# Encryption: what one more authorised actor sends, until the run's end stops it.
+wire=""
+if command -v strace > /dev/null && strace -qq -o /dev/null true 2> /dev/null; then
+  CYCLONEDDS_URI=file://$sec/actor-1.xml strace -f -qq -e trace=sendmsg,sendto -e signal=none \
+    -s 65536 -x -o "$tmp/wire.txt" $bin/mndq_actor --run_id="$run" --actor_id=3 \
+    --dds_domain="$domain" > "$tmp/traced_actor.log" 2>&1 &
+  wire=$!
+  started+=($wire)
+  for ((i = 0; i < 50; i++)); do grep -q "joined run" "$tmp/traced_actor.log" && break; sleep 0.2; done
+  sleep 2
+else
+  echo "strace is missing or may not trace here: no look at the wire"
+fi
+
 deploy/stop.sh "$run" > /dev/null || fail "stop.sh"
+if [[ -n $wire ]]; then
+  for ((i = 0; i < 50; i++)); do kill -0 "$wire" 2> /dev/null || break; sleep 0.2; done
+  grep -q "joined run" "$tmp/traced_actor.log" || fail "the traced actor did not join: $(tail -2 "$tmp/traced_actor.log")"
+  read -r sends clear < <(python3 - "$tmp/wire.txt" "$run" <<'PY'
+import codecs, re, sys
+sends = clear = 0
+for line in open(sys.argv[1], errors="replace"):
+    data = b"".join(codecs.escape_decode(s)[0] for s in re.findall(r'"((?:[^"\\]|\\.)*)"', line))
+    sends += 1
+    clear += sys.argv[2].encode() in data
+print(sends, clear)
+PY
+)
+  ((sends > 100)) || fail "the traced actor sent only $sends datagrams"
+  ((clear == 0)) || fail "the run id went out in clear in $clear of $sends datagrams"
+  echo "wire: $sends datagrams of an authorised actor, none with the run id in clear"
+fi
 final=$(grep -o 'table version [0-9]*' "$dir/logs/learner.log" | tail -1 | awk '{print $3}')
 for a in 0 1; do
   log=$dir/logs/actor_$a.log
