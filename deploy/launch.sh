@@ -64,6 +64,10 @@ if ((secure)); then
   deploy/security/make_certs.sh "$sec" --actors="$((actors > 0 ? actors : 1))" > /dev/null ||
     { echo "launch.sh: --secure: deploy/security/make_certs.sh $sec failed" >&2; exit 2; }
   sec=$(cd "$sec" && pwd)
+  if [[ $sec == "$(cd "$runs" && pwd)/$run_id" ]]; then
+    echo "launch.sh: --secure: the run folder would be the security folder $sec; pick another run id" >&2
+    exit 2
+  fi
   uri_learner=(env "CYCLONEDDS_URI=file://$sec/learner.xml")
   uri_monitor=(env "CYCLONEDDS_URI=file://$sec/monitor.xml")
 fi
@@ -102,9 +106,9 @@ if ! kill -0 "$(awk '$1=="learner"{print $2}' "$dir/pids")" 2>/dev/null; then
   exit 2
 fi
 for ((i = 0; i < actors; i++)); do
-  # shellcheck disable=SC2086
   uri_actor=()
   [[ -n $sec ]] && uri_actor=(env "CYCLONEDDS_URI=file://$sec/actor-$i.xml")
+  # shellcheck disable=SC2086
   setsid "${uri_actor[@]}" "$bin/mndq_actor" --run_id="$run_id" --actor_id="$i" ${ACTOR_FLAGS:-} \
     >> "$dir/logs/actor_$i.log" 2>&1 < /dev/null &
   echo "actor_$i $!" >> "$dir/pids"

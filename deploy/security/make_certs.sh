@@ -147,4 +147,4 @@ role learner "mndq_config mndq_tables mndq_stats" "mndq_transitions"
 for ((i = 0; i < actors; i++)); do role "actor-$i" "mndq_transitions" "mndq_config mndq_tables"; done
 role monitor "" "mndq_stats"
 chmod 644 "$out"/*.pem "$out"/*.xml "$out"/*.p7s
-echo "make_certs.sh: $out: CAs, governance, learner, actor-0..actor-$((actors - 1)), monitor (partition $partition)"
+echo "make_certs.sh: $out: CAs, governance, learner, $actors actor(s), monitor (partition $partition)"

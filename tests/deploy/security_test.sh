@@ -13,7 +13,7 @@
 # Own run id and DDS domain (parallel-safe); kills
 # only the pids it started.
 set -uo pipefail
-cd "$(dirname "$0")/../.."
+cd "$(dirname "$0")/../.." || exit 2
 tmp=$(mktemp -d)
 export MNDQ_RUNS_DIR=$tmp/runs MNDQ_SECURITY_DIR=$tmp/security
 run="sectest-$$"
@@ -138,7 +138,7 @@ if command -v strace > /dev/null && strace -qq -o /dev/null true 2> /dev/null; t
     -s 65536 -x -o "$tmp/wire.txt" $bin/mndq_actor --run_id="$run" --actor_id=3 \
     --dds_domain="$domain" > "$tmp/traced_actor.log" 2>&1 &
   wire=$!
-  started+=($wire)
+  started+=("$wire")
   for ((i = 0; i < 50; i++)); do grep -q "joined run" "$tmp/traced_actor.log" && break; sleep 0.2; done
   sleep 2
 else
@@ -174,5 +174,5 @@ for f in config.json episodes.csv stats.csv eval.json trajectory.csv; do
   [[ -s $dir/$f ]] || fail "the learner did not write $f"
 done
 (($(wc -l < "$dir/episodes.csv") > 1)) || fail "no episodes recorded"
-echo "final: table version $final, greedy evaluation $(cat "$dir/eval.json" | tr -d '\n ' | head -c 120)"
+echo "final: table version $final, greedy evaluation $(tr -d '\n ' < "$dir/eval.json" | head -c 120)"
 echo "PASS"
