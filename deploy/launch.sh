@@ -64,6 +64,7 @@ if ((secure)); then
   deploy/security/make_certs.sh "$sec" --actors="$((actors > 0 ? actors : 1))" > /dev/null ||
     { echo "launch.sh: --secure: deploy/security/make_certs.sh $sec failed" >&2; exit 2; }
   sec=$(cd "$sec" && pwd)
+  mkdir -p "$runs"
   if [[ $sec == "$(cd "$runs" && pwd)/$run_id" ]]; then
     echo "launch.sh: --secure: the run folder would be the security folder $sec; pick another run id" >&2
     exit 2

@@ -142,6 +142,9 @@ int Main(int argc, char** argv) {
   absl::StatusOr<std::unique_ptr<Learner>> learner =
       checkpoint ? Learner::Resume(*checkpoint, transport->get(), options)
                  : Learner::Create(config, transport->get(), options);
+  // Delete the participant before exiting: std::exit with it alive lets Cyclone's own teardown
+  // race its threads (a crash, seen when DDS Security denied a writer while peers handshook).
+  if (!learner.ok()) transport->reset();
   if (!learner.ok() && checkpoint) ExitBadInput(learner.status());
   Check(learner.status(), "learner");
   LOG(INFO) << "learner of run " << FLAGS_run_id << " on " << (*transport)->Describe()

@@ -5,7 +5,9 @@
 #   (b) an actor whose certificate comes from another identity CA (same subject name, and the
 #       run's own governance and permissions), and one with a whole other CA set;
 #   (c) an actor identity trying to publish tables: mndq_learner under actor-0's identity (it
-#       must fail to create its writers), and build/bin/mndq_inject --topic=tables when built.
+#       must fail to create its writers); the same with actor-0's key and permissions forged to
+#       allow it, signed by another permissions CA (its writers exist, nobody matches them); and
+#       build/bin/mndq_inject --topic=tables under actor-0's identity when it is built.
 # None of them gets anything in: none joins, the learner's stats never list their actor ids,
 # nothing is dropped or lost, every transition counted comes from the two real actors, and the
 # actors only hold tables the learner published. On the wire (strace of one more actor's sends,
@@ -84,11 +86,27 @@ intruder foreign_identity "file://$tmp/foreign-identity.xml" 6
 intruder foreign_ca_set "file://$tmp/rogue/actor-0.xml" 7
 intruders=("${started[@]}")
 
+# (c) Forged permissions: actor-0's real key and certificate with a grant of the learner's topics
+# for its subject, signed by the second set's permissions CA (with that set's governance).
+sed 's|<subject_name>CN=mndq-learner,O=MNDQ</subject_name>|<subject_name>CN=mndq-actor-0,O=MNDQ</subject_name>|' \
+  "$sec/learner.permissions.xml" > "$tmp/forged.permissions.xml"
+grep -q 'CN=mndq-actor-0' "$tmp/forged.permissions.xml" || fail "forged.permissions.xml"
+openssl smime -sign -text -in "$tmp/forged.permissions.xml" -out "$tmp/forged.permissions.p7s" \
+  -signer "$tmp/rogue/permissions_ca.pem" -inkey "$tmp/rogue/permissions_ca.key" || fail "openssl smime"
+sed -e "s|file:$sec/permissions_ca.pem|file:$tmp/rogue/permissions_ca.pem|" \
+  -e "s|file:$sec/governance.p7s|file:$tmp/rogue/governance.p7s|" \
+  -e "s|file:$sec/actor-0.permissions.p7s|file:$tmp/forged.permissions.p7s|" \
+  "$sec/actor-0.xml" > "$tmp/forged.xml"
+CYCLONEDDS_URI=file://$tmp/forged.xml $bin/mndq_learner --run_id="$run" --dds_domain="$domain" \
+  --out="$tmp/forger" --max_seconds=6 --stats_interval_ms=200 > "$tmp/forger.log" 2>&1 &
+forger=$!
+started+=("$forger")
+
 # (c) An actor identity publishing tables: the learner under actor-0's credentials.
 CYCLONEDDS_URI=file://$sec/actor-0.xml timeout 20 $bin/mndq_learner --run_id="$run" \
   --dds_domain="$domain" --out="$tmp/impostor" --max_seconds=10 > "$tmp/impostor.log" 2>&1
 rc=$?
-((rc != 0 && rc != 124)) || fail "mndq_learner under an actor identity: exit $rc ($(tail -2 "$tmp/impostor.log"))"
+[[ $rc == 1 ]] || fail "mndq_learner under an actor identity: exit $rc, not 1 ($(tail -2 "$tmp/impostor.log"))"
 grep -q "Not Allowed By Security" "$tmp/impostor.log" ||
   fail "mndq_learner under an actor identity: no security denial: $(tail -2 "$tmp/impostor.log")"
 [[ -e $tmp/impostor/stats.csv ]] && fail "the impostor learner wrote stats"
@@ -98,10 +116,18 @@ if [[ -x $bin/mndq_inject ]]; then
     --dds_domain="$domain" --topic=tables --kind=forged --sender=4294967295 > "$tmp/inject.log" 2>&1
   rc=$?
   ((rc != 0)) || fail "mndq_inject --topic=tables under actor-0's identity succeeded: $(tail -2 "$tmp/inject.log")"
+  ((rc != 2)) || fail "mndq_inject refused the flags this test gives it (bad input): $(tail -2 "$tmp/inject.log")"
   echo "(c) mndq_inject --topic=tables under actor-0's identity: exit $rc: $(tail -1 "$tmp/inject.log")"
 else
   echo "(c) $bin/mndq_inject not built: only the impostor learner"
 fi
+
+wait "$forger"
+rc=$?
+summary=$(grep "^run $run:" "$tmp/forger.log")
+[[ $rc == 0 && -n $summary ]] || fail "the learner with forged permissions did not run: exit $rc, $(tail -2 "$tmp/forger.log")"
+[[ $summary == "run $run: 0 episodes, 0 transitions,"* ]] || fail "the forger received: $summary"
+echo "(c) learner with actor-0's key and forged permissions: its writers and reader matched nobody ($summary)"
 
 for i in "${!intruders[@]}"; do
   wait "${intruders[$i]}"
@@ -169,6 +195,7 @@ for a in 0 1; do
   swaps=$(grep -o '[0-9]* table swaps' "$log" | awk '{print $1}')
   [[ -n $swaps && -n $final ]] || fail "actor $a or the learner did not report (swaps '$swaps', version '$final')"
   ((swaps <= final)) || fail "actor $a swapped $swaps tables, the learner published $final versions"
+  grep -q "tables of a resumed learner" "$log" && fail "actor $a took tables of another learner"
 done
 for f in config.json episodes.csv stats.csv eval.json trajectory.csv; do
   [[ -s $dir/$f ]] || fail "the learner did not write $f"
