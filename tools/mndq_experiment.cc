@@ -4,7 +4,8 @@
 //   ablation  mndq exp1 exp2 exp3 on scene2 at 20×20 (Fig. 10)
 //   scene1    mndq qlearning_mne dynaq qlearning ddpg on scene1 at 20×20 and 10×10 (Fig. 13)
 //   scene2    the same on scene2 (Fig. 15)
-//   table2    the greedy evaluation after training of those five on all four maps (Table 2)
+//   table2    the greedy evaluation after training of every algorithm (those five and the
+//             ablations) on all four maps (Table 2)
 //   all       every one of the above; a (map, algorithm) pair is trained once per seed
 //
 // Writes to --out: curves.csv, table2.csv, table2.md, runs.csv (the evaluation of every run),
@@ -52,6 +53,9 @@ namespace {
 const std::vector<std::string> kAblation = {"mndq", "exp1", "exp2", "exp3"};
 const std::vector<std::string> kCompared = {"mndq", "qlearning_mne", "dynaq", "qlearning",
                                             "ddpg"};
+// Table 2's columns: the paper's five (in its order), then the ablations.
+const std::vector<std::string> kTable = {"mndq", "dynaq", "qlearning", "qlearning_mne", "ddpg",
+                                         "exp1", "exp2", "exp3"};
 
 // One curve set: a suite's algorithms on one map.
 struct SuitePart {
@@ -83,10 +87,10 @@ std::vector<SuitePart> Plan(const std::string& suite, const std::vector<std::str
       }
     }
   }
-  if (suite == "table2") {  // its runs without their curves
+  if (all || suite == "table2") {  // every algorithm on every map; no curves of its own
     for (const char* scene : {"scene1", "scene2"}) {
       for (const std::string& size : sizes) {
-        parts.push_back({"table2", absl::StrCat(scene, "_", size), kCompared});
+        parts.push_back({"table2", absl::StrCat(scene, "_", size), kTable});
       }
     }
   }
@@ -329,12 +333,20 @@ int Main(int argc, char** argv) {
   }
   Check(WriteTextFile(FLAGS_out + "/runs.csv", runs));
 
-  // Table 2: the five compared algorithms on every map of scene1/scene2 that ran.
-  std::vector<std::string> table_maps;
+  // Table 2: every (map, algorithm) pair that was trained, maps in plan order, algorithms in
+  // kTable's order; a pair not trained is "–".
+  std::vector<std::string> table_maps, table_algos;
   for (const SuitePart& part : parts) {
-    if (part.suite != "ablation" &&
-        std::find(table_maps.begin(), table_maps.end(), part.map) == table_maps.end()) {
+    if (std::find(table_maps.begin(), table_maps.end(), part.map) == table_maps.end()) {
       table_maps.push_back(part.map);
+    }
+  }
+  for (const std::string& algo : kTable) {
+    for (const auto& pair : pairs) {
+      if (pair.second == algo) {
+        table_algos.push_back(algo);
+        break;
+      }
     }
   }
   std::string table_csv =
@@ -343,15 +355,20 @@ int Main(int argc, char** argv) {
       "Mean collisions per greedy episode after training (success rate), mean over ",
       FLAGS_seeds, " seed", FLAGS_seeds == 1 ? "" : "s", ", ", FLAGS_eval_episodes,
       " evaluation episodes each, ", FLAGS_episodes, " training episodes.\n\n| Scene |");
-  for (const std::string& algo : kCompared) absl::StrAppend(&md, " ", PaperName(algo), " |");
+  for (const std::string& algo : table_algos) absl::StrAppend(&md, " ", PaperName(algo), " |");
   absl::StrAppend(&md, "\n|---|");
-  for (size_t i = 0; i < kCompared.size(); ++i) absl::StrAppend(&md, "---|");
+  for (size_t i = 0; i < table_algos.size(); ++i) absl::StrAppend(&md, "---|");
   absl::StrAppend(&md, "\n");
   for (const std::string& map : table_maps) {
     absl::StrAppend(&md, "| ", SceneName(map), " |");
-    for (const std::string& algo : kCompared) {
+    for (const std::string& algo : table_algos) {
+      auto it = by_pair.find({map, algo});
+      if (it == by_pair.end()) {
+        absl::StrAppend(&md, " – |");
+        continue;
+      }
       std::vector<double> collisions, success, reward, steps;
-      for (const JobResult* r : by_pair.at({map, algo})) {
+      for (const JobResult* r : it->second) {
         collisions.push_back(r->eval.mean_collisions);
         success.push_back(r->eval.success_rate);
         reward.push_back(r->eval.mean_reward);

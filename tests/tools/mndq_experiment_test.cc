@@ -110,7 +110,7 @@ TEST_F(MndqExperimentTest, Table2HasEveryMapAndAlgorithm) {
   const std::vector<Row> rows = ReadCsv(*out_ + "/table2.csv", &header);
   EXPECT_EQ(header,
             "map,algo,seeds,collisions_mean,collisions_std,success_rate,reward_mean,steps_mean");
-  ASSERT_EQ(rows.size(), kMaps.size() * kCompared.size());
+  ASSERT_EQ(rows.size(), kMaps.size() * (kCompared.size() + 3));  // and exp1 exp2 exp3
   for (const Row& row : rows) {
     EXPECT_EQ(row.at("seeds"), "2");
     const double success = std::stod(row.at("success_rate"));
@@ -120,7 +120,8 @@ TEST_F(MndqExperimentTest, Table2HasEveryMapAndAlgorithm) {
   }
   const std::string md = Slurp(*out_ + "/table2.md");
   EXPECT_THAT(md, testing::HasSubstr(
-                      "| Scene | MNDQ | Q-learning with MNE policy | Dyna-Q | Q-learning | DDPG |"));
+                      "| Scene | MNDQ | Dyna-Q | Q-learning | Q-learning with MNE policy | DDPG | "
+                      "exp1 | exp2 | exp3 |"));
   EXPECT_THAT(md, testing::HasSubstr("| Scene 1 (10×10) |"));
   EXPECT_THAT(md, testing::HasSubstr("| Scene 2 (10×10) |"));
   EXPECT_THAT(*output_, testing::HasSubstr("| Scene 2 (10×10) |"));  // printed too
