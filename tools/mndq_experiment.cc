@@ -110,18 +110,23 @@ std::pair<double, double> MeanStd(const std::vector<double>& xs) {
 // The progress bar over all runs of the suite, on stderr.
 class ProgressBar {
  public:
-  explicit ProgressBar(int total)
-      : total_(total), tty_(isatty(fileno(stderr))), start_(std::chrono::steady_clock::now()) {}
+  // `total_cost`: the sum of the runs' estimated costs, for the time left.
+  ProgressBar(int total, double total_cost)
+      : total_(total),
+        total_cost_(total_cost),
+        tty_(isatty(fileno(stderr))),
+        start_(std::chrono::steady_clock::now()) {}
 
-  void Done(const Job& job) {
+  void Done(const Job& job, double cost) {
     std::lock_guard<std::mutex> lock(mu_);
     ++done_;
+    done_cost_ += cost;
     const double elapsed =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
     if (!tty_ && done_ % std::max(1, total_ / 20) != 0 && done_ != total_) return;
     constexpr int kWidth = 30;
     const int filled = kWidth * done_ / total_;
-    const double left = elapsed / done_ * (total_ - done_);
+    const double left = elapsed / done_cost_ * (total_cost_ - done_cost_);
     std::fprintf(stderr, "%s[%s%s] %d/%d runs  %.0f s elapsed, ~%.0f s left  (%s %s seed %llu)%s",
                  tty_ ? "\r" : "", std::string(filled, '#').c_str(),
                  std::string(kWidth - filled, ' ').c_str(), done_, total_, elapsed, left,
@@ -132,8 +137,10 @@ class ProgressBar {
  private:
   std::mutex mu_;
   int total_;
+  double total_cost_;
   bool tty_;
   int done_ = 0;
+  double done_cost_ = 0;
   std::chrono::steady_clock::time_point start_;
 };
 
@@ -238,8 +245,9 @@ int Main(int argc, char** argv) {
   for (const auto& [map, algo] : pairs) {
     for (int seed = 1; seed <= FLAGS_seeds; ++seed) jobs.push_back({map, algo, uint64_t(seed)});
   }
+  // Seconds, roughly, as measured here: DDPG runs take about 100 times a tabular one.
   auto cost = [&](const Job& j) {
-    return (j.algo == "ddpg" ? 100 : 1) * maps[j.map].map.width * maps[j.map].map.height;
+    return (j.algo == "ddpg" ? 100.0 : 1.0) * maps[j.map].map.width * maps[j.map].map.height;
   };
   std::stable_sort(jobs.begin(), jobs.end(),
                    [&](const Job& a, const Job& b) { return cost(a) > cost(b); });
@@ -261,7 +269,9 @@ int Main(int argc, char** argv) {
   std::vector<JobResult> results(jobs.size());
   std::atomic<size_t> next{0};
   const std::atomic<bool>& stop = StopFlag();
-  ProgressBar bar(static_cast<int>(jobs.size()));
+  double total_cost = 0;
+  for (const Job& j : jobs) total_cost += cost(j);
+  ProgressBar bar(static_cast<int>(jobs.size()), total_cost);
   const auto start = std::chrono::steady_clock::now();
   auto worker = [&] {
     for (size_t i; !stop && (i = next++) < jobs.size();) {
@@ -281,7 +291,7 @@ int Main(int argc, char** argv) {
         WriteRunFolder(absl::StrCat(FLAGS_out, "/seed1/", job.map, "/", job.algo), m, job,
                        **trainer, r, trajectory);
       }
-      bar.Done(job);
+      bar.Done(job, cost(job));
     }
   };
   std::vector<std::thread> pool;
@@ -341,6 +351,12 @@ int Main(int argc, char** argv) {
       table_maps.push_back(part.map);
     }
   }
+  // The paper's order: scene 1 before scene 2, the larger map first.
+  auto order = [&](const std::string& m) {
+    return std::make_pair(m.substr(0, m.find('_')), -maps.at(m).map.width);
+  };
+  std::sort(table_maps.begin(), table_maps.end(),
+            [&](const std::string& a, const std::string& b) { return order(a) < order(b); });
   for (const std::string& algo : kTable) {
     for (const auto& pair : pairs) {
       if (pair.second == algo) {

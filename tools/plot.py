@@ -118,8 +118,10 @@ def draw_trajectory(ax, config, steps, legend, title=None):
         ax.add_patch(Polygon(diamond, closed=True, fill=False, ls=":", lw=1, color="tab:red",
                              alpha=0.45))
         ax.plot(x, y, "o", color="tab:red", ms=7)
+        right = x > 0.6 * width  # labels go toward the middle, clear of the exit and the edge
         ax.annotate(f"{n + 1}: step {steps[i]['step']}", (x, y), textcoords="offset points",
-                    xytext=(6, 6), fontsize=7, color="tab:red")
+                    xytext=(-6, 6) if right else (6, 6), ha="right" if right else "left",
+                    fontsize=7, color="tab:red")
         if has_patrol:
             ax.add_patch(Circle((px[i], py[i]), r_o, fill=False, ls=":", lw=1, color="tab:blue",
                                 alpha=0.45))
@@ -273,18 +275,11 @@ def plot_experiment(out_dir, smooth=10):
             ax.set_xlabel("training episode")
             ax.set_ylabel(f"{label} per episode")
             ax.grid(True, lw=0.3)
-        if all(float(r["reward_mean"]) < 0 for s in by_algo.values() for r in s[:1]):
-            # The first episodes' large negative rewards would flatten the rest.
-            tail = [float(r["reward_mean"]) - float(r["reward_std"])
-                    for s in by_algo.values() for r in s[len(s) // 10:]]
-            top = [float(r["reward_mean"]) + float(r["reward_std"])
-                   for s in by_algo.values() for r in s]
-            low = min(tail)
-            axes[0].set_ylim(max(low, -200), max(top) + 1)
-            if low < -200:
-                axes[0].text(0.01, 0.02, "axis cut at -200", transform=axes[0].transAxes,
-                             fontsize=7, color="0.4")
-        axes[0].legend(fontsize=8, loc="lower right")
+        # Early episodes pay hundreds below zero, trained ones a few above: a symmetric log
+        # scale shows both.
+        axes[0].set_yscale("symlog", linthresh=10)
+        axes[0].set_ylabel("reward per episode (symlog: linear within ±10)")
+        axes[0].legend(fontsize=8, loc="best")
         fig.suptitle(f"{SUITE_FIGURE.get(suite, suite)} ({suite}): {map_name}, mean over {seeds} "
                      f"seeds ± 1 std (moving average over {smooth} episodes)", fontsize=10)
         fig.tight_layout()

@@ -1,5 +1,7 @@
 #include "common/ddpg.h"
 
+#include <cstdio>
+
 #include "common/ddpg_trainer.h"
 #include "common/episodic_trainer.h"
 #include "common/rewards.h"
@@ -97,6 +99,7 @@ TEST(DdpgTest, GreedyPolicyBeatsRandomOnScene1) {
     for (int e = 0; e < 300; ++e) (*trainer)->TrainEpisode();
     const double learned = (*trainer)->Evaluate(20, nullptr).mean_reward;
     const double random = RandomPolicyReward((*trainer)->setup(), seed, 20);
+    std::printf("seed %d: greedy DDPG reward %.2f, random policy %.2f\n", int(seed), learned, random);
     EXPECT_GT(learned, random) << "seed " << seed;
     EXPECT_EQ((*trainer)->tables(), nullptr);
   }
