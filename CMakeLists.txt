@@ -9,6 +9,33 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
+# Sanitizer builds (deploy/test.sh): MNDQ_SANITIZE=address,undefined (build-asan/) or thread
+# (build-tsan/). Applied to every target of the project, generated code included: ASan's
+# container annotations and TSan's happens-before need every translation unit instrumented
+# alike, so this is the one directory-wide switch. UBSan findings abort (no recovery), so a
+# finding fails the test that hit it.
+set(MNDQ_SANITIZE "" CACHE STRING "sanitizers for every target: address,undefined or thread")
+# libFuzzer targets in tests/fuzz (build-fuzz/): needs CMAKE_C_COMPILER=clang and
+# CMAKE_CXX_COMPILER=clang++; the project's code gets coverage instrumentation, the targets
+# -fsanitize=fuzzer, and everything ASan+UBSan unless MNDQ_SANITIZE says otherwise.
+option(MNDQ_FUZZ "build the libFuzzer targets of tests/fuzz (clang only)" OFF)
+if(MNDQ_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang" OR NOT CMAKE_C_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "MNDQ_FUZZ=ON needs -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  if(NOT MNDQ_SANITIZE)
+    set(MNDQ_SANITIZE address,undefined)
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+if(MNDQ_SANITIZE)
+  add_compile_options(-fsanitize=${MNDQ_SANITIZE} -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=${MNDQ_SANITIZE})
+  if(MNDQ_SANITIZE MATCHES "undefined")
+    add_compile_options(-fno-sanitize-recover=all)
+  endif()
+endif()
+
 # Every dependency comes from Debian packages (deploy/setup.sh installs them).
 find_package(CycloneDDS REQUIRED)
 find_package(Protobuf REQUIRED)
@@ -56,3 +83,6 @@ add_subdirectory(learner)
 add_subdirectory(actor)
 add_subdirectory(tools)
 add_subdirectory(tests)
+if(MNDQ_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()

@@ -56,12 +56,9 @@ absl::StatusOr<std::unique_ptr<Actor>> Actor::Connect(Transport* transport,
         ++a->counters_.dropped[kDropRunId];
         continue;
       }
-      if (e.payload.size() > kMaxPayloadBytes || !config.ParseFromString(e.payload)) {
-        ++a->counters_.dropped[kDropDecode];
-        continue;
-      }
-      if (config.schema_version() != kWireSchema) {
-        ++a->counters_.dropped[kDropSchema];
+      const char* reason = nullptr;
+      if (!DecodeConfig(e.payload, &config, &reason)) {
+        ++a->counters_.dropped[reason];
         continue;
       }
       absl::StatusOr<std::unique_ptr<RunSetup>> setup = RunSetup::FromConfig(config);

@@ -1,5 +1,8 @@
 #include "common/inproc_transport.h"
 
+#include <algorithm>
+#include <chrono>
+#include <condition_variable>
 #include <deque>
 #include <optional>
 #include <vector>
@@ -31,7 +34,8 @@ struct InprocBus::Channel {
   };
   bool keep_all = false;
   size_t capacity = 0;
-  absl::Mutex mu;
+  std::mutex mu;
+  std::condition_variable changed;  // notified whenever items, readers or queues change
   std::map<uint32_t, Envelope> last ABSL_GUARDED_BY(mu);  // transient-local, per sender
   std::vector<Queue*> readers ABSL_GUARDED_BY(mu);
 };
@@ -40,7 +44,7 @@ InprocBus::InprocBus(size_t transitions_capacity) : capacity_(transitions_capaci
 InprocBus::~InprocBus() = default;
 
 InprocBus::Channel* InprocBus::GetChannel(const std::string& run_id, Topic topic) {
-  absl::MutexLock lock(&mu_);
+  std::lock_guard lock(mu_);
   std::unique_ptr<Channel>& c = channels_[{run_id, topic}];
   if (c == nullptr) {
     c = std::make_unique<Channel>();
@@ -54,12 +58,25 @@ namespace {
 
 using Channel = InprocBus::Channel;
 
+// Waits on the channel until `ready()` holds or `timeout` passes; true when it holds.
+template <typename Ready>
+bool AwaitWithTimeout(Channel& c, std::unique_lock<std::mutex>& lock, absl::Duration timeout,
+                      Ready ready) {
+  if (timeout == absl::InfiniteDuration()) {
+    c.changed.wait(lock, ready);
+    return true;
+  }
+  // A year at most: steady_clock's time_point must not overflow.
+  const auto wait = absl::ToChronoNanoseconds(std::min(timeout, absl::Hours(24 * 365)));
+  return c.changed.wait_until(lock, std::chrono::steady_clock::now() + wait, ready);
+}
+
 class InprocWriter : public Writer {
  public:
   explicit InprocWriter(Channel* c) : c_(c) {}
 
   absl::Status Write(const Envelope& e, absl::Duration timeout) override {
-    absl::MutexLock lock(&c_->mu);
+    std::unique_lock lock(c_->mu);
     if (c_->keep_all) {
       auto has_room = [this, &e]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(c_->mu) {
         for (Channel::Queue* q : c_->readers) {
@@ -70,8 +87,7 @@ class InprocWriter : public Writer {
       if (!has_room()) {
         ++blocked_writes_;
         const absl::Time start = absl::Now();
-        const bool room =
-            c_->mu.AwaitWithTimeout(absl::Condition(&has_room), timeout);
+        const bool room = AwaitWithTimeout(*c_, lock, timeout, has_room);
         blocked_time_ += absl::Now() - start;
         if (!room) return absl::DeadlineExceededError("transitions reader full");
       }
@@ -86,12 +102,13 @@ class InprocWriter : public Writer {
         q->items.push_back(e);
       }
     }
+    c_->changed.notify_all();
     return absl::OkStatus();
   }
   uint64_t blocked_writes() const override { return blocked_writes_; }
   absl::Duration blocked_time() const override { return blocked_time_; }
   int MatchedReaders() const override {
-    absl::MutexLock lock(&c_->mu);
+    std::lock_guard lock(c_->mu);
     return static_cast<int>(c_->readers.size());
   }
 
@@ -104,19 +121,20 @@ class InprocWriter : public Writer {
 class InprocReader : public Reader {
  public:
   explicit InprocReader(Channel* c) : c_(c) {
-    absl::MutexLock lock(&c_->mu);
+    std::lock_guard lock(c_->mu);
     if (!c_->keep_all) {
       for (const auto& [sender, e] : c_->last) queue_.items.push_back(e);
     }
     c_->readers.push_back(&queue_);
   }
   ~InprocReader() override {
-    absl::MutexLock lock(&c_->mu);
+    std::lock_guard lock(c_->mu);
     std::erase(c_->readers, &queue_);
+    c_->changed.notify_all();  // a writer waiting for this reader's room goes on
   }
 
   absl::StatusOr<int> Take(std::vector<Envelope>* out, int max) override {
-    absl::MutexLock lock(&c_->mu);
+    std::lock_guard lock(c_->mu);
     int n = 0;
     while (n < max && !queue_.items.empty()) {
       if (c_->keep_all) --queue_.per_sender[queue_.items.front().sender];
@@ -124,13 +142,14 @@ class InprocReader : public Reader {
       queue_.items.pop_front();
       ++n;
     }
+    if (n > 0) c_->changed.notify_all();  // room for the writers
     return n;
   }
 
   bool Wait(absl::Duration timeout) override {
-    absl::MutexLock lock(&c_->mu);
+    std::unique_lock lock(c_->mu);
     auto ready = [this]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(c_->mu) { return !queue_.items.empty(); };
-    return c_->mu.AwaitWithTimeout(absl::Condition(&ready), timeout);
+    return AwaitWithTimeout(*c_, lock, timeout, ready);
   }
 
  private:

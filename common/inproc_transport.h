@@ -1,14 +1,18 @@
 // In-process transport: threads of one process exchange envelopes through an InprocBus with
 // the topic semantics of common/transport.h. Deterministic, used by tests and by mndq_train's
-// --transport=inproc.
+// --transport=inproc. Locks are std::mutex and std::condition_variable, not absl::Mutex:
+// ThreadSanitizer (MNDQ_SANITIZE=thread) sees pthread synchronization, but not that of
+// Debian's libabsl, which is built without TSan annotations (every access under an
+// absl::MutexLock then reads as a race).
 #ifndef MNDQ_COMMON_INPROC_TRANSPORT_H_
 #define MNDQ_COMMON_INPROC_TRANSPORT_H_
 
 #include <map>
 #include <memory>
+#include <mutex>
 #include <string>
 
-#include "absl/synchronization/mutex.h"
+#include "absl/base/thread_annotations.h"
 #include "common/transport.h"
 
 namespace mndq {
@@ -27,7 +31,7 @@ class InprocBus {
 
  private:
   size_t capacity_;
-  absl::Mutex mu_;
+  std::mutex mu_;
   std::map<std::pair<std::string, Topic>, std::unique_ptr<Channel>> channels_ ABSL_GUARDED_BY(mu_);
 };
 

@@ -215,4 +215,20 @@ bool DecodeSnapshot(const std::string& payload, AgentTables* tables, SnapshotInf
   return true;
 }
 
+bool DecodeConfig(const std::string& payload, proto::RunConfig* config, const char** reason) {
+  if (payload.size() > kMaxPayloadBytes || !config->ParseFromString(payload)) {
+    return Fail(reason, kDropDecode);
+  }
+  if (config->schema_version() != kWireSchema) return Fail(reason, kDropSchema);
+  return true;
+}
+
+bool DecodeStats(const std::string& payload, proto::Stats* stats, const char** reason) {
+  if (payload.size() > kMaxPayloadBytes || !stats->ParseFromString(payload)) {
+    return Fail(reason, kDropDecode);
+  }
+  if (stats->schema() != kWireSchema) return Fail(reason, kDropSchema);
+  return true;
+}
+
 }  // namespace mndq

@@ -84,6 +84,12 @@ std::string EncodeSnapshot(const AgentTables& tables, const SnapshotInfo& info);
 bool DecodeSnapshot(const std::string& payload, AgentTables* tables, SnapshotInfo* info,
                     const char** reason);
 
+// The config topic's RunConfig (what an actor then builds its RunSetup from) and the stats
+// topic's Stats (what a monitor shows): parsed and schema-checked, false with `reason` set
+// (decode, schema) when the payload must be dropped.
+bool DecodeConfig(const std::string& payload, proto::RunConfig* config, const char** reason);
+bool DecodeStats(const std::string& payload, proto::Stats* stats, const char** reason);
+
 }  // namespace mndq
 
 #endif  // MNDQ_COMMON_WIRE_H_

@@ -14,6 +14,7 @@ packages=(
   libabsl-dev libgflags-dev libgoogle-glog-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-matplotlib
+  clang-14 libclang-rt-14-dev llvm-14  # deploy/test.sh: libFuzzer targets, symbolized reports
 )
 
 missing=()

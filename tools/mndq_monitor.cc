@@ -87,8 +87,8 @@ int Main(int argc, char** argv) {
     if (!(*reader)->Take(&got, 16).ok()) continue;
     for (const Envelope& e : got) {
       proto::Stats s;
-      if (e.run_id != FLAGS_run_id || e.payload.size() > kMaxPayloadBytes ||
-          !s.ParseFromString(e.payload) || s.schema() != kWireSchema ||
+      const char* reason = nullptr;
+      if (e.run_id != FLAGS_run_id || !DecodeStats(e.payload, &s, &reason) ||
           s.run_id() != FLAGS_run_id) {
         ++dropped;
         LOG_EVERY_N(WARNING, 100) << "dropped a stats message that is not this run's";

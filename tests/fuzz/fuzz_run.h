@@ -1,0 +1,34 @@
+// The fixed run the wire and checkpoint fuzz targets and their seed maker share: scene2_10x10,
+// default parameters, mndq, run id "fuzz". Payloads of the transitions and tables topics are
+// checked against this run's layout, as a learner or an actor of it would.
+#ifndef MNDQ_TESTS_FUZZ_FUZZ_RUN_H_
+#define MNDQ_TESTS_FUZZ_FUZZ_RUN_H_
+
+#include <string>
+
+#include "common/map.h"
+#include "common/params.h"
+#include "common/run_files.h"
+#include "glog/logging.h"
+#include "proto/mndq.pb.h"
+
+namespace mndq {
+
+inline constexpr char kFuzzRunId[] = "fuzz";
+
+inline proto::RunConfig FuzzRunConfig() {
+  const std::string path = MNDQ_SOURCE_DIR "/deploy/maps/scene2_10x10.txt";
+  absl::StatusOr<std::string> text = ReadFile(path);
+  CHECK(text.ok()) << text.status();
+  absl::StatusOr<GridMap> map = ParseMap(*text, path);
+  CHECK(map.ok()) << map.status();
+  return MakeRunConfig("mndq", 1, 20, 10, path, *text, ResolveParams(Params{}, *map));
+}
+
+// The first byte of a wire fuzz input names the topic; the rest is the payload.
+enum class FuzzTopic : uint8_t { kConfig = 0, kTransitions = 1, kTables = 2, kStats = 3 };
+inline constexpr int kFuzzTopics = 4;
+
+}  // namespace mndq
+
+#endif  // MNDQ_TESTS_FUZZ_FUZZ_RUN_H_

@@ -1,0 +1,94 @@
+// libFuzzer target: every topic's decode and validation path (common/wire.h, proto/README.md)
+// on any payload. The first byte picks the topic (FuzzTopic), the rest is the payload:
+//   config       DecodeConfig, then RunSetup::FromConfig and the tables it sizes (an actor)
+//   transitions  DecodeBatch against the fuzz run, then Learner::Ingest of it twice (a
+//                learner: validation, sequence accounting, update, model, planning)
+//   tables       DecodeSnapshot into the fuzz run's tables (an actor)
+//   stats        DecodeStats (a monitor)
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "common/agent_tables.h"
+#include "common/inproc_transport.h"
+#include "common/run_setup.h"
+#include "common/wire.h"
+#include "glog/logging.h"
+#include "learner/learner.h"
+#include "tests/fuzz/fuzz_run.h"
+
+namespace mndq {
+namespace {
+
+struct FuzzRun {
+  proto::RunConfig config = FuzzRunConfig();
+  std::unique_ptr<RunSetup> setup = *RunSetup::FromConfig(config);
+};
+
+const FuzzRun& Run() {
+  static const FuzzRun* run = new FuzzRun;
+  return *run;
+}
+
+void FuzzTransitions(const std::string& payload) {
+  const FuzzRun& run = Run();
+  DecodedBatch batch;
+  const char* reason = nullptr;
+  if (!DecodeBatch(payload, run.setup->map(), run.setup->params(), run.setup->layout(), &batch,
+                   &reason)) {
+    CHECK(reason != nullptr);
+    return;
+  }
+  InprocBus bus;
+  InprocTransport transport(&bus, kFuzzRunId);
+  LearnerOptions options;
+  options.run_id = kFuzzRunId;
+  absl::StatusOr<std::unique_ptr<Learner>> learner = Learner::Create(run.config, &transport, options);
+  CHECK(learner.ok()) << learner.status();
+  const Envelope e{kFuzzRunId, batch.actor_id, 1, payload};
+  (*learner)->Ingest(e);
+  (*learner)->Ingest(e);  // a duplicate
+  CHECK_EQ((*learner)->transitions_total(), batch.transitions.size());
+}
+
+}  // namespace
+}  // namespace mndq
+
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  FLAGS_minloglevel = 2;  // Resume and the learner log every run at INFO
+  mndq::Run();
+  return 0;
+}
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  using namespace mndq;
+  if (size == 0) return 0;
+  const auto topic = static_cast<FuzzTopic>(data[0] % kFuzzTopics);
+  const std::string payload(reinterpret_cast<const char*>(data) + 1, size - 1);
+  const char* reason = nullptr;
+  switch (topic) {
+    case FuzzTopic::kConfig: {
+      proto::RunConfig config;
+      if (!DecodeConfig(payload, &config, &reason)) return 0;
+      absl::StatusOr<std::unique_ptr<RunSetup>> setup = RunSetup::FromConfig(config);
+      if (setup.ok()) AgentTables tables((*setup)->layout());
+      return 0;
+    }
+    case FuzzTopic::kTransitions:
+      FuzzTransitions(payload);
+      return 0;
+    case FuzzTopic::kTables: {
+      AgentTables tables(Run().setup->layout());
+      SnapshotInfo info;
+      DecodeSnapshot(payload, &tables, &info, &reason);
+      return 0;
+    }
+    case FuzzTopic::kStats: {
+      proto::Stats stats;
+      DecodeStats(payload, &stats, &reason);
+      return 0;
+    }
+  }
+  return 0;
+}
