@@ -19,11 +19,14 @@ absl::Status ValidateParams(const Params& p) {
   if (!(p.gamma >= 0 && p.gamma <= 1)) return Bad("gamma", p.gamma, "must be in [0, 1]");
   if (!(p.epsilon >= 0 && p.epsilon <= 1)) return Bad("epsilon", p.epsilon, "must be in [0, 1]");
   if (p.planning_steps < 0) return Bad("planning_steps", p.planning_steps, "must be >= 0");
-  if (!(p.observation_radius >= 0 && std::isfinite(p.observation_radius))) {
-    return Bad("observation_radius", p.observation_radius, "must be a finite number >= 0");
+  if (!(p.observation_radius >= 0 && p.observation_radius <= kMaxSenseRadius)) {
+    return Bad("observation_radius", p.observation_radius,
+               absl::StrCat("must be a number in [0, ", kMaxSenseRadius, "]"));
   }
-  if (p.sensing_range < -1) {
-    return Bad("sensing_range", p.sensing_range, "must be >= 0 (or -1: the observation radius)");
+  if (p.sensing_range < -1 || p.sensing_range > kMaxSenseRadius) {
+    return Bad("sensing_range", p.sensing_range,
+               absl::StrCat("must be in [0, ", kMaxSenseRadius,
+                            "] (or -1: the observation radius)"));
   }
   if (p.theta_bins < 1 || p.theta_bins > 360) {
     return Bad("theta_bins", p.theta_bins, "must be in [1, 360]");

@@ -27,6 +27,11 @@ struct Params {
   int NumActions() const { return stay_action ? 5 : 4; }
 };
 
+// Largest r_o and d_max. The risk states grow as d_max² and the terrain's sight bitmaps as
+// r_o² per cell, so an unbounded value (a flag, or a RunConfig from the wire) overflowed int
+// and exhausted memory; 128 covers a 64×64 map, corner to corner, in both metrics.
+inline constexpr int kMaxSenseRadius = 128;
+
 // Checks ranges. Messages name the flag: "--alpha=1.5: must be in (0, 1]".
 absl::Status ValidateParams(const Params& params);
 

@@ -39,3 +39,5 @@ mndq_cc_test(NAME loss_accounting_test SRCS learner/loss_accounting_test.cc
 add_test(NAME netns_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy/netns_test.sh)
 set_tests_properties(netns_test PROPERTIES TIMEOUT 180 LABELS "multiprocess" RUN_SERIAL TRUE
   SKIP_RETURN_CODE 77)
+# The inputs the fuzz targets of tests/fuzz crashed on, refused now (README "Fuzzing and sanitizers").
+mndq_cc_test(NAME fuzz_regression_test SRCS fuzz/fuzz_regression_test.cc DEPS mndq_common)

@@ -1,6 +1,7 @@
 # libFuzzer targets (MNDQ_FUZZ=ON, clang; deploy/test.sh --only=fuzz), one per parser of what
 # comes from outside: map files, the payloads of every topic, checkpoint files. Seed corpora
-# in corpus/<target>/ (fuzz_make_seeds writes the wire and checkpoint ones).
+# in corpus/<target>/: the maps of deploy/maps and a few edge cases; fuzz_make_seeds writes
+# the wire and checkpoint ones.
 function(mndq_fuzz_target NAME)
   add_executable(${NAME} ${NAME}.cc)
   target_compile_options(${NAME} PRIVATE -Wall -Wextra -fsanitize=fuzzer)

@@ -39,7 +39,7 @@ void Load(absl::string_view bytes) {
 }  // namespace mndq
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  FLAGS_minloglevel = 2;  // Resume logs every run at INFO
+  mndq::QuietLogs();
   return 0;
 }
 

@@ -10,6 +10,7 @@
 #include "common/params.h"
 #include "common/run_files.h"
 #include "glog/logging.h"
+#include "google/protobuf/stubs/logging.h"
 #include "proto/mndq.pb.h"
 
 namespace mndq {
@@ -22,7 +23,15 @@ inline proto::RunConfig FuzzRunConfig() {
   CHECK(text.ok()) << text.status();
   absl::StatusOr<GridMap> map = ParseMap(*text, path);
   CHECK(map.ok()) << map.status();
-  return MakeRunConfig("mndq", 1, 20, 10, path, *text, ResolveParams(Params{}, *map));
+  return MakeRunConfig("mndq", 1, 20, 10, "deploy/maps/scene2_10x10.txt", *text,
+                       ResolveParams(Params{}, *map));
+}
+
+// libFuzzer's LLVMFuzzerInitialize of the targets: glog only for errors, protobuf's parse
+// complaints (invalid UTF-8 in a string field, …) silenced: rejecting those is the point.
+inline void QuietLogs() {
+  FLAGS_minloglevel = 2;
+  google::protobuf::SetLogHandler(nullptr);
 }
 
 // The first byte of a wire fuzz input names the topic; the rest is the payload.

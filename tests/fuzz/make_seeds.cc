@@ -63,7 +63,7 @@ int Main(int argc, char** argv) {
   options.max_episodes = 20;
   absl::StatusOr<std::unique_ptr<Learner>> learner = Learner::Create(config, &transport, options);
   CHECK(learner.ok()) << learner.status();
-  Write(out / "checkpoint/untrained.ckpt", EncodeCheckpointFile((*learner)->MakeCheckpoint()));
+  Write(out / "checkpoint_fuzzer/untrained.ckpt", EncodeCheckpointFile((*learner)->MakeCheckpoint()));
 
   std::atomic<bool> stop{false};
   std::thread actor([&] {
@@ -79,12 +79,12 @@ int Main(int argc, char** argv) {
   actor.join();
 
   const proto::Checkpoint c = (*learner)->MakeCheckpoint();
-  Write(out / "checkpoint/trained_20_episodes.ckpt", EncodeCheckpointFile(c));
-  Write(out / "wire/config", WireSeed(FuzzTopic::kConfig, config.SerializeAsString()));
-  Write(out / "wire/transitions",
+  Write(out / "checkpoint_fuzzer/trained_20_episodes.ckpt", EncodeCheckpointFile(c));
+  Write(out / "wire_fuzzer/config", WireSeed(FuzzTopic::kConfig, config.SerializeAsString()));
+  Write(out / "wire_fuzzer/transitions",
         WireSeed(FuzzTopic::kTransitions, RealBatch((*learner)->setup(), 64)));
-  Write(out / "wire/tables", WireSeed(FuzzTopic::kTables, c.tables().SerializeAsString()));
-  Write(out / "wire/stats", WireSeed(FuzzTopic::kStats, (*learner)->stats_log().back().SerializeAsString()));
+  Write(out / "wire_fuzzer/tables", WireSeed(FuzzTopic::kTables, c.tables().SerializeAsString()));
+  Write(out / "wire_fuzzer/stats", WireSeed(FuzzTopic::kStats, (*learner)->stats_log().back().SerializeAsString()));
   return 0;
 }
 

@@ -56,7 +56,7 @@ void FuzzTransitions(const std::string& payload) {
 }  // namespace mndq
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  FLAGS_minloglevel = 2;  // Resume and the learner log every run at INFO
+  mndq::QuietLogs();
   mndq::Run();
   return 0;
 }

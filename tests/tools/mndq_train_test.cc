@@ -133,6 +133,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{kMap + " --planning_steps=-1", "--planning_steps=-1: must be >= 0"},
         BadInput{kMap + " --observation_radius=-1", "--observation_radius=-1"},
         BadInput{kMap + " --sensing_range=-2", "--sensing_range=-2"},
+        // Found by wire_fuzzer (README "Fuzzing and sanitizers"): overflowed int before.
+        BadInput{kMap + " --sensing_range=100000", "--sensing_range=100000: must be in [0, 128]"},
+        BadInput{kMap + " --observation_radius=1e300", "--observation_radius=1e+300: must be"},
         BadInput{kMap + " --max_steps=-5", "--max_steps=-5"},
         BadInput{kMap + " --eval_episodes=-1", "--eval_episodes=-1: must be >= 0"},
         BadInput{kMap + " --episodes=-3", "--episodes=-3: must be >= 0"},
