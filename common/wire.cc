@@ -158,7 +158,8 @@ bool DecodeBatch(const std::string& payload, const GridMap& map, const Params& p
   for (const proto::EpisodeRecord& r : b.episodes()) {
     if (!std::isfinite(r.reward())) return Fail(reason, kDropNonFinite);
     if (r.steps() < 1 || r.steps() > params.max_steps || r.collisions() < 0 ||
-        r.collisions() > 2 * r.steps() || r.targets() < 0 || r.targets() > layout.num_targets) {
+        int64_t{r.collisions()} > 2 * int64_t{r.steps()} || r.targets() < 0 ||
+        r.targets() > layout.num_targets) {
       return Fail(reason, kDropRange);
     }
     out->episodes.push_back(FromProto(r));
