@@ -29,10 +29,13 @@ if(MNDQ_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 if(MNDQ_SANITIZE)
-  add_compile_options(-fsanitize=${MNDQ_SANITIZE} -fno-omit-frame-pointer -g)
+  # -O1 -g1 (line tables): what the sanitizers' documentation advises for usable stack traces
+  # at a tolerable speed, and cheaper to compile on CI's 2 cores than -O3 with full -g.
+  add_compile_options(-fsanitize=${MNDQ_SANITIZE} -fno-omit-frame-pointer -O1 -g1)
   add_link_options(-fsanitize=${MNDQ_SANITIZE})
   if(MNDQ_SANITIZE MATCHES "undefined")
-    add_compile_options(-fno-sanitize-recover=all)
+    # gcc's "undefined" leaves out float-cast-overflow (a double too large for an int).
+    add_compile_options(-fsanitize=float-cast-overflow -fno-sanitize-recover=all)
   endif()
 endif()
 

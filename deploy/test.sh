@@ -3,8 +3,8 @@
 # runs it after deploy/setup.sh (.ci/run). Stops at the first stage that fails.
 #
 #   unit  the normal build's tests: ctest in build/ (deploy/setup.sh built it)
-#   asan  ASan + UBSan build in build-asan/, its ctest without the labels "slow" and
-#         "multiprocess" (why: below)
+#   asan  ASan + UBSan build in build-asan/, its ctest without the label "multiprocess"
+#         (why: below)
 #   tsan  TSan build in build-tsan/: the threaded in-process tests (transport, learner, actor,
 #         checkpoints, mndq_train) and an `mndq_train --actors=3 --transport=inproc` run
 #   fuzz  clang libFuzzer build in build-fuzz/, each target of tests/fuzz for
@@ -20,7 +20,7 @@ stages=(unit asan tsan fuzz)
 for arg in "$@"; do
   case "$arg" in
     --only=*) IFS=, read -r -a stages <<<"${arg#--only=}" ;;
-    -h | --help) sed -n '2,16p' "$0"; exit 0 ;;
+    -h | --help) sed -n '2,15p' "$0"; exit 0 ;;
     *) echo "test.sh: unknown argument $arg (try --help)" >&2; exit 2 ;;
   esac
 done
@@ -41,18 +41,18 @@ configure() {
 }
 
 stage_unit() {
-  [[ -d build ]] || { configure build && cmake --build build; }
+  configure build
+  cmake --build build  # nothing to do after deploy/setup.sh
   ctest --test-dir build --output-on-failure -j2
 }
 
-# Under ASan the three statistical tests (label "slow": the Dyna maze, MNDQ quality,
-# distributed quality) run the same trainer and learner code as the unit tests, only for many
-# seeds; they add minutes and no coverage. The "multiprocess" scripts start build/bin's
-# binaries, not these.
+# The statistical tests (label "slow") stay in: under ASan they took 12 s here. Left out: the
+# "multiprocess" scripts (launch, crash, netns), which start build/bin's binaries, not these,
+# and are the longest tests of the normal run.
 stage_asan() {
   configure build-asan -DMNDQ_SANITIZE=address,undefined
   cmake --build build-asan
-  ctest --test-dir build-asan --output-on-failure -j2 -LE 'slow|multiprocess'
+  ctest --test-dir build-asan --output-on-failure -j2 -LE multiprocess
 }
 
 # Only what runs threads in one process over the in-process transport: Debian's Cyclone DDS
