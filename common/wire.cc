@@ -158,7 +158,8 @@ bool DecodeBatch(const std::string& payload, const GridMap& map, const Params& p
   for (const proto::EpisodeRecord& r : b.episodes()) {
     if (!std::isfinite(r.reward())) return Fail(reason, kDropNonFinite);
     if (r.steps() < 1 || r.steps() > params.max_steps || r.collisions() < 0 ||
-        r.collisions() > 2 * r.steps() || r.targets() < 0 || r.targets() > layout.num_targets) {
+        int64_t{r.collisions()} > 2 * int64_t{r.steps()} || r.targets() < 0 ||
+        r.targets() > layout.num_targets) {
       return Fail(reason, kDropRange);
     }
     out->episodes.push_back(FromProto(r));
@@ -212,6 +213,22 @@ bool DecodeSnapshot(const std::string& payload, AgentTables* tables, SnapshotInf
   info->epoch = s.epoch();
   info->acks.clear();
   for (const proto::ActorAck& a : s.acks()) info->acks.push_back({a.actor_id(), a.incarnation(), a.seq()});
+  return true;
+}
+
+bool DecodeConfig(const std::string& payload, proto::RunConfig* config, const char** reason) {
+  if (payload.size() > kMaxPayloadBytes || !config->ParseFromString(payload)) {
+    return Fail(reason, kDropDecode);
+  }
+  if (config->schema_version() != kWireSchema) return Fail(reason, kDropSchema);
+  return true;
+}
+
+bool DecodeStats(const std::string& payload, proto::Stats* stats, const char** reason) {
+  if (payload.size() > kMaxPayloadBytes || !stats->ParseFromString(payload)) {
+    return Fail(reason, kDropDecode);
+  }
+  if (stats->schema() != kWireSchema) return Fail(reason, kDropSchema);
   return true;
 }
 

@@ -15,6 +15,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev libeigen3-dev
   python3 python3-matplotlib
   openssl strace
+  clang-14 libclang-rt-14-dev llvm-14  # deploy/test.sh: libFuzzer targets, symbolized reports
 )
 
 missing=()

@@ -1,7 +1,7 @@
 # gtest binaries, mirroring the source folders. Labels: "slow" marks the statistical
 # learning tests (Dyna maze, MNDQ quality), which take longer than the unit tests.
-set(COMMON_TESTS map terrain grid_world risk_state mne rewards q_table model policy dyna_learner trainer
-  mlp ddpg)
+set(COMMON_TESTS map wire terrain grid_world risk_state mne rewards q_table model policy dyna_learner
+  trainer mlp ddpg)
 foreach(name ${COMMON_TESTS})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/common/${name}_test.cc)
     mndq_cc_test(NAME ${name}_test SRCS common/${name}_test.cc DEPS mndq_common mndq_run_files)
@@ -47,3 +47,5 @@ set_tests_properties(security_test PROPERTIES TIMEOUT 120 LABELS "multiprocess"
 add_test(NAME netns_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy/netns_test.sh)
 set_tests_properties(netns_test PROPERTIES TIMEOUT 180 LABELS "multiprocess" RUN_SERIAL TRUE
   SKIP_RETURN_CODE 77)
+# The inputs the fuzz targets of tests/fuzz crashed on, refused now (README "Fuzzing and sanitizers").
+mndq_cc_test(NAME fuzz_regression_test SRCS fuzz/fuzz_regression_test.cc DEPS mndq_common)
