@@ -37,9 +37,9 @@ absl::StatusOr<std::unique_ptr<Actor>> Actor::Connect(Transport* transport,
   std::unique_ptr<Actor> a(new Actor(transport, options));
   auto config_reader = transport->CreateReader(Topic::kConfig);
   if (!config_reader.ok()) return config_reader.status();
+  a->config_reader_ = std::move(*config_reader);
   const absl::Time deadline = absl::Now() + options.wait;
   // The configuration: transient-local, so it is there if a learner is.
-  std::vector<Envelope> got;
   while (a->setup_ == nullptr) {
     if (stop.load()) return absl::CancelledError("stopped while waiting for the learner");
     if (absl::Now() >= deadline) {
@@ -47,32 +47,8 @@ absl::StatusOr<std::unique_ptr<Actor>> Actor::Connect(Transport* transport,
           "no learner answered within ", absl::FormatDuration(options.wait), " on ",
           transport->Describe()));
     }
-    (*config_reader)->Wait(kPoll);
-    got.clear();
-    if (absl::StatusOr<int> n = (*config_reader)->Take(&got, 16); !n.ok()) return n.status();
-    for (const Envelope& e : got) {
-      proto::RunConfig config;
-      if (e.run_id != options.run_id) {
-        ++a->counters_.dropped[kDropRunId];
-        continue;
-      }
-      if (e.payload.size() > kMaxPayloadBytes || !config.ParseFromString(e.payload)) {
-        ++a->counters_.dropped[kDropDecode];
-        continue;
-      }
-      if (config.schema_version() != kWireSchema) {
-        ++a->counters_.dropped[kDropSchema];
-        continue;
-      }
-      absl::StatusOr<std::unique_ptr<RunSetup>> setup = RunSetup::FromConfig(config);
-      if (!setup.ok()) {
-        LOG(WARNING) << "ignoring a run configuration: " << setup.status();
-        ++a->counters_.dropped[kDropRange];
-        continue;
-      }
-      a->config_ = config;
-      a->setup_ = std::move(*setup);
-    }
+    a->config_reader_->Wait(kPoll);
+    a->PollConfig();
   }
   a->tables_ = std::make_unique<AgentTables>(a->setup_->layout());
   auto tables_reader = transport->CreateReader(Topic::kTables);
@@ -94,13 +70,48 @@ absl::StatusOr<std::unique_ptr<Actor>> Actor::Connect(Transport* transport,
   return a;
 }
 
+void Actor::Drop(const char* topic, const char* reason) {
+  const uint64_t n = ++counters_.dropped[reason];
+  LOG_EVERY_T(WARNING, 1) << "actor " << options_.actor_id << ": dropped a " << topic
+                          << " message: " << reason << " (" << n << " for this reason so far)";
+}
+
+void Actor::PollConfig() {
+  std::vector<Envelope> got;
+  // Everything it holds: one sample per sender (keep-last 1, keyed by sender).
+  if (!config_reader_->Take(&got, 1 << 16).ok()) return;
+  for (const Envelope& e : got) {
+    if (const char* why = CheckLearnerEnvelope(e, options_.run_id); why != nullptr) {
+      Drop("configuration", why);
+      continue;
+    }
+    proto::RunConfig config;
+    const char* reason = nullptr;
+    if (!DecodeConfig(e.payload, &config, &reason)) {
+      Drop("configuration", reason);
+      continue;
+    }
+    if (setup_ != nullptr) {
+      // A resumed learner publishes the run's configuration again; any other is not ours.
+      if (config.SerializeAsString() != config_.SerializeAsString()) {
+        Drop("configuration", kDropConflict);
+      }
+      continue;
+    }
+    absl::StatusOr<std::unique_ptr<RunSetup>> setup = RunSetup::FromConfig(config);
+    CHECK(setup.ok()) << "DecodeConfig accepted it: " << setup.status();
+    config_ = std::move(config);
+    setup_ = std::move(*setup);
+  }
+}
+
 bool Actor::PollTables() {
   std::vector<Envelope> got;
   if (!tables_reader_->Take(&got, 16).ok()) return false;
   bool swapped = false;
   for (const Envelope& e : got) {
-    if (e.run_id != options_.run_id) {
-      ++counters_.dropped[kDropRunId];
+    if (const char* why = CheckLearnerEnvelope(e, options_.run_id); why != nullptr) {
+      Drop("table", why);
       continue;
     }
     // Decode into a scratch copy first: a snapshot older than ours is refused after parsing.
@@ -108,16 +119,17 @@ bool Actor::PollTables() {
     SnapshotInfo info;
     const char* reason = nullptr;
     if (!DecodeSnapshot(e.payload, &incoming, &info, &reason)) {
-      ++counters_.dropped[reason];
-      LOG_EVERY_N(WARNING, 100) << "dropped a table snapshot: " << reason;
+      Drop("table", reason);
       continue;
     }
     // Newer means a later learner (epoch: a run resumed from a checkpoint) or a later version.
-    const bool same = info.epoch == epoch_ && info.version == version_;
-    const bool older = info.epoch < epoch_ || (info.epoch == epoch_ && info.version < version_);
-    if (have_table_ && (same || older)) {
-      if (older) ++counters_.dropped[kDropStale];
-      done_ |= info.done && same;
+    if (have_table_ && info.epoch == epoch_ && info.version == version_) {
+      done_ |= info.done;
+      continue;
+    }
+    // Before the first table, anything from version 1 of any epoch follows.
+    if (!SnapshotFollows({version_, 0, false, 0, {}, epoch_}, info, &reason)) {
+      Drop("table", reason);
       continue;
     }
     if (have_table_ && info.epoch > epoch_) {
@@ -128,9 +140,11 @@ bool Actor::PollTables() {
     epoch_ = info.epoch;
     tables_->main.values().swap(incoming.main.values());
     tables_->risk.values().swap(incoming.risk.values());
-    if (info.published_unix_ns > 0 && counters_.swap_latency_ms.size() < 100000) {
-      counters_.swap_latency_ms.push_back(
-          (absl::ToUnixNanos(absl::Now()) - info.published_unix_ns) / 1e6);
+    const double latency_ms = (absl::ToUnixNanos(absl::Now()) - info.published_unix_ns) / 1e6;
+    // A clock that is off (or a made-up time) says nothing about latency.
+    if (info.published_unix_ns > 0 && latency_ms >= 0 && latency_ms < 3.6e6 &&
+        counters_.swap_latency_ms.size() < 100000) {
+      counters_.swap_latency_ms.push_back(latency_ms);
     }
     for (const ActorAck& ack : info.acks) {
       if (ack.actor_id == options_.actor_id && ack.incarnation == incarnation_) {
@@ -179,6 +193,7 @@ absl::Status Actor::WaitForLearner(const std::atomic<bool>& stop) {
 
 absl::Status Actor::Flush(const std::atomic<bool>& stop) {
   if (batch_.empty() && batch_episodes_.empty()) return absl::OkStatus();
+  PollConfig();
   if (absl::Status s = WaitForLearner(stop); !s.ok()) return s;
   // Flow control: wait while too many of our batches are not yet acknowledged. The learner
   // acknowledges in every snapshot (every broadcast interval), so this caps each actor's share
@@ -197,7 +212,8 @@ absl::Status Actor::Flush(const std::atomic<bool>& stop) {
   const Envelope e{options_.run_id, options_.actor_id, ++seq_,
                    EncodeBatch(options_.actor_id, incarnation_, version_, batch_, batch_episodes_,
                                absl::ToDoubleSeconds(transitions_writer_->blocked_time() +
-                                                     counters_.flow_wait_time))};
+                                                     counters_.flow_wait_time),
+                               counters_.dropped)};
   while (true) {
     const absl::Status s = transitions_writer_->Write(e, absl::Milliseconds(100));
     if (s.ok()) break;

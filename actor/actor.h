@@ -73,6 +73,11 @@ class Actor {
   Actor(Transport* transport, const ActorOptions& options);
   // Takes what the tables topic holds; swaps in a newer valid snapshot. Returns true if it did.
   bool PollTables();
+  // Takes what the configuration topic holds: anything but the run's own configuration again
+  // is dropped and counted.
+  void PollConfig();
+  // Counts a dropped table or configuration; the log says so at most once a second.
+  void Drop(const char* topic, const char* reason);
   absl::Status Flush(const std::atomic<bool>& stop);
   // Returns at once while a learner reads our transitions; otherwise says so, waits for one
   // (up to orphan_timeout) and fails if none comes.
@@ -83,6 +88,7 @@ class Actor {
   proto::RunConfig config_;
   std::unique_ptr<RunSetup> setup_;
   std::unique_ptr<AgentTables> tables_;
+  std::unique_ptr<Reader> config_reader_;
   std::unique_ptr<Reader> tables_reader_;
   std::unique_ptr<Writer> transitions_writer_;
   uint64_t version_ = 0;

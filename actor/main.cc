@@ -20,6 +20,17 @@ DEFINE_int32(dds_domain, 0, "DDS domain id (0 to 232)");
 namespace mndq {
 namespace {
 
+// "3 (decode 2, stale 1)", or "0".
+std::string DropSummary(const DropCounts& dropped) {
+  uint64_t total = 0;
+  std::string by_reason;
+  for (const auto& [reason, n] : dropped) {
+    total += n;
+    absl::StrAppend(&by_reason, by_reason.empty() ? "" : ", ", reason, " ", n);
+  }
+  return total == 0 ? "0" : absl::StrCat(total, " (", by_reason, ")");
+}
+
 int Main(int argc, char** argv) {
   FLAGS_logtostderr = true;
   ParseFlagsOrExit(argc, argv,
@@ -70,7 +81,8 @@ int Main(int argc, char** argv) {
             << c.write_retries << " blocked writes, " << c.unsent_transitions
             << " transitions not sent at the end, " << c.flow_waits << " flow-control waits ("
             << absl::FormatDuration(c.flow_wait_time) << "); table latency p50 "
-            << c.SwapLatencyQuantile(0.5) << " ms, p99 " << c.SwapLatencyQuantile(0.99) << " ms";
+            << c.SwapLatencyQuantile(0.5) << " ms, p99 " << c.SwapLatencyQuantile(0.99)
+            << " ms; dropped " << DropSummary(c.dropped);
   if (!s.ok()) {
     std::fprintf(stderr, "mndq_actor %d: %s\n", FLAGS_actor_id, std::string(s.message()).c_str());
     return 1;

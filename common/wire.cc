@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
+#include "common/run_setup.h"
 
 namespace mndq {
 namespace {
@@ -18,6 +19,26 @@ bool AllFinite(const google::protobuf::RepeatedField<double>& values) {
   }
   return true;
 }
+
+// Drop counts as reported on the wire: at most kMaxReasons reasons of kMaxReasonLength.
+bool ReasonsFit(const google::protobuf::Map<std::string, uint64_t>& counts) {
+  if (counts.size() > static_cast<size_t>(kMaxReasons)) return false;
+  for (const auto& [reason, count] : counts) {
+    if (reason.empty() || reason.size() > kMaxReasonLength) return false;
+  }
+  return true;
+}
+
+// Sum of the counts, false on overflow.
+bool SumCounts(const google::protobuf::Map<std::string, uint64_t>& counts, uint64_t* sum) {
+  *sum = 0;
+  for (const auto& [reason, count] : counts) {
+    if (__builtin_add_overflow(*sum, count, sum)) return false;
+  }
+  return true;
+}
+
+bool InUnit(double v) { return v >= 0 && v <= 1; }
 
 }  // namespace
 
@@ -78,7 +99,8 @@ absl::Status ValidateRunId(absl::string_view run_id) {
 
 std::string EncodeBatch(uint32_t actor_id, uint64_t incarnation, uint64_t table_version,
                         const std::vector<Transition>& transitions,
-                        const std::vector<EpisodeSummary>& episodes, double blocked_s) {
+                        const std::vector<EpisodeSummary>& episodes, double blocked_s,
+                        const DropCounts& dropped) {
   proto::TransitionBatch b;
   b.set_schema(kWireSchema);
   b.set_actor_id(actor_id);
@@ -103,6 +125,7 @@ std::string EncodeBatch(uint32_t actor_id, uint64_t incarnation, uint64_t table_
     b.add_next_risk(t.next_risk);
   }
   for (const EpisodeSummary& s : episodes) ToProto(s, b.add_episodes());
+  for (const auto& [reason, count] : dropped) (*b.mutable_dropped())[reason] = count;
   return b.SerializeAsString();
 }
 
@@ -130,6 +153,8 @@ bool DecodeBatch(const std::string& payload, const GridMap& map, const Params& p
   if (!std::isfinite(b.blocked_s()) || b.blocked_s() < 0) return Fail(reason, kDropNonFinite);
   out->blocked_s = b.blocked_s();
   out->table_version = b.table_version();
+  if (!ReasonsFit(b.dropped())) return Fail(reason, kDropDims);
+  out->dropped = DropCounts(b.dropped().begin(), b.dropped().end());
   out->transitions.clear();
   out->transitions.reserve(n);
   for (int i = 0; i < n; ++i) {
@@ -199,10 +224,14 @@ bool DecodeSnapshot(const std::string& payload, AgentTables* tables, SnapshotInf
       s.num_actions() != tables->main.actions() ||
       s.num_risk_states() != tables->risk.states() ||
       static_cast<size_t>(s.main_size()) != tables->main.values().size() ||
-      static_cast<size_t>(s.risk_size()) != tables->risk.values().size()) {
+      static_cast<size_t>(s.risk_size()) != tables->risk.values().size() ||
+      s.acks_size() > kMaxAcks) {
     return Fail(reason, kDropDims);
   }
   if (!AllFinite(s.main()) || !AllFinite(s.risk())) return Fail(reason, kDropNonFinite);
+  for (const proto::ActorAck& a : s.acks()) {
+    if (a.actor_id() > kMaxActorId) return Fail(reason, kDropRange);
+  }
   std::copy(s.main().begin(), s.main().end(), tables->main.values().begin());
   std::copy(s.risk().begin(), s.risk().end(), tables->risk.values().begin());
   info->version = s.version();
@@ -212,6 +241,76 @@ bool DecodeSnapshot(const std::string& payload, AgentTables* tables, SnapshotInf
   info->epoch = s.epoch();
   info->acks.clear();
   for (const proto::ActorAck& a : s.acks()) info->acks.push_back({a.actor_id(), a.incarnation(), a.seq()});
+  return true;
+}
+
+bool SnapshotFollows(const SnapshotInfo& held, const SnapshotInfo& incoming, const char** reason) {
+  if (incoming.epoch < held.epoch ||
+      (incoming.epoch == held.epoch && incoming.version <= held.version)) {
+    return Fail(reason, kDropStale);
+  }
+  if (incoming.epoch - held.epoch > kMaxEpochJump ||
+      (incoming.epoch == held.epoch && incoming.version - held.version > kMaxVersionJump)) {
+    return Fail(reason, kDropSequence);
+  }
+  return true;
+}
+
+const char* CheckLearnerEnvelope(const Envelope& e, absl::string_view run_id) {
+  if (e.run_id != run_id) return kDropRunId;
+  if (e.sender != kLearnerSender) return kDropSender;
+  return nullptr;
+}
+
+bool DecodeConfig(const std::string& payload, proto::RunConfig* config, const char** reason) {
+  if (payload.size() > kMaxPayloadBytes) return Fail(reason, kDropDecode);
+  proto::RunConfig c;
+  if (!c.ParseFromString(payload)) return Fail(reason, kDropDecode);
+  if (c.schema_version() != kWireSchema) return Fail(reason, kDropSchema);
+  if (!RunSetup::FromConfig(c).ok()) return Fail(reason, kDropRange);
+  *config = std::move(c);
+  return true;
+}
+
+bool DecodeStats(const std::string& payload, absl::string_view run_id, proto::Stats* stats,
+                 const char** reason) {
+  if (payload.size() > kMaxPayloadBytes) return Fail(reason, kDropDecode);
+  proto::Stats s;
+  if (!s.ParseFromString(payload)) return Fail(reason, kDropDecode);
+  if (s.schema() != kWireSchema) return Fail(reason, kDropSchema);
+  if (s.run_id() != run_id) return Fail(reason, kDropRunId);
+  if (s.actors_size() > static_cast<int>(kMaxActorId) + 1 || !ReasonsFit(s.dropped())) {
+    return Fail(reason, kDropDims);
+  }
+  for (const proto::ActorStats& a : s.actors()) {
+    if (!ReasonsFit(a.dropped())) return Fail(reason, kDropDims);
+  }
+  for (double v : {s.elapsed_s(), s.transitions_per_s(), s.planning_updates_per_s(),
+                   s.mean_reward(), s.mean_steps(), s.mean_collisions(), s.success_rate()}) {
+    if (!std::isfinite(v)) return Fail(reason, kDropNonFinite);
+  }
+  for (const proto::ActorStats& a : s.actors()) {
+    if (!std::isfinite(a.last_seen_s()) || !std::isfinite(a.blocked_s())) {
+      return Fail(reason, kDropNonFinite);
+    }
+  }
+  uint64_t dropped = 0;
+  if (s.elapsed_s() < 0 || s.transitions_per_s() < 0 || s.planning_updates_per_s() < 0 ||
+      s.mean_steps() < 0 || s.mean_collisions() < 0 || !InUnit(s.success_rate()) ||
+      s.window_episodes() < 0 || static_cast<uint64_t>(s.window_episodes()) > s.episodes_total() ||
+      s.actors_alive() > static_cast<uint32_t>(s.actors_size()) ||
+      !SumCounts(s.dropped(), &dropped) || dropped != s.dropped_total()) {
+    return Fail(reason, kDropRange);
+  }
+  uint64_t lost = 0;
+  for (const proto::ActorStats& a : s.actors()) {
+    if (a.actor_id() > kMaxActorId || a.last_seen_s() < 0 || a.blocked_s() < 0 ||
+        __builtin_add_overflow(lost, a.lost(), &lost)) {
+      return Fail(reason, kDropRange);
+    }
+  }
+  if (lost != s.lost_total()) return Fail(reason, kDropRange);
+  *stats = std::move(s);
   return true;
 }
 

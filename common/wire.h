@@ -5,6 +5,7 @@
 #define MNDQ_COMMON_WIRE_H_
 
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,7 @@
 #include "common/map.h"
 #include "common/params.h"
 #include "common/transition.h"
+#include "common/transport.h"
 #include "proto/mndq.pb.h"
 
 namespace mndq {
@@ -35,6 +37,25 @@ inline constexpr char kDropRange[] = "range";          // an index outside the r
 inline constexpr char kDropNonFinite[] = "nonfinite";  // NaN or infinity
 inline constexpr char kDropDuplicate[] = "duplicate";  // a sequence number seen already
 inline constexpr char kDropStale[] = "stale";          // a table older than the one held
+inline constexpr char kDropSequence[] = "sequence";    // a sequence number 0 or far ahead
+inline constexpr char kDropConflict[] = "conflict";    // a valid configuration not the run's
+
+// Sanity limits (proto/README.md "Validation"). Actor ids are 0…kMaxActorId. A batch whose
+// sequence number jumps more than kMaxSeqGap past the sender's last is refused ("sequence"):
+// an actor keeps at most 128 batches in flight, and a resumed learner misses at most a
+// checkpoint interval of them. A snapshot more than kMaxVersionJump versions or kMaxEpochJump
+// epochs beyond the held one is refused likewise.
+inline constexpr uint32_t kMaxActorId = 65535;
+inline constexpr uint64_t kMaxSeqGap = uint64_t{1} << 24;
+inline constexpr uint64_t kMaxVersionJump = uint64_t{1} << 32;
+inline constexpr uint64_t kMaxEpochJump = 1024;
+// Acknowledgements in one snapshot; drop reasons in one report, and their length.
+inline constexpr int kMaxAcks = 1 << 16;
+inline constexpr int kMaxReasons = 32;
+inline constexpr size_t kMaxReasonLength = 32;
+
+// Drop counts by reason, as processes keep and report them.
+using DropCounts = std::map<std::string, uint64_t>;
 
 // A run id names a DDS partition and a folder: 1–64 of [A-Za-z0-9._-], not starting with '.'.
 absl::Status ValidateRunId(absl::string_view run_id);
@@ -55,11 +76,13 @@ struct DecodedBatch {
   double blocked_s = 0;
   std::vector<Transition> transitions;
   std::vector<EpisodeSummary> episodes;
+  DropCounts dropped;  // what the actor dropped, as it reports it
 };
 
 std::string EncodeBatch(uint32_t actor_id, uint64_t incarnation, uint64_t table_version,
                         const std::vector<Transition>& transitions,
-                        const std::vector<EpisodeSummary>& episodes, double blocked_s = 0);
+                        const std::vector<EpisodeSummary>& episodes, double blocked_s = 0,
+                        const DropCounts& dropped = {});
 // False, with `reason` one of the kDrop* names, when the payload must be dropped.
 bool DecodeBatch(const std::string& payload, const GridMap& map, const Params& params,
                  const TableLayout& layout, DecodedBatch* out, const char** reason);
@@ -83,6 +106,23 @@ std::string EncodeSnapshot(const AgentTables& tables, const SnapshotInfo& info);
 // Parses and checks a snapshot; only when it is valid are `tables` overwritten.
 bool DecodeSnapshot(const std::string& payload, AgentTables* tables, SnapshotInfo* info,
                     const char** reason);
+// Whether a valid snapshot may follow the one held (epoch, version): false with `reason`
+// "stale" for an older or the same one, "sequence" for an absurd jump ahead. The learner's
+// first snapshot is version 1, so anything follows (epoch 0, version 0) but itself.
+bool SnapshotFollows(const SnapshotInfo& held, const SnapshotInfo& incoming, const char** reason);
+
+// The envelope of a message only the learner sends (config, tables, stats): nullptr when it
+// names run `run_id` and the learner, else the reason to drop it ("run_id", "sender").
+const char* CheckLearnerEnvelope(const Envelope& envelope, absl::string_view run_id);
+
+// A run configuration: parsable, the schema, a map and parameters that validate ("range").
+bool DecodeConfig(const std::string& payload, proto::RunConfig* config, const char** reason);
+
+// A stats message as a monitor of run `run_id` checks it: parsable, the schema and run id,
+// at most kMaxActorId + 1 actors and kMaxReasons reasons ("dims"), finite numbers, rates,
+// means and counts in range and totals that add up ("range").
+bool DecodeStats(const std::string& payload, absl::string_view run_id, proto::Stats* stats,
+                 const char** reason);
 
 }  // namespace mndq
 

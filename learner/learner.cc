@@ -1,5 +1,6 @@
 #include "learner/learner.h"
 
+#include <algorithm>
 #include <bit>
 
 #include "absl/strings/str_cat.h"
@@ -11,6 +12,9 @@ namespace mndq {
 namespace {
 
 constexpr absl::Duration kWriteTimeout = absl::Seconds(5);
+// Processes one actor id may have at once; beyond it the one heard from longest ago is forgotten
+// (a flood of made-up incarnations cannot grow the learner's state or its snapshots).
+constexpr size_t kMaxIncarnations = 16;
 
 }  // namespace
 
@@ -169,24 +173,43 @@ absl::StatusOr<std::unique_ptr<Learner>> Learner::Resume(const proto::Checkpoint
   return made;
 }
 
+void Learner::Drop(const char* reason, uint32_t sender) {
+  const uint64_t n = ++dropped_[reason];
+  LOG_EVERY_T(WARNING, 1) << "dropped a transition batch from sender " << sender << ": " << reason
+                          << " (" << n << " for this reason so far)";
+}
+
 void Learner::Ingest(const Envelope& e) {
-  if (e.run_id != options_.run_id) return Drop(kDropRunId);
+  if (e.run_id != options_.run_id) return Drop(kDropRunId, e.sender);
+  if (e.sender > kMaxActorId) return Drop(kDropSender, e.sender);
   DecodedBatch batch;
   const char* reason = nullptr;
   if (!DecodeBatch(e.payload, setup_->map(), setup_->params(), setup_->layout(), &batch,
                    &reason)) {
-    LOG_EVERY_N(WARNING, 100) << "dropped a transition batch from sender " << e.sender << ": "
-                              << reason << " (" << google::COUNTER << " so far)";
-    return Drop(reason);
+    return Drop(reason, e.sender);
   }
-  if (batch.actor_id != e.sender) return Drop(kDropSender);
+  if (batch.actor_id != e.sender) return Drop(kDropSender, e.sender);
   ActorState& a = actors_[e.sender];
   const absl::Time now = absl::Now();
+  const auto known = a.incarnations.find(batch.incarnation);
+  const uint64_t last_seq = known == a.incarnations.end() ? 0 : known->second.last_seq;
+  if (e.seq == 0 || e.seq - std::min(e.seq, last_seq) > kMaxSeqGap) {
+    return Drop(kDropSequence, e.sender);
+  }
+  if (e.seq <= last_seq) {
+    ++a.duplicates;
+    return Drop(kDropDuplicate, e.sender);
+  }
+  if (known == a.incarnations.end() && a.incarnations.size() >= kMaxIncarnations) {
+    a.incarnations.erase(std::min_element(
+        a.incarnations.begin(), a.incarnations.end(),
+        [](const auto& x, const auto& y) { return x.second.last_seen < y.second.last_seen; }));
+  }
   auto [it, first] = a.incarnations.try_emplace(batch.incarnation);
   Incarnation& inc = it->second;
   if (first && a.incarnations.size() > 1) {
-    LOG(INFO) << "actor " << e.sender << ": a new process (incarnation " << batch.incarnation
-              << ")";
+    LOG_EVERY_T(INFO, 1) << "actor " << e.sender << ": a new process (incarnation "
+                         << batch.incarnation << ")";
   }
   // Forget processes of this id not heard from for a minute.
   std::erase_if(a.incarnations, [&](const auto& entry) {
@@ -200,18 +223,15 @@ void Learner::Ingest(const Envelope& e) {
     LOG_EVERY_T(WARNING, 5) << "actor id " << e.sender << " is used by " << concurrent
                             << " processes at once; give each actor its own --actor_id";
   }
-  if (e.seq <= inc.last_seq) {
-    ++a.duplicates;
-    return Drop(kDropDuplicate);
-  }
   if (e.seq > inc.last_seq + 1) {
     a.lost += e.seq - inc.last_seq - 1;
-    LOG(WARNING) << "actor " << e.sender << ": " << e.seq - inc.last_seq - 1
-                 << " batch(es) missing before seq " << e.seq;
+    LOG_EVERY_T(WARNING, 1) << "actor " << e.sender << ": " << e.seq - inc.last_seq - 1
+                            << " batch(es) missing before seq " << e.seq;
   }
   inc.last_seq = e.seq;
   inc.last_seen = a.last_seen = now;
   inc.blocked_s = batch.blocked_s;
+  inc.dropped = std::move(batch.dropped);
   a.blocked_s = 0;
   for (const auto& [number, other] : a.incarnations) a.blocked_s += other.blocked_s;
   ++a.batches;
@@ -280,6 +300,9 @@ proto::Stats Learner::MakeStats(absl::Time now) {
     }
     as->set_processes(processes);
     as->set_blocked_s(a.blocked_s);
+    for (const auto& [number, inc] : a.incarnations) {
+      for (const auto& [reason, count] : inc.dropped) (*as->mutable_dropped())[reason] += count;
+    }
     alive += as->alive();
     lost += a.lost;
   }

@@ -92,6 +92,7 @@ class Learner {
     uint64_t last_seq = 0;
     double blocked_s = 0;
     absl::Time last_seen;
+    std::map<std::string, uint64_t> dropped;  // what the process says it dropped
   };
   struct ActorState {
     std::map<uint64_t, Incarnation> incarnations;  // by the batch's incarnation number
@@ -109,7 +110,8 @@ class Learner {
           const LearnerOptions& options);
   absl::Status Broadcast(bool done);
   absl::Status PublishStats(absl::Time now, bool done);
-  void Drop(const char* reason) { ++dropped_[reason]; }
+  // Counts a dropped batch; the log says so at most once a second.
+  void Drop(const char* reason, uint32_t sender);
 
   proto::RunConfig config_;
   std::unique_ptr<RunSetup> setup_;

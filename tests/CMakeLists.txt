@@ -1,6 +1,6 @@
 # gtest binaries, mirroring the source folders. Labels: "slow" marks the statistical
 # learning tests (Dyna maze, MNDQ quality), which take longer than the unit tests.
-set(COMMON_TESTS map terrain grid_world risk_state mne rewards q_table model policy dyna_learner trainer)
+set(COMMON_TESTS map terrain grid_world risk_state mne rewards q_table model policy dyna_learner trainer wire)
 foreach(name ${COMMON_TESTS})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/common/${name}_test.cc)
     mndq_cc_test(NAME ${name}_test SRCS common/${name}_test.cc DEPS mndq_common mndq_run_files)

@@ -23,7 +23,18 @@ DEFINE_int32(dds_domain, 0, "DDS domain id (0 to 232)");
 namespace mndq {
 namespace {
 
-std::string Screen(const proto::Stats& s, uint64_t dropped_here) {
+// Stats messages this monitor dropped, by reason (proto/README.md "Validation").
+std::string DroppedHere(const DropCounts& dropped) {
+  uint64_t total = 0;
+  std::string out;
+  for (const auto& [reason, n] : dropped) {
+    total += n;
+    absl::StrAppend(&out, " ", reason, " ", n);
+  }
+  return absl::StrCat(total, out);
+}
+
+std::string Screen(const proto::Stats& s, const DropCounts& dropped_here) {
   std::string out = absl::StrFormat(
       "run %s%s   %.1f s\n"
       "table version       %d\n"
@@ -32,23 +43,29 @@ std::string Screen(const proto::Stats& s, uint64_t dropped_here) {
       "episodes            %d\n"
       "last %3d episodes   reward %.2f  steps %.1f  collisions %.3f  success %.1f%%\n"
       "actors alive        %d\n"
-      "dropped             %d  lost %d  (stats messages dropped here: %d)\n",
+      "dropped             %d  lost %d  (stats messages dropped here: %s)\n",
       s.run_id(), s.done() ? "  (done)" : "", s.elapsed_s(), s.table_version(),
       s.transitions_total(), s.transitions_per_s(), s.planning_updates_per_s(), s.episodes_total(),
       s.window_episodes(), s.mean_reward(), s.mean_steps(), s.mean_collisions(),
-      100 * s.success_rate(), s.actors_alive(), s.dropped_total(), s.lost_total(), dropped_here);
+      100 * s.success_rate(), s.actors_alive(), s.dropped_total(), s.lost_total(),
+      DroppedHere(dropped_here));
   for (const auto& [reason, count] : s.dropped()) {
     absl::StrAppendFormat(&out, "  %-12s %d\n", reason, count);
   }
-  out += "actor  alive  last seen  lag  transitions  episodes  lost  blocked\n";
+  out += "actor  alive  last seen  lag  transitions  episodes  lost  blocked  dropped\n";
   for (const proto::ActorStats& a : s.actors()) {
-    absl::StrAppendFormat(&out, "%5d  %-5s  %7.1f s  %3d  %11d  %8d  %4d  %6.1f s%s\n",
+    absl::StrAppendFormat(&out, "%5d  %-5s  %7.1f s  %3d  %11d  %8d  %4d  %6.1f s  %s%s\n",
                           a.actor_id(), a.alive() ? "yes" : "no", a.last_seen_s(),
                           a.policy_lag(), a.transitions(), a.episodes(), a.lost(), a.blocked_s(),
+                          DroppedHere(DropCounts(a.dropped().begin(), a.dropped().end())),
                           a.processes() > 1 ? "  (id used by several processes)" : "");
   }
   return out;
 }
+
+// A learner that comes back (resumed) starts its sequence again; it cannot do so sooner than
+// DDS notices the old one is gone (deploy/cyclonedds.xml's lease is 3 s).
+constexpr absl::Duration kRestartAfter = absl::Seconds(3);
 
 int Main(int argc, char** argv) {
   FLAGS_logtostderr = true;
@@ -73,7 +90,15 @@ int Main(int argc, char** argv) {
     return 1;
   }
   const bool tty = isatty(fileno(stdout)) && !FLAGS_json;
-  uint64_t dropped = 0;
+  DropCounts dropped;
+  // The newest sequence number taken from each sender, and when: a replayed or older one is
+  // dropped, unless nothing came for a while (a learner started again counts from 1).
+  std::map<uint32_t, std::pair<uint64_t, absl::Time>> newest;
+  auto drop = [&](const char* reason) {
+    const uint64_t n = ++dropped[reason];
+    LOG_EVERY_T(WARNING, 1) << "dropped a stats message: " << reason << " (" << n
+                            << " for this reason so far)";
+  };
   absl::Time last = absl::Now();
   std::vector<Envelope> got;
   while (!stop.load()) {
@@ -87,14 +112,27 @@ int Main(int argc, char** argv) {
     if (!(*reader)->Take(&got, 16).ok()) continue;
     for (const Envelope& e : got) {
       proto::Stats s;
-      if (e.run_id != FLAGS_run_id || e.payload.size() > kMaxPayloadBytes ||
-          !s.ParseFromString(e.payload) || s.schema() != kWireSchema ||
-          s.run_id() != FLAGS_run_id) {
-        ++dropped;
-        LOG_EVERY_N(WARNING, 100) << "dropped a stats message that is not this run's";
+      const char* reason = nullptr;
+      if (const char* why = CheckLearnerEnvelope(e, FLAGS_run_id); why != nullptr) {
+        drop(why);
         continue;
       }
-      last = absl::Now();
+      if (!DecodeStats(e.payload, FLAGS_run_id, &s, &reason)) {
+        drop(reason);
+        continue;
+      }
+      const absl::Time now = absl::Now();
+      auto [it, first] = newest.try_emplace(e.sender, e.seq, now);
+      if (e.seq == 0) {
+        drop(kDropSequence);
+        continue;
+      }
+      if (!first && e.seq <= it->second.first && now - it->second.second < kRestartAfter) {
+        drop(kDropDuplicate);
+        continue;
+      }
+      it->second = {e.seq, now};
+      last = now;
       if (FLAGS_json) {
         std::printf("%s\n", StatsJson(s).c_str());
       } else {

@@ -10,16 +10,12 @@
 #include "common/wire.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "tests/common/test_config.h"
 
 namespace mndq {
 namespace {
 
-proto::RunConfig Config() {
-  const std::string path = MNDQ_SOURCE_DIR "/deploy/maps/scene2_10x10.txt";
-  absl::StatusOr<std::string> text = ReadFile(path);
-  absl::StatusOr<GridMap> map = ParseMap(*text, path);
-  return MakeRunConfig("mndq", 1, 10, 10, path, *text, ResolveParams(Params{}, *map));
-}
+proto::RunConfig Config() { return TestConfig(); }
 
 class ActorTest : public testing::Test {
  protected:
@@ -46,6 +42,33 @@ class ActorTest : public testing::Test {
     auto a = Actor::Connect(&actor_side_, o, stop_);
     EXPECT_TRUE(a.ok()) << a.status();
     return a.ok() ? std::move(*a) : nullptr;
+  }
+
+  // A connected actor that sends batches of 8 transitions, and a reader of them.
+  std::unique_ptr<Actor> ConnectReading(std::unique_ptr<Reader>* transitions) {
+    *transitions = std::move(*learner_side_.CreateReader(Topic::kTransitions));
+    ActorOptions o;
+    o.run_id = "r";
+    o.batch_size = 8;
+    auto a = Actor::Connect(&actor_side_, o, stop_);
+    EXPECT_TRUE(a.ok()) << a.status();
+    return a.ok() ? std::move(*a) : nullptr;
+  }
+  // Each batch carries the actor's drop counts: takes batches until one counts `reason` at
+  // least `count` times.
+  void WaitForReport(Reader* transitions, const char* reason, uint64_t count = 1) {
+    DecodedBatch batch;
+    std::vector<Envelope> got;
+    while (batch.dropped[reason] < count) {
+      transitions->Wait(absl::Milliseconds(50));
+      got.clear();
+      ASSERT_TRUE(transitions->Take(&got, 100).ok());
+      for (const Envelope& e : got) {
+        const char* why = nullptr;
+        ASSERT_TRUE(DecodeBatch(e.payload, setup_->map(), setup_->params(), setup_->layout(),
+                                &batch, &why));
+      }
+    }
   }
 
   InprocBus bus_;
@@ -92,6 +115,62 @@ TEST_F(ActorTest, NeverGoesBackToAnOlderTableAndDropsBadOnes) {
   EXPECT_EQ(a->table_version(), 6u);
 }
 
+TEST_F(ActorTest, DropsTablesNotFromTheLearnerOrFarAheadAndCountsThem) {
+  PublishConfig();
+  PublishTable(5, 1.0);
+  std::unique_ptr<Reader> reader;
+  std::unique_ptr<Actor> a = ConnectReading(&reader);
+  ASSERT_NE(a, nullptr);
+  std::thread run([&] { EXPECT_TRUE(a->Run(stop_).ok()); });
+  // Another sender (an actor's id), and a version or an epoch far ahead: if taken, every table
+  // of the real learner after it would be "older". Each "done": taken, it would stop the actor.
+  AgentTables t(setup_->layout());
+  auto rogue = std::move(*learner_side_.CreateWriter(Topic::kTables));
+  ASSERT_TRUE(rogue->Write({"r", 3, 1, EncodeSnapshot(t, {100, 0, true, 0, {}})},
+                           absl::Seconds(1)).ok());
+  WaitForReport(reader.get(), kDropSender);
+  PublishTable(6 + kMaxVersionJump, 7.0, /*done=*/true);
+  WaitForReport(reader.get(), kDropSequence);
+  PublishTable(1, 7.0, /*done=*/true, /*epoch=*/kMaxEpochJump + 1);
+  WaitForReport(reader.get(), kDropSequence, 2);
+  PublishTable(4, 7.0, /*done=*/true);
+  WaitForReport(reader.get(), kDropStale);
+  PublishTable(7, 2.0, /*done=*/true);
+  run.join();  // stops on the real "done"
+  EXPECT_EQ(a->table_version(), 7u);
+  EXPECT_EQ(a->counters().dropped.at(kDropSender), 1u);
+  EXPECT_EQ(a->counters().dropped.at(kDropSequence), 2u);
+  EXPECT_EQ(a->counters().dropped.at(kDropStale), 1u);
+}
+
+TEST_F(ActorTest, CountsConfigurationsThatAreNotTheRunsOwn) {
+  PublishConfig();
+  PublishTable(1, 0.0);
+  std::unique_ptr<Reader> reader;
+  std::unique_ptr<Actor> a = ConnectReading(&reader);
+  ASSERT_NE(a, nullptr);
+  proto::RunConfig other = Config();
+  other.set_seed(99);  // valid, but not this run's
+  proto::RunConfig nan = Config();
+  nan.mutable_params()->set_alpha(std::nan(""));
+  auto rogue = std::move(*learner_side_.CreateWriter(Topic::kConfig));
+  ASSERT_TRUE(rogue->Write({"r", 7, 1, Config().SerializeAsString()}, absl::Seconds(1)).ok());
+  PublishConfig();  // the learner's own, again (a resumed learner): not a drop
+  ASSERT_TRUE(config_writer_->Write({"r", kLearnerSender, 2, other.SerializeAsString()},
+                                    absl::Seconds(1)).ok());
+  std::thread run([&] { EXPECT_TRUE(a->Run(stop_).ok()); });
+  WaitForReport(reader.get(), kDropConflict);
+  ASSERT_TRUE(config_writer_->Write({"r", kLearnerSender, 3, nan.SerializeAsString()},
+                                    absl::Seconds(1)).ok());
+  WaitForReport(reader.get(), kDropRange);
+  PublishTable(2, 0.0, /*done=*/true);
+  run.join();
+  EXPECT_EQ(a->counters().dropped.at(kDropSender), 1u);
+  EXPECT_EQ(a->counters().dropped.at(kDropConflict), 1u);
+  EXPECT_EQ(a->counters().dropped.at(kDropRange), 1u);
+  EXPECT_EQ(a->config().seed(), 1u);  // it still trains with the run's configuration
+}
+
 TEST_F(ActorTest, TakesTheTablesOfAResumedLearnerThoughTheirVersionIsLower) {
   PublishConfig();
   PublishTable(50, 1.0);
@@ -121,13 +200,10 @@ TEST_F(ActorTest, WhenNobodyReadsTransitionsItWaitsThenSaysTheLearnerIsGone) {
 TEST_F(ActorTest, PublishesOnlyWhileALearnerReads) {
   PublishConfig();
   PublishTable(1, 0.0);
-  auto reader = std::move(*learner_side_.CreateReader(Topic::kTransitions));
-  ActorOptions o;
-  o.run_id = "r";
-  o.batch_size = 8;
-  auto a = Actor::Connect(&actor_side_, o, stop_);
-  ASSERT_TRUE(a.ok());
-  std::thread run([&] { EXPECT_TRUE((*a)->Run(stop_).ok()); });
+  std::unique_ptr<Reader> reader;
+  std::unique_ptr<Actor> a = ConnectReading(&reader);
+  ASSERT_NE(a, nullptr);
+  std::thread run([&] { EXPECT_TRUE(a->Run(stop_).ok()); });
   std::vector<Envelope> got;
   while (got.size() < 5) {
     reader->Wait(absl::Milliseconds(50));
@@ -135,7 +211,7 @@ TEST_F(ActorTest, PublishesOnlyWhileALearnerReads) {
   }
   PublishTable(2, 0.0, /*done=*/true);
   run.join();
-  EXPECT_GE((*a)->counters().transitions_published, 40u);
+  EXPECT_GE(a->counters().transitions_published, 40u);
 }
 
 }  // namespace

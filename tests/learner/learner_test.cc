@@ -188,6 +188,51 @@ TEST_F(IngestTest, TwoProcessesWithOneActorIdKeepTheirOwnSequences) {
   EXPECT_EQ(s.actors(0).processes(), 2u);
 }
 
+TEST_F(IngestTest, RefusesSequenceNumbersThatAreZeroOrJumpFarAhead) {
+  learner_->Ingest(Batch(1, 0, {Step()}));  // sequences start at 1
+  learner_->Ingest(Batch(1, 1 + kMaxSeqGap, {Step()}));  // a first batch far ahead
+  learner_->Ingest(Batch(1, 1, {Step()}));
+  // Someone who read the actor's incarnation in a snapshot pushes its sequence far ahead: the
+  // actor's own next batches must still be taken.
+  learner_->Ingest(Batch(1, 2 + kMaxSeqGap, {Step()}));
+  learner_->Ingest(Batch(1, ~uint64_t{0}, {Step()}));
+  learner_->Ingest(Batch(1, 2, {Step()}));
+  learner_->Ingest(Batch(1, 1 + kMaxSeqGap, {Step()}));  // exactly the largest gap: lost
+  EXPECT_EQ(Dropped(kDropSequence), 4u);
+  EXPECT_EQ(Dropped(kDropDuplicate), 0u);
+  EXPECT_EQ(learner_->transitions_total(), 3u);
+  EXPECT_EQ(learner_->MakeStats(absl::Now()).lost_total(), kMaxSeqGap - 2);
+}
+
+TEST_F(IngestTest, RefusesSendersThatAreNoActorId) {
+  learner_->Ingest(Batch(kMaxActorId + 1, 1, {Step()}));
+  learner_->Ingest(Batch(kLearnerSender, 1, {Step()}));
+  EXPECT_EQ(Dropped(kDropSender), 2u);
+  EXPECT_EQ(learner_->transitions_total(), 0u);
+  EXPECT_EQ(learner_->MakeStats(absl::Now()).actors_size(), 0);
+}
+
+TEST_F(IngestTest, AFloodOfMadeUpProcessesKeepsTheStateBounded) {
+  for (uint64_t incarnation = 1; incarnation <= 1000; ++incarnation) {
+    learner_->Ingest(Batch(1, 1, {Step()}, {}, incarnation));
+  }
+  EXPECT_EQ(learner_->transitions_total(), 1000u);
+  // Acknowledgements in the checkpoint (and every snapshot): one per process it keeps.
+  EXPECT_LE(learner_->MakeCheckpoint().actors_size(), 16);
+  EXPECT_EQ(learner_->MakeStats(absl::Now()).actors(0).processes(), 16u);
+}
+
+TEST_F(IngestTest, StatsCarryWhatEachActorReportsItDropped) {
+  learner_->Ingest({"run", 2, 1, EncodeBatch(2, 9, 1, {Step()}, {}, 0, {{kDropStale, 3}})});
+  learner_->Ingest({"run", 2, 2, EncodeBatch(2, 9, 1, {Step()}, {}, 0,
+                                             {{kDropStale, 5}, {kDropDecode, 1}})});
+  const proto::Stats s = learner_->MakeStats(absl::Now());
+  ASSERT_EQ(s.actors_size(), 1);
+  EXPECT_EQ(s.actors(0).dropped().at(kDropStale), 5u);  // the newest report, not a sum
+  EXPECT_EQ(s.actors(0).dropped().at(kDropDecode), 1u);
+  EXPECT_EQ(s.dropped_total(), 0u);  // the learner itself dropped nothing
+}
+
 TEST_F(IngestTest, EpisodesAreLoggedWithTheirActor) {
   EpisodeSummary s;
   s.reward = 2;
