@@ -105,27 +105,36 @@ std::string StatsJson(const proto::Stats& s) {
       "\"planning_updates_per_s\": %.1f, \"episodes_total\": %d, \"actors_alive\": %d, "
       "\"dropped_total\": %d, \"lost_total\": %d, \"mean_reward\": %.4f, "
       "\"mean_steps\": %.2f, \"mean_collisions\": %.4f, \"success_rate\": %.4f, "
-      "\"done\": %s, \"dropped\": {",
+      "\"done\": %s, \"dropped\": ",
       absl::CHexEscape(s.run_id()), s.elapsed_s(), s.table_version(), s.transitions_total(),
       s.transitions_per_s(), s.planning_updates_per_s(), s.episodes_total(), s.actors_alive(),
       s.dropped_total(), s.lost_total(), s.mean_reward(), s.mean_steps(), s.mean_collisions(),
       s.success_rate(), s.done() ? "true" : "false");
-  std::vector<std::pair<std::string, uint64_t>> dropped(s.dropped().begin(), s.dropped().end());
-  std::sort(dropped.begin(), dropped.end());
-  for (size_t i = 0; i < dropped.size(); ++i) {
-    absl::StrAppendFormat(&out, "%s\"%s\": %d", i ? ", " : "", absl::CHexEscape(dropped[i].first),
-                          dropped[i].second);
-  }
-  out += "}, \"actors\": [";
+  // Drop counts by reason, sorted: {"decode": 3, …}.
+  auto append_counts = [&out](const google::protobuf::Map<std::string, uint64_t>& counts) {
+    std::vector<std::pair<std::string, uint64_t>> sorted(counts.begin(), counts.end());
+    std::sort(sorted.begin(), sorted.end());
+    out += "{";
+    for (size_t i = 0; i < sorted.size(); ++i) {
+      absl::StrAppendFormat(&out, "%s\"%s\": %d", i ? ", " : "", absl::CHexEscape(sorted[i].first),
+                            sorted[i].second);
+    }
+    out += "}";
+  };
+  append_counts(s.dropped());
+  out += ", \"actors\": [";
   for (int i = 0; i < s.actors_size(); ++i) {
     const proto::ActorStats& a = s.actors(i);
     absl::StrAppendFormat(&out,
                           "%s{\"actor_id\": %d, \"alive\": %s, \"last_seen_s\": %.2f, "
                           "\"policy_lag\": %d, \"transitions\": %d, \"lost\": %d, "
-                          "\"episodes\": %d, \"processes\": %d, \"blocked_s\": %.3f}",
+                          "\"episodes\": %d, \"processes\": %d, \"blocked_s\": %.3f, "
+                          "\"dropped\": ",
                           i ? ", " : "", a.actor_id(), a.alive() ? "true" : "false",
                           a.last_seen_s(), a.policy_lag(), a.transitions(), a.lost(),
                           a.episodes(), a.processes(), a.blocked_s());
+    append_counts(a.dropped());
+    out += "}";
   }
   out += "]}";
   return out;

@@ -15,3 +15,7 @@ target_link_libraries(mndq_monitor PRIVATE
 add_executable(mndq_eval mndq_eval.cc)
 target_link_libraries(mndq_eval PRIVATE
   mndq_learner_lib mndq_common mndq_run_files mndq_cli mndq_plot gflags glog::glog)
+
+add_executable(mndq_inject mndq_inject.cc)
+target_link_libraries(mndq_inject PRIVATE
+  mndq_common mndq_cli mndq_transport gflags glog::glog)

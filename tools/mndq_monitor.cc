@@ -123,7 +123,7 @@ int Main(int argc, char** argv) {
       }
       const absl::Time now = absl::Now();
       auto [it, first] = newest.try_emplace(e.sender, e.seq, now);
-      if (e.seq == 0) {
+      if (e.seq == 0 || (!first && e.seq > it->second.first + kMaxSeqGap)) {
         drop(kDropSequence);
         continue;
       }

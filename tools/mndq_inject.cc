@@ -1,0 +1,428 @@
+// mndq_inject: publishes hostile envelopes on a run's real DDS topics (README "Hostile input"),
+// one kind at a time, to show that every receiver drops and counts them and goes on. It joins
+// the run like any process (common/dds_transport.h: the same topics, QoS and partition), reads
+// the run's configuration first so that it can make messages that are wrong in one way only,
+// then sends. A writer DDS refuses (DDS Security: a participant not allowed to publish on the
+// topic) ends it with exit code 1 and a message saying so.
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <limits>
+#include <random>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "common/cli.h"
+#include "common/dds_transport.h"
+#include "common/episode.h"
+#include "common/random.h"
+#include "common/run_setup.h"
+#include "common/signals.h"
+#include "common/wire.h"
+#include "gflags/gflags.h"
+#include "glog/logging.h"
+
+DEFINE_string(run_id, "", "the run to attack (its DDS partition)");
+DEFINE_string(topic, "", "transitions, tables, config or stats");
+DEFINE_string(kind, "", "random truncated huge nan dims run_id schema replay flood");
+DEFINE_int32(dds_domain, 0, "DDS domain id (0 to 232)");
+DEFINE_double(seconds, 3, "send for at most this long");
+DEFINE_int64(count, 200, "send at most this many messages; 0: no limit (flood: none unless given)");
+DEFINE_int32(interval_ms, 5, "pause between messages (flood: none)");
+DEFINE_int64(sender, -1,
+             "the envelope's sender: an actor id, 4294967295 for the learner; -1: the topic's "
+             "usual sender (the learner on tables, config and stats, actor 65535 on transitions)");
+DEFINE_double(wait_s, 10, "wait this long for the run's configuration");
+
+namespace mndq {
+namespace {
+
+constexpr const char* kKinds[] = {"random", "truncated", "huge",   "nan",  "dims",
+                                  "run_id", "schema",    "replay", "flood"};
+constexpr struct {
+  const char* name;
+  Topic topic;
+} kTopics[] = {{"transitions", Topic::kTransitions},
+               {"tables", Topic::kTables},
+               {"config", Topic::kConfig},
+               {"stats", Topic::kStats}};
+
+// A field-4 length-delimited record claiming 2^32 − 1 bytes that never come: every message of
+// the project has a field 4 (a packed array, a string or a sub-message), so a parser must
+// refuse it without allocating what it claims.
+std::string LengthLie() { return std::string("\x22\xff\xff\xff\xff\x0f\x01\x02", 8); }
+
+// What the injector sends: a payload, and the sequence number for it (0: the next one).
+struct Message {
+  std::string payload;
+  uint64_t seq = 0;
+  std::string run_id;  // empty: the run's
+};
+
+class Injector {
+ public:
+  Injector(const proto::RunConfig& config, std::unique_ptr<RunSetup> setup, Topic topic,
+           uint32_t sender)
+      : config_(config), setup_(std::move(setup)), topic_(topic), sender_(sender) {
+    std::random_device device;
+    bytes_.seed((uint64_t{device()} << 32) ^ device());
+    incarnation_ = bytes_();
+  }
+
+  // The i-th message (from 0) of `kind`.
+  Message Make(const std::string& kind, uint64_t i) {
+    if (kind == "random" || kind == "flood") return {RandomBytes()};
+    if (kind == "truncated") {
+      const std::string whole = Valid();
+      return {whole.substr(0, 1 + bytes_() % (whole.size() - 1))};
+    }
+    if (kind == "huge") return {i % 10 == 9 ? Huge() : LengthLie()};
+    if (kind == "nan") return {NonFinite(i)};
+    if (kind == "dims") return {Dims(i)};
+    if (kind == "run_id") return {Valid(), 0, config_run_id_ + "-not-this-run"};
+    if (kind == "schema") return {Schema()};
+    CHECK_EQ(kind, "replay");
+    return Replay(i);
+  }
+
+  void set_run_id(const std::string& run_id) { config_run_id_ = run_id; }
+
+ private:
+  std::string RandomBytes() {
+    std::string s(1 + bytes_() % 2000, '\0');
+    for (char& c : s) c = static_cast<char>(bytes_());
+    return s;
+  }
+
+  // Real transitions: an episode of the run's environment on zero tables.
+  std::vector<Transition> Transitions(size_t n) {
+    std::vector<Transition> out;
+    const AgentTables tables(setup_->layout());
+    GridWorld env(setup_->terrain(), setup_->params(), Rng(bytes_(), 0, Stream::kEnvironment));
+    Observer observer(setup_->variant().risk, setup_->risk_states(), setup_->map().width);
+    Rng rng(bytes_(), 0, Stream::kPolicy);
+    while (out.size() < n) {
+      RunEpisode(env, observer, setup_->policy(), tables, 1.0, rng,
+                 [&](const Transition& t, const GridWorld&) {
+                   out.push_back(t);
+                   return out.size() < n;
+                 });
+    }
+    return out;
+  }
+  EpisodeSummary Episode() {
+    EpisodeSummary s;
+    s.steps = 1;
+    return s;
+  }
+  proto::TransitionBatch Batch(size_t n = 8) {
+    proto::TransitionBatch b;
+    b.ParseFromString(EncodeBatch(sender_, incarnation_, 1, Transitions(n), {Episode()}));
+    return b;
+  }
+  proto::TableSnapshot Snapshot(uint64_t version) {
+    proto::TableSnapshot s;
+    s.ParseFromString(EncodeSnapshot(AgentTables(setup_->layout()),
+                                     {version, 0, false, 0, {}, 0}));
+    return s;
+  }
+  proto::Stats Stats() {
+    proto::Stats s;
+    s.set_schema(kWireSchema);
+    s.set_run_id(config_run_id_);
+    s.set_elapsed_s(1);
+    return s;
+  }
+
+  // A message that every receiver accepts (the learner's tables and stats have version and
+  // sequence numbers beyond what the run has reached only in the replay kind).
+  std::string Valid() {
+    switch (topic_) {
+      case Topic::kTransitions: return Batch().SerializeAsString();
+      case Topic::kTables: return Snapshot(1).SerializeAsString();
+      case Topic::kConfig: return config_.SerializeAsString();
+      case Topic::kStats: return Stats().SerializeAsString();
+    }
+    return "";
+  }
+
+  std::string Huge() {
+    switch (topic_) {
+      case Topic::kTransitions: return Batch(kMaxBatchTransitions + 1).SerializeAsString();
+      case Topic::kTables: {
+        proto::TableSnapshot s = Snapshot(1);
+        for (int i = 0; i <= kMaxAcks; ++i) s.add_acks()->set_actor_id(i % 100);
+        return s.SerializeAsString();
+      }
+      case Topic::kConfig: {
+        proto::RunConfig c = config_;
+        c.set_map_text(std::string(1 << 22, '.'));  // 4 Mi cells on one row, no robot
+        return c.SerializeAsString();
+      }
+      case Topic::kStats: {
+        proto::Stats s = Stats();
+        for (uint32_t i = 0; i <= kMaxActorId + 1; ++i) s.add_actors()->set_actor_id(i);
+        return s.SerializeAsString();
+      }
+    }
+    return "";
+  }
+
+  std::string NonFinite(uint64_t i) {
+    const double bad = i % 2 ? std::numeric_limits<double>::quiet_NaN()
+                             : (i % 4 ? -1 : 1) * std::numeric_limits<double>::infinity();
+    switch (topic_) {
+      case Topic::kTransitions: {
+        proto::TransitionBatch b = Batch();
+        if (i % 3 == 2) {
+          b.set_blocked_s(bad);
+        } else {
+          b.mutable_episodes(0)->set_reward(bad);
+        }
+        return b.SerializeAsString();
+      }
+      case Topic::kTables: {
+        proto::TableSnapshot s = Snapshot(1);
+        (i % 3 == 2 ? s.mutable_risk() : s.mutable_main())->Set(bytes_() % 10, bad);
+        return s.SerializeAsString();
+      }
+      case Topic::kConfig: {
+        proto::RunConfig c = config_;
+        (i % 2 ? c.mutable_params()->set_alpha(bad) : c.mutable_params()->set_collision_reward(bad));
+        return c.SerializeAsString();
+      }
+      case Topic::kStats: {
+        proto::Stats s = Stats();
+        (i % 2 ? s.set_mean_reward(bad) : s.set_transitions_per_s(bad));
+        return s.SerializeAsString();
+      }
+    }
+    return "";
+  }
+
+  // Wrong dimensions (even i) and indices out of range (odd i).
+  std::string Dims(uint64_t i) {
+    const TableLayout& layout = setup_->layout();
+    switch (topic_) {
+      case Topic::kTransitions: {
+        proto::TransitionBatch b = Batch();
+        if (i % 2 == 0) {
+          b.add_cell(0);  // one array longer than the others
+        } else if (i % 4 == 1) {
+          b.set_cell(0, layout.num_cells + 7);
+        } else {
+          b.set_action(0, layout.num_actions);
+          b.set_next_risk(1, layout.num_risk_states);
+        }
+        return b.SerializeAsString();
+      }
+      case Topic::kTables: {
+        proto::TableSnapshot s = Snapshot(1);
+        if (i % 2 == 0) {
+          s.set_num_states(s.num_states() + 1);
+        } else {
+          s.mutable_main()->RemoveLast();
+        }
+        return s.SerializeAsString();
+      }
+      case Topic::kConfig: {
+        proto::RunConfig c = config_;
+        if (i % 2 == 0) {
+          c.set_map_text("R..\n.\n..E\n");  // ragged rows
+        } else {
+          c.mutable_params()->set_theta_bins(-3);
+        }
+        return c.SerializeAsString();
+      }
+      case Topic::kStats: {
+        proto::Stats s = Stats();
+        if (i % 2 == 0) {
+          s.set_actors_alive(5);  // more alive than listed
+        } else {
+          s.set_success_rate(7);
+        }
+        return s.SerializeAsString();
+      }
+    }
+    return "";
+  }
+
+  std::string Schema() {
+    const uint32_t schema = kWireSchema + 1 + bytes_() % 100;
+    switch (topic_) {
+      case Topic::kTransitions: {
+        proto::TransitionBatch b = Batch();
+        b.set_schema(schema);
+        return b.SerializeAsString();
+      }
+      case Topic::kTables: {
+        proto::TableSnapshot s = Snapshot(1);
+        s.set_schema(schema);
+        return s.SerializeAsString();
+      }
+      case Topic::kConfig: {
+        proto::RunConfig c = config_;
+        c.set_schema_version(schema);
+        return c.SerializeAsString();
+      }
+      case Topic::kStats: {
+        proto::Stats s = Stats();
+        s.set_schema(schema);
+        return s.SerializeAsString();
+      }
+    }
+    return "";
+  }
+
+  // Sequence numbers replayed, reordered, zero and far ahead, on otherwise valid messages.
+  Message Replay(uint64_t i) {
+    constexpr uint64_t kBase = 1000;
+    const uint64_t round = i / 6, step = i % 6;
+    // In each round of six: n+1, n+1 again, n (older), 0, n+2 + kMaxSeqGap, n+2.
+    const uint64_t n = kBase + 2 * round;
+    const uint64_t seqs[] = {n + 1, n + 1, n, 0, n + 2 + kMaxSeqGap, n + 2};
+    const uint64_t seq = seqs[step];
+    switch (topic_) {
+      case Topic::kTransitions:
+        return {Batch().SerializeAsString(), seq};
+      case Topic::kTables: {
+        // Version 1 again (stale) and versions far beyond what any learner reaches.
+        const uint64_t version = step == 4 ? std::numeric_limits<uint64_t>::max() : 1;
+        proto::TableSnapshot s = Snapshot(version);
+        s.set_done(true);  // taken, it would stop every actor
+        return {s.SerializeAsString(), seq};
+      }
+      case Topic::kConfig: {
+        // Another run's configuration (another seed), and the run's own again.
+        proto::RunConfig c = config_;
+        if (step % 2 == 0) c.set_seed(c.seed() + 1 + round);
+        return {c.SerializeAsString(), seq};
+      }
+      case Topic::kStats:
+        return {Stats().SerializeAsString(), seq};
+    }
+    return {};
+  }
+
+  proto::RunConfig config_;
+  std::unique_ptr<RunSetup> setup_;
+  Topic topic_;
+  uint32_t sender_;
+  uint64_t incarnation_;
+  std::string config_run_id_;
+  std::mt19937_64 bytes_;
+};
+
+// The run's configuration as an actor takes it (CheckLearnerEnvelope, DecodeConfig).
+absl::StatusOr<proto::RunConfig> WaitForConfig(Transport* transport, const std::string& run_id,
+                                               absl::Duration wait,
+                                               const std::atomic<bool>& stop) {
+  absl::StatusOr<std::unique_ptr<Reader>> reader = transport->CreateReader(Topic::kConfig);
+  if (!reader.ok()) return reader.status();
+  const absl::Time deadline = absl::Now() + wait;
+  std::vector<Envelope> got;
+  while (absl::Now() < deadline && !stop.load()) {
+    (*reader)->Wait(absl::Milliseconds(50));
+    got.clear();
+    if (absl::StatusOr<int> n = (*reader)->Take(&got, 1 << 16); !n.ok()) return n.status();
+    for (const Envelope& e : got) {
+      proto::RunConfig config;
+      const char* reason = nullptr;
+      if (CheckLearnerEnvelope(e, run_id) == nullptr && DecodeConfig(e.payload, &config, &reason)) {
+        return config;
+      }
+    }
+  }
+  return absl::DeadlineExceededError(absl::StrCat("no run configuration within ",
+                                                  absl::FormatDuration(wait), " on ",
+                                                  transport->Describe()));
+}
+
+int Main(int argc, char** argv) {
+  FLAGS_logtostderr = true;
+  ParseFlagsOrExit(argc, argv,
+                   "publishes hostile messages on a run's DDS topics.\n"
+                   "  mndq_inject --run_id=X --topic=transitions|tables|config|stats --kind=K");
+  google::InitGoogleLogging(argv[0]);
+  if (absl::Status s = ValidateRunId(FLAGS_run_id); !s.ok()) ExitBadInput(s);
+  const auto* topic = std::find_if(std::begin(kTopics), std::end(kTopics),
+                                   [](const auto& t) { return FLAGS_topic == t.name; });
+  RequireFlag(topic != std::end(kTopics), "topic", FLAGS_topic,
+              "must be one of transitions tables config stats");
+  RequireFlag(std::find(std::begin(kKinds), std::end(kKinds), FLAGS_kind) != std::end(kKinds),
+              "kind", FLAGS_kind, absl::StrCat("must be one of ", absl::StrJoin(kKinds, " ")));
+  if (absl::Status s = ValidateDdsDomain(FLAGS_dds_domain); !s.ok()) ExitBadInput(s);
+  RequireFlag(FLAGS_seconds > 0 && std::isfinite(FLAGS_seconds), "seconds", FLAGS_seconds,
+              "must be > 0");
+  RequireFlag(FLAGS_count >= 0, "count", FLAGS_count, "must be >= 0");
+  RequireFlag(FLAGS_interval_ms >= 0, "interval_ms", FLAGS_interval_ms, "must be >= 0");
+  RequireFlag(FLAGS_sender >= -1 && FLAGS_sender <= int64_t{kLearnerSender}, "sender",
+              FLAGS_sender, "must be -1 or in [0, 4294967295]");
+  RequireFlag(FLAGS_wait_s > 0, "wait_s", FLAGS_wait_s, "must be > 0");
+  const bool flood = FLAGS_kind == "flood";
+  const bool count_given = !google::GetCommandLineFlagInfoOrDie("count").is_default;
+  const int64_t count = flood && !count_given ? 0 : FLAGS_count;
+  const absl::Duration interval = absl::Milliseconds(flood ? 0 : FLAGS_interval_ms);
+  const uint32_t sender =
+      FLAGS_sender >= 0 ? static_cast<uint32_t>(FLAGS_sender)
+                        : topic->topic == Topic::kTransitions ? kMaxActorId : kLearnerSender;
+
+  const std::atomic<bool>& stop = StopFlag();
+  absl::StatusOr<std::unique_ptr<DdsTransport>> transport =
+      DdsTransport::Create(FLAGS_dds_domain, FLAGS_run_id);
+  if (!transport.ok()) {
+    std::fprintf(stderr, "mndq_inject: %s\n", std::string(transport.status().message()).c_str());
+    return 1;
+  }
+  const ShutdownWatchdog watchdog;  // after the transport: it goes first
+  // The writer first: a participant that may not publish here hears so before anything else.
+  absl::StatusOr<std::unique_ptr<Writer>> writer = (*transport)->CreateWriter(topic->topic);
+  if (!writer.ok()) {
+    std::fprintf(stderr, "mndq_inject: DDS refused a writer on %s as sender %u: %s\n",
+                 TopicName(topic->topic), sender, std::string(writer.status().message()).c_str());
+    return 1;
+  }
+  absl::StatusOr<proto::RunConfig> config =
+      WaitForConfig(transport->get(), FLAGS_run_id, absl::Seconds(FLAGS_wait_s), stop);
+  if (!config.ok()) {
+    if (stop.load()) return 0;
+    std::fprintf(stderr, "mndq_inject: %s\n", std::string(config.status().message()).c_str());
+    return 1;
+  }
+  absl::StatusOr<std::unique_ptr<RunSetup>> setup = RunSetup::FromConfig(*config);
+  CHECK(setup.ok()) << "DecodeConfig accepted it: " << setup.status();
+  Injector injector(*config, std::move(*setup), topic->topic, sender);
+  injector.set_run_id(FLAGS_run_id);
+
+  const absl::Time start = absl::Now();
+  const absl::Time end = start + absl::Seconds(FLAGS_seconds);
+  uint64_t sent = 0, refused = 0, seq = 0;
+  while (!stop.load() && absl::Now() < end && (count == 0 || static_cast<int64_t>(sent) < count)) {
+    Message m = injector.Make(FLAGS_kind, sent);
+    const Envelope e{m.run_id.empty() ? FLAGS_run_id : m.run_id, sender,
+                     m.seq != 0 || FLAGS_kind == "replay" ? m.seq : ++seq, std::move(m.payload)};
+    // A keep-all reader that is full (transitions) makes the write wait: that is the reader
+    // defending itself, so a message it did not take is counted, not retried.
+    const absl::Status s = (*writer)->Write(e, absl::Milliseconds(100));
+    if (!s.ok() && !absl::IsDeadlineExceeded(s)) {
+      std::fprintf(stderr, "mndq_inject: %s\n", std::string(s.message()).c_str());
+      return 1;
+    }
+    ++sent;
+    refused += !s.ok();
+    if (interval > absl::ZeroDuration()) absl::SleepFor(interval);
+  }
+  std::printf("mndq_inject: %llu %s messages on %s of run %s as sender %u in %.1f s (%llu not "
+              "taken by a reader in time)\n",
+              static_cast<unsigned long long>(sent), FLAGS_kind.c_str(), TopicName(topic->topic),
+              FLAGS_run_id.c_str(), sender, absl::ToDoubleSeconds(absl::Now() - start),
+              static_cast<unsigned long long>(refused));
+  // Transient-local samples stay with the writer; give late reliable deliveries a moment.
+  absl::SleepFor(absl::Milliseconds(200));
+  return 0;
+}
+
+}  // namespace
+}  // namespace mndq
+
+int main(int argc, char** argv) { return mndq::Main(argc, argv); }
