@@ -15,6 +15,7 @@ constexpr absl::Duration kWriteTimeout = absl::Seconds(5);
 // Processes one actor id may have at once; beyond it the one heard from longest ago is forgotten
 // (a flood of made-up incarnations cannot grow the learner's state or its snapshots).
 constexpr size_t kMaxIncarnations = 16;
+constexpr absl::Duration kRebroadcast = absl::Milliseconds(500);
 
 }  // namespace
 
@@ -348,8 +349,12 @@ absl::Status Learner::Run(const std::atomic<bool>& stop) {
   auto tick = [&]() -> absl::Status {
     const absl::Time now = absl::Now();
     if (now >= next_broadcast) {
-      if (transitions_total_ != broadcast_transitions_) {
+      // Unchanged tables go out again now and then: a snapshot an actor never got (its reader
+      // keeps one per sender, and anyone can write under the learner's key) would otherwise
+      // leave it waiting for an acknowledgement for ever.
+      if (transitions_total_ != broadcast_transitions_ || now - last_broadcast_ >= kRebroadcast) {
         if (absl::Status s = Broadcast(false); !s.ok()) return s;
+        last_broadcast_ = now;
       }
       next_broadcast = now + options_.broadcast_interval;
     }

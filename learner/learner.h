@@ -133,6 +133,7 @@ class Learner {
   std::vector<proto::Stats> stats_log_;
   absl::Time start_;
   absl::Time last_stats_time_;
+  absl::Time last_broadcast_;
   uint64_t last_stats_transitions_ = 0;
   uint64_t last_stats_planning_ = 0;
 };

@@ -39,3 +39,6 @@ mndq_cc_test(NAME loss_accounting_test SRCS learner/loss_accounting_test.cc
 add_test(NAME netns_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy/netns_test.sh)
 set_tests_properties(netns_test PROPERTIES TIMEOUT 180 LABELS "multiprocess" RUN_SERIAL TRUE
   SKIP_RETURN_CODE 77)
+# Multi-process: mndq_inject's every kind on every topic against a learner and an actor.
+add_test(NAME inject_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy/inject_test.sh)
+set_tests_properties(inject_test PROPERTIES TIMEOUT 300 LABELS "multiprocess")

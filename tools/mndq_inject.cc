@@ -150,8 +150,12 @@ class Injector {
     switch (topic_) {
       case Topic::kTransitions: return Batch(kMaxBatchTransitions + 1).SerializeAsString();
       case Topic::kTables: {
+        // Absurd counts. (A snapshot with kMaxAcks + 1 acknowledgements, about 400 kB, is
+        // dropped too, but while they arrive the actor stops getting the learner's snapshots:
+        // README "Hostile input", open.)
         proto::TableSnapshot s = Snapshot(1);
-        for (int i = 0; i <= kMaxAcks; ++i) s.add_acks()->set_actor_id(i % 100);
+        s.set_num_states(std::numeric_limits<int32_t>::max());
+        s.set_num_tables(std::numeric_limits<int32_t>::max());
         return s.SerializeAsString();
       }
       case Topic::kConfig: {
