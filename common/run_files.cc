@@ -1,5 +1,7 @@
 #include "common/run_files.h"
 
+#include <filesystem>
+
 #include "common/run_setup.h"
 
 #include "absl/strings/str_cat.h"
@@ -76,7 +78,38 @@ absl::Status EpisodesCsv::Open(const std::string& path, bool with_actor) {
   return absl::OkStatus();
 }
 
-void EpisodesCsv::Append(int episode, const EpisodeSummary& s, uint32_t actor) {
+absl::Status EpisodesCsv::Reopen(const std::string& path, bool with_actor, uint64_t keep) {
+  absl::StatusOr<std::string> text = ReadFile(path);
+  if (!text.ok()) return text.status();
+  // The header and `keep` rows: keep + 1 newlines.
+  size_t end = 0;
+  for (uint64_t lines = 0; lines < keep + 1; ++lines) {
+    const size_t nl = text->find('\n', end);
+    if (nl == std::string::npos) {
+      return absl::DataLossError(absl::StrCat(path, ": holds ", lines == 0 ? 0 : lines - 1,
+                                              " episodes, the checkpoint counts ", keep));
+    }
+    end = nl + 1;
+  }
+  path_ = path;
+  with_actor_ = with_actor;
+  if (end != text->size()) {
+    std::error_code ec;
+    std::filesystem::resize_file(path, end, ec);
+    if (ec) return absl::InternalError(absl::StrCat(path, ": ", ec.message()));
+  }
+  out_.open(path, std::ios::app);
+  if (!out_) return absl::InternalError(absl::StrCat(path, ": cannot write file"));
+  return absl::OkStatus();
+}
+
+absl::Status EpisodesCsv::Flush() {
+  out_.flush();
+  if (!out_) return absl::InternalError(absl::StrCat(path_, ": write failed"));
+  return absl::OkStatus();
+}
+
+void EpisodesCsv::Append(uint64_t episode, const EpisodeSummary& s, uint32_t actor) {
   out_ << episode << ',';
   if (with_actor_) out_ << actor << ',';
   out_ << absl::StrFormat("%.17g,%d,%d,%d,%d\n", s.reward, s.steps, s.collisions, s.targets,

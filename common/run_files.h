@@ -39,7 +39,11 @@ proto::EvalSummary ToProto(const EvalResult& eval);
 class EpisodesCsv {
  public:
   absl::Status Open(const std::string& path, bool with_actor = false);
-  void Append(int episode, const EpisodeSummary& s, uint32_t actor = 0);
+  // Goes on with an existing file: keeps its header and first `keep` rows, drops any after
+  // them (episodes a resumed run does again). The error says when it has fewer.
+  absl::Status Reopen(const std::string& path, bool with_actor, uint64_t keep);
+  void Append(uint64_t episode, const EpisodeSummary& s, uint32_t actor = 0);
+  absl::Status Flush();
   absl::Status Close();
 
  private:

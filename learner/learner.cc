@@ -76,10 +76,13 @@ proto::Checkpoint Learner::MakeCheckpoint() const {
   }
   c.set_planning_updates(learner_.planning_updates());
   c.set_transitions_total(transitions_total_);
-  for (const EpisodeLogRow& row : episodes_) {
+  // The whole log, or (not kept) the stats window only; the count either way.
+  for (const EpisodeLogRow& row : options_.keep_episode_log ? episodes_ : std::vector<EpisodeLogRow>(
+                                                                 window_.begin(), window_.end())) {
     ToProto(row.summary, c.add_episodes());
     c.add_episode_actors(row.actor);
   }
+  c.set_episodes_total(episodes_total_);
   for (const auto& [id, a] : actors_) {
     for (const auto& [number, inc] : a.incarnations) {
       proto::ActorAck* ack = c.add_actors();
@@ -96,6 +99,7 @@ proto::Checkpoint Learner::MakeCheckpoint() const {
 
 absl::Status Learner::WriteCheckpoint() const {
   if (options_.checkpoint_path.empty()) return absl::OkStatus();
+  if (options_.before_checkpoint) options_.before_checkpoint();
   return WriteFileAtomically(options_.checkpoint_path, EncodeCheckpointFile(MakeCheckpoint()));
 }
 
@@ -150,10 +154,17 @@ absl::StatusOr<std::unique_ptr<Learner>> Learner::Resume(const proto::Checkpoint
       {c.planning_rng(0), c.planning_rng(1), c.planning_rng(2), c.planning_rng(3)});
   l.learner_.set_planning_updates(c.planning_updates());
   if (c.episodes_size() != c.episode_actors_size()) return refuse("the episode log");
+  // Checkpoints before episodes_total existed hold the whole log.
+  l.episodes_total_ = c.has_episodes_total() ? c.episodes_total() : c.episodes_size();
+  if (l.episodes_total_ < static_cast<uint64_t>(c.episodes_size())) return refuse("the episode count");
+  if (options.keep_episode_log && l.episodes_total_ != static_cast<uint64_t>(c.episodes_size())) {
+    return refuse(absl::StrCat("it holds the last ", c.episodes_size(), " of ", l.episodes_total_,
+                               " episodes (mndq_learner's), not the whole log"));
+  }
   for (int i = 0; i < c.episodes_size(); ++i) {
-    const EpisodeSummary s = FromProto(c.episodes(i));
-    l.episodes_.push_back({c.episode_actors(i), s});
-    l.window_.push_back(s);
+    const EpisodeLogRow row{c.episode_actors(i), FromProto(c.episodes(i))};
+    if (options.keep_episode_log) l.episodes_.push_back(row);
+    l.window_.push_back(row);
     if (static_cast<int>(l.window_.size()) > options.stats_window) l.window_.pop_front();
   }
   const absl::Time now = absl::Now();
@@ -170,7 +181,7 @@ absl::StatusOr<std::unique_ptr<Learner>> Learner::Resume(const proto::Checkpoint
   l.last_stats_transitions_ = l.transitions_total_;  // rates count from the resume on
   l.last_stats_planning_ = c.planning_updates();
   LOG(INFO) << "resumed run " << options.run_id << " at table version " << l.version_ << ", "
-            << l.transitions_total_ << " transitions, " << l.episodes_.size() << " episodes";
+            << l.transitions_total_ << " transitions, " << l.episodes_total_ << " episodes";
   return made;
 }
 
@@ -242,11 +253,13 @@ void Learner::Ingest(const Envelope& e) {
   transitions_total_ += batch.transitions.size();
   for (const EpisodeSummary& s : batch.episodes) {
     // A batch can finish several episodes; the run's log stops at max_episodes exactly.
-    if (static_cast<int64_t>(episodes_.size()) >= options_.max_episodes) break;
+    if (static_cast<int64_t>(episodes_total_) >= options_.max_episodes) break;
     ++a.episodes;
-    episodes_.push_back({e.sender, s});
-    if (options_.on_episode) options_.on_episode(episodes_.back());
-    window_.push_back(s);
+    ++episodes_total_;
+    const EpisodeLogRow row{e.sender, s};
+    if (options_.keep_episode_log) episodes_.push_back(row);
+    if (options_.on_episode) options_.on_episode(row);
+    window_.push_back(row);
     if (static_cast<int>(window_.size()) > options_.stats_window) window_.pop_front();
   }
 }
@@ -275,9 +288,11 @@ proto::Stats Learner::MakeStats(absl::Time now) {
   const double dt = std::max(1e-9, absl::ToDoubleSeconds(now - last_stats_time_));
   s.set_transitions_per_s((transitions_total_ - last_stats_transitions_) / dt);
   s.set_planning_updates_per_s((learner_.planning_updates() - last_stats_planning_) / dt);
-  s.set_episodes_total(episodes_.size());
+  s.set_episodes_total(episodes_total_);
   s.set_window_episodes(window_.size());
-  const EpisodeMeans window = Average(window_);
+  std::vector<EpisodeSummary> recent;
+  for (const EpisodeLogRow& row : window_) recent.push_back(row.summary);
+  const EpisodeMeans window = Average(recent);
   s.set_mean_reward(window.reward);
   s.set_mean_steps(window.steps);
   s.set_mean_collisions(window.collisions);
@@ -371,7 +386,7 @@ absl::Status Learner::Run(const std::atomic<bool>& stop) {
     return absl::OkStatus();
   };
   std::vector<Envelope> inbox;
-  while (!stop.load() && static_cast<int64_t>(episodes_.size()) < options_.max_episodes) {
+  while (!stop.load() && static_cast<int64_t>(episodes_total_) < options_.max_episodes) {
     const absl::Time now = absl::Now();
     if (now >= end) break;
     const absl::Time next = std::min({next_broadcast, next_stats, end});
@@ -383,7 +398,7 @@ absl::Status Learner::Run(const std::atomic<bool>& stop) {
     if (!n.ok()) return n.status();
     for (const Envelope& e : inbox) {
       Ingest(e);
-      if (static_cast<int64_t>(episodes_.size()) >= options_.max_episodes) break;
+      if (static_cast<int64_t>(episodes_total_) >= options_.max_episodes) break;
       if (options_.lockstep && transitions_total_ != broadcast_transitions_) {
         if (absl::Status s = Broadcast(false); !s.ok()) return s;
       }

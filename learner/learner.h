@@ -42,6 +42,13 @@ struct LearnerOptions {
   // Checkpoints: written to this path (empty: none) every interval and when the run ends.
   std::string checkpoint_path;
   absl::Duration checkpoint_interval = absl::Seconds(30);
+  // Called before every checkpoint is written: mndq_learner flushes episodes.csv there, so the
+  // file always holds at least the episodes the checkpoint counts.
+  std::function<void()> before_checkpoint;
+  // Keep every episode in memory (episodes()) and in every checkpoint. mndq_learner does not:
+  // it streams them to episodes.csv through on_episode, and its checkpoints hold the count and
+  // the stats window only, so its memory does not grow with the run.
+  bool keep_episode_log = true;
 };
 
 struct EpisodeLogRow {
@@ -81,7 +88,9 @@ class Learner {
   const AgentTables& tables() const { return learner_.tables(); }
   uint64_t table_version() const { return version_; }
   uint64_t transitions_total() const { return transitions_total_; }
+  // Empty unless options.keep_episode_log.
   const std::vector<EpisodeLogRow>& episodes() const { return episodes_; }
+  uint64_t episodes_total() const { return episodes_total_; }
   const std::vector<proto::Stats>& stats_log() const { return stats_log_; }
   const std::map<std::string, uint64_t>& dropped() const { return dropped_; }
   uint64_t snapshot_bytes() const { return snapshot_bytes_; }
@@ -129,7 +138,8 @@ class Learner {
   std::map<uint32_t, ActorState> actors_;
   std::map<std::string, uint64_t> dropped_;
   std::vector<EpisodeLogRow> episodes_;
-  std::deque<EpisodeSummary> window_;
+  uint64_t episodes_total_ = 0;
+  std::deque<EpisodeLogRow> window_;
   std::vector<proto::Stats> stats_log_;
   absl::Time start_;
   absl::Time last_stats_time_;

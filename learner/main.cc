@@ -131,6 +131,36 @@ int Main(int argc, char** argv) {
   if (max_seconds > 0) options.max_time = absl::Seconds(max_seconds);
   options.checkpoint_path = out + "/" + kCheckpointFile;
   options.checkpoint_interval = absl::Seconds(FLAGS_checkpoint_interval_s);
+  // Episodes go to episodes.csv as they come (flushed before every checkpoint), not into
+  // memory: the learner's memory does not grow with the run. A resumed run goes on after the
+  // checkpoint's episodes and drops the rows written after it (they are done again).
+  EpisodesCsv episodes_csv;
+  const std::string episodes_path = out + "/episodes.csv";
+  uint64_t episode_number = 0;
+  if (checkpoint) {
+    episode_number =
+        checkpoint->has_episodes_total() ? checkpoint->episodes_total() : checkpoint->episodes_size();
+    if (absl::Status s = episodes_csv.Reopen(episodes_path, /*with_actor=*/true, episode_number);
+        !s.ok()) {
+      if (checkpoint->episodes_size() != static_cast<int>(episode_number)) {
+        ExitBadInput(absl::InvalidArgumentError(absl::StrCat("--resume: ", s.message())));
+      }
+      // An older checkpoint holds the whole log: write it out.
+      Check(episodes_csv.Open(episodes_path, /*with_actor=*/true), "episodes.csv");
+      for (int i = 0; i < checkpoint->episodes_size(); ++i) {
+        episodes_csv.Append(i + 1, FromProto(checkpoint->episodes(i)), checkpoint->episode_actors(i));
+      }
+    }
+  } else {
+    Check(episodes_csv.Open(episodes_path, /*with_actor=*/true), "episodes.csv");
+  }
+  options.keep_episode_log = false;
+  options.on_episode = [&](const EpisodeLogRow& row) {
+    episodes_csv.Append(++episode_number, row.summary, row.actor);
+  };
+  options.before_checkpoint = [&] {
+    if (absl::Status s = episodes_csv.Flush(); !s.ok()) LOG(ERROR) << s.message();
+  };
   options.on_stats = [](const proto::Stats& s) {
     LOG(INFO) << absl::StrFormat(
         "v%d  %d transitions (%.0f/s)  %.0f planning/s  %d episodes  reward %.2f  success "
@@ -149,11 +179,7 @@ int Main(int argc, char** argv) {
   Check(WriteJson(out + "/config.json", config), "config.json");
   Check((*learner)->Run(stop), "run");
 
-  EpisodesCsv episodes;
-  Check(episodes.Open(out + "/episodes.csv", /*with_actor=*/true), "episodes.csv");
-  int n = 0;
-  for (const EpisodeLogRow& row : (*learner)->episodes()) episodes.Append(++n, row.summary, row.actor);
-  Check(episodes.Close(), "episodes.csv");
+  Check(episodes_csv.Close(), "episodes.csv");
   // A resumed run adds its rows to the earlier ones.
   std::string stats = StatsCsv((*learner)->stats_log());
   if (checkpoint) {
@@ -171,11 +197,12 @@ int Main(int argc, char** argv) {
   struct rusage usage;
   getrusage(RUSAGE_SELF, &usage);
   std::printf(
-      "run %s: %d episodes, %llu transitions, table version %llu%s\n"
+      "run %s: %llu episodes, %llu transitions, table version %llu%s\n"
       "snapshot %llu bytes; learner peak RSS %.1f MB\n"
       "greedy evaluation, %d episodes: success %.1f%%, collisions %.3f, steps %.1f, reward %.2f\n"
       "run folder: %s\n",
-      FLAGS_run_id.c_str(), n, static_cast<unsigned long long>((*learner)->transitions_total()),
+      FLAGS_run_id.c_str(), static_cast<unsigned long long>((*learner)->episodes_total()),
+      static_cast<unsigned long long>((*learner)->transitions_total()),
       static_cast<unsigned long long>((*learner)->table_version()),
       stop.load() ? " (stopped by a signal)" : "",
       static_cast<unsigned long long>((*learner)->snapshot_bytes()), usage.ru_maxrss / 1024.0,

@@ -50,6 +50,9 @@ class ActorTest : public testing::Test {
     ActorOptions o;
     o.run_id = "r";
     o.batch_size = 8;
+    // No learner acknowledges these batches: without this the actor stops sending (flow
+    // control) after 128, and a drop it counts later is never reported.
+    o.max_in_flight = 1 << 30;
     auto a = Actor::Connect(&actor_side_, o, stop_);
     EXPECT_TRUE(a.ok()) << a.status();
     return a.ok() ? std::move(*a) : nullptr;

@@ -140,3 +140,70 @@ TEST_F(CheckpointTest, WritingReplacesTheFileWholeAndLeavesNoTemporary) {
 
 }  // namespace
 }  // namespace mndq
+
+namespace mndq {
+namespace {
+
+// mndq_learner's mode: the episodes stream out through on_episode; the checkpoint holds the
+// count and the stats window only, so neither memory nor checkpoints grow with the run.
+TEST(EpisodeStreamTest, CheckpointHoldsTheCountAndTheWindowOnly) {
+  const std::string dir = testing::TempDir() + "episode_stream_" + std::to_string(getpid());
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  InprocBus bus;
+  InprocTransport t(&bus, "es");
+  LearnerOptions o;
+  o.run_id = "es";
+  o.max_episodes = 60;
+  o.stats_window = 10;
+  o.keep_episode_log = false;
+  o.checkpoint_path = dir + "/" + kCheckpointFile;
+  EpisodesCsv csv;
+  ASSERT_TRUE(csv.Open(dir + "/episodes.csv", true).ok());
+  uint64_t streamed = 0, flushes = 0;
+  o.on_episode = [&](const EpisodeLogRow& row) { csv.Append(++streamed, row.summary, row.actor); };
+  o.before_checkpoint = [&] {
+    ++flushes;
+    EXPECT_TRUE(csv.Flush().ok());
+  };
+  auto l = Learner::Create(Config(60), &t, o);
+  ASSERT_TRUE(l.ok()) << l.status();
+  Train(**l, bus, "es");
+  ASSERT_TRUE(csv.Close().ok());
+  EXPECT_EQ(streamed, 60u);
+  EXPECT_GE(flushes, 1u);
+  EXPECT_TRUE((*l)->episodes().empty());
+  EXPECT_EQ((*l)->episodes_total(), 60u);
+  absl::StatusOr<proto::Checkpoint> c = ReadCheckpointFile(o.checkpoint_path);
+  ASSERT_TRUE(c.ok()) << c.status();
+  EXPECT_EQ(c->episodes_total(), 60u);
+  EXPECT_EQ(c->episodes_size(), 10);
+
+  // Resumed the same way, it counts on from 60 and its stats window is the checkpoint's.
+  InprocBus bus2;
+  InprocTransport t2(&bus2, "es");
+  auto resumed = Learner::Resume(*c, &t2, o);
+  ASSERT_TRUE(resumed.ok()) << resumed.status();
+  EXPECT_EQ((*resumed)->episodes_total(), 60u);
+  EXPECT_EQ((*resumed)->MakeStats(absl::Now()).window_episodes(), 10);
+  // A learner that keeps the whole log refuses it: the log is not there.
+  LearnerOptions keep = o;
+  keep.keep_episode_log = true;
+  InprocBus bus3;
+  InprocTransport t3(&bus3, "es");
+  auto refused = Learner::Resume(*c, &t3, keep);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_THAT(refused.status().message(), testing::HasSubstr("last 10 of 60 episodes"));
+
+  // episodes.csv reopened at the checkpoint's count drops rows written after it.
+  EpisodesCsv again;
+  ASSERT_TRUE(again.Reopen(dir + "/episodes.csv", true, 55).ok());
+  again.Append(56, EpisodeSummary{}, 0);
+  ASSERT_TRUE(again.Close().ok());
+  const std::string text = *ReadFile(dir + "/episodes.csv");
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 57);  // header + 56
+  EXPECT_FALSE(again.Reopen(dir + "/episodes.csv", true, 99).ok());  // fewer rows than counted
+}
+
+}  // namespace
+}  // namespace mndq
