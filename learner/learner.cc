@@ -1,5 +1,6 @@
 #include "learner/learner.h"
 
+#include <algorithm>
 #include <bit>
 
 #include "absl/strings/str_cat.h"
@@ -11,6 +12,10 @@ namespace mndq {
 namespace {
 
 constexpr absl::Duration kWriteTimeout = absl::Seconds(5);
+// Processes one actor id may have at once; beyond it the one heard from longest ago is forgotten
+// (a flood of made-up incarnations cannot grow the learner's state or its snapshots).
+constexpr size_t kMaxIncarnations = 16;
+constexpr absl::Duration kRebroadcast = absl::Milliseconds(500);
 
 }  // namespace
 
@@ -71,10 +76,13 @@ proto::Checkpoint Learner::MakeCheckpoint() const {
   }
   c.set_planning_updates(learner_.planning_updates());
   c.set_transitions_total(transitions_total_);
-  for (const EpisodeLogRow& row : episodes_) {
+  // The whole log, or (not kept) the stats window only; the count either way.
+  for (const EpisodeLogRow& row : options_.keep_episode_log ? episodes_ : std::vector<EpisodeLogRow>(
+                                                                 window_.begin(), window_.end())) {
     ToProto(row.summary, c.add_episodes());
     c.add_episode_actors(row.actor);
   }
+  c.set_episodes_total(episodes_total_);
   for (const auto& [id, a] : actors_) {
     for (const auto& [number, inc] : a.incarnations) {
       proto::ActorAck* ack = c.add_actors();
@@ -91,6 +99,7 @@ proto::Checkpoint Learner::MakeCheckpoint() const {
 
 absl::Status Learner::WriteCheckpoint() const {
   if (options_.checkpoint_path.empty()) return absl::OkStatus();
+  if (options_.before_checkpoint) options_.before_checkpoint();
   return WriteFileAtomically(options_.checkpoint_path, EncodeCheckpointFile(MakeCheckpoint()));
 }
 
@@ -145,17 +154,24 @@ absl::StatusOr<std::unique_ptr<Learner>> Learner::Resume(const proto::Checkpoint
       {c.planning_rng(0), c.planning_rng(1), c.planning_rng(2), c.planning_rng(3)});
   l.learner_.set_planning_updates(c.planning_updates());
   if (c.episodes_size() != c.episode_actors_size()) return refuse("the episode log");
+  // Checkpoints before episodes_total existed hold the whole log.
+  l.episodes_total_ = c.has_episodes_total() ? c.episodes_total() : c.episodes_size();
+  if (l.episodes_total_ < static_cast<uint64_t>(c.episodes_size())) return refuse("the episode count");
+  if (options.keep_episode_log && l.episodes_total_ != static_cast<uint64_t>(c.episodes_size())) {
+    return refuse(absl::StrCat("it holds the last ", c.episodes_size(), " of ", l.episodes_total_,
+                               " episodes (mndq_learner's), not the whole log"));
+  }
   for (int i = 0; i < c.episodes_size(); ++i) {
-    const EpisodeSummary s = FromProto(c.episodes(i));
-    l.episodes_.push_back({c.episode_actors(i), s});
-    l.window_.push_back(s);
+    const EpisodeLogRow row{c.episode_actors(i), FromProto(c.episodes(i))};
+    if (options.keep_episode_log) l.episodes_.push_back(row);
+    l.window_.push_back(row);
     if (static_cast<int>(l.window_.size()) > options.stats_window) l.window_.pop_front();
   }
   const absl::Time now = absl::Now();
   for (const proto::ActorAck& ack : c.actors()) {
     ActorState& a = l.actors_[ack.actor_id()];
     // Not seen since the checkpoint: not alive until it sends again.
-    a.incarnations[ack.incarnation()] = {ack.seq(), 0, now - options.actor_timeout - absl::Seconds(1)};
+    a.incarnations[ack.incarnation()] = {ack.seq(), 0, now - options.actor_timeout - absl::Seconds(1), {}};
     a.last_seen = now - options.actor_timeout - absl::Seconds(1);
   }
   l.version_ = info.version;
@@ -165,28 +181,47 @@ absl::StatusOr<std::unique_ptr<Learner>> Learner::Resume(const proto::Checkpoint
   l.last_stats_transitions_ = l.transitions_total_;  // rates count from the resume on
   l.last_stats_planning_ = c.planning_updates();
   LOG(INFO) << "resumed run " << options.run_id << " at table version " << l.version_ << ", "
-            << l.transitions_total_ << " transitions, " << l.episodes_.size() << " episodes";
+            << l.transitions_total_ << " transitions, " << l.episodes_total_ << " episodes";
   return made;
 }
 
+void Learner::Drop(const char* reason, uint32_t sender) {
+  const uint64_t n = ++dropped_[reason];
+  LOG_EVERY_T(WARNING, 1) << "dropped a transition batch from sender " << sender << ": " << reason
+                          << " (" << n << " for this reason so far)";
+}
+
 void Learner::Ingest(const Envelope& e) {
-  if (e.run_id != options_.run_id) return Drop(kDropRunId);
+  if (e.run_id != options_.run_id) return Drop(kDropRunId, e.sender);
+  if (e.sender > kMaxActorId) return Drop(kDropSender, e.sender);
   DecodedBatch batch;
   const char* reason = nullptr;
   if (!DecodeBatch(e.payload, setup_->map(), setup_->params(), setup_->layout(), &batch,
                    &reason)) {
-    LOG_EVERY_N(WARNING, 100) << "dropped a transition batch from sender " << e.sender << ": "
-                              << reason << " (" << google::COUNTER << " so far)";
-    return Drop(reason);
+    return Drop(reason, e.sender);
   }
-  if (batch.actor_id != e.sender) return Drop(kDropSender);
+  if (batch.actor_id != e.sender) return Drop(kDropSender, e.sender);
   ActorState& a = actors_[e.sender];
   const absl::Time now = absl::Now();
+  const auto known = a.incarnations.find(batch.incarnation);
+  const uint64_t last_seq = known == a.incarnations.end() ? 0 : known->second.last_seq;
+  if (e.seq == 0 || e.seq - std::min(e.seq, last_seq) > kMaxSeqGap) {
+    return Drop(kDropSequence, e.sender);
+  }
+  if (e.seq <= last_seq) {
+    ++a.duplicates;
+    return Drop(kDropDuplicate, e.sender);
+  }
+  if (known == a.incarnations.end() && a.incarnations.size() >= kMaxIncarnations) {
+    a.incarnations.erase(std::min_element(
+        a.incarnations.begin(), a.incarnations.end(),
+        [](const auto& x, const auto& y) { return x.second.last_seen < y.second.last_seen; }));
+  }
   auto [it, first] = a.incarnations.try_emplace(batch.incarnation);
   Incarnation& inc = it->second;
   if (first && a.incarnations.size() > 1) {
-    LOG(INFO) << "actor " << e.sender << ": a new process (incarnation " << batch.incarnation
-              << ")";
+    LOG_EVERY_T(INFO, 1) << "actor " << e.sender << ": a new process (incarnation "
+                         << batch.incarnation << ")";
   }
   // Forget processes of this id not heard from for a minute.
   std::erase_if(a.incarnations, [&](const auto& entry) {
@@ -200,18 +235,15 @@ void Learner::Ingest(const Envelope& e) {
     LOG_EVERY_T(WARNING, 5) << "actor id " << e.sender << " is used by " << concurrent
                             << " processes at once; give each actor its own --actor_id";
   }
-  if (e.seq <= inc.last_seq) {
-    ++a.duplicates;
-    return Drop(kDropDuplicate);
-  }
   if (e.seq > inc.last_seq + 1) {
     a.lost += e.seq - inc.last_seq - 1;
-    LOG(WARNING) << "actor " << e.sender << ": " << e.seq - inc.last_seq - 1
-                 << " batch(es) missing before seq " << e.seq;
+    LOG_EVERY_T(WARNING, 1) << "actor " << e.sender << ": " << e.seq - inc.last_seq - 1
+                            << " batch(es) missing before seq " << e.seq;
   }
   inc.last_seq = e.seq;
   inc.last_seen = a.last_seen = now;
   inc.blocked_s = batch.blocked_s;
+  inc.dropped = std::move(batch.dropped);
   a.blocked_s = 0;
   for (const auto& [number, other] : a.incarnations) a.blocked_s += other.blocked_s;
   ++a.batches;
@@ -221,11 +253,13 @@ void Learner::Ingest(const Envelope& e) {
   transitions_total_ += batch.transitions.size();
   for (const EpisodeSummary& s : batch.episodes) {
     // A batch can finish several episodes; the run's log stops at max_episodes exactly.
-    if (static_cast<int64_t>(episodes_.size()) >= options_.max_episodes) break;
+    if (static_cast<int64_t>(episodes_total_) >= options_.max_episodes) break;
     ++a.episodes;
-    episodes_.push_back({e.sender, s});
-    if (options_.on_episode) options_.on_episode(episodes_.back());
-    window_.push_back(s);
+    ++episodes_total_;
+    const EpisodeLogRow row{e.sender, s};
+    if (options_.keep_episode_log) episodes_.push_back(row);
+    if (options_.on_episode) options_.on_episode(row);
+    window_.push_back(row);
     if (static_cast<int>(window_.size()) > options_.stats_window) window_.pop_front();
   }
 }
@@ -254,9 +288,11 @@ proto::Stats Learner::MakeStats(absl::Time now) {
   const double dt = std::max(1e-9, absl::ToDoubleSeconds(now - last_stats_time_));
   s.set_transitions_per_s((transitions_total_ - last_stats_transitions_) / dt);
   s.set_planning_updates_per_s((learner_.planning_updates() - last_stats_planning_) / dt);
-  s.set_episodes_total(episodes_.size());
+  s.set_episodes_total(episodes_total_);
   s.set_window_episodes(window_.size());
-  const EpisodeMeans window = Average(window_);
+  std::vector<EpisodeSummary> recent;
+  for (const EpisodeLogRow& row : window_) recent.push_back(row.summary);
+  const EpisodeMeans window = Average(recent);
   s.set_mean_reward(window.reward);
   s.set_mean_steps(window.steps);
   s.set_mean_collisions(window.collisions);
@@ -280,6 +316,9 @@ proto::Stats Learner::MakeStats(absl::Time now) {
     }
     as->set_processes(processes);
     as->set_blocked_s(a.blocked_s);
+    for (const auto& [number, inc] : a.incarnations) {
+      for (const auto& [reason, count] : inc.dropped) (*as->mutable_dropped())[reason] += count;
+    }
     alive += as->alive();
     lost += a.lost;
   }
@@ -325,8 +364,12 @@ absl::Status Learner::Run(const std::atomic<bool>& stop) {
   auto tick = [&]() -> absl::Status {
     const absl::Time now = absl::Now();
     if (now >= next_broadcast) {
-      if (transitions_total_ != broadcast_transitions_) {
+      // Unchanged tables go out again now and then: a snapshot an actor never got (its reader
+      // keeps one per sender, and anyone can write under the learner's key) would otherwise
+      // leave it waiting for an acknowledgement for ever.
+      if (transitions_total_ != broadcast_transitions_ || now - last_broadcast_ >= kRebroadcast) {
         if (absl::Status s = Broadcast(false); !s.ok()) return s;
+        last_broadcast_ = now;
       }
       next_broadcast = now + options_.broadcast_interval;
     }
@@ -343,7 +386,7 @@ absl::Status Learner::Run(const std::atomic<bool>& stop) {
     return absl::OkStatus();
   };
   std::vector<Envelope> inbox;
-  while (!stop.load() && static_cast<int64_t>(episodes_.size()) < options_.max_episodes) {
+  while (!stop.load() && static_cast<int64_t>(episodes_total_) < options_.max_episodes) {
     const absl::Time now = absl::Now();
     if (now >= end) break;
     const absl::Time next = std::min({next_broadcast, next_stats, end});
@@ -355,7 +398,7 @@ absl::Status Learner::Run(const std::atomic<bool>& stop) {
     if (!n.ok()) return n.status();
     for (const Envelope& e : inbox) {
       Ingest(e);
-      if (static_cast<int64_t>(episodes_.size()) >= options_.max_episodes) break;
+      if (static_cast<int64_t>(episodes_total_) >= options_.max_episodes) break;
       if (options_.lockstep && transitions_total_ != broadcast_transitions_) {
         if (absl::Status s = Broadcast(false); !s.ok()) return s;
       }

@@ -42,6 +42,13 @@ struct LearnerOptions {
   // Checkpoints: written to this path (empty: none) every interval and when the run ends.
   std::string checkpoint_path;
   absl::Duration checkpoint_interval = absl::Seconds(30);
+  // Called before every checkpoint is written: mndq_learner flushes episodes.csv there, so the
+  // file always holds at least the episodes the checkpoint counts.
+  std::function<void()> before_checkpoint;
+  // Keep every episode in memory (episodes()) and in every checkpoint. mndq_learner does not:
+  // it streams them to episodes.csv through on_episode, and its checkpoints hold the count and
+  // the stats window only, so its memory does not grow with the run.
+  bool keep_episode_log = true;
 };
 
 struct EpisodeLogRow {
@@ -81,7 +88,9 @@ class Learner {
   const AgentTables& tables() const { return learner_.tables(); }
   uint64_t table_version() const { return version_; }
   uint64_t transitions_total() const { return transitions_total_; }
+  // Empty unless options.keep_episode_log.
   const std::vector<EpisodeLogRow>& episodes() const { return episodes_; }
+  uint64_t episodes_total() const { return episodes_total_; }
   const std::vector<proto::Stats>& stats_log() const { return stats_log_; }
   const std::map<std::string, uint64_t>& dropped() const { return dropped_; }
   uint64_t snapshot_bytes() const { return snapshot_bytes_; }
@@ -92,6 +101,7 @@ class Learner {
     uint64_t last_seq = 0;
     double blocked_s = 0;
     absl::Time last_seen;
+    std::map<std::string, uint64_t> dropped;  // what the process says it dropped
   };
   struct ActorState {
     std::map<uint64_t, Incarnation> incarnations;  // by the batch's incarnation number
@@ -109,7 +119,8 @@ class Learner {
           const LearnerOptions& options);
   absl::Status Broadcast(bool done);
   absl::Status PublishStats(absl::Time now, bool done);
-  void Drop(const char* reason) { ++dropped_[reason]; }
+  // Counts a dropped batch; the log says so at most once a second.
+  void Drop(const char* reason, uint32_t sender);
 
   proto::RunConfig config_;
   std::unique_ptr<RunSetup> setup_;
@@ -127,10 +138,12 @@ class Learner {
   std::map<uint32_t, ActorState> actors_;
   std::map<std::string, uint64_t> dropped_;
   std::vector<EpisodeLogRow> episodes_;
-  std::deque<EpisodeSummary> window_;
+  uint64_t episodes_total_ = 0;
+  std::deque<EpisodeLogRow> window_;
   std::vector<proto::Stats> stats_log_;
   absl::Time start_;
   absl::Time last_stats_time_;
+  absl::Time last_broadcast_;
   uint64_t last_stats_transitions_ = 0;
   uint64_t last_stats_planning_ = 0;
 };

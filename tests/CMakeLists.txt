@@ -49,3 +49,6 @@ set_tests_properties(netns_test PROPERTIES TIMEOUT 180 LABELS "multiprocess" RUN
   SKIP_RETURN_CODE 77)
 # The inputs the fuzz targets of tests/fuzz crashed on, refused now (README "Fuzzing and sanitizers").
 mndq_cc_test(NAME fuzz_regression_test SRCS fuzz/fuzz_regression_test.cc DEPS mndq_common)
+# Multi-process: mndq_inject's every kind on every topic against a learner and an actor.
+add_test(NAME inject_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy/inject_test.sh)
+set_tests_properties(inject_test PROPERTIES TIMEOUT 300 LABELS "multiprocess")

@@ -113,7 +113,7 @@ grep -q "Not Allowed By Security" "$tmp/impostor.log" ||
 echo "(c) learner under actor-0's identity: exit $rc, $(grep -o 'dds_create_[a-z]*: Not Allowed By Security' "$tmp/impostor.log" | head -1)"
 if [[ -x $bin/mndq_inject ]]; then
   CYCLONEDDS_URI=file://$sec/actor-0.xml timeout 20 $bin/mndq_inject --run_id="$run" \
-    --dds_domain="$domain" --topic=tables --kind=forged --sender=4294967295 > "$tmp/inject.log" 2>&1
+    --dds_domain="$domain" --topic=tables --kind=replay > "$tmp/inject.log" 2>&1
   rc=$?
   ((rc != 0)) || fail "mndq_inject --topic=tables under actor-0's identity succeeded: $(tail -2 "$tmp/inject.log")"
   ((rc != 2)) || fail "mndq_inject refused the flags this test gives it (bad input): $(tail -2 "$tmp/inject.log")"

@@ -20,9 +20,13 @@ proto::RunConfig WireConfig(const std::string& name) {
       ReadFile(MNDQ_SOURCE_DIR "/tests/fuzz/regressions/wire_fuzzer/" + name);
   EXPECT_TRUE(input.ok()) << input.status();
   proto::RunConfig config;
-  const char* reason = nullptr;
   EXPECT_EQ(input->at(0), 0) << name << " is not a config-topic input";
-  EXPECT_TRUE(DecodeConfig(input->substr(1), &config, &reason)) << reason;
+  EXPECT_TRUE(config.ParseFromString(input->substr(1))) << name;
+  // What an actor does with it: dropped as out of range.
+  const char* reason = nullptr;
+  proto::RunConfig decoded;
+  EXPECT_FALSE(DecodeConfig(input->substr(1), &decoded, &reason)) << name;
+  EXPECT_STREQ(reason, kDropRange) << name;
   return config;
 }
 

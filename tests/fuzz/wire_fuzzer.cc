@@ -70,6 +70,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   switch (topic) {
     case FuzzTopic::kConfig: {
       proto::RunConfig config;
+      // DecodeConfig builds the RunSetup itself to check the map and parameters.
       if (!DecodeConfig(payload, &config, &reason)) return 0;
       absl::StatusOr<std::unique_ptr<RunSetup>> setup = RunSetup::FromConfig(config);
       if (setup.ok()) AgentTables tables((*setup)->layout());
@@ -86,7 +87,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     }
     case FuzzTopic::kStats: {
       proto::Stats stats;
-      DecodeStats(payload, &stats, &reason);
+      DecodeStats(payload, kFuzzRunId, &stats, &reason);
       return 0;
     }
   }
