@@ -18,7 +18,10 @@ absl::Status ValidateParams(const Params& p) {
   if (!(p.alpha > 0 && p.alpha <= 1)) return Bad("alpha", p.alpha, "must be in (0, 1]");
   if (!(p.gamma >= 0 && p.gamma <= 1)) return Bad("gamma", p.gamma, "must be in [0, 1]");
   if (!(p.epsilon >= 0 && p.epsilon <= 1)) return Bad("epsilon", p.epsilon, "must be in [0, 1]");
-  if (p.planning_steps < 0) return Bad("planning_steps", p.planning_steps, "must be >= 0");
+  // Bounded: a configuration from the wire or a checkpoint with 10^9 would stall the learner.
+  if (p.planning_steps < 0 || p.planning_steps > 1000) {
+    return Bad("planning_steps", p.planning_steps, "must be in [0, 1000]");
+  }
   if (!(p.observation_radius >= 0 && p.observation_radius <= kMaxSenseRadius)) {
     return Bad("observation_radius", p.observation_radius,
                absl::StrCat("must be a number in [0, ", kMaxSenseRadius, "]"));

@@ -129,9 +129,10 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{kMap + " --algo=sarsa", "--algo=sarsa: unknown algorithm"},
         BadInput{kMap + " --alpha=0", "--alpha=0: must be in (0, 1]"},
         BadInput{kMap + " --alpha=1.5", "--alpha=1.5: must be in (0, 1]"},
+        BadInput{kMap + " --planning_steps=1001", "--planning_steps=1001: must be in [0, 1000]"},
         BadInput{kMap + " --gamma=-0.1", "--gamma=-0.1: must be in [0, 1]"},
         BadInput{kMap + " --epsilon=2", "--epsilon=2: must be in [0, 1]"},
-        BadInput{kMap + " --planning_steps=-1", "--planning_steps=-1: must be >= 0"},
+        BadInput{kMap + " --planning_steps=-1", "--planning_steps=-1: must be in [0, 1000]"},
         BadInput{kMap + " --observation_radius=-1", "--observation_radius=-1"},
         BadInput{kMap + " --sensing_range=-2", "--sensing_range=-2"},
         // Found by wire_fuzzer (README "Fuzzing and sanitizers"): overflowed int before.
