@@ -46,6 +46,9 @@ fi
 if [[ ! "$run_id" =~ ^[A-Za-z0-9_-][A-Za-z0-9._-]{0,63}$ ]]; then
   echo "launch.sh: --run_id=$run_id: give 1-64 characters of A-Z a-z 0-9 . _ -" >&2; exit 2
 fi
+if [[ -z "$actors" ]]; then
+  echo "launch.sh: --actors=N is required (0 to 64; see --help)" >&2; exit 2
+fi
 if [[ ! "$actors" =~ ^[0-9]+$ ]] || ((actors > 64)); then
   echo "launch.sh: --actors=$actors: give a number of actors from 0 to 64" >&2; exit 2
 fi
