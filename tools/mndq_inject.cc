@@ -160,7 +160,10 @@ class Injector {
       }
       case Topic::kConfig: {
         proto::RunConfig c = config_;
-        c.set_map_text(std::string(1 << 22, '.'));  // 4 Mi cells on one row, no robot
+        // 64 Ki cells on one row (16 times kMaxMapCells), no robot. Small enough to cross
+        // quickly: the actor keeps only the newest configuration sample, so a slow one would
+        // be overwritten by the next length lie before the actor looks.
+        c.set_map_text(std::string(1 << 16, '.'));
         return c.SerializeAsString();
       }
       case Topic::kStats: {

@@ -70,17 +70,28 @@ for line in "${plan[@]}"; do
     kind=${kr%%:*}; reasons=${kr#*:}
     declare -A before=()
     for r in ${reasons//,/ }; do before[$r]=$(count "$where" "$r"); done
-    $bin/mndq_inject --run_id="$run" --topic="$topic" --kind="$kind" --seconds=0.5 --wait_s=5 \
-      >> "$tmp/inject.log" 2>&1 || fail "mndq_inject --topic=$topic --kind=$kind"
-    for r in ${reasons//,/ }; do
-      after=0
-      for ((i = 0; i < 25; i++)); do  # the counts arrive with the next stats (200 ms)
-        after=$(count "$where" "$r")
-        ((after > before[$r])) && break
-        sleep 0.2
+    # On tables, config and stats a reader keeps only the newest sample per sender (KEEP_LAST
+    # 1, and the injector sends under the learner's key): a message replaced before the
+    # receiver takes it is never seen, by design. So a reason that did not rise after one
+    # injection gets up to two more; it must rise in one of them.
+    for ((attempt = 1; attempt <= 3; attempt++)); do
+      $bin/mndq_inject --run_id="$run" --topic="$topic" --kind="$kind" --seconds=0.5 --wait_s=5 \
+        >> "$tmp/inject.log" 2>&1 || fail "mndq_inject --topic=$topic --kind=$kind"
+      missing=()
+      for r in ${reasons//,/ }; do
+        after=0
+        for ((i = 0; i < 25; i++)); do  # the counts arrive with the next stats (200 ms)
+          after=$(count "$where" "$r")
+          ((after > before[$r])) && break
+          sleep 0.2
+        done
+        ((after > before[$r])) || missing+=("'$r' (${before[$r]} -> $after)")
       done
-      ((after > before[$r])) || fail "$topic/$kind: $where's '$r' drops did not rise (${before[$r]} -> $after)"
+      ((${#missing[@]} == 0)) && break
+      echo "$topic/$kind: attempt $attempt: $where's ${missing[*]} drops did not rise"
     done
+    ((${#missing[@]} == 0)) ||
+      fail "$topic/$kind: $where's ${missing[*]} drops did not rise in 3 injections"
     kill -0 "$learner" 2>/dev/null || fail "the learner died under $topic/$kind"
     kill -0 "$actor" 2>/dev/null || fail "the actor died under $topic/$kind"
     unset before
