@@ -76,7 +76,7 @@ def plot_trajectory(run_dir):
     rows = map_rows(config)
     height, width = len(rows), len(rows[0])
     fig, ax = plt.subplots(figsize=(max(5, width * 0.42), max(5, height * 0.42)))
-    draw_trajectory(ax, config, steps, legend=True)
+    place_labels(draw_trajectory(ax, config, steps, legend=True))
     save(fig, run_dir, "trajectory")
 
 
@@ -112,22 +112,33 @@ def draw_trajectory(ax, config, steps, legend, title=None):
     catches = [i for i, s in enumerate(steps) if "caught" in s["event"]]
     keys = sorted(set([i for i, s in enumerate(steps) if "target:" in s["event"]] + catches[:3]
                       + [len(steps) - 1]))
+    # Key-step labels are placed once the figure's layout is final (place_labels), clear of
+    # each other, of the markers and as far as they can of the paths.
+    labels = []
+    marks = [(rx[i], ry[i]) for i in keys] + [(rx[0], ry[0])]
+    if has_patrol:
+        marks += [(px[i], py[i]) for i in keys]
+    marks += [(x, y) for y, row in enumerate(rows) for x, ch in enumerate(row)
+              if ch == "E" or "a" <= ch <= "z"]
+    marks += [(x, y - 0.72) for y, row in enumerate(rows) for x, ch in enumerate(row)
+              if ch == "E"]  # the word "exit"
+    # Points a label should rather not cover: the paths, and the obstacles (red on dark grey
+    # is hard to read), in quarter cells.
+    lines = [list(zip(rx, ry))] + ([list(zip(px, py))] if has_patrol else [])
+    lines += [[(x + dx, y + dy)] for y, row in enumerate(rows) for x, ch in enumerate(row)
+              if ch == "#" for dx in (-0.25, 0.25) for dy in (-0.25, 0.25)]
     for n, i in enumerate(keys):
         x, y = rx[i], ry[i]
         diamond = [(x + d_max, y), (x, y + d_max), (x - d_max, y), (x, y - d_max)]
         ax.add_patch(Polygon(diamond, closed=True, fill=False, ls=":", lw=1, color="tab:red",
                              alpha=0.45))
         ax.plot(x, y, "o", color="tab:red", ms=7)
-        right = x > 0.6 * width  # labels go toward the middle, clear of the exit and the edge
-        ax.annotate(f"{n + 1}: step {steps[i]['step']}", (x, y), textcoords="offset points",
-                    xytext=(-6, 6) if right else (6, 6), ha="right" if right else "left",
-                    fontsize=7, color="tab:red")
+        labels.append((f"{n + 1}: step {steps[i]['step']}", (x, y), "tab:red"))
         if has_patrol:
             ax.add_patch(Circle((px[i], py[i]), r_o, fill=False, ls=":", lw=1, color="tab:blue",
                                 alpha=0.45))
             ax.plot(px[i], py[i], "o", color="tab:blue", ms=7)
-            ax.annotate(f"{n + 1}", (px[i], py[i]), textcoords="offset points", xytext=(-10, -10),
-                        fontsize=7, color="tab:blue")
+            labels.append((f"{n + 1}", (px[i], py[i]), "tab:blue"))
     last = steps[-1]["event"]
     outcome = "success" if "success" in last else ("timeout" if "timeout" in last else last)
     collisions = sum(("bump" in s["event"]) + ("caught" in s["event"]) for s in steps)
@@ -148,8 +159,9 @@ def draw_trajectory(ax, config, steps, legend, title=None):
     ax.grid(True, lw=0.3, color="0.85")
     ax.set_xlabel("x (column)")
     ax.set_ylabel("y (row)")
+    pending = (ax, labels, marks, lines)
     if not legend:
-        return
+        return pending
     from matplotlib.lines import Line2D
     handles = [
         Line2D([], [], color="tab:red", lw=2, label="robot path"),
@@ -166,6 +178,57 @@ def draw_trajectory(ax, config, steps, legend, title=None):
         handles = [h for h in handles if "patrolman" not in h.get_label()]
     ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1), fontsize=8,
               title="key steps: targets, first 3 catches, end", title_fontsize=8)
+    return pending
+
+
+# Where a label may go around its point: offset in points, alignment; nearest first.
+LABEL_SPOTS = [((dx * r, dy * r), ha, va)
+               for r in (1, 2, 3.2)
+               for (dx, dy), ha, va in (((5, 5), "left", "bottom"), ((-5, 5), "right", "bottom"),
+                                        ((5, -5), "left", "top"), ((-5, -5), "right", "top"),
+                                        ((0, 7), "center", "bottom"), ((0, -7), "center", "top"),
+                                        ((7, 0), "left", "center"), ((-7, 0), "right", "center"))]
+
+
+def place_labels(pending):
+    """Puts draw_trajectory's labels where they overlap nothing, call after the final layout.
+
+    Each label takes, of LABEL_SPOTS, the one that costs least: overlapping a label placed
+    before it or leaving the axes costs most, then covering a marker, then each point of a
+    path (cells and half cells) or an obstacle under it; a farther spot costs a little more
+    than a nearer one."""
+    ax, labels, marks, lines = pending  # lines: paths, and one-point "lines" of obstacles
+    renderer = ax.figure.canvas.get_renderer()
+    frame = ax.get_window_extent(renderer)
+    to_px = ax.transData.transform
+    mark_px = to_px(marks) if marks else []
+    path_px = []
+    for line in lines:
+        for (x0, y0), (x1, y1) in zip(line, line[1:] + line[-1:]):
+            path_px += [(x0, y0), ((x0 + x1) / 2, (y0 + y1) / 2)]
+    path_px = to_px(path_px) if path_px else []
+    placed = []
+    for text, (x, y), colour in labels:
+        best = None
+        for rank, (offset, ha, va) in enumerate(LABEL_SPOTS):
+            label = ax.annotate(text, (x, y), textcoords="offset points", xytext=offset, ha=ha,
+                                va=va, fontsize=7, color=colour)
+            box = label.get_window_extent(renderer)
+            inside = (box.x0 >= frame.x0 and box.x1 <= frame.x1 and box.y0 >= frame.y0
+                      and box.y1 <= frame.y1)
+            pad = box.padded(2)
+            cost = (1000 * sum(pad.overlaps(b) for b in placed) + 1000 * (not inside)
+                    + 100 * sum(pad.padded(3).contains(*p) for p in mark_px)
+                    + 10 * sum(pad.contains(*p) for p in path_px) + rank)
+            if best is None or cost < best[0]:
+                if best is not None:
+                    best[1].remove()
+                best = (cost, label, box)
+            else:
+                label.remove()
+            if cost == rank:
+                break
+        placed.append(best[2])
 
 
 def moving_average(values, n=20):
@@ -303,15 +366,18 @@ def plot_experiment(out_dir, smooth=10):
         size = max(3.2, len(rows_) * 0.2)
         fig, axes = plt.subplots(lines, columns, figsize=(columns * size, lines * (size + 0.4)),
                                  squeeze=False)
+        pending = []
         for n, algo in enumerate(algos):
             config, steps = read_trajectory(os.path.join(seed1, map_name, algo))
-            draw_trajectory(axes[n // columns][n % columns], config, steps, legend=False,
-                            title=algo)
+            pending.append(draw_trajectory(axes[n // columns][n % columns], config, steps,
+                                           legend=False, title=algo))
         for n in range(len(algos), lines * columns):
             axes[n // columns][n % columns].axis("off")
         fig.suptitle(f"Greedy trajectories after training, seed 1, {map_name} (Fig. 16): robot "
                      f"red, patrolman blue dashed", fontsize=10)
-        fig.tight_layout()
+        fig.tight_layout(h_pad=2)  # the titles of a row clear of the axis labels above
+        for p in pending:
+            place_labels(p)
         save(fig, plots, f"trajectories_{map_name}")
 
 
