@@ -14,6 +14,9 @@ mndq_cc_test(NAME mndq_train_test SRCS tools/mndq_train_test.cc DEPS mndq_common
 add_dependencies(mndq_train_test mndq_train)
 mndq_cc_test(NAME mndq_experiment_test SRCS tools/mndq_experiment_test.cc DEPS mndq_common absl::strings)
 add_dependencies(mndq_experiment_test mndq_experiment)
+# tools/plot.py's key-step labels overlap neither each other nor the axes' edge.
+add_test(NAME plot_labels_test COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/plot_labels_test.py)
+set_tests_properties(plot_labels_test PROPERTIES ENVIRONMENT PYTHONDONTWRITEBYTECODE=1)
 
 mndq_cc_test(NAME transport_test SRCS common/transport_test.cc DEPS mndq_transport)
 mndq_cc_test(NAME learner_test SRCS learner/learner_test.cc
