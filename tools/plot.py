@@ -19,6 +19,7 @@ folder's trajectory and risk plots (Fig. 11, 12, 14; Fig. 8c).
 """
 import csv
 import json
+import math
 import os
 import sys
 
@@ -283,9 +284,22 @@ def plot_risk(run_dir):
     coords = list(range(-d, d + 1))
     # One square per offset (the states are discrete), contour lines over them.
     mesh = ax.pcolormesh(coords, coords, grid, shading="nearest", cmap="viridis")
-    if max(cells.values()) > min(cells.values()):
-        lines = ax.contour(coords, coords, grid, levels=6, colors="k", linewidths=0.6)
-        ax.clabel(lines, fontsize=6, fmt="%.2g")
+    low, high = min(cells.values()), max(cells.values())
+    if high > low:
+        ax.contour(coords, coords, grid, levels=6, colors="k", linewidths=0.6)
+    # Each square's value written in it, in units that give the largest two digits (contour
+    # labels pile up where the values change over one cell, next to the robot); up to 15 × 15
+    # squares, beyond that the colour bar alone.
+    biggest = max(abs(low), abs(high))
+    unit = 10.0 ** (math.floor(math.log10(biggest)) - 1) if biggest > 0 else 1.0
+    in_squares = d <= 7
+    if in_squares:
+        for (dx, dy), v in cells.items():
+            if (dx, dy) == (0, 0):
+                continue
+            dark = high > low and (v - low) / (high - low) < 0.5
+            ax.text(dx, dy, "0" if v == 0 else f"{v / unit:.0f}", ha="center", va="center",
+                    fontsize=6.5, color="white" if dark else "black")
     fig.colorbar(mesh, ax=ax, label="max_a Q_e(S_e, a)")
     ax.plot(0, 0, "o", color="tab:red", ms=9, label="robot (offset 0, 0)")
     ax.set_xlim(-d - 0.5, d + 0.5)
@@ -296,7 +310,9 @@ def plot_risk(run_dir):
     ax.legend(loc="upper right", fontsize=8)
     ax.set_title(f"risk table of {config.get('algo', '?')} on "
                  f"{os.path.basename(config.get('map_path', '?'))}\n"
-                 f"max_a Q_e by the patrolman's offset, |Δx| + |Δy| ≤ {d}", fontsize=9)
+                 f"max_a Q_e by the patrolman's offset, |Δx| + |Δy| ≤ {d}"
+                 + (f"\nin the squares: max_a Q_e / {unit:.0e} (-0: nonzero, below half of that)"
+                    if in_squares else ""), fontsize=9)
     save(fig, run_dir, "risk")
 
 
