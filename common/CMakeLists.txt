@@ -22,7 +22,7 @@ mndq_cc_library(NAME mndq_run_files
 mndq_cc_library(NAME mndq_transport
   SRCS inproc_transport.cc dds_transport.cc
   DEPS mndq_envelope_idl CycloneDDS::ddsc absl::status absl::statusor absl::strings
-       absl::synchronization absl::time)
+       absl::time)
 target_compile_definitions(mndq_transport PRIVATE MNDQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The algorithm flags of mndq_train and mndq_learner.
