@@ -190,15 +190,15 @@ std::string TrajectoryCsv(const std::vector<TrajectoryStep>& steps, const GridMa
   return out;
 }
 
-std::string RiskCsv(const AgentTables& tables, const RiskStates& risk_states) {
+std::string RiskCsv(const AgentTables* tables, const RiskStates& risk_states) {
+  if (tables == nullptr || !tables->layout.risk) return "";
   std::string out = "dx,dy,state,max_q\n";
-  if (!tables.layout.risk) return out;
   const int d = risk_states.sensing_range();
   for (int dy = -d; dy <= d; ++dy) {
     for (int dx = -d; dx <= d; ++dx) {
       const int state = risk_states.Encode(dx, dy);
       if (state == 0 || (dx == 0 && dy == 0)) continue;
-      absl::StrAppend(&out, dx, ",", dy, ",", state, ",", tables.risk.Max(state, 0), "\n");
+      absl::StrAppend(&out, dx, ",", dy, ",", state, ",", tables->risk.Max(state, 0), "\n");
     }
   }
   return out;

@@ -62,8 +62,8 @@ std::string TrajectoryCsv(const std::vector<TrajectoryStep>& steps, const GridMa
 
 // risk.csv: dx,dy,state,max_q — max_a Q_e(S_e, a) for every offset (Δx, Δy) of the
 // patrolman from the robot within the sensing range (|Δx| + |Δy| <= d_max, not both 0): the
-// paper's Fig. 8c. Empty (the header only) for tables without a risk table.
-std::string RiskCsv(const AgentTables& tables, const RiskStates& risk_states);
+// paper's Fig. 8c. Empty (no file to write) without tables (DDPG) or without a risk table.
+std::string RiskCsv(const AgentTables* tables, const RiskStates& risk_states);
 
 }  // namespace mndq
 

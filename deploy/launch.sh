@@ -10,7 +10,8 @@
 # folder's name; the learner needs no other flag). The learner's run folder is runs/X/ (its
 # --out); logs go to runs/X/logs/, pids to
 # runs/X/pids (MNDQ_RUNS_DIR replaces runs/). --follow shows the live monitor until the run ends, then the learner's summary.
-# ACTOR_FLAGS (environment) adds flags to every actor, e.g. ACTOR_FLAGS="--batch_size=512".
+# ACTOR_FLAGS (environment) adds flags to every actor, e.g. ACTOR_FLAGS="--batch_size=512"; a
+# --dds_domain among the learner flags goes to the actors and the monitor as well.
 # --secure turns DDS Security on (README "Security"): deploy/security/make_certs.sh makes the CAs,
 # identities and permissions in MNDQ_SECURITY_DIR (runs/security/; reused when there) and each
 # process gets CYCLONEDDS_URI pointing at its role's configuration there (learner.xml,
@@ -93,6 +94,9 @@ if [[ -z "$resume" ]] && [[ -e $dir/episodes.csv || -e $dir/stats.csv || -e $dir
 fi
 mkdir -p "$dir/logs"
 : > "$dir/pids"
+# The learner's --dds_domain goes to the actors and the monitor too (ACTOR_FLAGS comes after it).
+domain_flag=()
+for f in "${learner_flags[@]}"; do [[ $f == --dds_domain=* ]] && domain_flag=("$f"); done
 
 # Each process in its own session: a Ctrl-C in this terminal does not reach it; stop.sh does.
 if [[ -n "$resume" ]]; then
@@ -113,7 +117,7 @@ for ((i = 0; i < actors; i++)); do
   uri_actor=()
   [[ -n $sec ]] && uri_actor=(env "CYCLONEDDS_URI=file://$sec/actor-$i.xml")
   # shellcheck disable=SC2086
-  setsid "${uri_actor[@]}" "$bin/mndq_actor" --run_id="$run_id" --actor_id="$i" ${ACTOR_FLAGS:-} \
+  setsid "${uri_actor[@]}" "$bin/mndq_actor" --run_id="$run_id" --actor_id="$i" "${domain_flag[@]}" ${ACTOR_FLAGS:-} \
     >> "$dir/logs/actor_$i.log" 2>&1 < /dev/null &
   echo "actor_$i $!" >> "$dir/pids"
 done
@@ -131,10 +135,13 @@ while read -r name pid; do
 done < "$dir/pids"
 
 echo "run $run_id: learner and $actors actor(s) started; logs in $dir/logs/, pids in $dir/pids"
-echo "  watch:  ${sec:+CYCLONEDDS_URI=file://$sec/monitor.xml }$bin/mndq_monitor --run_id=$run_id"
-echo "  stop:   deploy/stop.sh $run_id"
+# The commands to watch and stop this run, as given: its DDS domain, its runs folder.
+runs_env=""
+[[ $runs != runs ]] && runs_env="MNDQ_RUNS_DIR=$runs "
+echo "  watch:  ${sec:+CYCLONEDDS_URI=file://$sec/monitor.xml }$bin/mndq_monitor --run_id=$run_id${domain_flag:+ ${domain_flag[0]}}"
+echo "  stop:   ${runs_env}deploy/stop.sh $run_id"
 if ((follow)); then
-  "${uri_monitor[@]}" "$bin/mndq_monitor" --run_id="$run_id" --timeout_s=30 || true
+  "${uri_monitor[@]}" "$bin/mndq_monitor" --run_id="$run_id" "${domain_flag[@]}" --timeout_s=30 || true
   learner_pid=$(awk '$1=="learner"{print $2}' "$dir/pids")
   while kill -0 "$learner_pid" 2>/dev/null; do sleep 0.2; done
   grep -v '^[IWEF][0-9]' "$dir/logs/learner.log" || true

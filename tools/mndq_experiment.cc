@@ -170,9 +170,9 @@ void WriteRunFolder(const std::string& dir, const LoadedMap& m, const Job& job,
   Check(csv.Close());
   Check(WriteJson(dir + "/eval.json", ToProto(r.eval)));
   Check(WriteTextFile(dir + "/trajectory.csv", TrajectoryCsv(trajectory, m.map)));
-  if (trainer.tables() != nullptr) {
-    Check(WriteTextFile(dir + "/risk.csv",
-                        RiskCsv(*trainer.tables(), trainer.setup().risk_states())));
+  if (const std::string risk = RiskCsv(trainer.tables(), trainer.setup().risk_states());
+      !risk.empty()) {
+    Check(WriteTextFile(dir + "/risk.csv", risk));
   }
 }
 
@@ -196,7 +196,9 @@ std::string SceneName(const std::string& map) {  // "scene2_20x20" → "Scene 2 
 int Main(int argc, char** argv) {
   ParseFlagsOrExit(argc, argv,
                    "the paper's experiments: learning curves, Table 2, trajectories.\n"
-                   "  mndq_experiment --suite=all --seeds=10 --episodes=300 --plot");
+                   "  mndq_experiment --suite=all --seeds=10 --episodes=300 --plot\n"
+                   "Every algorithm flag of mndq_train applies to all runs, but --map, --algo and "
+                   "--seed (listed below with them) are refused: the suite picks them.");
   RequireFlag(FLAGS_suite == "ablation" || FLAGS_suite == "scene1" || FLAGS_suite == "scene2" ||
                   FLAGS_suite == "table2" || FLAGS_suite == "all",
               "suite", FLAGS_suite, "must be ablation, scene1, scene2, table2 or all");
@@ -253,6 +255,14 @@ int Main(int argc, char** argv) {
                    [&](const Job& a, const Job& b) { return cost(a) > cost(b); });
 
   std::error_code ec;
+  // A folder that holds files already (an earlier experiment's, most likely) is refused: its
+  // seed1/ folders and plots would mix with this run's, and nothing here deletes results.
+  if (std::filesystem::is_directory(FLAGS_out, ec) &&
+      !std::filesystem::is_empty(FLAGS_out, ec)) {
+    ExitBadInput(absl::InvalidArgumentError(absl::StrCat(
+        "--out=", FLAGS_out, ": the folder holds files already (an earlier experiment?); give "
+        "a new or empty folder, or remove it")));
+  }
   std::filesystem::create_directories(FLAGS_out, ec);
   if (ec) {
     ExitBadInput(absl::InvalidArgumentError(

@@ -34,7 +34,9 @@ DEFINE_string(out, "", "run folder (default runs/<timestamp>)");
 DEFINE_int32(actors, 0, "0: direct, no transport; N: a learner and N actor threads");
 DEFINE_string(transport, "inproc", "with --actors: inproc or dds (Cyclone DDS on loopback)");
 DEFINE_bool(lockstep, false, "with --actors=1: exchange after every step (reproduces --actors=0)");
-DEFINE_bool(plot, false, "render trajectory.png and curves.png (tools/plot.py, matplotlib)");
+DEFINE_bool(plot, false,
+            "render trajectory.png, curves.png and, with Q_e, risk.png (tools/plot.py, "
+            "matplotlib)");
 DEFINE_int32(dds_domain, 0, "DDS domain id, 0 to 232 (--transport=dds)");
 
 namespace mndq {
@@ -97,10 +99,6 @@ struct TrainResult {
   std::string risk_csv;  // empty for an algorithm without a risk table
 };
 
-std::string RiskCsvOf(const AgentTables* tables, const RunSetup& setup) {
-  return tables != nullptr && tables->layout.risk ? RiskCsv(*tables, setup.risk_states()) : "";
-}
-
 TrainResult TrainDirect(const proto::RunConfig& config) {
   absl::StatusOr<GridMap> map = ParseMap(config.map_text(), config.map_path());
   Check(map.status());
@@ -116,7 +114,7 @@ TrainResult TrainDirect(const proto::RunConfig& config) {
   r.steps = (*trainer)->env_steps();
   r.updates = (*trainer)->UpdatesSummary();
   r.eval = (*trainer)->Evaluate(config.eval_episodes(), &r.trajectory);
-  r.risk_csv = RiskCsvOf((*trainer)->tables(), (*trainer)->setup());
+  r.risk_csv = RiskCsv((*trainer)->tables(), (*trainer)->setup().risk_states());
   return r;
 }
 
@@ -186,7 +184,7 @@ TrainResult TrainDistributed(const proto::RunConfig& config, const std::atomic<b
       last.lost_total());
   r.eval = (*learner)->setup().Evaluate((*learner)->tables(), config.seed(),
                                         config.eval_episodes(), &r.trajectory);
-  r.risk_csv = RiskCsvOf(&(*learner)->tables(), (*learner)->setup());
+  r.risk_csv = RiskCsv(&(*learner)->tables(), (*learner)->setup().risk_states());
   return r;
 }
 

@@ -127,6 +127,11 @@ TEST_F(MndqExperimentTest, Table2HasEveryMapAndAlgorithm) {
   EXPECT_THAT(*output_, testing::HasSubstr("| Scene 2 (10×10) |"));  // printed too
 }
 
+// risk.csv is written for the variants with Q_e only (DESIGN §7), as mndq_train does.
+bool HasRiskTable(const std::string& algo) {
+  return algo == "mndq" || algo == "exp1" || algo == "qlearning_mne";
+}
+
 TEST_F(MndqExperimentTest, ASeedOneRunFolderPerMapAndAlgorithm) {
   for (const std::string& map : kMaps) {
     for (const std::string& algo : kCompared) {
@@ -134,11 +139,13 @@ TEST_F(MndqExperimentTest, ASeedOneRunFolderPerMapAndAlgorithm) {
       for (const char* file : {"config.json", "episodes.csv", "eval.json", "trajectory.csv"}) {
         EXPECT_TRUE(std::filesystem::exists(dir + "/" + file)) << dir << "/" << file;
       }
-      EXPECT_EQ(std::filesystem::exists(dir + "/risk.csv"), algo != "ddpg") << dir;
+      EXPECT_EQ(std::filesystem::exists(dir + "/risk.csv"), HasRiskTable(algo)) << dir;
     }
   }
   for (const std::string& algo : kAblation) {
-    EXPECT_TRUE(std::filesystem::exists(*out_ + "/seed1/scene2_10x10/" + algo + "/trajectory.csv"));
+    const std::string dir = *out_ + "/seed1/scene2_10x10/" + algo;
+    EXPECT_TRUE(std::filesystem::exists(dir + "/trajectory.csv"));
+    EXPECT_EQ(std::filesystem::exists(dir + "/risk.csv"), HasRiskTable(algo)) << dir;
   }
 }
 
@@ -168,6 +175,14 @@ TEST_F(MndqExperimentTest, ASuccessImpliesEveryTargetCollected) {
     }
   }
   EXPECT_GT(successes, 0);  // the check above ran on something
+}
+
+// An earlier experiment's folder is refused, not mixed into (its seed1/ and plots/ would stay).
+TEST_F(MndqExperimentTest, AFolderWithAnExperimentInItIsRefused) {
+  const mndq::CommandResult r = RunExperiment(kSmall + "--seeds=1 --out=" + *out_);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_THAT(r.output, testing::HasSubstr("--out=" + *out_ + ": the folder holds files already"));
+  EXPECT_TRUE(std::filesystem::exists(*out_ + "/seed1/scene2_10x10/mndq/trajectory.csv"));
 }
 
 TEST_F(MndqExperimentTest, OneSeedHasZeroStdAndTheSameRunsWhateverTheJobs) {
