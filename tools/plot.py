@@ -243,31 +243,56 @@ def moving_average(values, n=20):
     return out
 
 
+def log_bins(values, count=150):
+    """Means of values over episode ranges of logarithmically growing length: (centres, means)."""
+    edges = sorted({int(round(len(values) ** (k / count))) for k in range(count + 1)} | {0})
+    centres, means = [], []
+    for a, b in zip(edges, edges[1:]):
+        if b > a:
+            centres.append(((a + 1) * b) ** 0.5)
+            means.append(sum(values[a:b]) / (b - a))
+    return centres, means
+
+
 def plot_curves(run_dir):
     rows = read_csv(os.path.join(run_dir, "episodes.csv"))
     if not rows:
         fail(f"{run_dir}/episodes.csv: no episodes")
     episodes = list(range(1, len(rows) + 1))
+    # A long (distributed) run, beyond 5000 episodes: means over logarithmic bins on a
+    # logarithmic episode axis (the learning happens in the first thousands, and a per-episode
+    # line would be a grey wall), the reward on a symmetric log scale as in the experiments.
+    long_run = len(rows) > 5000
     fig, axes = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
     for ax, key, label in ((axes[0], "reward", "reward"), (axes[1], "steps", "steps")):
         values = [float(r[key]) for r in rows]
-        ax.plot(episodes, values, color="0.75", lw=0.8, label="per episode")
-        average = moving_average(values)
-        ax.plot(episodes, average, color="tab:red", lw=2, label="moving average (20)")
-        # The first episodes (a random walk) would flatten the rest: show from the average's
-        # range, and say so.
-        low, high = min(average[10:] or average), max(average[10:] or average)
-        pad = 0.15 * (high - low or 1)
-        ax.set_ylim(low - pad, high + pad)
-        ax.text(0.01, 0.02, "axis fitted to episodes 11 on", transform=ax.transAxes,
-                ha="left", fontsize=7, color="0.4")
+        if long_run:
+            centres, means = log_bins(values)
+            ax.plot(centres, means, color="tab:red", lw=2, marker=".", ms=3,
+                    label="mean over logarithmic bins")
+            ax.set_xscale("log")
+            if key == "reward":
+                ax.set_yscale("symlog", linthresh=10)
+                label = "reward (symlog: linear within ±10)"
+        else:
+            ax.plot(episodes, values, color="0.75", lw=0.8, label="per episode")
+            average = moving_average(values)
+            ax.plot(episodes, average, color="tab:red", lw=2, label="moving average (20)")
+            # The first episodes (a random walk) would flatten the rest: show from the
+            # average's range, and say so.
+            low, high = min(average[10:] or average), max(average[10:] or average)
+            pad = 0.15 * (high - low or 1)
+            ax.set_ylim(low - pad, high + pad)
+            ax.text(0.01, 0.02, "axis fitted to episodes 11 on", transform=ax.transAxes,
+                    ha="left", fontsize=7, color="0.4")
         ax.set_ylabel(label)
         ax.grid(True, lw=0.3)
         ax.legend(fontsize=8, loc="upper right" if key == "steps" else "lower right")
-    axes[1].set_xlabel("training episode")
+    axes[1].set_xlabel("training episode" + (" (logarithmic)" if long_run else ""))
     config = read_config(run_dir)
     axes[0].set_title(f"{config.get('algo', '?')} on "
-                      f"{os.path.basename(config.get('map_path', '?'))}", fontsize=10)
+                      f"{os.path.basename(config.get('map_path', '?'))}, {len(rows)} episodes",
+                      fontsize=10)
     save(fig, run_dir, "curves")
 
 
@@ -300,7 +325,6 @@ def plot_risk(run_dir):
             dark = high > low and (v - low) / (high - low) < 0.5
             ax.text(dx, dy, "0" if v == 0 else f"{v / unit:.0f}", ha="center", va="center",
                     fontsize=6.5, color="white" if dark else "black")
-    fig.colorbar(mesh, ax=ax, label="max_a Q_e(S_e, a)")
     ax.plot(0, 0, "o", color="tab:red", ms=9, label="robot (offset 0, 0)")
     ax.set_xlim(-d - 0.5, d + 0.5)
     ax.set_ylim(d + 0.5, -d - 0.5)  # +Δy down the map, as in the map file
@@ -310,9 +334,10 @@ def plot_risk(run_dir):
     ax.legend(loc="upper right", fontsize=8)
     ax.set_title(f"risk table of {config.get('algo', '?')} on "
                  f"{os.path.basename(config.get('map_path', '?'))}\n"
-                 f"max_a Q_e by the patrolman's offset, |Δx| + |Δy| ≤ {d}"
-                 + (f"\nin the squares: max_a Q_e / {unit:.0e} (-0: nonzero, below half of that)"
-                    if in_squares else ""), fontsize=9)
+                 f"max_a Q_e by the patrolman's offset, |Δx| + |Δy| ≤ {d}", fontsize=9)
+    fig.colorbar(mesh, ax=ax, label="max_a Q_e(S_e, a)" + (
+        f"; in the squares in units of {unit:.0e}\n(-0: not 0, but below half a unit)"
+        if in_squares else ""))
     save(fig, run_dir, "risk")
 
 

@@ -3,11 +3,14 @@
 
 Draws the fixture's trajectories and a crowded one made here (every key step within two cells
 of the others, on a map whose middle is obstacles) the way plot.py does, then checks the
-window extents of every key-step label."""
+window extents of every key-step label. Also: the curves of a long (distributed) run are drawn
+as logarithmic bins."""
 import itertools
 import json
 import os
+import shutil
 import sys
+import tempfile
 import unittest
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -85,6 +88,29 @@ class PlotLabelsTest(unittest.TestCase):
         steps = crowded_steps()
         # 4 targets, 3 catches and the end: 8 robot labels and 8 patrolman labels in 5×5 cells.
         self.check("crowded", *self.draw([("crowded", config, steps)] * 2, 2))
+
+
+class LongRunCurvesTest(unittest.TestCase):
+    def test_bins_cover_every_episode_once(self):
+        values = list(range(1, 6001))
+        centres, means = plot.log_bins(values)
+        self.assertGreater(len(means), 50)
+        self.assertEqual(centres, sorted(centres))
+        self.assertLess(means[0], 2)  # the first episodes alone
+        self.assertGreater(means[-1], 5000)  # the last bin: late episodes only
+
+    def test_a_long_run_renders(self):
+        run = tempfile.mkdtemp()
+        try:
+            shutil.copy(os.path.join(FIXTURE, "mndq", "config.json"), run)
+            with open(os.path.join(run, "episodes.csv"), "w") as f:
+                f.write("episode,reward,steps,collisions,targets,success\n")
+                for e in range(1, 8001):
+                    f.write(f"{e},{-1000 if e < 50 else 4},{400 if e < 50 else 33},0,3,1\n")
+            plot.plot_curves(run)
+            self.assertGreater(os.path.getsize(os.path.join(run, "curves.png")), 1000)
+        finally:
+            shutil.rmtree(run)
 
 
 if __name__ == "__main__":
