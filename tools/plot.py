@@ -9,8 +9,10 @@
 trajectory: the map from RUN_DIR/config.json (obstacles, targets, exit), the robot's path
 (red) and the patrolman's (blue) from trajectory.csv, and at each key step (a target
 collected, a catch, the end) both positions with the robot's sensing range (d_max, Manhattan:
-a diamond) and the patrolman's observation radius (r_o: a circle).
-curves: reward and steps per training episode, with a moving average over 20 episodes.
+a diamond) and the patrolman's observation radius (r_o: a circle); the key-step labels go
+where they overlap no other label (place_labels).
+curves: reward and steps per training episode, with a moving average over 20 episodes; beyond
+5000 episodes (a distributed run), means over logarithmic bins on a logarithmic episode axis.
 risk: the contour of max_a Q_e over the patrolman's offset from the robot (the paper's Fig. 8c).
 experiment: from mndq_experiment's curves.csv, one figure per suite and map with the mean
 reward and steps per episode over the seeds and a ±1 std band per algorithm (Fig. 10, 13, 15);
