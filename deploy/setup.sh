@@ -7,6 +7,15 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
+build=1
+for arg in "$@"; do
+  case "$arg" in
+    --no-build) build=0 ;;
+    -h | --help) sed -n '2,6p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *) echo "setup.sh: unknown argument $arg (try --help)" >&2; exit 2 ;;
+  esac
+done
+
 packages=(
   cmake ninja-build g++ pkg-config
   cyclonedds-dev cyclonedds-tools libddsc0debian
@@ -36,7 +45,7 @@ else
   echo "setup: all ${#packages[@]} packages already installed"
 fi
 
-if [[ "${1:-}" == "--no-build" ]]; then exit 0; fi
+if ((!build)); then exit 0; fi
 
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build build
