@@ -204,6 +204,7 @@ absl::Status Actor::Flush(const std::atomic<bool>& stop) {
     while (seq_ >= acked_seq_ + options_.max_in_flight && !stop.load() && !done_) {
       tables_reader_->Wait(kPoll);
       PollTables();
+      PollConfig();  // configurations are checked (and bad ones counted) while it waits too
       if (absl::Status s = WaitForLearner(stop); !s.ok()) return s;
     }
     counters_.flow_wait_time += absl::Now() - start;
