@@ -49,20 +49,44 @@ find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
+include(GNUInstallDirs)
 enable_testing()
 include(GoogleTest)
+
+# Every target of the project compiles with -Wall -Wextra; MNDQ_WERROR (on by default, and in
+# every build deploy/test.sh makes) turns warnings into errors. Generated code (protobuf, idlc)
+# is left alone: its targets do not use these helpers.
+option(MNDQ_WERROR "treat warnings as errors in the project's own targets" ON)
+set(MNDQ_WARNINGS -Wall -Wextra)
+if(MNDQ_WERROR)
+  list(APPEND MNDQ_WARNINGS -Werror)
+endif()
 
 # mndq_cc_library(NAME n SRCS ... DEPS ...): one component, headers found from the top.
 function(mndq_cc_library)
   cmake_parse_arguments(ARG "" "NAME" "SRCS;DEPS" ${ARGN})
   add_library(${ARG_NAME} STATIC ${ARG_SRCS})
   target_include_directories(${ARG_NAME} PUBLIC ${PROJECT_SOURCE_DIR})
-  target_compile_options(${ARG_NAME} PRIVATE -Wall -Wextra)
+  target_compile_options(${ARG_NAME} PRIVATE ${MNDQ_WARNINGS})
   target_link_libraries(${ARG_NAME} PUBLIC ${ARG_DEPS})
+endfunction()
+
+# mndq_cc_binary(NAME n SRCS ... DEPS ... [INSTALL]): one program in bin/; INSTALL ones are
+# installed (cmake --install, the .deb) beside the data they find in ../share/mndq.
+function(mndq_cc_binary)
+  cmake_parse_arguments(ARG "INSTALL" "NAME" "SRCS;DEPS" ${ARGN})
+  add_executable(${ARG_NAME} ${ARG_SRCS})
+  target_compile_options(${ARG_NAME} PRIVATE ${MNDQ_WARNINGS})
+  target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS})
+  if(ARG_INSTALL)
+    install(TARGETS ${ARG_NAME} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  endif()
 endfunction()
 
 # mndq_cc_test(NAME n SRCS ... DEPS ... [LABELS ...] [SERIAL]): one gtest binary, tests
 # discovered; SERIAL ones run alone (statistical tests whose threads must not compete).
+# Tests (never installed binaries) know the source and build trees: MNDQ_SOURCE_DIR and
+# MNDQ_BINARY_DIR.
 function(mndq_cc_test)
   cmake_parse_arguments(ARG "SERIAL" "NAME" "SRCS;DEPS;LABELS" ${ARGN})
   set(properties RUN_SERIAL FALSE)
@@ -73,13 +97,32 @@ function(mndq_cc_test)
     list(APPEND properties LABELS "${ARG_LABELS}")
   endif()
   add_executable(${ARG_NAME} ${ARG_SRCS})
-  target_compile_options(${ARG_NAME} PRIVATE -Wall -Wextra)
+  target_compile_options(${ARG_NAME} PRIVATE ${MNDQ_WARNINGS})
   target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main GTest::gmock)
   target_compile_definitions(${ARG_NAME} PRIVATE
     MNDQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}" MNDQ_BINARY_DIR="${CMAKE_BINARY_DIR}")
   gtest_discover_tests(${ARG_NAME} DISCOVERY_TIMEOUT 60
     PROPERTIES ${properties})
 endfunction()
+
+# The data an installed binary finds at <its folder>/../share/mndq (common/util/data_files.h):
+# the Cyclone DDS configurations, the maps and tools/plot.py. The build tree gets the same
+# layout as links into the source tree, so build/bin/* and an installed bin/* look alike.
+set(MNDQ_DATA_DIR ${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_DATADIR}/mndq)
+file(MAKE_DIRECTORY ${MNDQ_DATA_DIR})
+foreach(pair
+    "deploy/cyclonedds.xml;cyclonedds.xml" "deploy/cyclonedds-secure.xml;cyclonedds-secure.xml"
+    "deploy/cyclonedds-hosts.xml.template;cyclonedds-hosts.xml.template"
+    "deploy/maps;maps" "tools/plot.py;plot.py")
+  list(GET pair 0 from)
+  list(GET pair 1 to)
+  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${from} ${MNDQ_DATA_DIR}/${to} SYMBOLIC)
+endforeach()
+install(FILES deploy/cyclonedds.xml deploy/cyclonedds-secure.xml
+              deploy/cyclonedds-hosts.xml.template
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/mndq)
+install(PROGRAMS tools/plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/mndq)
+install(DIRECTORY deploy/maps DESTINATION ${CMAKE_INSTALL_DATADIR}/mndq)
 
 add_subdirectory(proto)
 add_subdirectory(common)
@@ -90,3 +133,9 @@ add_subdirectory(tests)
 if(MNDQ_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()
+
+# The layering of common/ (common/CMakeLists.txt), checked on every build: an #include that
+# breaks it fails the build, naming the file and line.
+add_custom_target(check_layering ALL
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/check_layering.py ${PROJECT_SOURCE_DIR}
+  COMMENT "Checking the layering of common/ (tools/check_layering.py)" VERBATIM)

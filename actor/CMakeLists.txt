@@ -1,6 +1,8 @@
+# An environment actor (DESIGN.md §8): acts in the grid world with the newest table snapshot
+# and publishes its transitions. May use every folder of common/.
 mndq_cc_library(NAME mndq_actor_lib
   SRCS actor.cc
-  DEPS mndq_common mndq_transport glog::glog absl::time)
+  DEPS mndq_wire mndq_run mndq_transport glog::glog absl::time)
 
-add_executable(mndq_actor main.cc)
-target_link_libraries(mndq_actor PRIVATE mndq_actor_lib mndq_cli mndq_transport gflags glog::glog)
+mndq_cc_binary(NAME mndq_actor INSTALL SRCS main.cc
+  DEPS mndq_actor_lib mndq_cli gflags glog::glog)

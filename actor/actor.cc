@@ -6,7 +6,7 @@
 #include <random>
 
 #include "absl/strings/str_cat.h"
-#include "common/wire.h"
+#include "common/wire/wire.h"
 #include "glog/logging.h"
 
 namespace mndq {

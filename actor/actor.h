@@ -13,9 +13,9 @@
 
 #include "absl/status/statusor.h"
 #include "absl/time/time.h"
-#include "common/agent_tables.h"
-#include "common/run_setup.h"
-#include "common/transport.h"
+#include "common/agent/agent_tables.h"
+#include "common/run/run_setup.h"
+#include "common/transport/transport.h"
 #include "proto/mndq.pb.h"
 
 namespace mndq {

@@ -1,10 +1,11 @@
 // mndq_actor: one environment actor of a distributed run (README "Distributed runs").
 #include "absl/strings/str_cat.h"
 #include "actor/actor.h"
-#include "common/cli.h"
-#include "common/dds_transport.h"
-#include "common/signals.h"
-#include "common/wire.h"
+#include "common/cli/cli.h"
+#include "common/transport/run_address.h"
+#include "common/transport/dds_transport.h"
+#include "common/util/signals.h"
+#include "common/wire/wire.h"
 #include "gflags/gflags.h"
 #include "glog/logging.h"
 

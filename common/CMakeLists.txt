@@ -1,37 +1,18 @@
-# The algorithm with no transport (DESIGN.md §9).
-mndq_cc_library(NAME mndq_common
-  SRCS
-    agent_tables.cc ddpg.cc ddpg_trainer.cc dyna_learner.cc episode.cc episodic_trainer.cc
-    events.cc grid_world.cc map.cc mlp.cc model.cc mne.cc params.cc policy.cc rewards.cc
-    risk_state.cc run_setup.cc wire.cc terrain.cc trainer.cc variant.cc
-  DEPS
-    mndq_proto absl::status absl::statusor absl::strings absl::str_format absl::function_ref
-    glog::glog Eigen3::Eigen)
-
-# Flag parsing shared by the binaries.
-mndq_cc_library(NAME mndq_cli
-  SRCS cli.cc signals.cc
-  DEPS absl::status absl::strings gflags)
-
-# The files a run writes (config.json, episodes.csv, eval.json, trajectory.csv).
-mndq_cc_library(NAME mndq_run_files
-  SRCS run_files.cc
-  DEPS mndq_common mndq_proto absl::strings absl::str_format)
-
-# Transports: the interface, in-process, and Cyclone DDS.
-mndq_cc_library(NAME mndq_transport
-  SRCS inproc_transport.cc dds_transport.cc
-  DEPS mndq_envelope_idl CycloneDDS::ddsc absl::status absl::statusor absl::strings
-       absl::time)
-target_compile_definitions(mndq_transport PRIVATE MNDQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-
-# The algorithm flags of mndq_train and mndq_learner.
-mndq_cc_library(NAME mndq_run_flags
-  SRCS run_flags.cc
-  DEPS mndq_common mndq_run_files mndq_cli gflags)
-
-# Runs tools/plot.py.
-mndq_cc_library(NAME mndq_plot
-  SRCS plot.cc
-  DEPS absl::status absl::strings)
-target_compile_definitions(mndq_plot PRIVATE MNDQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The library code every binary is built from, one folder and one CMake target per concern
+# (docs/design.md "Layout"). Dependencies point one way; tools/check_layering.py fails the
+# build when an #include breaks it:
+#
+#   util ← env ← agent ─┐
+#              ← ddpg ──┴ run ← cli
+#   util ← transport ─────────┴ wire (run + transport)
+#
+# The algorithm (util, env, agent, ddpg) includes no transport, wire, run, cli, learner or
+# actor code.
+add_subdirectory(util)
+add_subdirectory(env)
+add_subdirectory(agent)
+add_subdirectory(ddpg)
+add_subdirectory(run)
+add_subdirectory(transport)
+add_subdirectory(wire)
+add_subdirectory(cli)

@@ -1,7 +1,9 @@
+# The central learner (DESIGN.md §8): ingest and validation of transitions, direct updates,
+# the Dyna model and planning, table broadcasts, stats and checkpoints. May use every folder
+# of common/.
 mndq_cc_library(NAME mndq_learner_lib
   SRCS learner.cc checkpoint.cc
-  DEPS mndq_common mndq_run_files mndq_transport glog::glog absl::time)
+  DEPS mndq_wire mndq_run mndq_transport glog::glog absl::time)
 
-add_executable(mndq_learner main.cc)
-target_link_libraries(mndq_learner PRIVATE
-  mndq_learner_lib mndq_run_flags mndq_run_files mndq_cli mndq_transport gflags glog::glog)
+mndq_cc_binary(NAME mndq_learner INSTALL SRCS main.cc
+  DEPS mndq_learner_lib mndq_cli gflags glog::glog)

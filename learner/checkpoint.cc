@@ -8,9 +8,10 @@
 #include <filesystem>
 
 #include "absl/strings/str_cat.h"
-#include "common/map.h"
-#include "common/run_files.h"
-#include "common/wire.h"
+#include "common/env/map.h"
+#include "common/run/run_files.h"
+#include "common/util/files.h"
+#include "common/wire/wire.h"
 
 namespace mndq {
 namespace {
@@ -28,49 +29,7 @@ uint64_t GetLe(absl::string_view in, size_t at, int bytes) {
   return v;
 }
 
-absl::Status Errno(const std::string& what) {
-  return absl::InternalError(absl::StrCat(what, ": ", std::strerror(errno)));
-}
-
 }  // namespace
-
-absl::Status WriteFileAtomically(const std::string& path, absl::string_view contents) {
-  const std::filesystem::path target(path);
-  const std::filesystem::path dir = target.has_parent_path() ? target.parent_path() : ".";
-  const std::string tmp = (dir / (target.filename().string() + ".tmp")).string();
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) return Errno(tmp);
-  size_t done = 0;
-  while (done < contents.size()) {
-    const ssize_t n = ::write(fd, contents.data() + done, contents.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const absl::Status s = Errno(tmp);
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      return s;
-    }
-    done += static_cast<size_t>(n);
-  }
-  if (::fsync(fd) != 0) {
-    const absl::Status s = Errno(tmp + " (fsync)");
-    ::close(fd);
-    ::unlink(tmp.c_str());
-    return s;
-  }
-  ::close(fd);
-  if (::rename(tmp.c_str(), path.c_str()) != 0) {
-    const absl::Status s = Errno(path + " (rename)");
-    ::unlink(tmp.c_str());
-    return s;
-  }
-  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dfd < 0) return Errno(dir.string());
-  const int rc = ::fsync(dfd);
-  ::close(dfd);
-  if (rc != 0) return Errno(dir.string() + " (fsync)");
-  return absl::OkStatus();
-}
 
 std::string EncodeCheckpointFile(const proto::Checkpoint& checkpoint) {
   const std::string payload = checkpoint.SerializeAsString();

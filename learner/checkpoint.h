@@ -18,8 +18,6 @@ namespace mndq {
 inline constexpr uint32_t kCheckpointFormat = 1;
 inline constexpr char kCheckpointFile[] = "checkpoint.pb";
 
-absl::Status WriteFileAtomically(const std::string& path, absl::string_view contents);
-
 std::string EncodeCheckpointFile(const proto::Checkpoint& checkpoint);
 // Refuses, saying which, a file that is not a checkpoint, is truncated, fails its checksum,
 // or has another format or schema version.

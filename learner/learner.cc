@@ -4,7 +4,9 @@
 #include <bit>
 
 #include "absl/strings/str_cat.h"
-#include "common/wire.h"
+#include "common/run/proto_convert.h"
+#include "common/util/files.h"
+#include "common/wire/wire.h"
 #include "learner/checkpoint.h"
 #include "glog/logging.h"
 

@@ -17,9 +17,9 @@
 
 #include "absl/status/statusor.h"
 #include "absl/time/time.h"
-#include "common/dyna_learner.h"
-#include "common/run_setup.h"
-#include "common/transport.h"
+#include "common/agent/dyna_learner.h"
+#include "common/run/run_setup.h"
+#include "common/transport/transport.h"
 #include "proto/mndq.pb.h"
 
 namespace mndq {

@@ -4,16 +4,19 @@
 #include <filesystem>
 #include <optional>
 
+#include "common/run/proto_convert.h"
+#include "common/util/files.h"
 #include "google/protobuf/util/json_util.h"
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "common/cli.h"
-#include "common/dds_transport.h"
-#include "common/run_files.h"
-#include "common/run_flags.h"
-#include "common/signals.h"
-#include "common/wire.h"
+#include "common/cli/cli.h"
+#include "common/transport/run_address.h"
+#include "common/transport/dds_transport.h"
+#include "common/run/run_files.h"
+#include "common/cli/run_flags.h"
+#include "common/util/signals.h"
+#include "common/wire/wire.h"
 #include "gflags/gflags.h"
 #include "glog/logging.h"
 #include "learner/checkpoint.h"

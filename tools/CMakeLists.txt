@@ -1,26 +1,20 @@
-add_executable(mndq_train mndq_train.cc)
-target_link_libraries(mndq_train PRIVATE
-  mndq_common mndq_run_files mndq_run_flags mndq_cli mndq_transport mndq_learner_lib
-  mndq_actor_lib mndq_plot gflags glog::glog)
+# The user's programs besides the learner and the actor: training in one process, the paper's
+# experiments, evaluation, the live monitor, the hostile-input injector and the benchmarks.
+mndq_cc_binary(NAME mndq_train INSTALL SRCS mndq_train.cc
+  DEPS mndq_cli mndq_run mndq_transport mndq_learner_lib mndq_actor_lib gflags glog::glog)
 
-add_executable(mndq_experiment mndq_experiment.cc)
-target_compile_options(mndq_experiment PRIVATE -Wall -Wextra)
-target_link_libraries(mndq_experiment PRIVATE
-  mndq_common mndq_run_files mndq_run_flags mndq_cli mndq_plot gflags glog::glog)
+mndq_cc_binary(NAME mndq_experiment INSTALL SRCS mndq_experiment.cc
+  DEPS mndq_cli mndq_run gflags glog::glog)
 
-add_executable(mndq_bench mndq_bench.cc)
-target_compile_definitions(mndq_bench PRIVATE MNDQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(mndq_bench PRIVATE
-  mndq_common mndq_run_files mndq_learner_lib mndq_transport benchmark::benchmark glog::glog)
+mndq_cc_binary(NAME mndq_monitor INSTALL SRCS mndq_monitor.cc
+  DEPS mndq_cli mndq_wire mndq_transport gflags glog::glog)
 
-add_executable(mndq_monitor mndq_monitor.cc)
-target_link_libraries(mndq_monitor PRIVATE
-  mndq_common mndq_run_files mndq_cli mndq_transport gflags glog::glog)
+mndq_cc_binary(NAME mndq_eval INSTALL SRCS mndq_eval.cc
+  DEPS mndq_learner_lib mndq_cli mndq_run gflags glog::glog)
 
-add_executable(mndq_eval mndq_eval.cc)
-target_link_libraries(mndq_eval PRIVATE
-  mndq_learner_lib mndq_common mndq_run_files mndq_cli mndq_plot gflags glog::glog)
+mndq_cc_binary(NAME mndq_inject INSTALL SRCS mndq_inject.cc
+  DEPS mndq_cli mndq_wire mndq_transport gflags glog::glog)
 
-add_executable(mndq_inject mndq_inject.cc)
-target_link_libraries(mndq_inject PRIVATE
-  mndq_common mndq_cli mndq_transport gflags glog::glog)
+# Benchmarks read the bundled maps through the data folder, as installed binaries do.
+mndq_cc_binary(NAME mndq_bench SRCS mndq_bench.cc
+  DEPS mndq_run mndq_learner_lib mndq_transport benchmark::benchmark glog::glog)

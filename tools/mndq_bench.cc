@@ -2,27 +2,32 @@
 #include <memory>
 
 #include "benchmark/benchmark.h"
-#include "common/dyna_learner.h"
-#include "common/episode.h"
-#include "common/grid_world.h"
-#include "common/map.h"
-#include "common/mne.h"
-#include "common/trainer.h"
-#include "common/inproc_transport.h"
-#include "common/run_files.h"
-#include "common/wire.h"
+#include "common/agent/dyna_learner.h"
+#include "common/agent/episode.h"
+#include "common/env/grid_world.h"
+#include "common/env/map.h"
+#include "common/agent/mne.h"
+#include "common/run/tabular_trainer.h"
+#include "common/transport/inproc_transport.h"
+#include "common/run/run_files.h"
+#include "common/util/data_files.h"
+#include "common/util/files.h"
+#include "common/wire/wire.h"
 #include "glog/logging.h"
 #include "learner/learner.h"
-
-#ifndef MNDQ_SOURCE_DIR
-#error "MNDQ_SOURCE_DIR must be defined"
-#endif
 
 namespace mndq {
 namespace {
 
+// A bundled map, from the data folder beside the binary (common/util/data_files.h).
+std::string MapPath(const char* name) {
+  absl::StatusOr<std::filesystem::path> path = FindDataFile(std::string("maps/") + name);
+  CHECK(path.ok()) << path.status();
+  return path->string();
+}
+
 GridMap LoadOrDie(const char* name) {
-  absl::StatusOr<GridMap> map = LoadMapFile(std::string(MNDQ_SOURCE_DIR "/deploy/maps/") + name);
+  absl::StatusOr<GridMap> map = LoadMapFile(MapPath(name));
   CHECK(map.ok()) << map.status();
   return *map;
 }
@@ -108,7 +113,7 @@ BENCHMARK(BM_Mne2x2Solve);
 void BM_Train300Episodes(benchmark::State& state) {
   const GridMap map = LoadOrDie("scene2_20x20.txt");
   for (auto _ : state) {
-    auto trainer = Trainer::Create(map, Params{}, "mndq", 1);
+    auto trainer = TabularTrainer::Create(map, Params{}, "mndq", 1);
     CHECK(trainer.ok());
     for (int e = 0; e < 300; ++e) (*trainer)->TrainEpisode();
     benchmark::DoNotOptimize((*trainer)->env_steps());
@@ -119,7 +124,7 @@ BENCHMARK(BM_Train300Episodes)->Unit(benchmark::kMillisecond);
 // The learner alone: batches of 256 real transitions from memory (recorded from training
 // episodes, encoded as on the wire), each decoded, checked and applied with n_p planning steps.
 void BM_LearnerIngest(benchmark::State& state) {
-  const std::string path = MNDQ_SOURCE_DIR "/deploy/maps/scene2_20x20.txt";
+  const std::string path = MapPath("scene2_20x20.txt");
   const std::string text = *ReadFile(path);
   const GridMap map = LoadOrDie("scene2_20x20.txt");
   Params params;
@@ -128,7 +133,7 @@ void BM_LearnerIngest(benchmark::State& state) {
       MakeRunConfig("mndq", 1, 0, 0, path, text, ResolveParams(params, map));
   auto setup = *RunSetup::FromConfig(config);
   // Record transitions from a warm-up training run.
-  auto trainer = *Trainer::Create(map, params, "mndq", 1);
+  auto trainer = *TabularTrainer::Create(map, params, "mndq", 1);
   for (int e = 0; e < 30; ++e) trainer->TrainEpisode();
   std::vector<Transition> recorded;
   GridWorld env(setup->terrain(), setup->params(), Rng(2, 0, Stream::kEnvironment));

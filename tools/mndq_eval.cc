@@ -3,11 +3,13 @@
 #include <filesystem>
 
 #include "absl/strings/str_cat.h"
-#include "common/cli.h"
-#include "common/plot.h"
-#include "common/run_files.h"
-#include "common/run_setup.h"
-#include "common/wire.h"
+#include "common/cli/cli.h"
+#include "common/run/plot.h"
+#include "common/run/proto_convert.h"
+#include "common/run/run_files.h"
+#include "common/run/run_setup.h"
+#include "common/util/files.h"
+#include "common/wire/wire.h"
 #include "gflags/gflags.h"
 #include "glog/logging.h"
 #include "learner/checkpoint.h"

@@ -30,12 +30,14 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
-#include "common/cli.h"
-#include "common/episodic_trainer.h"
-#include "common/plot.h"
-#include "common/run_files.h"
-#include "common/run_flags.h"
-#include "common/signals.h"
+#include "common/cli/cli.h"
+#include "common/run/proto_convert.h"
+#include "common/run/trainer.h"
+#include "common/run/plot.h"
+#include "common/run/run_files.h"
+#include "common/cli/run_flags.h"
+#include "common/util/files.h"
+#include "common/util/signals.h"
 #include "gflags/gflags.h"
 
 DEFINE_string(suite, "all", "ablation, scene1, scene2, table2 or all");
@@ -158,7 +160,7 @@ struct LoadedMap {
 
 // A seed-1 run's folder, readable by tools/plot.py.
 void WriteRunFolder(const std::string& dir, const LoadedMap& m, const Job& job,
-                    const EpisodicTrainer& trainer, const JobResult& r,
+                    const Trainer& trainer, const JobResult& r,
                     const std::vector<TrajectoryStep>& trajectory) {
   std::filesystem::create_directories(dir);
   Check(WriteJson(dir + "/config.json",
@@ -288,7 +290,7 @@ int Main(int argc, char** argv) {
       const Job& job = jobs[i];
       const LoadedMap& m = maps.at(job.map);
       const auto t0 = std::chrono::steady_clock::now();
-      absl::StatusOr<std::unique_ptr<EpisodicTrainer>> trainer =
+      absl::StatusOr<std::unique_ptr<Trainer>> trainer =
           MakeTrainer(m.map, params, job.algo, job.seed);
       Check(trainer.status());
       JobResult& r = results[i];

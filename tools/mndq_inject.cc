@@ -12,13 +12,14 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
-#include "common/cli.h"
-#include "common/dds_transport.h"
-#include "common/episode.h"
-#include "common/random.h"
-#include "common/run_setup.h"
-#include "common/signals.h"
-#include "common/wire.h"
+#include "common/cli/cli.h"
+#include "common/transport/run_address.h"
+#include "common/transport/dds_transport.h"
+#include "common/agent/episode.h"
+#include "common/util/random.h"
+#include "common/run/run_setup.h"
+#include "common/util/signals.h"
+#include "common/wire/wire.h"
 #include "gflags/gflags.h"
 #include "glog/logging.h"
 
@@ -56,7 +57,7 @@ std::string LengthLie() { return std::string("\x22\xff\xff\xff\xff\x0f\x01\x02",
 struct Message {
   std::string payload;
   uint64_t seq = 0;
-  std::string run_id;  // empty: the run's
+  std::string run_id{};  // empty: the run's
 };
 
 class Injector {
@@ -71,16 +72,16 @@ class Injector {
 
   // The i-th message (from 0) of `kind`.
   Message Make(const std::string& kind, uint64_t i) {
-    if (kind == "random" || kind == "flood") return {RandomBytes()};
+    if (kind == "random" || kind == "flood") return {.payload = RandomBytes()};
     if (kind == "truncated") {
       const std::string whole = Valid();
-      return {whole.substr(0, 1 + bytes_() % (whole.size() - 1))};
+      return {.payload = whole.substr(0, 1 + bytes_() % (whole.size() - 1))};
     }
-    if (kind == "huge") return {i % 10 == 9 ? Huge() : LengthLie()};
-    if (kind == "nan") return {NonFinite(i)};
-    if (kind == "dims") return {Dims(i)};
-    if (kind == "run_id") return {Valid(), 0, config_run_id_ + "-not-this-run"};
-    if (kind == "schema") return {Schema()};
+    if (kind == "huge") return {.payload = i % 10 == 9 ? Huge() : LengthLie()};
+    if (kind == "nan") return {.payload = NonFinite(i)};
+    if (kind == "dims") return {.payload = Dims(i)};
+    if (kind == "run_id") return {.payload = Valid(), .run_id = config_run_id_ + "-not-this-run"};
+    if (kind == "schema") return {.payload = Schema()};
     CHECK_EQ(kind, "replay");
     return Replay(i);
   }
@@ -291,22 +292,22 @@ class Injector {
     const uint64_t seq = seqs[step];
     switch (topic_) {
       case Topic::kTransitions:
-        return {Batch().SerializeAsString(), seq};
+        return {.payload = Batch().SerializeAsString(), .seq = seq};
       case Topic::kTables: {
         // Version 1 again (stale) and versions far beyond what any learner reaches.
         const uint64_t version = step == 4 ? std::numeric_limits<uint64_t>::max() : 1;
         proto::TableSnapshot s = Snapshot(version);
         s.set_done(true);  // taken, it would stop every actor
-        return {s.SerializeAsString(), seq};
+        return {.payload = s.SerializeAsString(), .seq = seq};
       }
       case Topic::kConfig: {
         // Another run's configuration (another seed), and the run's own again.
         proto::RunConfig c = config_;
         if (step % 2 == 0) c.set_seed(c.seed() + 1 + round);
-        return {c.SerializeAsString(), seq};
+        return {.payload = c.SerializeAsString(), .seq = seq};
       }
       case Topic::kStats:
-        return {Stats().SerializeAsString(), seq};
+        return {.payload = Stats().SerializeAsString(), .seq = seq};
     }
     return {};
   }

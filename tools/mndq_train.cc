@@ -17,14 +17,17 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "actor/actor.h"
-#include "common/cli.h"
-#include "common/dds_transport.h"
-#include "common/inproc_transport.h"
-#include "common/run_files.h"
-#include "common/plot.h"
-#include "common/run_flags.h"
-#include "common/signals.h"
-#include "common/episodic_trainer.h"
+#include "common/cli/cli.h"
+#include "common/run/proto_convert.h"
+#include "common/transport/run_address.h"
+#include "common/transport/dds_transport.h"
+#include "common/transport/inproc_transport.h"
+#include "common/run/run_files.h"
+#include "common/run/plot.h"
+#include "common/cli/run_flags.h"
+#include "common/util/files.h"
+#include "common/util/signals.h"
+#include "common/run/trainer.h"
 #include "gflags/gflags.h"
 #include "glog/logging.h"
 #include "learner/learner.h"
@@ -102,7 +105,7 @@ struct TrainResult {
 TrainResult TrainDirect(const proto::RunConfig& config) {
   absl::StatusOr<GridMap> map = ParseMap(config.map_text(), config.map_path());
   Check(map.status());
-  absl::StatusOr<std::unique_ptr<EpisodicTrainer>> trainer =
+  absl::StatusOr<std::unique_ptr<Trainer>> trainer =
       MakeTrainer(*map, FromProto(config.params()), config.algo(), config.seed());
   Check(trainer.status());
   TrainResult r;

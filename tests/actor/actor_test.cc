@@ -5,9 +5,9 @@
 #include <cmath>
 #include <thread>
 
-#include "common/inproc_transport.h"
-#include "common/run_files.h"
-#include "common/wire.h"
+#include "common/transport/inproc_transport.h"
+#include "common/run/run_files.h"
+#include "common/wire/wire.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "tests/common/test_config.h"

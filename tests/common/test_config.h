@@ -4,7 +4,8 @@
 
 #include <string>
 
-#include "common/run_files.h"
+#include "common/run/run_files.h"
+#include "common/util/files.h"
 #include "gtest/gtest.h"
 
 namespace mndq {

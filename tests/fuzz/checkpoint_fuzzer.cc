@@ -9,7 +9,8 @@
 #include <string>
 
 #include "absl/strings/string_view.h"
-#include "common/inproc_transport.h"
+#include "common/transport/inproc_transport.h"
+#include "common/util/files.h"
 #include "glog/logging.h"
 #include "learner/checkpoint.h"
 #include "learner/learner.h"

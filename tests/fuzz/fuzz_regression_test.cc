@@ -4,8 +4,9 @@
 // normal build and, under ASan+UBSan, in build-asan/ (deploy/test.sh).
 #include <string>
 
-#include "common/run_setup.h"
-#include "common/wire.h"
+#include "common/run/run_setup.h"
+#include "common/util/files.h"
+#include "common/wire/wire.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 

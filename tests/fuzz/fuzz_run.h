@@ -6,9 +6,10 @@
 
 #include <string>
 
-#include "common/map.h"
-#include "common/params.h"
-#include "common/run_files.h"
+#include "common/env/map.h"
+#include "common/env/params.h"
+#include "common/run/run_files.h"
+#include "common/util/files.h"
 #include "glog/logging.h"
 #include "google/protobuf/stubs/logging.h"
 #include "proto/mndq.pb.h"

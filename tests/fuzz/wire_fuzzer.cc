@@ -10,10 +10,10 @@
 #include <memory>
 #include <string>
 
-#include "common/agent_tables.h"
-#include "common/inproc_transport.h"
-#include "common/run_setup.h"
-#include "common/wire.h"
+#include "common/agent/agent_tables.h"
+#include "common/transport/inproc_transport.h"
+#include "common/run/run_setup.h"
+#include "common/wire/wire.h"
 #include "glog/logging.h"
 #include "learner/learner.h"
 #include "tests/fuzz/fuzz_run.h"

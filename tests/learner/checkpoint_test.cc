@@ -1,5 +1,6 @@
 // Checkpoints: a bit-identical round trip, every kind of damage refused, and a resumed learner
 // that goes on from where the run was.
+#include "common/util/files.h"
 #include "learner/checkpoint.h"
 
 #include <unistd.h>
@@ -8,8 +9,8 @@
 #include <thread>
 
 #include "actor/actor.h"
-#include "common/inproc_transport.h"
-#include "common/run_files.h"
+#include "common/transport/inproc_transport.h"
+#include "common/run/run_files.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "learner/learner.h"

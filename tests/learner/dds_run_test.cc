@@ -7,9 +7,10 @@
 
 #include "absl/strings/str_cat.h"
 #include "actor/actor.h"
-#include "common/dds_transport.h"
-#include "common/run_files.h"
-#include "common/wire.h"
+#include "common/transport/dds_transport.h"
+#include "common/run/run_files.h"
+#include "common/util/files.h"
+#include "common/wire/wire.h"
 #include "gtest/gtest.h"
 #include "learner/learner.h"
 

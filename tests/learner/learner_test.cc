@@ -1,15 +1,16 @@
 // The learner over the in-process transport: lock-step equivalence with the direct trainer,
 // and every kind of bad batch dropped and counted.
+#include "common/util/files.h"
 #include "learner/learner.h"
 
 #include <cmath>
 #include <thread>
 
 #include "actor/actor.h"
-#include "common/inproc_transport.h"
-#include "common/run_files.h"
-#include "common/trainer.h"
-#include "common/wire.h"
+#include "common/transport/inproc_transport.h"
+#include "common/run/run_files.h"
+#include "common/run/tabular_trainer.h"
+#include "common/wire/wire.h"
 #include "gtest/gtest.h"
 
 namespace mndq {
@@ -27,7 +28,7 @@ proto::RunConfig Config(const char* map_name, int episodes, uint64_t seed) {
 TEST(LearnerTest, LockstepWithOneActorReproducesTheDirectRun) {
   const proto::RunConfig config = Config("scene2_10x10.txt", 60, 5);
   absl::StatusOr<GridMap> map = ParseMap(config.map_text(), config.map_path());
-  auto trainer = Trainer::Create(*map, Params{}, "mndq", 5);
+  auto trainer = TabularTrainer::Create(*map, Params{}, "mndq", 5);
   ASSERT_TRUE(trainer.ok());
   std::vector<EpisodeSummary> direct;
   for (int e = 0; e < 60; ++e) direct.push_back((*trainer)->TrainEpisode());

@@ -4,8 +4,9 @@
 
 #include <filesystem>
 
-#include "common/inproc_transport.h"
-#include "common/run_files.h"
+#include "common/transport/inproc_transport.h"
+#include "common/run/run_files.h"
+#include "common/util/files.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "learner/checkpoint.h"

@@ -1,0 +1,88 @@
+#include "common/agent/dyna_learner.h"
+
+#include <bit>
+
+#include "common/agent/rewards.h"
+
+namespace mndq {
+
+DynaLearner::DynaLearner(const Variant& variant, const Params& params,
+                         const RiskStates& risk_states, const TableLayout& layout,
+                         Rng planning_rng)
+    : variant_(variant),
+      params_(params),
+      risk_states_(risk_states),
+      policy_(variant, params, risk_states),
+      planning_steps_(variant.planning ? params.planning_steps : 0),
+      tables_(layout),
+      model_(layout),
+      rng_(planning_rng) {}
+
+void DynaLearner::Learn(const Transition& real) {
+  Update(real);
+  if (planning_steps_ == 0) return;
+  model_.Insert(real);
+  for (int n = 0; n < planning_steps_; ++n) PlanStep();
+}
+
+void DynaLearner::Update(const Transition& t) {
+  const TableLayout& l = tables_.layout;
+  const StepRewards r = RewardsFor(t.events, params_, l.num_targets);
+  const double alpha = params_.alpha, gamma = params_.gamma;
+  const int n = l.num_actions;
+  const int s = l.State(t.cell, t.mask), s_next = l.State(t.next_cell, t.next_mask);
+  if (l.layered) {
+    for (int i = 0; i < l.NumTables(); ++i) {
+      double& q = tables_.main.Row(s, i)[t.action];
+      const double bootstrap =
+          r.LayerTerminal(i) ? 0 : gamma * QTable::MaxOf(tables_.main.Row(s_next, i), n);
+      q += alpha * (r.Layer(i) + bootstrap - q);
+    }
+  } else {
+    double& q = tables_.main.Row(s, 0)[t.action];
+    const double bootstrap =
+        t.events.success ? 0 : gamma * QTable::MaxOf(tables_.main.Row(s_next, 0), n);
+    q += alpha * (r.task + bootstrap - q);
+  }
+  if (l.risk) {
+    double& q = tables_.risk.Row(t.risk, 0)[t.action];
+    const double bootstrap = t.events.success ? 0 : gamma * tables_.risk.Max(t.next_risk, 0);
+    q += alpha * (r.risk + bootstrap - q);
+  }
+}
+
+void DynaLearner::PlanStep() {
+  const TableLayout& l = tables_.layout;
+  const Model::Entry& entry = model_.Sample(rng_);
+  Observation obs;
+  l.Decode(model_.KeyState(entry.key), &obs.cell, &obs.mask);
+  obs.risk = model_.KeyRisk(entry.key);
+  obs.seen = obs.risk != 0;
+  if (obs.seen) obs.offset = risk_states_.Representative(obs.risk);
+  int action;
+  if (std::has_single_bit(entry.actions_seen)) {
+    // One action observed here: whatever the search control picks, the step replays it
+    // (an unobserved pick falls back to an observed one), so skip the choice.
+    action = std::countr_zero(entry.actions_seen);
+  } else if (variant_.policy_search_control) {
+    action = policy_.Act(tables_, obs, entry.layer, params_.epsilon, rng_);
+    if (entry.Find(action) == nullptr) action = entry.RandomObservedAction(rng_);
+  } else {
+    action = entry.RandomObservedAction(rng_);
+  }
+  const Model::Outcome* out = entry.Find(action);
+  Transition t;
+  t.cell = obs.cell;
+  t.mask = obs.mask;
+  t.risk = obs.risk;
+  t.action = action;
+  t.layer = entry.layer;
+  t.events = out->events;
+  t.next_cell = out->next_cell;
+  t.next_mask = out->next_mask;
+  t.next_risk = out->next_risk;
+  Update(t);
+  ++planning_updates_;
+}
+
+}  // namespace mndq

@@ -1,0 +1,71 @@
+// The Dyna model (§3.2, Algorithm 2 line 12; DESIGN.md §5): for every observed
+// (S, S_e, A) the last observed outcome (events, S', S'_e), and for every observed (S, S_e)
+// the layer that was active there.
+//
+// Layout: one compact entry per observed (S, S_e), holding all its actions' outcomes, so a
+// planning step reads one entry (about one cache line); a dense index from (S, S_e) to its
+// entry serves the inserts. No allocation per insert once an (S, S_e) has been seen.
+#ifndef MNDQ_COMMON_AGENT_MODEL_H_
+#define MNDQ_COMMON_AGENT_MODEL_H_
+
+#include <cstdint>
+#include <vector>
+
+#include "common/agent/agent_tables.h"
+#include "common/util/random.h"
+#include "common/agent/transition.h"
+
+namespace mndq {
+
+class Model {
+ public:
+  struct Outcome {
+    StepEvents events;
+    int16_t next_cell = 0;
+    int16_t next_risk = 0;
+    uint32_t next_mask = 0;
+  };
+  struct Entry {
+    int32_t key = 0;             // state · num_risk_states + S_e
+    uint8_t actions_seen = 0;    // bit a: action a observed
+    int8_t layer = 0;            // the layer active when last observed
+    Outcome outcomes[5];
+
+    // Null when the action was never observed here.
+    const Outcome* Find(int action) const {
+      return (actions_seen >> action & 1u) ? &outcomes[action] : nullptr;
+    }
+    // A uniformly random action observed here (there is at least one).
+    int RandomObservedAction(Rng& rng) const;
+  };
+
+  explicit Model(const TableLayout& layout);
+
+  void Insert(const Transition& t);
+  bool empty() const { return entries_.empty(); }
+  size_t observed_states() const { return entries_.size(); }
+
+  // A previously observed (S, S_e), uniformly.
+  const Entry& Sample(Rng& rng) const { return entries_[rng.UniformInt(entries_.size())]; }
+  // The entry of (state, S_e), or null when never observed.
+  const Entry* Find(int state, int risk) const {
+    const int32_t i = index_[static_cast<size_t>(state) * layout_.num_risk_states + risk];
+    return i < 0 ? nullptr : &entries_[i];
+  }
+  // All entries, in insertion order (checkpoints), and putting them back.
+  const std::vector<Entry>& entries() const { return entries_; }
+  // False (the model unchanged) when an entry does not fit the layout.
+  bool Restore(std::vector<Entry> entries);
+
+  int KeyState(int key) const { return key / layout_.num_risk_states; }
+  int KeyRisk(int key) const { return key % layout_.num_risk_states; }
+
+ private:
+  TableLayout layout_;
+  std::vector<int32_t> index_;  // (state, S_e) → entry, −1 when not observed
+  std::vector<Entry> entries_;
+};
+
+}  // namespace mndq
+
+#endif  // MNDQ_COMMON_AGENT_MODEL_H_

@@ -1,0 +1,98 @@
+// Acting: layer choice (eq. 6), ε-greedy, and the MNE policy (Algorithm 1, DESIGN.md §4).
+// The robot never reads the map: it acts on its cell, the targets it has collected, and the
+// patrolman's relative position when its sensor sees it.
+#ifndef MNDQ_COMMON_AGENT_POLICY_H_
+#define MNDQ_COMMON_AGENT_POLICY_H_
+
+#include <cstdint>
+
+#include "common/agent/agent_tables.h"
+#include "common/env/grid_world.h"
+#include "common/agent/mne.h"
+#include "common/env/params.h"
+#include "common/util/random.h"
+#include "common/agent/risk_state.h"
+#include "common/agent/variant.h"
+
+namespace mndq {
+
+struct Observation {
+  int cell = 0;
+  uint32_t mask = 0;
+  int risk = 0;          // S_e; 0 when not seen or the variant has no risk monitoring
+  bool seen = false;
+  Offset offset;         // patrol − robot, when seen
+  bool has_motion = false;
+  Offset motion;         // the patrolman's last observed displacement
+};
+
+// Builds observations from the robot's sensor, remembering the last one for the patrolman's
+// displacement (seen on two steps in a row).
+class Observer {
+ public:
+  Observer(bool risk_enabled, const RiskStates& risk_states, int map_width)
+      : risk_enabled_(risk_enabled), risk_states_(risk_states), width_(map_width) {}
+  void Reset() { prev_seen_ = false; }
+  Observation Observe(const GridWorld& env);
+
+ private:
+  bool risk_enabled_;
+  const RiskStates& risk_states_;
+  int width_;
+  bool prev_seen_ = false;
+  int prev_patrol_x_ = 0;
+  int prev_patrol_y_ = 0;
+};
+
+// The 2×2 game of one decision and the two pure strategies behind its rows.
+struct RiskGame {
+  Payoff2x2 payoff;
+  int avoid_action;    // a_1 = argmax_a Q_m(S, a) + Q_e(S_e, a)
+  int explore_action;  // a_2 = argmax_a Q_m(S, a)
+};
+
+class Policy {
+ public:
+  // `params` resolved; the risk states must outlive the policy.
+  Policy(const Variant& variant, const Params& params, const RiskStates& risk_states);
+
+  // Eq. (6): among the targets not collected, the layer with the largest max_a Q_i(S, a);
+  // the exit layer once all are collected. Flat layouts have one layer, 0.
+  int ChooseLayer(const AgentTables& tables, int cell, uint32_t mask, Rng& rng) const;
+  // True when `layer` is completed by a step with these events (its cell was entered).
+  static bool LayerCompleted(const TableLayout& layout, int layer, const StepEvents& events) {
+    if (!layout.layered) return false;
+    return layer == layout.ExitLayer() ? events.entered_exit : events.entered_target == layer;
+  }
+
+  // The action for one step with exploration rate `epsilon`.
+  int Act(const AgentTables& tables, const Observation& obs, int layer, double epsilon,
+          Rng& rng) const;
+  // The patrolman is seen within r_o: the MNE policy (or exp1's sum) decides.
+  bool ThreatActive(const Observation& obs) const;
+  // Q_m(S, a) + Q_e(S_e, a) for every a: the avoid strategy's values. Q_e alone knows where
+  // the patrolman is but not where the walls are; Q_m knows the walls (README, Design).
+  void AvoidValues(const AgentTables& tables, const Observation& obs, int layer,
+                   double* out) const;
+  // Payoffs r_ij = Q_m(S, a_i) + R̂_e(i, j) + γ max_a Q_e(Ŝ_e(i, j), a) (DESIGN.md §4).
+  // `avoid`: AvoidValues already computed by the caller, or null.
+  RiskGame BuildGame(const AgentTables& tables, const Observation& obs, int layer, Rng& rng,
+                     const double* avoid = nullptr) const;
+
+  const Params& params() const { return params_; }
+
+  static int EpsilonGreedy(const double* row, int n, double epsilon, Rng& rng) {
+    if (epsilon > 0 && rng.Uniform() < epsilon) return static_cast<int>(rng.UniformInt(n));
+    return QTable::ArgMaxOf(row, n, rng);
+  }
+
+ private:
+  Variant variant_;
+  Params params_;
+  const RiskStates& risk_states_;
+  double r_o_squared_;
+};
+
+}  // namespace mndq
+
+#endif  // MNDQ_COMMON_AGENT_POLICY_H_

@@ -1,0 +1,106 @@
+#include "common/cli/cli.h"
+
+#include <cstdio>
+#include <cstdlib>
+#include <vector>
+
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_cat.h"
+#include "gflags/gflags.h"
+
+namespace mndq {
+namespace {
+
+std::string& ProgramName() {
+  static auto* name = new std::string("mndq");
+  return *name;
+}
+
+bool IsBoolFlag(const std::string& name) {
+  google::CommandLineFlagInfo info;
+  return google::GetCommandLineFlagInfo(name.c_str(), &info) && info.type == "bool";
+}
+
+bool FlagExists(const std::string& name) {
+  google::CommandLineFlagInfo info;
+  return google::GetCommandLineFlagInfo(name.c_str(), &info);
+}
+
+}  // namespace
+
+void ExitBadInput(const absl::Status& status) {
+  std::fprintf(stderr, "%s: %s\n", ProgramName().c_str(), std::string(status.message()).c_str());
+  std::exit(kExitBadInput);
+}
+
+void PrintHelp(const std::string& usage) {
+  std::printf("%s: %s\n\nflags:\n", ProgramName().c_str(), usage.c_str());
+  std::vector<google::CommandLineFlagInfo> flags;
+  google::GetAllFlags(&flags);
+  for (const auto& f : flags) {
+    // The project's own flags: defined in its tools/, learner/, actor/ or common/ sources.
+    const bool ours = absl::StrContains(f.filename, "tools/") ||
+                      absl::StrContains(f.filename, "learner/") ||
+                      absl::StrContains(f.filename, "actor/") ||
+                      absl::StrContains(f.filename, "common/");
+    if (!ours) continue;
+    std::string shown = f.default_value;
+    if (f.type == "string") shown = "\"" + shown + "\"";
+    if (f.type == "double") shown = absl::StrFormat("%g", std::stod(f.default_value));
+    std::printf("  --%s (%s, default %s)\n      %s\n", f.name.c_str(), f.type.c_str(),
+                shown.c_str(), f.description.c_str());
+  }
+}
+
+void ParseFlagsOrExit(int argc, char** argv, const std::string& usage) {
+  std::string program = argv[0];
+  if (const size_t slash = program.rfind('/'); slash != std::string::npos) {
+    program = program.substr(slash + 1);
+  }
+  ProgramName() = program;
+  for (int i = 1; i < argc; ++i) {
+    std::string arg = argv[i];
+    if (arg == "--help" || arg == "-help" || arg == "-h" || arg == "--helpshort") {
+      PrintHelp(usage);
+      std::exit(0);
+    }
+    if (arg.size() < 2 || arg[0] != '-') {
+      ExitBadInput(absl::InvalidArgumentError(
+          absl::StrCat("unexpected argument '", arg, "' (flags look like --name=value)")));
+    }
+    std::string body = arg.substr(arg[1] == '-' ? 2 : 1);
+    std::string name = body, value;
+    bool has_value = false;
+    if (const size_t eq = body.find('='); eq != std::string::npos) {
+      name = body.substr(0, eq);
+      value = body.substr(eq + 1);
+      has_value = true;
+    }
+    if (!has_value) {
+      if (IsBoolFlag(name)) {
+        value = "true";
+      } else if (absl::StartsWith(name, "no") && IsBoolFlag(name.substr(2))) {
+        name = name.substr(2);
+        value = "false";
+      } else if (FlagExists(name) && i + 1 < argc) {
+        value = argv[++i];
+      } else if (FlagExists(name)) {
+        ExitBadInput(absl::InvalidArgumentError(absl::StrCat("--", name, " needs a value")));
+      }
+    }
+    if (!FlagExists(name)) {
+      ExitBadInput(absl::InvalidArgumentError(
+          absl::StrCat("unknown flag --", name, " (see --help)")));
+    }
+    if (google::SetCommandLineOption(name.c_str(), value.c_str()).empty()) {
+      google::CommandLineFlagInfo info;
+      google::GetCommandLineFlagInfo(name.c_str(), &info);
+      ExitBadInput(absl::InvalidArgumentError(
+          absl::StrCat("--", name, "=", value, ": not a valid ", info.type)));
+    }
+  }
+}
+
+}  // namespace mndq

@@ -1,0 +1,35 @@
+// What happened in one environment step. Rewards for every table are derived from these
+// events by one function (common/rewards.h), so actors, learner and model never disagree.
+#ifndef MNDQ_COMMON_ENV_EVENTS_H_
+#define MNDQ_COMMON_ENV_EVENTS_H_
+
+#include <cstdint>
+#include <string>
+
+namespace mndq {
+
+// Robot actions (paper §4.1). y grows downward (row index): N is y - 1.
+enum Action : int { kNorth = 0, kSouth = 1, kEast = 2, kWest = 3, kStay = 4 };
+inline constexpr int kActionDx[5] = {0, 0, 1, -1, 0};
+inline constexpr int kActionDy[5] = {-1, 1, 0, 0, 0};
+inline constexpr char kActionNames[5] = {'N', 'S', 'E', 'W', 'O'};
+
+struct StepEvents {
+  bool bump = false;          // move into an obstacle or off the map: the robot stayed
+  bool caught = false;        // robot and patrolman on one cell after the step, or swapped
+  bool collected = false;     // entered_target was not collected before this step
+  bool entered_exit = false;  // the robot moved onto the exit cell
+  bool success = false;       // entered the exit with every target collected: episode ends
+  bool timeout = false;       // max_steps reached without success: episode ends
+  int8_t entered_target = -1;  // index of the target whose cell the robot moved onto, or -1
+
+  int Collisions() const { return int{bump} + int{caught}; }
+  bool Done() const { return success || timeout; }
+};
+
+// "bump+caught+target:a", or "-" when nothing happened. `letters` names the targets.
+std::string DescribeEvents(const StepEvents& events, const char* letters);
+
+}  // namespace mndq
+
+#endif  // MNDQ_COMMON_ENV_EVENTS_H_

@@ -1,0 +1,180 @@
+#include "common/run/run_files.h"
+
+#include <filesystem>
+
+#include "common/run/proto_convert.h"
+#include "common/run/run_setup.h"
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/escaping.h"
+#include "absl/strings/str_format.h"
+#include <algorithm>
+#include "common/util/files.h"
+#include "google/protobuf/util/json_util.h"
+
+namespace mndq {
+
+proto::RunConfig MakeRunConfig(absl::string_view algo, uint64_t seed, int episodes,
+                               int eval_episodes, const std::string& map_path,
+                               const std::string& map_text, const Params& p) {
+  proto::RunConfig c;
+  c.set_schema_version(kRunConfigSchemaVersion);
+  c.set_algo(std::string(algo));
+  c.set_seed(seed);
+  c.set_episodes(episodes);
+  c.set_eval_episodes(eval_episodes);
+  c.set_map_path(map_path);
+  c.set_map_text(map_text);
+  c.set_map_hash(HashHex(map_text));
+  *c.mutable_params() = ToProto(p);
+  return c;
+}
+
+absl::Status WriteJson(const std::string& path, const google::protobuf::Message& message) {
+  google::protobuf::util::JsonPrintOptions options;
+  options.add_whitespace = true;
+  options.always_print_primitive_fields = true;
+  options.preserve_proto_field_names = true;
+  std::string json;
+  if (auto s = google::protobuf::util::MessageToJsonString(message, &json, options); !s.ok()) {
+    return absl::InternalError(absl::StrCat(path, ": ", s.ToString()));
+  }
+  return WriteTextFile(path, json);
+}
+
+absl::Status EpisodesCsv::Open(const std::string& path, bool with_actor) {
+  path_ = path;
+  with_actor_ = with_actor;
+  out_.open(path, std::ios::trunc);
+  if (!out_) return absl::InternalError(absl::StrCat(path, ": cannot write file"));
+  out_ << (with_actor ? "episode,actor," : "episode,") << "reward,steps,collisions,targets,success\n";
+  return absl::OkStatus();
+}
+
+absl::Status EpisodesCsv::Reopen(const std::string& path, bool with_actor, uint64_t keep) {
+  absl::StatusOr<std::string> text = ReadFile(path);
+  if (!text.ok()) return text.status();
+  // The header and `keep` rows: keep + 1 newlines.
+  size_t end = 0;
+  for (uint64_t lines = 0; lines < keep + 1; ++lines) {
+    const size_t nl = text->find('\n', end);
+    if (nl == std::string::npos) {
+      return absl::DataLossError(absl::StrCat(path, ": holds ", lines == 0 ? 0 : lines - 1,
+                                              " episodes, the checkpoint counts ", keep));
+    }
+    end = nl + 1;
+  }
+  path_ = path;
+  with_actor_ = with_actor;
+  if (end != text->size()) {
+    std::error_code ec;
+    std::filesystem::resize_file(path, end, ec);
+    if (ec) return absl::InternalError(absl::StrCat(path, ": ", ec.message()));
+  }
+  out_.open(path, std::ios::app);
+  if (!out_) return absl::InternalError(absl::StrCat(path, ": cannot write file"));
+  return absl::OkStatus();
+}
+
+absl::Status EpisodesCsv::Flush() {
+  out_.flush();
+  if (!out_) return absl::InternalError(absl::StrCat(path_, ": write failed"));
+  return absl::OkStatus();
+}
+
+void EpisodesCsv::Append(uint64_t episode, const EpisodeSummary& s, uint32_t actor) {
+  out_ << episode << ',';
+  if (with_actor_) out_ << actor << ',';
+  out_ << absl::StrFormat("%.17g,%d,%d,%d,%d\n", s.reward, s.steps, s.collisions, s.targets,
+                          s.success ? 1 : 0);
+}
+
+std::string StatsCsv(const std::vector<proto::Stats>& stats) {
+  std::string out =
+      "elapsed_s,table_version,transitions_total,transitions_per_s,planning_updates_per_s,"
+      "episodes_total,mean_reward,mean_steps,mean_collisions,success_rate,actors_alive,"
+      "dropped_total,lost_total\n";
+  for (const proto::Stats& s : stats) {
+    absl::StrAppendFormat(&out, "%.3f,%d,%d,%.1f,%.1f,%d,%.4f,%.2f,%.4f,%.4f,%d,%d,%d\n",
+                          s.elapsed_s(), s.table_version(), s.transitions_total(),
+                          s.transitions_per_s(), s.planning_updates_per_s(), s.episodes_total(),
+                          s.mean_reward(), s.mean_steps(), s.mean_collisions(), s.success_rate(),
+                          s.actors_alive(), s.dropped_total(), s.lost_total());
+  }
+  return out;
+}
+
+std::string StatsJson(const proto::Stats& s) {
+  std::string out = absl::StrFormat(
+      "{\"run_id\": \"%s\", \"elapsed_s\": %.3f, \"table_version\": %d, "
+      "\"transitions_total\": %d, \"transitions_per_s\": %.1f, "
+      "\"planning_updates_per_s\": %.1f, \"episodes_total\": %d, \"actors_alive\": %d, "
+      "\"dropped_total\": %d, \"lost_total\": %d, \"mean_reward\": %.4f, "
+      "\"mean_steps\": %.2f, \"mean_collisions\": %.4f, \"success_rate\": %.4f, "
+      "\"done\": %s, \"dropped\": ",
+      absl::CHexEscape(s.run_id()), s.elapsed_s(), s.table_version(), s.transitions_total(),
+      s.transitions_per_s(), s.planning_updates_per_s(), s.episodes_total(), s.actors_alive(),
+      s.dropped_total(), s.lost_total(), s.mean_reward(), s.mean_steps(), s.mean_collisions(),
+      s.success_rate(), s.done() ? "true" : "false");
+  // Drop counts by reason, sorted: {"decode": 3, …}.
+  auto append_counts = [&out](const google::protobuf::Map<std::string, uint64_t>& counts) {
+    std::vector<std::pair<std::string, uint64_t>> sorted(counts.begin(), counts.end());
+    std::sort(sorted.begin(), sorted.end());
+    out += "{";
+    for (size_t i = 0; i < sorted.size(); ++i) {
+      absl::StrAppendFormat(&out, "%s\"%s\": %d", i ? ", " : "", absl::CHexEscape(sorted[i].first),
+                            sorted[i].second);
+    }
+    out += "}";
+  };
+  append_counts(s.dropped());
+  out += ", \"actors\": [";
+  for (int i = 0; i < s.actors_size(); ++i) {
+    const proto::ActorStats& a = s.actors(i);
+    absl::StrAppendFormat(&out,
+                          "%s{\"actor_id\": %d, \"alive\": %s, \"last_seen_s\": %.2f, "
+                          "\"policy_lag\": %d, \"transitions\": %d, \"lost\": %d, "
+                          "\"episodes\": %d, \"processes\": %d, \"blocked_s\": %.3f, "
+                          "\"dropped\": ",
+                          i ? ", " : "", a.actor_id(), a.alive() ? "true" : "false",
+                          a.last_seen_s(), a.policy_lag(), a.transitions(), a.lost(),
+                          a.episodes(), a.processes(), a.blocked_s());
+    append_counts(a.dropped());
+    out += "}";
+  }
+  out += "]}";
+  return out;
+}
+
+absl::Status EpisodesCsv::Close() {
+  out_.close();
+  if (!out_) return absl::InternalError(absl::StrCat(path_, ": write failed"));
+  return absl::OkStatus();
+}
+
+std::string TrajectoryCsv(const std::vector<TrajectoryStep>& steps, const GridMap& map) {
+  std::string out = "step,robot_x,robot_y,patrol_x,patrol_y,action,event\n";
+  for (const TrajectoryStep& s : steps) {
+    const std::string action = s.action < 0 ? "-" : std::string(1, kActionNames[s.action]);
+    const std::string event = s.action < 0 ? "start" : DescribeEvents(s.events, map.target_letters.data());
+    absl::StrAppend(&out, s.step, ",", s.robot.x, ",", s.robot.y, ",", s.patrol.x, ",",
+                    s.patrol.y, ",", action, ",", event, "\n");
+  }
+  return out;
+}
+
+std::string RiskCsv(const AgentTables* tables, const RiskStates& risk_states) {
+  if (tables == nullptr || !tables->layout.risk) return "";
+  std::string out = "dx,dy,state,max_q\n";
+  const int d = risk_states.sensing_range();
+  for (int dy = -d; dy <= d; ++dy) {
+    for (int dx = -d; dx <= d; ++dx) {
+      const int state = risk_states.Encode(dx, dy);
+      if (state == 0 || (dx == 0 && dy == 0)) continue;
+      absl::StrAppend(&out, dx, ",", dy, ",", state, ",", tables->risk.Max(state, 0), "\n");
+    }
+  }
+  return out;
+}
+
+}  // namespace mndq

@@ -1,0 +1,62 @@
+// The files a run writes to its folder (README "Run files"): config.json, episodes.csv,
+// eval.json and trajectory.csv. JSON comes from protobuf's printer over proto/mndq.proto.
+#ifndef MNDQ_COMMON_RUN_RUN_FILES_H_
+#define MNDQ_COMMON_RUN_RUN_FILES_H_
+
+#include <cstdint>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/strings/string_view.h"
+#include "common/agent/episode.h"
+#include "common/env/map.h"
+#include "common/env/params.h"
+#include "common/run/tabular_trainer.h"
+#include "proto/mndq.pb.h"
+
+namespace mndq {
+
+inline constexpr uint32_t kRunConfigSchemaVersion = 1;
+
+proto::RunConfig MakeRunConfig(absl::string_view algo, uint64_t seed, int episodes,
+                               int eval_episodes, const std::string& map_path,
+                               const std::string& map_text, const Params& resolved);
+
+absl::Status WriteJson(const std::string& path, const google::protobuf::Message& message);
+
+// episodes.csv: episode,reward,steps,collisions,targets,success — one row per episode; the
+// learner's has an actor column after the episode number.
+class EpisodesCsv {
+ public:
+  absl::Status Open(const std::string& path, bool with_actor = false);
+  // Goes on with an existing file: keeps its header and first `keep` rows, drops any after
+  // them (episodes a resumed run does again). The error says when it has fewer.
+  absl::Status Reopen(const std::string& path, bool with_actor, uint64_t keep);
+  void Append(uint64_t episode, const EpisodeSummary& s, uint32_t actor = 0);
+  absl::Status Flush();
+  absl::Status Close();
+
+ private:
+  std::string path_;
+  bool with_actor_ = false;
+  std::ofstream out_;
+};
+
+// stats.csv: one row per stats message (README "Stats").
+std::string StatsCsv(const std::vector<proto::Stats>& stats);
+// One JSON object on one line: the stats a monitor prints with --json.
+std::string StatsJson(const proto::Stats& stats);
+
+// trajectory.csv: step,robot_x,robot_y,patrol_x,patrol_y,action,event.
+std::string TrajectoryCsv(const std::vector<TrajectoryStep>& steps, const GridMap& map);
+
+// risk.csv: dx,dy,state,max_q — max_a Q_e(S_e, a) for every offset (Δx, Δy) of the
+// patrolman from the robot within the sensing range (|Δx| + |Δy| <= d_max, not both 0): the
+// paper's Fig. 8c. Empty (no file to write) without tables (DDPG) or without a risk table.
+std::string RiskCsv(const AgentTables* tables, const RiskStates& risk_states);
+
+}  // namespace mndq
+
+#endif  // MNDQ_COMMON_RUN_RUN_FILES_H_

@@ -1,0 +1,242 @@
+#include "common/transport/dds_transport.h"
+
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+
+#include "absl/strings/str_cat.h"
+#include "common/util/data_files.h"
+#include "dds/dds.h"
+#include "envelope.h"
+
+namespace mndq {
+namespace {
+
+// Transitions: samples a reader holds per sender (the topic is keyed by sender) before that
+// sender's writes block. Per sender, so a fast actor cannot take a slow one's room.
+constexpr int32_t kTransitionsDepthPerSender = 256;
+// Senders (instances) a reader keeps apart on one topic.
+constexpr int32_t kMaxSenders = 256;
+
+absl::Status DdsError(dds_return_t rc, absl::string_view what) {
+  return absl::UnavailableError(absl::StrCat(what, ": ", dds_strretcode(rc < 0 ? -rc : rc)));
+}
+
+// Owns one dds_entity_t. Deleting a parent entity deletes this one too; a second delete of a
+// gone handle only returns an error code, which is ignored.
+class Entity {
+ public:
+  explicit Entity(dds_entity_t h = 0) : h_(h) {}
+  ~Entity() {
+    if (h_ > 0) dds_delete(h_);
+  }
+  Entity(const Entity&) = delete;
+  Entity& operator=(const Entity&) = delete;
+  dds_entity_t get() const { return h_; }
+
+ private:
+  dds_entity_t h_;
+};
+
+class Qos {
+ public:
+  explicit Qos(Topic topic) : q_(dds_create_qos()) {
+    dds_qset_reliability(q_, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
+    if (topic == Topic::kTransitions) {
+      dds_qset_history(q_, DDS_HISTORY_KEEP_ALL, 0);
+      dds_qset_resource_limits(q_, kTransitionsDepthPerSender * kMaxSenders, kMaxSenders,
+                               kTransitionsDepthPerSender);
+    } else {
+      dds_qset_history(q_, DDS_HISTORY_KEEP_LAST, 1);
+      dds_qset_durability(q_, DDS_DURABILITY_TRANSIENT_LOCAL);
+      dds_qset_resource_limits(q_, kMaxSenders, kMaxSenders, 1);
+    }
+  }
+  ~Qos() { dds_delete_qos(q_); }
+  Qos(const Qos&) = delete;
+  Qos& operator=(const Qos&) = delete;
+  const dds_qos_t* get() const { return q_; }
+
+ private:
+  dds_qos_t* q_;
+};
+
+class DdsWriter : public Writer {
+ public:
+  explicit DdsWriter(dds_entity_t w) : w_(w) {}
+
+  absl::Status Write(const Envelope& e, absl::Duration timeout) override {
+    mndq_Envelope m;
+    m.run_id = const_cast<char*>(e.run_id.c_str());
+    m.sender = e.sender;
+    m.seq = e.seq;
+    m.payload._maximum = m.payload._length = static_cast<uint32_t>(e.payload.size());
+    m.payload._buffer = reinterpret_cast<uint8_t*>(const_cast<char*>(e.payload.data()));
+    m.payload._release = false;
+    const absl::Time deadline = absl::Now() + timeout;
+    absl::Time blocked_since;
+    bool blocked = false;
+    while (true) {
+      const dds_return_t rc = dds_write(w_.get(), &m);
+      if (rc == DDS_RETCODE_OK) break;
+      // A reliable writer whose reader lags gives up after max_blocking_time and drops the
+      // sample: retry it, and count the wait (DESIGN.md §8).
+      if (rc != DDS_RETCODE_TIMEOUT) return DdsError(rc, "dds_write");
+      if (!blocked) {
+        blocked = true;
+        blocked_since = absl::Now();
+        ++blocked_writes_;
+      }
+      if (absl::Now() >= deadline) {
+        blocked_time_ += absl::Now() - blocked_since;
+        return absl::DeadlineExceededError("dds_write: reader did not catch up in time");
+      }
+    }
+    if (blocked) blocked_time_ += absl::Now() - blocked_since;
+    return absl::OkStatus();
+  }
+  uint64_t blocked_writes() const override { return blocked_writes_; }
+  absl::Duration blocked_time() const override { return blocked_time_; }
+  int MatchedReaders() const override {
+    dds_publication_matched_status_t status;
+    if (dds_get_publication_matched_status(w_.get(), &status) != DDS_RETCODE_OK) return 0;
+    return static_cast<int>(status.current_count);
+  }
+
+ private:
+  Entity w_;
+  uint64_t blocked_writes_ = 0;
+  absl::Duration blocked_time_;
+};
+
+class DdsReader : public Reader {
+ public:
+  DdsReader(dds_entity_t participant, dds_entity_t r)
+      : r_(r),
+        condition_(dds_create_readcondition(r, DDS_ANY_STATE)),
+        waitset_(dds_create_waitset(participant)) {
+    dds_waitset_attach(waitset_.get(), condition_.get(), 0);
+  }
+
+  absl::StatusOr<int> Take(std::vector<Envelope>* out, int max) override {
+    constexpr int kChunk = 32;
+    int total = 0;
+    while (total < max) {
+      void* samples[kChunk] = {nullptr};
+      dds_sample_info_t infos[kChunk];
+      const int want = std::min(kChunk, max - total);
+      const dds_return_t n = dds_take(r_.get(), samples, infos, want, want);
+      if (n < 0) return DdsError(n, "dds_take");
+      for (int i = 0; i < n; ++i) {
+        if (!infos[i].valid_data) continue;
+        const auto* m = static_cast<const mndq_Envelope*>(samples[i]);
+        Envelope e;
+        e.run_id = m->run_id != nullptr ? m->run_id : "";
+        e.sender = m->sender;
+        e.seq = m->seq;
+        e.payload.assign(reinterpret_cast<const char*>(m->payload._buffer), m->payload._length);
+        out->push_back(std::move(e));
+        ++total;
+      }
+      if (n > 0) dds_return_loan(r_.get(), samples, n);
+      if (n < want) break;
+    }
+    return total;
+  }
+
+  bool Wait(absl::Duration timeout) override {
+    const dds_return_t n =
+        dds_waitset_wait(waitset_.get(), nullptr, 0, absl::ToInt64Nanoseconds(timeout));
+    return n > 0;
+  }
+
+ private:
+  // Declared so that the waitset and condition go before the reader.
+  Entity r_;
+  Entity condition_;
+  Entity waitset_;
+};
+
+}  // namespace
+
+absl::StatusOr<std::string> UseProjectDdsConfig() {
+  if (const char* uri = std::getenv("CYCLONEDDS_URI"); uri != nullptr && *uri != '\0') {
+    return std::string(uri);
+  }
+  absl::StatusOr<std::filesystem::path> path = FindDataFile("cyclonedds.xml");
+  if (!path.ok()) {
+    return absl::NotFoundError(absl::StrCat(path.status().message(),
+                                            "; set CYCLONEDDS_URI to a Cyclone DDS configuration"));
+  }
+  std::error_code ec;
+  const std::string uri = "file://" + std::filesystem::canonical(*path, ec).string();
+  setenv("CYCLONEDDS_URI", uri.c_str(), 1);
+  return uri;
+}
+
+absl::StatusOr<std::unique_ptr<DdsTransport>> DdsTransport::Create(uint32_t domain,
+                                                                   const std::string& run_id) {
+  if (absl::Status s = ValidateDdsDomain(domain); !s.ok()) return s;
+  if (absl::StatusOr<std::string> config = UseProjectDdsConfig(); !config.ok()) {
+    return config.status();
+  }
+  std::unique_ptr<DdsTransport> t(new DdsTransport(domain, run_id));
+  t->participant_ = dds_create_participant(domain, nullptr, nullptr);
+  if (t->participant_ < 0) {
+    const dds_return_t rc = t->participant_;
+    t->participant_ = 0;
+    return DdsError(rc, absl::StrCat("dds_create_participant on domain ", domain,
+                                     " (configuration: ", std::getenv("CYCLONEDDS_URI"), ")"));
+  }
+  dds_qos_t* qos = dds_create_qos();
+  dds_qset_partition1(qos, run_id.c_str());
+  t->publisher_ = dds_create_publisher(t->participant_, qos, nullptr);
+  t->subscriber_ = dds_create_subscriber(t->participant_, qos, nullptr);
+  dds_delete_qos(qos);
+  if (t->publisher_ < 0) return DdsError(t->publisher_, "dds_create_publisher");
+  if (t->subscriber_ < 0) return DdsError(t->subscriber_, "dds_create_subscriber");
+  return t;
+}
+
+DdsTransport::~DdsTransport() {
+  if (participant_ > 0) dds_delete(participant_);
+}
+
+absl::StatusOr<int32_t> DdsTransport::GetTopic(Topic topic) {
+  int32_t& t = topics_[static_cast<int>(topic)];
+  if (t > 0) return t;
+  t = dds_create_topic(participant_, &mndq_Envelope_desc, TopicName(topic), nullptr, nullptr);
+  if (t < 0) {
+    const dds_return_t rc = t;
+    t = 0;
+    return DdsError(rc, absl::StrCat("dds_create_topic ", TopicName(topic)));
+  }
+  return t;
+}
+
+absl::StatusOr<std::unique_ptr<Writer>> DdsTransport::CreateWriter(Topic topic) {
+  absl::StatusOr<int32_t> t = GetTopic(topic);
+  if (!t.ok()) return t.status();
+  const Qos qos(topic);
+  const dds_entity_t w = dds_create_writer(publisher_, *t, qos.get(), nullptr);
+  if (w < 0) return DdsError(w, "dds_create_writer");
+  return std::make_unique<DdsWriter>(w);
+}
+
+absl::StatusOr<std::unique_ptr<Reader>> DdsTransport::CreateReader(Topic topic) {
+  absl::StatusOr<int32_t> t = GetTopic(topic);
+  if (!t.ok()) return t.status();
+  const Qos qos(topic);
+  const dds_entity_t r = dds_create_reader(subscriber_, *t, qos.get(), nullptr);
+  if (r < 0) return DdsError(r, "dds_create_reader");
+  return std::make_unique<DdsReader>(participant_, r);
+}
+
+std::string DdsTransport::Describe() const {
+  return absl::StrCat("DDS domain ", domain_, ", run id ", run_id_, " (configuration ",
+                      std::getenv("CYCLONEDDS_URI") ? std::getenv("CYCLONEDDS_URI") : "default",
+                      ")");
+}
+
+}  // namespace mndq

@@ -1,0 +1,51 @@
+// Cyclone DDS transport (DESIGN.md §8). One participant per DdsTransport; one publisher and one
+// subscriber, both in the partition named by the run id; one topic per Topic, all of the
+// Envelope type of proto/envelope.idl. Every handle has one owner that deletes it; deleting the
+// participant deletes its children, so a transport must outlive its readers and writers.
+//
+// Configuration: deploy/cyclonedds.xml (loopback only, no multicast) unless the environment
+// sets CYCLONEDDS_URI.
+#ifndef MNDQ_COMMON_TRANSPORT_DDS_TRANSPORT_H_
+#define MNDQ_COMMON_TRANSPORT_DDS_TRANSPORT_H_
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "absl/status/statusor.h"
+#include "common/transport/run_address.h"
+#include "common/transport/transport.h"
+
+namespace mndq {
+
+// Points CYCLONEDDS_URI at the project's deploy/cyclonedds.xml unless it is set already.
+// Returns the configuration in use (a file URI or the user's setting).
+absl::StatusOr<std::string> UseProjectDdsConfig();
+
+class DdsTransport : public Transport {
+ public:
+  static absl::StatusOr<std::unique_ptr<DdsTransport>> Create(uint32_t domain,
+                                                             const std::string& run_id);
+  ~DdsTransport() override;
+  DdsTransport(const DdsTransport&) = delete;
+  DdsTransport& operator=(const DdsTransport&) = delete;
+
+  absl::StatusOr<std::unique_ptr<Writer>> CreateWriter(Topic topic) override;
+  absl::StatusOr<std::unique_ptr<Reader>> CreateReader(Topic topic) override;
+  std::string Describe() const override;
+
+ private:
+  DdsTransport(uint32_t domain, std::string run_id) : domain_(domain), run_id_(std::move(run_id)) {}
+  absl::StatusOr<int32_t> GetTopic(Topic topic);
+
+  uint32_t domain_;
+  std::string run_id_;
+  int32_t participant_ = 0;  // dds_entity_t; owns everything below
+  int32_t publisher_ = 0;
+  int32_t subscriber_ = 0;
+  int32_t topics_[4] = {0, 0, 0, 0};
+};
+
+}  // namespace mndq
+
+#endif  // MNDQ_COMMON_TRANSPORT_DDS_TRANSPORT_H_

@@ -1,0 +1,23 @@
+// What names a run on the network: its run id (the DDS partition every topic of the run uses,
+// and the folder its files go to) and the DDS domain. Checked where a user gives them (flags)
+// and where a message names them.
+#ifndef MNDQ_COMMON_TRANSPORT_RUN_ADDRESS_H_
+#define MNDQ_COMMON_TRANSPORT_RUN_ADDRESS_H_
+
+#include <cstdint>
+
+#include "absl/status/status.h"
+#include "absl/strings/string_view.h"
+
+namespace mndq {
+
+// A run id names a DDS partition and a folder: 1–64 of [A-Za-z0-9._-], not starting with '.'.
+absl::Status ValidateRunId(absl::string_view run_id);
+
+// Largest domain id whose ports fit Cyclone's default port mapping (7400 + 250·domain + …).
+inline constexpr int kMaxDdsDomain = 232;
+absl::Status ValidateDdsDomain(int64_t domain);
+
+}  // namespace mndq
+
+#endif  // MNDQ_COMMON_TRANSPORT_RUN_ADDRESS_H_

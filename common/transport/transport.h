@@ -1,0 +1,77 @@
+// The transport between actors and the learner (DESIGN.md §8): four topics, one envelope type,
+// behind one small interface with two implementations, Cyclone DDS (common/dds_transport.h)
+// and in-process (common/inproc_transport.h), which the contract tests check alike.
+//
+// Topic semantics, which both implementations keep:
+//   transitions  reliable, keep-all, bounded per sender: a writer blocks while a reader holds
+//                its sender's quota (backpressure), it never drops; one sender cannot take
+//                another's room.
+//   config, tables, stats
+//                reliable, keep-last 1 per sender, transient-local: a reader created late
+//                still gets each sender's newest sample; a slow reader sees only the newest.
+// Every topic is partitioned by the run id the transport was made for.
+#ifndef MNDQ_COMMON_TRANSPORT_TRANSPORT_H_
+#define MNDQ_COMMON_TRANSPORT_TRANSPORT_H_
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "absl/time/time.h"
+
+namespace mndq {
+
+enum class Topic { kConfig, kTransitions, kTables, kStats };
+inline constexpr Topic kAllTopics[] = {Topic::kConfig, Topic::kTransitions, Topic::kTables,
+                                       Topic::kStats};
+const char* TopicName(Topic topic);  // "mndq_config", "mndq_transitions", …
+
+// Sender id of the learner; actors use their actor id.
+inline constexpr uint32_t kLearnerSender = 0xFFFFFFFFu;
+
+struct Envelope {
+  std::string run_id;
+  uint32_t sender = 0;
+  uint64_t seq = 0;
+  std::string payload;  // the topic's protobuf message, serialized
+};
+
+class Writer {
+ public:
+  virtual ~Writer() = default;
+  // Delivers reliably. On the transitions topic it blocks while the reader is full, retrying
+  // until `timeout` has passed, then returns DeadlineExceeded (and the sample is not sent).
+  virtual absl::Status Write(const Envelope& envelope, absl::Duration timeout) = 0;
+  // Writes that had to wait at least once (backpressure), and the total time spent waiting.
+  virtual uint64_t blocked_writes() const = 0;
+  virtual absl::Duration blocked_time() const = 0;
+  // Readers of this topic (in this run) the writer is connected to; 0 when, for instance, the
+  // learner is gone (DDS notices a crashed process after its lease).
+  virtual int MatchedReaders() const = 0;
+};
+
+class Reader {
+ public:
+  virtual ~Reader() = default;
+  // Appends up to `max` received envelopes to `out`; returns how many. DDS returns one
+  // sender's envelopes after another's: a reader that must serve every sender fairly takes
+  // everything it holds.
+  virtual absl::StatusOr<int> Take(std::vector<Envelope>* out, int max) = 0;
+  // Waits until something can be taken or `timeout` passes; true if something can.
+  virtual bool Wait(absl::Duration timeout) = 0;
+};
+
+class Transport {
+ public:
+  virtual ~Transport() = default;
+  virtual absl::StatusOr<std::unique_ptr<Writer>> CreateWriter(Topic topic) = 0;
+  virtual absl::StatusOr<std::unique_ptr<Reader>> CreateReader(Topic topic) = 0;
+  // For messages: "DDS domain 0, run id X" or "in-process, run id X".
+  virtual std::string Describe() const = 0;
+};
+
+}  // namespace mndq
+
+#endif  // MNDQ_COMMON_TRANSPORT_TRANSPORT_H_

@@ -1,0 +1,289 @@
+#include "common/wire/wire.h"
+
+#include <cmath>
+
+#include "absl/strings/str_cat.h"
+#include "common/run/proto_convert.h"
+#include "common/run/run_setup.h"
+
+namespace mndq {
+namespace {
+
+bool Fail(const char** reason, const char* why) {
+  *reason = why;
+  return false;
+}
+
+bool AllFinite(const google::protobuf::RepeatedField<double>& values) {
+  for (double v : values) {
+    if (!std::isfinite(v)) return false;
+  }
+  return true;
+}
+
+// Drop counts as reported on the wire: at most kMaxReasons reasons of kMaxReasonLength.
+bool ReasonsFit(const google::protobuf::Map<std::string, uint64_t>& counts) {
+  if (counts.size() > static_cast<size_t>(kMaxReasons)) return false;
+  for (const auto& [reason, count] : counts) {
+    if (reason.empty() || reason.size() > kMaxReasonLength) return false;
+  }
+  return true;
+}
+
+// Sum of the counts, false on overflow.
+bool SumCounts(const google::protobuf::Map<std::string, uint64_t>& counts, uint64_t* sum) {
+  *sum = 0;
+  for (const auto& [reason, count] : counts) {
+    if (__builtin_add_overflow(*sum, count, sum)) return false;
+  }
+  return true;
+}
+
+bool InUnit(double v) { return v >= 0 && v <= 1; }
+
+}  // namespace
+
+constexpr uint32_t kBump = 1u << 0;
+constexpr uint32_t kCaught = 1u << 1;
+constexpr uint32_t kCollected = 1u << 2;
+constexpr uint32_t kEnteredExit = 1u << 3;
+constexpr uint32_t kSuccess = 1u << 4;
+constexpr uint32_t kTimeout = 1u << 5;
+
+uint32_t PackEvents(const StepEvents& e) {
+  return (e.bump ? kBump : 0) | (e.caught ? kCaught : 0) | (e.collected ? kCollected : 0) |
+         (e.entered_exit ? kEnteredExit : 0) | (e.success ? kSuccess : 0) |
+         (e.timeout ? kTimeout : 0);
+}
+
+StepEvents UnpackEvents(uint32_t bits, int entered_target) {
+  StepEvents e;
+  e.bump = bits & kBump;
+  e.caught = bits & kCaught;
+  e.collected = bits & kCollected;
+  e.entered_exit = bits & kEnteredExit;
+  e.success = bits & kSuccess;
+  e.timeout = bits & kTimeout;
+  e.entered_target = static_cast<int8_t>(entered_target);
+  return e;
+}
+
+std::string EncodeBatch(uint32_t actor_id, uint64_t incarnation, uint64_t table_version,
+                        const std::vector<Transition>& transitions,
+                        const std::vector<EpisodeSummary>& episodes, double blocked_s,
+                        const DropCounts& dropped) {
+  proto::TransitionBatch b;
+  b.set_schema(kWireSchema);
+  b.set_actor_id(actor_id);
+  b.set_incarnation(incarnation);
+  b.set_blocked_s(blocked_s);
+  b.set_table_version(table_version);
+  const int n = static_cast<int>(transitions.size());
+  for (auto* field : {b.mutable_cell(), b.mutable_risk(), b.mutable_action(), b.mutable_layer(),
+                      b.mutable_entered_target(), b.mutable_next_cell(), b.mutable_next_risk()}) {
+    field->Reserve(n);
+  }
+  for (const Transition& t : transitions) {
+    b.add_cell(t.cell);
+    b.add_mask(t.mask);
+    b.add_risk(t.risk);
+    b.add_action(t.action);
+    b.add_layer(t.layer);
+    b.add_event_bits(PackEvents(t.events));
+    b.add_entered_target(t.events.entered_target);
+    b.add_next_cell(t.next_cell);
+    b.add_next_mask(t.next_mask);
+    b.add_next_risk(t.next_risk);
+  }
+  for (const EpisodeSummary& s : episodes) ToProto(s, b.add_episodes());
+  for (const auto& [reason, count] : dropped) (*b.mutable_dropped())[reason] = count;
+  return b.SerializeAsString();
+}
+
+bool DecodeBatch(const std::string& payload, const GridMap& map, const Params& params,
+                 const TableLayout& layout, DecodedBatch* out, const char** reason) {
+  if (payload.size() > kMaxPayloadBytes) return Fail(reason, kDropDecode);
+  proto::TransitionBatch b;
+  if (!b.ParseFromString(payload)) return Fail(reason, kDropDecode);
+  if (b.schema() != kWireSchema) return Fail(reason, kDropSchema);
+  const int n = b.cell_size();
+  if (n > kMaxBatchTransitions || b.episodes_size() > kMaxBatchTransitions) {
+    return Fail(reason, kDropDims);
+  }
+  for (int size : {b.mask_size(), b.risk_size(), b.action_size(), b.layer_size(),
+                   b.event_bits_size(), b.entered_target_size(), b.next_cell_size(),
+                   b.next_mask_size(), b.next_risk_size()}) {
+    if (size != n) return Fail(reason, kDropDims);
+  }
+  const uint32_t mask_limit = uint32_t{1} << layout.num_targets;
+  auto free_cell = [&](int32_t c) {
+    return c >= 0 && c < layout.num_cells && !map.obstacle[c];
+  };
+  out->actor_id = b.actor_id();
+  out->incarnation = b.incarnation();
+  if (!std::isfinite(b.blocked_s()) || b.blocked_s() < 0) return Fail(reason, kDropNonFinite);
+  out->blocked_s = b.blocked_s();
+  out->table_version = b.table_version();
+  if (!ReasonsFit(b.dropped())) return Fail(reason, kDropDims);
+  out->dropped = DropCounts(b.dropped().begin(), b.dropped().end());
+  out->transitions.clear();
+  out->transitions.reserve(n);
+  for (int i = 0; i < n; ++i) {
+    Transition t;
+    t.cell = b.cell(i);
+    t.mask = b.mask(i);
+    t.risk = b.risk(i);
+    t.action = b.action(i);
+    t.layer = b.layer(i);
+    t.next_cell = b.next_cell(i);
+    t.next_mask = b.next_mask(i);
+    t.next_risk = b.next_risk(i);
+    const int entered = b.entered_target(i);
+    if (!free_cell(t.cell) || !free_cell(t.next_cell) || t.mask >= mask_limit ||
+        t.next_mask >= mask_limit || t.risk < 0 || t.risk >= layout.num_risk_states ||
+        t.next_risk < 0 || t.next_risk >= layout.num_risk_states || t.action < 0 ||
+        t.action >= layout.num_actions || t.layer < 0 || t.layer >= layout.NumTables() ||
+        (b.event_bits(i) & ~kAllEventBits) != 0 || entered < -1 ||
+        entered >= layout.num_targets) {
+      return Fail(reason, kDropRange);
+    }
+    t.events = UnpackEvents(b.event_bits(i), entered);
+    out->transitions.push_back(t);
+  }
+  out->episodes.clear();
+  for (const proto::EpisodeRecord& r : b.episodes()) {
+    if (!std::isfinite(r.reward())) return Fail(reason, kDropNonFinite);
+    if (r.steps() < 1 || r.steps() > params.max_steps || r.collisions() < 0 ||
+        int64_t{r.collisions()} > 2 * int64_t{r.steps()} || r.targets() < 0 ||
+        r.targets() > layout.num_targets) {
+      return Fail(reason, kDropRange);
+    }
+    out->episodes.push_back(FromProto(r));
+  }
+  return true;
+}
+
+std::string EncodeSnapshot(const AgentTables& tables, const SnapshotInfo& info) {
+  proto::TableSnapshot s;
+  s.set_schema(kWireSchema);
+  s.set_version(info.version);
+  s.set_transitions_applied(info.transitions_applied);
+  s.set_done(info.done);
+  s.set_published_unix_ns(info.published_unix_ns);
+  s.set_epoch(info.epoch);
+  for (const ActorAck& a : info.acks) {
+    proto::ActorAck* p = s.add_acks();
+    p->set_actor_id(a.actor_id);
+    p->set_incarnation(a.incarnation);
+    p->set_seq(a.seq);
+  }
+  s.set_num_states(tables.main.states());
+  s.set_num_tables(tables.main.tables());
+  s.set_num_actions(tables.main.actions());
+  s.set_num_risk_states(tables.risk.states());
+  s.mutable_main()->Add(tables.main.values().begin(), tables.main.values().end());
+  s.mutable_risk()->Add(tables.risk.values().begin(), tables.risk.values().end());
+  return s.SerializeAsString();
+}
+
+bool DecodeSnapshot(const std::string& payload, AgentTables* tables, SnapshotInfo* info,
+                    const char** reason) {
+  if (payload.size() > kMaxPayloadBytes) return Fail(reason, kDropDecode);
+  proto::TableSnapshot s;
+  if (!s.ParseFromString(payload)) return Fail(reason, kDropDecode);
+  if (s.schema() != kWireSchema) return Fail(reason, kDropSchema);
+  if (s.num_states() != tables->main.states() || s.num_tables() != tables->main.tables() ||
+      s.num_actions() != tables->main.actions() ||
+      s.num_risk_states() != tables->risk.states() ||
+      static_cast<size_t>(s.main_size()) != tables->main.values().size() ||
+      static_cast<size_t>(s.risk_size()) != tables->risk.values().size() ||
+      s.acks_size() > kMaxAcks) {
+    return Fail(reason, kDropDims);
+  }
+  if (!AllFinite(s.main()) || !AllFinite(s.risk())) return Fail(reason, kDropNonFinite);
+  for (const proto::ActorAck& a : s.acks()) {
+    if (a.actor_id() > kMaxActorId) return Fail(reason, kDropRange);
+  }
+  std::copy(s.main().begin(), s.main().end(), tables->main.values().begin());
+  std::copy(s.risk().begin(), s.risk().end(), tables->risk.values().begin());
+  info->version = s.version();
+  info->transitions_applied = s.transitions_applied();
+  info->done = s.done();
+  info->published_unix_ns = s.published_unix_ns();
+  info->epoch = s.epoch();
+  info->acks.clear();
+  for (const proto::ActorAck& a : s.acks()) info->acks.push_back({a.actor_id(), a.incarnation(), a.seq()});
+  return true;
+}
+
+bool SnapshotFollows(const SnapshotInfo& held, const SnapshotInfo& incoming, const char** reason) {
+  if (incoming.epoch < held.epoch ||
+      (incoming.epoch == held.epoch && incoming.version <= held.version)) {
+    return Fail(reason, kDropStale);
+  }
+  if (incoming.epoch - held.epoch > kMaxEpochJump ||
+      (incoming.epoch == held.epoch && incoming.version - held.version > kMaxVersionJump)) {
+    return Fail(reason, kDropSequence);
+  }
+  return true;
+}
+
+const char* CheckLearnerEnvelope(const Envelope& e, absl::string_view run_id) {
+  if (e.run_id != run_id) return kDropRunId;
+  if (e.sender != kLearnerSender) return kDropSender;
+  return nullptr;
+}
+
+bool DecodeConfig(const std::string& payload, proto::RunConfig* config, const char** reason) {
+  if (payload.size() > kMaxPayloadBytes) return Fail(reason, kDropDecode);
+  proto::RunConfig c;
+  if (!c.ParseFromString(payload)) return Fail(reason, kDropDecode);
+  if (c.schema_version() != kWireSchema) return Fail(reason, kDropSchema);
+  if (!RunSetup::FromConfig(c).ok()) return Fail(reason, kDropRange);
+  *config = std::move(c);
+  return true;
+}
+
+bool DecodeStats(const std::string& payload, absl::string_view run_id, proto::Stats* stats,
+                 const char** reason) {
+  if (payload.size() > kMaxPayloadBytes) return Fail(reason, kDropDecode);
+  proto::Stats s;
+  if (!s.ParseFromString(payload)) return Fail(reason, kDropDecode);
+  if (s.schema() != kWireSchema) return Fail(reason, kDropSchema);
+  if (s.run_id() != run_id) return Fail(reason, kDropRunId);
+  if (s.actors_size() > static_cast<int>(kMaxActorId) + 1 || !ReasonsFit(s.dropped())) {
+    return Fail(reason, kDropDims);
+  }
+  for (const proto::ActorStats& a : s.actors()) {
+    if (!ReasonsFit(a.dropped())) return Fail(reason, kDropDims);
+  }
+  for (double v : {s.elapsed_s(), s.transitions_per_s(), s.planning_updates_per_s(),
+                   s.mean_reward(), s.mean_steps(), s.mean_collisions(), s.success_rate()}) {
+    if (!std::isfinite(v)) return Fail(reason, kDropNonFinite);
+  }
+  for (const proto::ActorStats& a : s.actors()) {
+    if (!std::isfinite(a.last_seen_s()) || !std::isfinite(a.blocked_s())) {
+      return Fail(reason, kDropNonFinite);
+    }
+  }
+  uint64_t dropped = 0;
+  if (s.elapsed_s() < 0 || s.transitions_per_s() < 0 || s.planning_updates_per_s() < 0 ||
+      s.mean_steps() < 0 || s.mean_collisions() < 0 || !InUnit(s.success_rate()) ||
+      s.window_episodes() < 0 || static_cast<uint64_t>(s.window_episodes()) > s.episodes_total() ||
+      s.actors_alive() > static_cast<uint32_t>(s.actors_size()) ||
+      !SumCounts(s.dropped(), &dropped) || dropped != s.dropped_total()) {
+    return Fail(reason, kDropRange);
+  }
+  uint64_t lost = 0;
+  for (const proto::ActorStats& a : s.actors()) {
+    if (a.actor_id() > kMaxActorId || a.last_seen_s() < 0 || a.blocked_s() < 0 ||
+        __builtin_add_overflow(lost, a.lost(), &lost)) {
+      return Fail(reason, kDropRange);
+    }
+  }
+  if (lost != s.lost_total()) return Fail(reason, kDropRange);
+  *stats = std::move(s);
+  return true;
+}
+
+}  // namespace mndq

@@ -1,0 +1,123 @@
+// Payload codecs with validation (proto/README.md). Whatever arrives from the network is
+// checked against the run's layout before it can touch a table: a payload that fails is
+// dropped whole, and the reason it gives is counted by the receiver.
+#ifndef MNDQ_COMMON_WIRE_WIRE_H_
+#define MNDQ_COMMON_WIRE_WIRE_H_
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/strings/string_view.h"
+#include "common/agent/agent_tables.h"
+#include "common/agent/episode.h"
+#include "common/env/map.h"
+#include "common/env/params.h"
+#include "common/agent/transition.h"
+#include "common/transport/transport.h"
+#include "proto/mndq.pb.h"
+
+namespace mndq {
+
+// Schema version of every payload; receivers drop other versions ("schema").
+inline constexpr uint32_t kWireSchema = 1;
+// Largest payload a receiver parses, and most transitions in one batch.
+inline constexpr size_t kMaxPayloadBytes = 64u << 20;
+inline constexpr int kMaxBatchTransitions = 1 << 16;
+
+// Drop reasons, as counted in the stats.
+inline constexpr char kDropDecode[] = "decode";        // not a parsable payload, or too large
+inline constexpr char kDropSchema[] = "schema";        // unknown schema version
+inline constexpr char kDropRunId[] = "run_id";         // another run's id
+inline constexpr char kDropSender[] = "sender";        // envelope and payload disagree
+inline constexpr char kDropDims[] = "dims";            // sizes that do not fit the run
+inline constexpr char kDropRange[] = "range";          // an index outside the run's ranges
+inline constexpr char kDropNonFinite[] = "nonfinite";  // NaN or infinity
+inline constexpr char kDropDuplicate[] = "duplicate";  // a sequence number seen already
+inline constexpr char kDropStale[] = "stale";          // a table older than the one held
+inline constexpr char kDropSequence[] = "sequence";    // a sequence number 0 or far ahead
+inline constexpr char kDropConflict[] = "conflict";    // a valid configuration not the run's
+
+// Sanity limits (proto/README.md "Validation"). Actor ids are 0…kMaxActorId. A batch whose
+// sequence number jumps more than kMaxSeqGap past the sender's last is refused ("sequence"):
+// an actor keeps at most 128 batches in flight, and a resumed learner misses at most a
+// checkpoint interval of them. A snapshot more than kMaxVersionJump versions or kMaxEpochJump
+// epochs beyond the held one is refused likewise.
+inline constexpr uint32_t kMaxActorId = 65535;
+inline constexpr uint64_t kMaxSeqGap = uint64_t{1} << 24;
+inline constexpr uint64_t kMaxVersionJump = uint64_t{1} << 32;
+inline constexpr uint64_t kMaxEpochJump = 1024;
+// Acknowledgements in one snapshot; drop reasons in one report, and their length.
+inline constexpr int kMaxAcks = 1 << 16;
+inline constexpr int kMaxReasons = 32;
+inline constexpr size_t kMaxReasonLength = 32;
+
+// Drop counts by reason, as processes keep and report them.
+using DropCounts = std::map<std::string, uint64_t>;
+
+// A step's events as the bits of TransitionBatch.event_bits (proto/README.md), and back.
+inline constexpr uint32_t kAllEventBits = (1u << 6) - 1;
+uint32_t PackEvents(const StepEvents& events);
+StepEvents UnpackEvents(uint32_t bits, int entered_target);
+
+struct DecodedBatch {
+  uint32_t actor_id = 0;
+  uint64_t incarnation = 0;
+  uint64_t table_version = 0;
+  double blocked_s = 0;
+  std::vector<Transition> transitions;
+  std::vector<EpisodeSummary> episodes;
+  DropCounts dropped;  // what the actor dropped, as it reports it
+};
+
+std::string EncodeBatch(uint32_t actor_id, uint64_t incarnation, uint64_t table_version,
+                        const std::vector<Transition>& transitions,
+                        const std::vector<EpisodeSummary>& episodes, double blocked_s = 0,
+                        const DropCounts& dropped = {});
+// False, with `reason` one of the kDrop* names, when the payload must be dropped.
+bool DecodeBatch(const std::string& payload, const GridMap& map, const Params& params,
+                 const TableLayout& layout, DecodedBatch* out, const char** reason);
+
+struct ActorAck {
+  uint32_t actor_id = 0;
+  uint64_t incarnation = 0;
+  uint64_t seq = 0;
+};
+
+struct SnapshotInfo {
+  uint64_t version = 0;
+  uint64_t transitions_applied = 0;
+  bool done = false;
+  int64_t published_unix_ns = 0;
+  std::vector<ActorAck> acks;
+  uint64_t epoch = 0;  // which learner (a resumed one has a higher epoch)
+};
+
+std::string EncodeSnapshot(const AgentTables& tables, const SnapshotInfo& info);
+// Parses and checks a snapshot; only when it is valid are `tables` overwritten.
+bool DecodeSnapshot(const std::string& payload, AgentTables* tables, SnapshotInfo* info,
+                    const char** reason);
+// Whether a valid snapshot may follow the one held (epoch, version): false with `reason`
+// "stale" for an older or the same one, "sequence" for an absurd jump ahead. The learner's
+// first snapshot is version 1, so anything follows (epoch 0, version 0) but itself.
+bool SnapshotFollows(const SnapshotInfo& held, const SnapshotInfo& incoming, const char** reason);
+
+// The envelope of a message only the learner sends (config, tables, stats): nullptr when it
+// names run `run_id` and the learner, else the reason to drop it ("run_id", "sender").
+const char* CheckLearnerEnvelope(const Envelope& envelope, absl::string_view run_id);
+
+// A run configuration: parsable, the schema, a map and parameters that validate ("range").
+bool DecodeConfig(const std::string& payload, proto::RunConfig* config, const char** reason);
+
+// A stats message as a monitor of run `run_id` checks it: parsable, the schema and run id,
+// at most kMaxActorId + 1 actors and kMaxReasons reasons ("dims"), finite numbers, rates,
+// means and counts in range and totals that add up ("range").
+bool DecodeStats(const std::string& payload, absl::string_view run_id, proto::Stats* stats,
+                 const char** reason);
+
+
+}  // namespace mndq
+
+#endif  // MNDQ_COMMON_WIRE_WIRE_H_

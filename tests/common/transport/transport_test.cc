@@ -1,0 +1,208 @@
+// One contract, two transports (typed tests): what common/transport.h promises holds for the
+// in-process transport and for Cyclone DDS on loopback.
+#include <atomic>
+#include <memory>
+#include <thread>
+
+#include "absl/strings/str_cat.h"
+#include "common/transport/dds_transport.h"
+#include "common/transport/inproc_transport.h"
+#include "gtest/gtest.h"
+
+namespace mndq {
+namespace {
+
+// A run id no other test (or test process) uses, so parallel tests do not meet.
+std::string UniqueRunId(const std::string& name) {
+  return absl::StrCat("test-", name, "-", getpid(), "-", absl::ToUnixNanos(absl::Now()));
+}
+
+class InprocFactory {
+ public:
+  std::unique_ptr<Transport> Make(const std::string& run_id) {
+    return std::make_unique<InprocTransport>(&bus_, run_id);
+  }
+  // In-process delivery is immediate.
+  static constexpr absl::Duration kDiscovery = absl::ZeroDuration();
+
+ private:
+  InprocBus bus_{8};
+};
+
+class DdsFactory {
+ public:
+  std::unique_ptr<Transport> Make(const std::string& run_id) {
+    auto t = DdsTransport::Create(0, run_id);
+    EXPECT_TRUE(t.ok()) << t.status();
+    return t.ok() ? std::move(*t) : nullptr;
+  }
+  // Time for readers and writers to discover each other.
+  static constexpr absl::Duration kDiscovery = absl::Milliseconds(500);
+};
+
+template <typename Factory>
+class TransportContractTest : public testing::Test {
+ protected:
+  Factory factory_;
+};
+
+using Factories = testing::Types<InprocFactory, DdsFactory>;
+TYPED_TEST_SUITE(TransportContractTest, Factories);
+
+Envelope Make(const std::string& run_id, uint64_t seq, const std::string& payload) {
+  return Envelope{run_id, 7, seq, payload};
+}
+
+// Takes until `n` envelopes arrived or `timeout` passed.
+std::vector<Envelope> TakeN(Reader& reader, size_t n, absl::Duration timeout) {
+  std::vector<Envelope> got;
+  const absl::Time deadline = absl::Now() + timeout;
+  while (got.size() < n && absl::Now() < deadline) {
+    reader.Wait(absl::Milliseconds(20));
+    EXPECT_TRUE(reader.Take(&got, 1000).ok());
+  }
+  return got;
+}
+
+TYPED_TEST(TransportContractTest, TransitionsArriveInOrderAndComplete) {
+  const std::string run = UniqueRunId("order");
+  auto a = this->factory_.Make(run), b = this->factory_.Make(run);
+  auto reader = b->CreateReader(Topic::kTransitions);
+  auto writer = a->CreateWriter(Topic::kTransitions);
+  ASSERT_TRUE(reader.ok() && writer.ok());
+  absl::SleepFor(TypeParam::kDiscovery);
+  std::atomic<bool> done{false};
+  std::thread producer([&] {
+    for (uint64_t i = 1; i <= 200; ++i) {
+      ASSERT_TRUE((*writer)->Write(Make(run, i, std::string(1000, char(i))), absl::Seconds(10)).ok());
+    }
+    done = true;
+  });
+  const std::vector<Envelope> got = TakeN(**reader, 200, absl::Seconds(10));
+  producer.join();
+  ASSERT_EQ(got.size(), 200u);
+  for (uint64_t i = 0; i < 200; ++i) {
+    EXPECT_EQ(got[i].seq, i + 1);
+    EXPECT_EQ(got[i].run_id, run);
+    EXPECT_EQ(got[i].sender, 7u);
+    EXPECT_EQ(got[i].payload, std::string(1000, char(i + 1)));
+  }
+}
+
+TYPED_TEST(TransportContractTest, ASlowReaderBlocksTheWriterInsteadOfLosingData) {
+  const std::string run = UniqueRunId("backpressure");
+  auto a = this->factory_.Make(run), b = this->factory_.Make(run);
+  auto reader = b->CreateReader(Topic::kTransitions);
+  auto writer = a->CreateWriter(Topic::kTransitions);
+  ASSERT_TRUE(reader.ok() && writer.ok());
+  absl::SleepFor(TypeParam::kDiscovery);
+  constexpr int kCount = 400;
+  std::thread producer([&] {
+    for (uint64_t i = 1; i <= kCount; ++i) {
+      ASSERT_TRUE((*writer)->Write(Make(run, i, std::string(4000, 'x')), absl::Seconds(30)).ok());
+    }
+  });
+  absl::SleepFor(absl::Milliseconds(300));  // the reader takes nothing for a while
+  const std::vector<Envelope> got = TakeN(**reader, kCount, absl::Seconds(30));
+  producer.join();
+  ASSERT_EQ(got.size(), static_cast<size_t>(kCount));
+  for (int i = 0; i < kCount; ++i) EXPECT_EQ(got[i].seq, static_cast<uint64_t>(i + 1));
+  EXPECT_GT((*writer)->blocked_writes(), 0u);
+}
+
+TYPED_TEST(TransportContractTest, ASaturatedReaderServesEverySender) {
+  const std::string run = UniqueRunId("fair");
+  auto reader_side = this->factory_.Make(run);
+  auto reader = reader_side->CreateReader(Topic::kTransitions);
+  ASSERT_TRUE(reader.ok());
+  constexpr int kSenders = 3;
+  std::vector<std::unique_ptr<Transport>> sides;
+  std::vector<std::unique_ptr<Writer>> writers;
+  for (int i = 0; i < kSenders; ++i) {
+    sides.push_back(this->factory_.Make(run));
+    writers.push_back(std::move(*sides.back()->CreateWriter(Topic::kTransitions)));
+  }
+  absl::SleepFor(TypeParam::kDiscovery);
+  std::atomic<bool> stop{false};
+  std::vector<std::thread> threads;
+  for (int i = 0; i < kSenders; ++i) {
+    threads.emplace_back([&, i] {
+      for (uint64_t seq = 1; !stop; ++seq) {
+        Envelope e{run, static_cast<uint32_t>(i), seq, std::string(2000, 'x')};
+        while (!stop && !writers[i]->Write(e, absl::Milliseconds(50)).ok()) {
+        }
+      }
+    });
+  }
+  // The reader is the bottleneck, as a busy learner is: it takes everything there is (a
+  // keyed DDS take returns one sender's samples after another's, so a partial take would
+  // favour the first) and then spends 200 µs on each envelope.
+  std::vector<int> got(kSenders, 0);
+  const absl::Time end = absl::Now() + absl::Seconds(2);
+  while (absl::Now() < end) {
+    std::vector<Envelope> batch;
+    (*reader)->Wait(absl::Milliseconds(10));
+    ASSERT_TRUE((*reader)->Take(&batch, 100000).ok());
+    for (const Envelope& e : batch) ++got[e.sender];
+    absl::SleepFor(absl::Microseconds(200) * static_cast<double>(batch.size()));
+  }
+  stop = true;
+  for (std::thread& t : threads) t.join();
+  const int total = got[0] + got[1] + got[2];
+  ASSERT_GT(total, 100);
+  for (int i = 0; i < kSenders; ++i) {
+    EXPECT_GT(got[i], total / (2 * kSenders)) << "sender " << i << " starved: " << got[i] << " of " << total;
+  }
+}
+
+TYPED_TEST(TransportContractTest, ALateReaderGetsTheNewestTableOnly) {
+  const std::string run = UniqueRunId("late");
+  auto a = this->factory_.Make(run);
+  auto writer = a->CreateWriter(Topic::kTables);
+  ASSERT_TRUE(writer.ok());
+  for (uint64_t v = 1; v <= 5; ++v) {
+    ASSERT_TRUE((*writer)->Write(Make(run, v, absl::StrCat("table ", v)), absl::Seconds(1)).ok());
+  }
+  auto b = this->factory_.Make(run);
+  auto reader = b->CreateReader(Topic::kTables);
+  ASSERT_TRUE(reader.ok());
+  const absl::Time start = absl::Now();
+  const std::vector<Envelope> got = TakeN(**reader, 1, absl::Seconds(1));
+  ASSERT_EQ(got.size(), 1u) << "no table within 1 s";
+  EXPECT_LT(absl::Now() - start, absl::Seconds(1));
+  EXPECT_EQ(got[0].payload, "table 5");
+  EXPECT_TRUE(TakeN(**reader, 1, absl::Milliseconds(200)).empty());
+}
+
+TYPED_TEST(TransportContractTest, RunsDoNotSeeEachOther) {
+  const std::string run = UniqueRunId("mine"), other = UniqueRunId("theirs");
+  auto mine = this->factory_.Make(run), theirs = this->factory_.Make(other);
+  auto reader = mine->CreateReader(Topic::kStats);
+  auto writer = theirs->CreateWriter(Topic::kStats);
+  ASSERT_TRUE(reader.ok() && writer.ok());
+  absl::SleepFor(TypeParam::kDiscovery);
+  ASSERT_TRUE((*writer)->Write(Make(other, 1, "stats"), absl::Seconds(1)).ok());
+  EXPECT_TRUE(TakeN(**reader, 1, absl::Milliseconds(300)).empty());
+}
+
+TYPED_TEST(TransportContractTest, WaitTimesOutWhenNothingComes) {
+  auto t = this->factory_.Make(UniqueRunId("wait"));
+  auto reader = t->CreateReader(Topic::kConfig);
+  ASSERT_TRUE(reader.ok());
+  const absl::Time start = absl::Now();
+  EXPECT_FALSE((*reader)->Wait(absl::Milliseconds(100)));
+  EXPECT_GE(absl::Now() - start, absl::Milliseconds(90));
+}
+
+TEST(DdsConfigTest, UsesTheProjectConfigurationUnlessTheUserSetsOne) {
+  unsetenv("CYCLONEDDS_URI");
+  absl::StatusOr<std::string> uri = UseProjectDdsConfig();
+  ASSERT_TRUE(uri.ok()) << uri.status();
+  EXPECT_EQ(*uri, absl::StrCat("file://", MNDQ_SOURCE_DIR, "/deploy/cyclonedds.xml"));
+  setenv("CYCLONEDDS_URI", "file:///somewhere/else.xml", 1);
+  EXPECT_EQ(*UseProjectDdsConfig(), "file:///somewhere/else.xml");
+  unsetenv("CYCLONEDDS_URI");
+}
+
+}  // namespace
+}  // namespace mndq
