@@ -139,3 +139,6 @@ endif()
 add_custom_target(check_layering ALL
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/check_layering.py ${PROJECT_SOURCE_DIR}
   COMMENT "Checking the layering of common/ (tools/check_layering.py)" VERBATIM)
+
+# The .deb (cpack -G DEB): cmake/packaging.cmake.
+include(cmake/packaging.cmake)

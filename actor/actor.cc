@@ -3,7 +3,9 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <optional>
 #include <random>
+#include <string>
 
 #include "absl/strings/str_cat.h"
 #include "common/wire/wire.h"
@@ -70,8 +72,9 @@ absl::StatusOr<std::unique_ptr<Actor>> Actor::Connect(Transport* transport,
   return a;
 }
 
-void Actor::Drop(const char* topic, const char* reason) {
-  const uint64_t n = ++counters_.dropped[reason];
+void Actor::Drop(const char* topic, DropReason why) {
+  const absl::string_view reason = DropReasonName(why);
+  const uint64_t n = ++counters_.dropped[std::string(reason)];
   LOG_EVERY_T(WARNING, 1) << "actor " << options_.actor_id << ": dropped a " << topic
                           << " message: " << reason << " (" << n << " for this reason so far)";
 }
@@ -81,12 +84,12 @@ void Actor::PollConfig() {
   // Everything it holds: one sample per sender (keep-last 1, keyed by sender).
   if (!config_reader_->Take(&got, 1 << 16).ok()) return;
   for (const Envelope& e : got) {
-    if (const char* why = CheckLearnerEnvelope(e, options_.run_id); why != nullptr) {
-      Drop("configuration", why);
+    if (const std::optional<DropReason> why = CheckLearnerEnvelope(e, options_.run_id)) {
+      Drop("configuration", *why);
       continue;
     }
     proto::RunConfig config;
-    const char* reason = nullptr;
+    DropReason reason = DropReason::kDecode;
     if (!DecodeConfig(e.payload, &config, &reason)) {
       Drop("configuration", reason);
       continue;
@@ -94,7 +97,7 @@ void Actor::PollConfig() {
     if (setup_ != nullptr) {
       // A resumed learner publishes the run's configuration again; any other is not ours.
       if (config.SerializeAsString() != config_.SerializeAsString()) {
-        Drop("configuration", kDropConflict);
+        Drop("configuration", DropReason::kConflict);
       }
       continue;
     }
@@ -110,14 +113,14 @@ bool Actor::PollTables() {
   if (!tables_reader_->Take(&got, 16).ok()) return false;
   bool swapped = false;
   for (const Envelope& e : got) {
-    if (const char* why = CheckLearnerEnvelope(e, options_.run_id); why != nullptr) {
-      Drop("table", why);
+    if (const std::optional<DropReason> why = CheckLearnerEnvelope(e, options_.run_id)) {
+      Drop("table", *why);
       continue;
     }
     // Decode into a scratch copy first: a snapshot older than ours is refused after parsing.
     AgentTables incoming(setup_->layout());
     SnapshotInfo info;
-    const char* reason = nullptr;
+    DropReason reason = DropReason::kDecode;
     if (!DecodeSnapshot(e.payload, &incoming, &info, &reason)) {
       Drop("table", reason);
       continue;
@@ -128,7 +131,7 @@ bool Actor::PollTables() {
       continue;
     }
     // Before the first table, anything from version 1 of any epoch follows.
-    if (!SnapshotFollows({version_, 0, false, 0, {}, epoch_}, info, &reason)) {
+    if (!SnapshotFollows({.version = version_, .epoch = epoch_}, info, &reason)) {
       Drop("table", reason);
       continue;
     }
@@ -191,6 +194,18 @@ absl::Status Actor::WaitForLearner(const std::atomic<bool>& stop) {
   return absl::OkStatus();
 }
 
+absl::Status Actor::WaitUntilApplied(const std::atomic<bool>& stop) {
+  const uint64_t sent = counters_.transitions_published;
+  while (applied_ < sent && !done_ && !stop.load()) {
+    tables_reader_->Wait(kPoll);
+    PollTables();
+    // A learner that ended the run is gone by design: its "done" is the answer, not a wait.
+    if (done_) break;
+    if (absl::Status s = WaitForLearner(stop); !s.ok()) return s;
+  }
+  return absl::OkStatus();
+}
+
 absl::Status Actor::Flush(const std::atomic<bool>& stop) {
   if (batch_.empty() && batch_episodes_.empty()) return absl::OkStatus();
   PollConfig();
@@ -210,11 +225,14 @@ absl::Status Actor::Flush(const std::atomic<bool>& stop) {
     counters_.flow_wait_time += absl::Now() - start;
     if (stop.load() && done_) return absl::OkStatus();
   }
-  const Envelope e{options_.run_id, options_.actor_id, ++seq_,
-                   EncodeBatch(options_.actor_id, incarnation_, version_, batch_, batch_episodes_,
-                               absl::ToDoubleSeconds(transitions_writer_->blocked_time() +
-                                                     counters_.flow_wait_time),
-                               counters_.dropped)};
+  const Envelope e{.run_id = options_.run_id,
+                   .sender = options_.actor_id,
+                   .seq = ++seq_,
+                   .payload = EncodeBatch(options_.actor_id, incarnation_, version_, batch_,
+                                          batch_episodes_,
+                                          absl::ToDoubleSeconds(transitions_writer_->blocked_time() +
+                                                                counters_.flow_wait_time),
+                                          counters_.dropped)};
   while (true) {
     const absl::Status s = transitions_writer_->Write(e, absl::Milliseconds(100));
     if (s.ok()) break;
@@ -255,14 +273,9 @@ absl::Status Actor::Run(const std::atomic<bool>& stop) {
               error = s;
               return false;
             }
-            const uint64_t sent = counters_.transitions_published;
-            while (applied_ < sent && !done_ && !stop.load()) {
-              tables_reader_->Wait(kPoll);
-              PollTables();
-              if (absl::Status s = WaitForLearner(stop); !s.ok()) {
-                error = s;
-                return false;
-              }
+            if (absl::Status s = WaitUntilApplied(stop); !s.ok()) {
+              error = s;
+              return false;
             }
           } else {
             if (static_cast<int>(batch_.size()) >= options_.batch_size ||
@@ -285,11 +298,7 @@ absl::Status Actor::Run(const std::atomic<bool>& stop) {
       if (absl::Status s = Flush(stop); !s.ok()) return s;
     }
     if (options_.lockstep) {
-      const uint64_t sent = counters_.transitions_published;
-      while (applied_ < sent && !done_ && !stop.load()) {
-        tables_reader_->Wait(kPoll);
-        PollTables();
-      }
+      if (absl::Status s = WaitUntilApplied(stop); !s.ok()) return s;
     } else {
       PollTables();
     }

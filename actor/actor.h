@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -16,6 +17,7 @@
 #include "common/agent/agent_tables.h"
 #include "common/run/run_setup.h"
 #include "common/transport/transport.h"
+#include "common/wire/drop_reason.h"
 #include "proto/mndq.pb.h"
 
 namespace mndq {
@@ -77,11 +79,15 @@ class Actor {
   // is dropped and counted.
   void PollConfig();
   // Counts a dropped table or configuration; the log says so at most once a second.
-  void Drop(const char* topic, const char* reason);
+  void Drop(const char* topic, DropReason reason);
   absl::Status Flush(const std::atomic<bool>& stop);
   // Returns at once while a learner reads our transitions; otherwise says so, waits for one
   // (up to orphan_timeout) and fails if none comes.
   absl::Status WaitForLearner(const std::atomic<bool>& stop);
+  // Lock-step: waits until the held tables include every transition published (the
+  // snapshot's transitions_applied), the run is done or `stop`; fails as WaitForLearner does
+  // when the learner goes away meanwhile (after a step and after an episode alike).
+  absl::Status WaitUntilApplied(const std::atomic<bool>& stop);
 
   Transport* transport_;
   ActorOptions options_;

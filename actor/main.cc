@@ -1,22 +1,20 @@
-// mndq_actor: one environment actor of a distributed run (README "Distributed runs").
+// mndq_actor: one environment actor of a distributed run (docs/distributed.md).
 #include "absl/strings/str_cat.h"
 #include "actor/actor.h"
 #include "common/cli/cli.h"
-#include "common/transport/run_address.h"
+#include "common/cli/run_address_flags.h"
 #include "common/transport/dds_transport.h"
 #include "common/util/signals.h"
 #include "common/wire/wire.h"
 #include "gflags/gflags.h"
 #include "glog/logging.h"
 
-DEFINE_string(run_id, "", "the run to join (the learner's --run_id)");
 DEFINE_int32(actor_id, 0, "this actor's id, unique in the run (0 to 65535)");
 DEFINE_uint64(seed, 0, "seeds the environment and policy with (seed, actor id); 0: the run's seed");
 DEFINE_int32(batch_size, 256, "a batch goes out at this many transitions…");
 DEFINE_int32(batch_ms, 20, "…or when its first transition is this old");
 DEFINE_double(wait_s, 10, "give up when no learner answers within this many seconds");
 DEFINE_double(orphan_timeout_s, 60, "when the learner is gone, wait this long for one, then exit 1");
-DEFINE_int32(dds_domain, 0, "DDS domain id (0 to 232)");
 
 namespace mndq {
 namespace {
@@ -34,11 +32,12 @@ std::string DropSummary(const DropCounts& dropped) {
 
 int Main(int argc, char** argv) {
   FLAGS_logtostderr = true;
+  SetFlagHelp("run_id", "the run to join (the learner's --run_id)");
   ParseFlagsOrExit(argc, argv,
                    "an environment actor of a distributed MNDQ run.\n"
                    "  mndq_actor --run_id=X --actor_id=N");
   google::InitGoogleLogging(argv[0]);
-  if (absl::Status s = ValidateRunId(FLAGS_run_id); !s.ok()) ExitBadInput(s);
+  ValidateRunAddressFlagsOrExit();
   RequireFlag(FLAGS_actor_id >= 0 && FLAGS_actor_id <= 65535, "actor_id", FLAGS_actor_id,
               "must be in [0, 65535]");
   RequireFlag(FLAGS_batch_size >= 1 && FLAGS_batch_size <= kMaxBatchTransitions, "batch_size",
@@ -46,7 +45,6 @@ int Main(int argc, char** argv) {
   RequireFlag(FLAGS_batch_ms >= 0, "batch_ms", FLAGS_batch_ms, "must be >= 0");
   RequireFlag(FLAGS_wait_s > 0, "wait_s", FLAGS_wait_s, "must be > 0");
   RequireFlag(FLAGS_orphan_timeout_s > 0, "orphan_timeout_s", FLAGS_orphan_timeout_s, "must be > 0");
-  if (absl::Status s = ValidateDdsDomain(FLAGS_dds_domain); !s.ok()) ExitBadInput(s);
   const std::atomic<bool>& stop = StopFlag();
   absl::StatusOr<std::unique_ptr<DdsTransport>> transport =
       DdsTransport::Create(FLAGS_dds_domain, FLAGS_run_id);

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<!-- Cyclone DDS 0.10 configuration with DDS Security (README "Security"): deploy/cyclonedds.xml
+<!-- Cyclone DDS 0.10 configuration with DDS Security (docs/security.md): deploy/cyclonedds.xml
      (127.0.0.1 only, multicast off, the same discovery) plus one role's identity and
      permissions. A template: deploy/security/make_certs.sh fills in the @...@ file URIs, one
      copy per role (learner.xml, actor-0.xml, monitor.xml), and deploy/launch.sh --secure points

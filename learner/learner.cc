@@ -1,7 +1,7 @@
 #include "learner/learner.h"
 
 #include <algorithm>
-#include <bit>
+#include <utility>
 
 #include "absl/strings/str_cat.h"
 #include "common/run/proto_convert.h"
@@ -47,8 +47,8 @@ Learner::Learner(const proto::RunConfig& config, std::unique_ptr<RunSetup> setup
     : config_(config),
       setup_(std::move(setup)),
       options_(options),
-      learner_(setup_->variant(), setup_->params(), setup_->risk_states(), setup_->layout(),
-               Rng(config.seed(), Rng::kLearnerOwner, Stream::kPlanning)) {
+      dyna_(setup_->variant(), setup_->params(), setup_->risk_states(), setup_->layout(),
+            Rng(config.seed(), Rng::kLearnerOwner, Stream::kPlanning)) {
   start_ = last_stats_time_ = absl::Now();
 }
 
@@ -57,26 +57,12 @@ proto::Checkpoint Learner::MakeCheckpoint() const {
   c.set_schema(kWireSchema);
   *c.mutable_config() = config_;
   c.mutable_tables()->ParseFromString(EncodeSnapshot(
-      learner_.tables(), {version_, transitions_total_, false, 0, {}}));
-  for (const Model::Entry& e : learner_.model().entries()) {
-    proto::ModelEntry* m = c.add_model();
-    m->set_key(e.key);
-    m->set_actions_seen(e.actions_seen);
-    m->set_layer(e.layer);
-    for (int a = 0; a < 5; ++a) {
-      if (!(e.actions_seen >> a & 1u)) continue;
-      const Model::Outcome& o = e.outcomes[a];
-      m->add_next_cell(o.next_cell);
-      m->add_next_risk(o.next_risk);
-      m->add_next_mask(o.next_mask);
-      m->add_event_bits(PackEvents(o.events));
-      m->add_entered_target(o.events.entered_target);
-    }
-  }
-  for (uint64_t word : learner_.planning_rng().GetState()) {
+      dyna_.tables(), {.version = version_, .transitions_applied = transitions_total_}));
+  AddModelEntries(dyna_.model(), &c);
+  for (uint64_t word : dyna_.planning_rng().GetState()) {
     c.add_planning_rng(word);
   }
-  c.set_planning_updates(learner_.planning_updates());
+  c.set_planning_updates(dyna_.planning_updates());
   c.set_transitions_total(transitions_total_);
   // The whole log, or (not kept) the stats window only; the count either way.
   for (const EpisodeLogRow& row : options_.keep_episode_log ? episodes_ : std::vector<EpisodeLogRow>(
@@ -114,47 +100,12 @@ absl::StatusOr<std::unique_ptr<Learner>> Learner::Resume(const proto::Checkpoint
   auto refuse = [](absl::string_view why) {
     return absl::InvalidArgumentError(absl::StrCat("checkpoint does not fit its configuration: ", why));
   };
-  SnapshotInfo info;
-  const char* reason = nullptr;
-  if (!DecodeSnapshot(c.tables().SerializeAsString(), &l.learner_.mutable_tables(), &info,
-                      &reason)) {
-    return refuse(absl::StrCat("tables: ", reason));
-  }
-  const TableLayout& layout = l.setup_->layout();
-  std::vector<Model::Entry> entries;
-  entries.reserve(c.model_size());
-  for (const proto::ModelEntry& m : c.model()) {
-    Model::Entry e;
-    e.key = m.key();
-    e.actions_seen = static_cast<uint8_t>(m.actions_seen());
-    e.layer = static_cast<int8_t>(m.layer());
-    const int n = std::popcount(m.actions_seen());
-    if (m.actions_seen() > 0xFF || m.next_cell_size() != n || m.next_risk_size() != n ||
-        m.next_mask_size() != n || m.event_bits_size() != n || m.entered_target_size() != n) {
-      return refuse("a model entry's sizes");
-    }
-    int i = 0;
-    for (int a = 0; a < 5; ++a) {
-      if (!(m.actions_seen() >> a & 1u)) continue;
-      if (m.next_cell(i) < 0 || m.next_cell(i) >= layout.num_cells || m.next_risk(i) < 0 ||
-          m.next_risk(i) >= layout.num_risk_states ||
-          m.next_mask(i) >= (uint32_t{1} << layout.num_targets) ||
-          (m.event_bits(i) & ~kAllEventBits) != 0 || m.entered_target(i) < -1 ||
-          m.entered_target(i) >= layout.num_targets) {
-        return refuse("a model outcome out of range");
-      }
-      e.outcomes[a] = {UnpackEvents(m.event_bits(i), m.entered_target(i)),
-                       static_cast<int16_t>(m.next_cell(i)), static_cast<int16_t>(m.next_risk(i)),
-                       m.next_mask(i)};
-      ++i;
-    }
-    entries.push_back(e);
-  }
-  if (!l.learner_.mutable_model().Restore(std::move(entries))) return refuse("the model's keys");
-  if (c.planning_rng_size() != 4) return refuse("the planning stream");
-  l.learner_.planning_rng().SetState(
-      {c.planning_rng(0), c.planning_rng(1), c.planning_rng(2), c.planning_rng(3)});
-  l.learner_.set_planning_updates(c.planning_updates());
+  absl::StatusOr<CheckpointLearningState> state = DecodeLearningState(c, l.setup_->layout());
+  if (!state.ok()) return state.status();
+  l.dyna_.mutable_tables() = std::move(state->tables);
+  l.dyna_.mutable_model() = std::move(state->model);
+  l.dyna_.planning_rng().SetState(state->planning_rng);
+  l.dyna_.set_planning_updates(state->planning_updates);
   if (c.episodes_size() != c.episode_actors_size()) return refuse("the episode log");
   // Checkpoints before episodes_total existed hold the whole log.
   l.episodes_total_ = c.has_episodes_total() ? c.episodes_total() : c.episodes_size();
@@ -164,7 +115,7 @@ absl::StatusOr<std::unique_ptr<Learner>> Learner::Resume(const proto::Checkpoint
                                " episodes (mndq_learner's), not the whole log"));
   }
   for (int i = 0; i < c.episodes_size(); ++i) {
-    const EpisodeLogRow row{c.episode_actors(i), FromProto(c.episodes(i))};
+    const EpisodeLogRow row{.actor = c.episode_actors(i), .summary = FromProto(c.episodes(i))};
     if (options.keep_episode_log) l.episodes_.push_back(row);
     l.window_.push_back(row);
     if (static_cast<int>(l.window_.size()) > options.stats_window) l.window_.pop_front();
@@ -173,10 +124,11 @@ absl::StatusOr<std::unique_ptr<Learner>> Learner::Resume(const proto::Checkpoint
   for (const proto::ActorAck& ack : c.actors()) {
     ActorState& a = l.actors_[ack.actor_id()];
     // Not seen since the checkpoint: not alive until it sends again.
-    a.incarnations[ack.incarnation()] = {ack.seq(), 0, now - options.actor_timeout - absl::Seconds(1), {}};
+    a.incarnations[ack.incarnation()] = {
+        .last_seq = ack.seq(), .last_seen = now - options.actor_timeout - absl::Seconds(1)};
     a.last_seen = now - options.actor_timeout - absl::Seconds(1);
   }
-  l.version_ = info.version;
+  l.version_ = state->table_version;
   l.epoch_ = c.epoch() + 1;
   l.transitions_total_ = c.transitions_total();
   l.broadcast_transitions_ = l.transitions_total_;
@@ -187,32 +139,33 @@ absl::StatusOr<std::unique_ptr<Learner>> Learner::Resume(const proto::Checkpoint
   return made;
 }
 
-void Learner::Drop(const char* reason, uint32_t sender) {
-  const uint64_t n = ++dropped_[reason];
+void Learner::Drop(DropReason why, uint32_t sender) {
+  const absl::string_view reason = DropReasonName(why);
+  const uint64_t n = ++dropped_[std::string(reason)];
   LOG_EVERY_T(WARNING, 1) << "dropped a transition batch from sender " << sender << ": " << reason
                           << " (" << n << " for this reason so far)";
 }
 
 void Learner::Ingest(const Envelope& e) {
-  if (e.run_id != options_.run_id) return Drop(kDropRunId, e.sender);
-  if (e.sender > kMaxActorId) return Drop(kDropSender, e.sender);
+  if (e.run_id != options_.run_id) return Drop(DropReason::kRunId, e.sender);
+  if (e.sender > kMaxActorId) return Drop(DropReason::kSender, e.sender);
   DecodedBatch batch;
-  const char* reason = nullptr;
+  DropReason reason = DropReason::kDecode;
   if (!DecodeBatch(e.payload, setup_->map(), setup_->params(), setup_->layout(), &batch,
                    &reason)) {
     return Drop(reason, e.sender);
   }
-  if (batch.actor_id != e.sender) return Drop(kDropSender, e.sender);
+  if (batch.actor_id != e.sender) return Drop(DropReason::kSender, e.sender);
   ActorState& a = actors_[e.sender];
   const absl::Time now = absl::Now();
   const auto known = a.incarnations.find(batch.incarnation);
   const uint64_t last_seq = known == a.incarnations.end() ? 0 : known->second.last_seq;
   if (e.seq == 0 || e.seq - std::min(e.seq, last_seq) > kMaxSeqGap) {
-    return Drop(kDropSequence, e.sender);
+    return Drop(DropReason::kSequence, e.sender);
   }
   if (e.seq <= last_seq) {
     ++a.duplicates;
-    return Drop(kDropDuplicate, e.sender);
+    return Drop(DropReason::kDuplicate, e.sender);
   }
   if (known == a.incarnations.end() && a.incarnations.size() >= kMaxIncarnations) {
     a.incarnations.erase(std::min_element(
@@ -251,14 +204,14 @@ void Learner::Ingest(const Envelope& e) {
   ++a.batches;
   a.transitions += batch.transitions.size();
   a.policy_lag = version_ > batch.table_version ? version_ - batch.table_version : 0;
-  for (const Transition& t : batch.transitions) learner_.Learn(t);
+  for (const Transition& t : batch.transitions) dyna_.Learn(t);
   transitions_total_ += batch.transitions.size();
   for (const EpisodeSummary& s : batch.episodes) {
     // A batch can finish several episodes; the run's log stops at max_episodes exactly.
     if (static_cast<int64_t>(episodes_total_) >= options_.max_episodes) break;
     ++a.episodes;
     ++episodes_total_;
-    const EpisodeLogRow row{e.sender, s};
+    const EpisodeLogRow row{.actor = e.sender, .summary = s};
     if (options_.keep_episode_log) episodes_.push_back(row);
     if (options_.on_episode) options_.on_episode(row);
     window_.push_back(row);
@@ -269,14 +222,19 @@ void Learner::Ingest(const Envelope& e) {
 absl::Status Learner::Broadcast(bool done) {
   ++version_;
   broadcast_transitions_ = transitions_total_;
-  SnapshotInfo info{version_, transitions_total_, done, absl::ToUnixNanos(absl::Now()), {},
-                    epoch_};
+  SnapshotInfo info{.version = version_,
+                    .transitions_applied = transitions_total_,
+                    .done = done,
+                    .published_unix_ns = absl::ToUnixNanos(absl::Now()),
+                    .epoch = epoch_};
   for (const auto& [id, a] : actors_) {
-    for (const auto& [number, inc] : a.incarnations) info.acks.push_back({id, number, inc.last_seq});
+    for (const auto& [number, inc] : a.incarnations) {
+      info.acks.push_back({.actor_id = id, .incarnation = number, .seq = inc.last_seq});
+    }
   }
-  const std::string payload = EncodeSnapshot(learner_.tables(), info);
+  const std::string payload = EncodeSnapshot(dyna_.tables(), info);
   snapshot_bytes_ = payload.size();
-  return tables_writer_->Write({options_.run_id, kLearnerSender, ++seq_tables_, payload},
+  return tables_writer_->Write({.run_id = options_.run_id, .sender = kLearnerSender, .seq = ++seq_tables_, .payload = payload},
                                kWriteTimeout);
 }
 
@@ -289,7 +247,7 @@ proto::Stats Learner::MakeStats(absl::Time now) {
   s.set_transitions_total(transitions_total_);
   const double dt = std::max(1e-9, absl::ToDoubleSeconds(now - last_stats_time_));
   s.set_transitions_per_s((transitions_total_ - last_stats_transitions_) / dt);
-  s.set_planning_updates_per_s((learner_.planning_updates() - last_stats_planning_) / dt);
+  s.set_planning_updates_per_s((dyna_.planning_updates() - last_stats_planning_) / dt);
   s.set_episodes_total(episodes_total_);
   s.set_window_episodes(window_.size());
   std::vector<EpisodeSummary> recent;
@@ -340,17 +298,18 @@ absl::Status Learner::PublishStats(absl::Time now, bool done) {
   s.set_done(done);
   last_stats_time_ = now;
   last_stats_transitions_ = transitions_total_;
-  last_stats_planning_ = learner_.planning_updates();
+  last_stats_planning_ = dyna_.planning_updates();
   stats_log_.push_back(s);
   if (options_.on_stats) options_.on_stats(s);
-  return stats_writer_->Write({options_.run_id, kLearnerSender, ++seq_stats_, s.SerializeAsString()},
+  return stats_writer_->Write({.run_id = options_.run_id, .sender = kLearnerSender, .seq = ++seq_stats_, .payload = s.SerializeAsString()},
                               kWriteTimeout);
 }
 
 absl::Status Learner::Run(const std::atomic<bool>& stop) {
   start_ = last_stats_time_ = absl::Now();
   if (absl::Status s = config_writer_->Write(
-          {options_.run_id, kLearnerSender, 1, config_.SerializeAsString()}, kWriteTimeout);
+          {.run_id = options_.run_id, .sender = kLearnerSender, .seq = 1, .payload = config_.SerializeAsString()},
+          kWriteTimeout);
       !s.ok()) {
     return s;
   }

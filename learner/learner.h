@@ -1,6 +1,6 @@
 // The central learner of the distributed system (DESIGN.md §8): it owns the k layered tables,
 // Q_e and the Dyna model (a DynaLearner), takes transition batches from every actor, checks
-// each against the run (common/wire.h), applies the direct update, the model insert and n_p
+// each against the run (common/wire/wire.h), applies the direct update, the model insert and n_p
 // MNE-guided planning steps per real transition, broadcasts versioned snapshots of the tables,
 // publishes stats, and ends the run with a "done" snapshot.
 #ifndef MNDQ_LEARNER_LEARNER_H_
@@ -20,6 +20,7 @@
 #include "common/agent/dyna_learner.h"
 #include "common/run/run_setup.h"
 #include "common/transport/transport.h"
+#include "common/wire/drop_reason.h"
 #include "proto/mndq.pb.h"
 
 namespace mndq {
@@ -85,7 +86,7 @@ class Learner {
 
   const RunSetup& setup() const { return *setup_; }
   const proto::RunConfig& config() const { return config_; }
-  const AgentTables& tables() const { return learner_.tables(); }
+  const AgentTables& tables() const { return dyna_.tables(); }
   uint64_t table_version() const { return version_; }
   uint64_t transitions_total() const { return transitions_total_; }
   // Empty unless options.keep_episode_log.
@@ -101,7 +102,7 @@ class Learner {
     uint64_t last_seq = 0;
     double blocked_s = 0;
     absl::Time last_seen;
-    std::map<std::string, uint64_t> dropped;  // what the process says it dropped
+    std::map<std::string, uint64_t> dropped = {};  // what the process says it dropped
   };
   struct ActorState {
     std::map<uint64_t, Incarnation> incarnations;  // by the batch's incarnation number
@@ -120,12 +121,12 @@ class Learner {
   absl::Status Broadcast(bool done);
   absl::Status PublishStats(absl::Time now, bool done);
   // Counts a dropped batch; the log says so at most once a second.
-  void Drop(const char* reason, uint32_t sender);
+  void Drop(DropReason reason, uint32_t sender);
 
   proto::RunConfig config_;
   std::unique_ptr<RunSetup> setup_;
   LearnerOptions options_;
-  DynaLearner learner_;
+  DynaLearner dyna_;  // the tables, the Dyna model and the planning stream
   std::unique_ptr<Writer> config_writer_, tables_writer_, stats_writer_;
   std::unique_ptr<Reader> transitions_reader_;
 

@@ -1,4 +1,4 @@
-// mndq_learner: the central learner process of a distributed run (README "Distributed runs").
+// mndq_learner: the central learner process of a distributed run (docs/distributed.md).
 #include <sys/resource.h>
 
 #include <filesystem>
@@ -11,10 +11,11 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "common/cli/cli.h"
-#include "common/transport/run_address.h"
-#include "common/transport/dds_transport.h"
-#include "common/run/run_files.h"
+#include "common/cli/run_address_flags.h"
 #include "common/cli/run_flags.h"
+#include "common/run/run_files.h"
+#include "common/run/run_folder.h"
+#include "common/transport/dds_transport.h"
 #include "common/util/signals.h"
 #include "common/wire/wire.h"
 #include "gflags/gflags.h"
@@ -22,82 +23,79 @@
 #include "learner/checkpoint.h"
 #include "learner/learner.h"
 
-DEFINE_string(run_id, "", "the run: DDS partition and the default run folder runs/<run_id>");
 DEFINE_int32(broadcast_interval_ms, 50, "table snapshot every this many ms (when changed)");
 DEFINE_int32(stats_interval_ms, 1000, "stats message every this many ms");
 DEFINE_int64(max_episodes, 1000, "the run ends after this many episodes from all actors");
 DEFINE_double(max_seconds, 0, "the run ends after this many seconds; 0: no limit");
 DEFINE_string(out, "", "run folder (default runs/<run_id>)");
-DEFINE_int32(dds_domain, 0, "DDS domain id (0 to 232)");
 DEFINE_double(checkpoint_interval_s, 30, "write <run folder>/checkpoint.pb this often (and at the end)");
 DEFINE_string(resume, "", "go on with the run whose checkpoint.pb is in this folder; no other flag is needed");
 
 namespace mndq {
 namespace {
 
-void Check(const absl::Status& status, const char* what) {
-  if (status.ok()) return;
-  std::fprintf(stderr, "mndq_learner: %s: %s\n", what, std::string(status.message()).c_str());
-  std::exit(1);
+// Whether `flag` was given on the command line.
+bool Given(const char* flag) { return !google::GetCommandLineFlagInfoOrDie(flag).is_default; }
+
+// The checkpoint says what the run is; flags that say otherwise are a mistake, and so is a
+// checkpoint of another map than the run folder's config.json. Exits 2.
+void RefuseForeignCheckpointOrExit(const proto::Checkpoint& c) {
+  if (Given("run_id") && FLAGS_run_id != c.run_id()) {
+    ExitBadInput(absl::InvalidArgumentError(absl::StrCat(
+        "--run_id=", FLAGS_run_id, ": the checkpoint in ", FLAGS_resume, " is run ", c.run_id())));
+  }
+  for (const char* flag : {"map", "algo"}) {
+    const std::string given = google::GetCommandLineFlagInfoOrDie(flag).current_value;
+    const std::string held = std::string(flag) == "map" ? c.config().map_path() : c.config().algo();
+    if (Given(flag) && given != held) {
+      ExitBadInput(absl::InvalidArgumentError(absl::StrCat(
+          "--", flag, "=", given, ": foreign checkpoint, ", FLAGS_resume, " holds a run of ",
+          held, " (resume needs no other flag)")));
+    }
+  }
+  if (absl::StatusOr<std::string> json = ReadFile(FLAGS_resume + "/config.json"); json.ok()) {
+    proto::RunConfig written;
+    google::protobuf::util::JsonParseOptions o;
+    o.ignore_unknown_fields = true;
+    if (google::protobuf::util::JsonStringToMessage(*json, &written, o).ok() &&
+        written.map_hash() != c.config().map_hash()) {
+      ExitBadInput(absl::InvalidArgumentError(absl::StrCat(
+          FLAGS_resume, "/", kCheckpointFile, ": foreign checkpoint: its map hash ",
+          c.config().map_hash(), " is not the run folder's (config.json: ", written.map_hash(), ")")));
+    }
+  }
 }
 
-int Main(int argc, char** argv) {
-  FLAGS_logtostderr = true;
-  ParseFlagsOrExit(argc, argv,
-                   "the learner of a distributed MNDQ run.\n"
-                   "  mndq_learner --run_id=X --map=deploy/maps/scene2_20x20.txt [flags]");
-  google::InitGoogleLogging(argv[0]);
-  RequireFlag(FLAGS_checkpoint_interval_s > 0, "checkpoint_interval_s", FLAGS_checkpoint_interval_s,
-              "must be > 0");
-  std::optional<proto::Checkpoint> checkpoint;
-  if (!FLAGS_resume.empty()) {
-    if (!std::filesystem::exists(FLAGS_resume + "/" + kCheckpointFile)) {
-      ExitBadInput(absl::InvalidArgumentError(
-          absl::StrCat("--resume=", FLAGS_resume, ": no ", kCheckpointFile, " in that folder")));
-    }
-    absl::StatusOr<proto::Checkpoint> c =
-        ReadCheckpointFile(FLAGS_resume + "/" + kCheckpointFile);
-    if (!c.ok()) ExitBadInput(c.status());
-    checkpoint = *c;
-    // The checkpoint says what the run is; flags that say otherwise are a mistake.
-    auto explicit_flag = [](const char* name) {
-      return !google::GetCommandLineFlagInfoOrDie(name).is_default;
-    };
-    if (explicit_flag("run_id") && FLAGS_run_id != c->run_id()) {
-      ExitBadInput(absl::InvalidArgumentError(absl::StrCat(
-          "--run_id=", FLAGS_run_id, ": the checkpoint in ", FLAGS_resume, " is run ", c->run_id())));
-    }
-    for (const char* flag : {"map", "algo"}) {
-      const std::string given = google::GetCommandLineFlagInfoOrDie(flag).current_value;
-      const std::string held = std::string(flag) == "map" ? c->config().map_path() : c->config().algo();
-      if (explicit_flag(flag) && given != held) {
-        ExitBadInput(absl::InvalidArgumentError(absl::StrCat(
-            "--", flag, "=", given, ": foreign checkpoint, ", FLAGS_resume, " holds a run of ",
-            held, " (resume needs no other flag)")));
-      }
-    }
-    if (absl::StatusOr<std::string> json = ReadFile(FLAGS_resume + "/config.json"); json.ok()) {
-      proto::RunConfig written;
-      google::protobuf::util::JsonParseOptions o;
-      o.ignore_unknown_fields = true;
-      if (google::protobuf::util::JsonStringToMessage(*json, &written, o).ok() &&
-          written.map_hash() != c->config().map_hash()) {
-        ExitBadInput(absl::InvalidArgumentError(absl::StrCat(
-            FLAGS_resume, "/", kCheckpointFile, ": foreign checkpoint: its map hash ",
-            c->config().map_hash(), " is not the run folder's (config.json: ", written.map_hash(), ")")));
-      }
-    }
-    FLAGS_run_id = c->run_id();
-    if (FLAGS_out.empty()) FLAGS_out = FLAGS_resume;
+// The checkpoint --resume names, or none without --resume; with one, --run_id (and --out,
+// unless given) come from it. Exits 2 on a missing, damaged or foreign checkpoint.
+std::optional<proto::Checkpoint> ReadResumeCheckpointOrExit() {
+  if (FLAGS_resume.empty()) return std::nullopt;
+  if (!std::filesystem::exists(FLAGS_resume + "/" + kCheckpointFile)) {
+    ExitBadInput(absl::InvalidArgumentError(
+        absl::StrCat("--resume=", FLAGS_resume, ": no ", kCheckpointFile, " in that folder")));
   }
-  if (absl::Status s = ValidateRunId(FLAGS_run_id); !s.ok()) ExitBadInput(s);
+  absl::StatusOr<proto::Checkpoint> c = ReadCheckpointFile(FLAGS_resume + "/" + kCheckpointFile);
+  if (!c.ok()) ExitBadInput(c.status());
+  RefuseForeignCheckpointOrExit(*c);
+  FLAGS_run_id = c->run_id();
+  if (FLAGS_out.empty()) FLAGS_out = FLAGS_resume;
+  return *c;
+}
+
+// The run's address, intervals and limits; exits 2 on bad input.
+void CheckRunFlagsOrExit() {
+  ValidateRunAddressFlagsOrExit();
   RequireFlag(FLAGS_broadcast_interval_ms > 0, "broadcast_interval_ms",
               FLAGS_broadcast_interval_ms, "must be > 0");
   RequireFlag(FLAGS_stats_interval_ms > 0, "stats_interval_ms", FLAGS_stats_interval_ms,
               "must be > 0");
   RequireFlag(FLAGS_max_episodes > 0, "max_episodes", FLAGS_max_episodes, "must be > 0");
   RequireFlag(FLAGS_max_seconds >= 0, "max_seconds", FLAGS_max_seconds, "must be >= 0");
-  if (absl::Status s = ValidateDdsDomain(FLAGS_dds_domain); !s.ok()) ExitBadInput(s);
+}
+
+// The checkpoint's configuration, or one made from the algorithm flags; exits 2 on bad flags
+// and on DDPG, which has no tables to share.
+proto::RunConfig RunConfigOrExit(const std::optional<proto::Checkpoint>& checkpoint) {
   proto::RunConfig config;
   if (checkpoint) {
     config = checkpoint->config();
@@ -112,99 +110,82 @@ int Main(int argc, char** argv) {
         "--algo=ddpg: the distributed learner holds tables; DDPG trains in one process only "
         "(mndq_train --algo=ddpg)"));
   }
-  const std::string out = FLAGS_out.empty() ? "runs/" + FLAGS_run_id : FLAGS_out;
-  std::error_code ec;
-  std::filesystem::create_directories(out, ec);
-  if (ec) {
-    ExitBadInput(absl::InvalidArgumentError(
-        absl::StrCat("--out=", out, ": cannot create folder: ", ec.message())));
-  }
-  const std::atomic<bool>& stop = StopFlag();
+  return config;
+}
 
-  absl::StatusOr<std::unique_ptr<DdsTransport>> transport =
-      DdsTransport::Create(FLAGS_dds_domain, FLAGS_run_id);
-  Check(transport.status(), "DDS");
-  const ShutdownWatchdog watchdog;  // after the transport: it goes first
+// The options from the flags, the episode log and callbacks aside. On resume the checkpoint's
+// limits hold, unless given again; `config` records the limits that hold.
+LearnerOptions MakeLearnerOptions(bool resumed, const std::string& out,
+                                  proto::RunConfig* config) {
   LearnerOptions options;
   options.run_id = FLAGS_run_id;
   options.broadcast_interval = absl::Milliseconds(FLAGS_broadcast_interval_ms);
   options.stats_interval = absl::Milliseconds(FLAGS_stats_interval_ms);
-  // On resume the checkpoint's limits hold, unless given again.
-  auto given = [](const char* flag) { return !google::GetCommandLineFlagInfoOrDie(flag).is_default; };
-  options.max_episodes = checkpoint && !given("max_episodes") ? config.episodes() : FLAGS_max_episodes;
+  options.max_episodes =
+      resumed && !Given("max_episodes") ? config->episodes() : FLAGS_max_episodes;
   const double max_seconds =
-      checkpoint && !given("max_seconds") ? config.max_seconds() : FLAGS_max_seconds;
-  config.set_episodes(static_cast<int>(std::min<int64_t>(options.max_episodes, INT32_MAX)));
-  config.set_max_seconds(max_seconds);
+      resumed && !Given("max_seconds") ? config->max_seconds() : FLAGS_max_seconds;
+  config->set_episodes(static_cast<int>(std::min<int64_t>(options.max_episodes, INT32_MAX)));
+  config->set_max_seconds(max_seconds);
   if (max_seconds > 0) options.max_time = absl::Seconds(max_seconds);
   options.checkpoint_path = out + "/" + kCheckpointFile;
   options.checkpoint_interval = absl::Seconds(FLAGS_checkpoint_interval_s);
-  // Episodes go to episodes.csv as they come (flushed before every checkpoint), not into
-  // memory: the learner's memory does not grow with the run. A resumed run goes on after the
-  // checkpoint's episodes and drops the rows written after it (they are done again).
-  EpisodesCsv episodes_csv;
-  const std::string episodes_path = out + "/episodes.csv";
-  uint64_t episode_number = 0;
-  if (checkpoint) {
-    episode_number =
-        checkpoint->has_episodes_total() ? checkpoint->episodes_total() : checkpoint->episodes_size();
-    if (absl::Status s = episodes_csv.Reopen(episodes_path, /*with_actor=*/true, episode_number);
-        !s.ok()) {
-      if (checkpoint->episodes_size() != static_cast<int>(episode_number)) {
-        ExitBadInput(absl::InvalidArgumentError(absl::StrCat("--resume: ", s.message())));
-      }
-      // An older checkpoint holds the whole log: write it out.
-      Check(episodes_csv.Open(episodes_path, /*with_actor=*/true), "episodes.csv");
-      for (int i = 0; i < checkpoint->episodes_size(); ++i) {
-        episodes_csv.Append(i + 1, FromProto(checkpoint->episodes(i)), checkpoint->episode_actors(i));
-      }
-    }
-  } else {
-    Check(episodes_csv.Open(episodes_path, /*with_actor=*/true), "episodes.csv");
-  }
-  options.keep_episode_log = false;
-  options.on_episode = [&](const EpisodeLogRow& row) {
-    episodes_csv.Append(++episode_number, row.summary, row.actor);
-  };
-  options.before_checkpoint = [&] {
-    if (absl::Status s = episodes_csv.Flush(); !s.ok()) LOG(ERROR) << s.message();
-  };
-  options.on_stats = [](const proto::Stats& s) {
-    LOG(INFO) << absl::StrFormat(
-        "v%d  %d transitions (%.0f/s)  %.0f planning/s  %d episodes  reward %.2f  success "
-        "%.0f%%  actors %d  dropped %d  lost %d",
-        s.table_version(), s.transitions_total(), s.transitions_per_s(),
-        s.planning_updates_per_s(), s.episodes_total(), s.mean_reward(), 100 * s.success_rate(),
-        s.actors_alive(), s.dropped_total(), s.lost_total());
-  };
-  absl::StatusOr<std::unique_ptr<Learner>> learner =
-      checkpoint ? Learner::Resume(*checkpoint, transport->get(), options)
-                 : Learner::Create(config, transport->get(), options);
-  // Delete the participant before exiting: std::exit with it alive lets Cyclone's own teardown
-  // race its threads (a crash, seen when DDS Security denied a writer while peers handshook).
-  if (!learner.ok()) transport->reset();
-  if (!learner.ok() && checkpoint) ExitBadInput(learner.status());
-  Check(learner.status(), "learner");
-  LOG(INFO) << "learner of run " << FLAGS_run_id << " on " << (*transport)->Describe()
-            << "; run folder " << out;
-  Check(WriteJson(out + "/config.json", config), "config.json");
-  Check((*learner)->Run(stop), "run");
+  return options;
+}
 
-  Check(episodes_csv.Close(), "episodes.csv");
-  // A resumed run adds its rows to the earlier ones.
-  std::string stats = StatsCsv((*learner)->stats_log());
-  if (checkpoint) {
+// Opens episodes.csv at `path` for the learner to append to, and returns how many episodes it
+// holds. A resumed run goes on after the checkpoint's episodes and drops the rows written
+// after it (they are done again); an older checkpoint holds the whole log, written out here.
+uint64_t OpenEpisodesCsvOrExit(const std::optional<proto::Checkpoint>& checkpoint,
+                               const std::string& path, EpisodesCsv* csv) {
+  if (!checkpoint) {
+    ExitOnError(csv->Open(path, /*with_actor=*/true), "episodes.csv");
+    return 0;
+  }
+  const uint64_t episodes =
+      checkpoint->has_episodes_total() ? checkpoint->episodes_total() : checkpoint->episodes_size();
+  if (absl::Status s = csv->Reopen(path, /*with_actor=*/true, episodes); !s.ok()) {
+    if (checkpoint->episodes_size() != static_cast<int>(episodes)) {
+      ExitBadInput(absl::InvalidArgumentError(absl::StrCat("--resume: ", s.message())));
+    }
+    ExitOnError(csv->Open(path, /*with_actor=*/true), "episodes.csv");
+    for (int i = 0; i < checkpoint->episodes_size(); ++i) {
+      csv->Append(i + 1, FromProto(checkpoint->episodes(i)), checkpoint->episode_actors(i));
+    }
+  }
+  return episodes;
+}
+
+void LogStats(const proto::Stats& s) {
+  LOG(INFO) << absl::StrFormat(
+      "v%d  %d transitions (%.0f/s)  %.0f planning/s  %d episodes  reward %.2f  success "
+      "%.0f%%  actors %d  dropped %d  lost %d",
+      s.table_version(), s.transitions_total(), s.transitions_per_s(),
+      s.planning_updates_per_s(), s.episodes_total(), s.mean_reward(), 100 * s.success_rate(),
+      s.actors_alive(), s.dropped_total(), s.lost_total());
+}
+
+// What the run leaves at its end: stats.csv (a resumed run adds its rows to the earlier ones),
+// and the greedy evaluation, eval.json and trajectory.csv. Exits 1 on a file not written.
+EvalResult WriteRunEndOrExit(const Learner& learner, bool resumed, const std::string& out,
+                             const proto::RunConfig& config) {
+  std::string stats = StatsCsv(learner.stats_log());
+  if (resumed) {
     if (absl::StatusOr<std::string> earlier = ReadFile(out + "/stats.csv"); earlier.ok()) {
       stats = *earlier + stats.substr(stats.find('\n') + 1);
     }
   }
-  Check(WriteTextFile(out + "/stats.csv", stats), "stats.csv");
+  ExitOnError(WriteTextFile(out + "/stats.csv", stats), "stats.csv");
   std::vector<TrajectoryStep> trajectory;
-  const EvalResult eval = (*learner)->setup().Evaluate((*learner)->tables(), config.seed(),
-                                                       FLAGS_eval_episodes, &trajectory);
-  Check(WriteJson(out + "/eval.json", ToProto(eval)), "eval.json");
-  Check(WriteTextFile(out + "/trajectory.csv", TrajectoryCsv(trajectory, (*learner)->setup().map())),
-        "trajectory.csv");
+  const EvalResult eval =
+      learner.setup().Evaluate(learner.tables(), config.seed(), FLAGS_eval_episodes, &trajectory);
+  ExitOnError(WriteEvalJson(out, eval), "eval.json");
+  ExitOnError(WriteTrajectoryCsv(out, trajectory, learner.setup().map()), "trajectory.csv");
+  return eval;
+}
+
+void PrintSummary(const Learner& learner, const EvalResult& eval, bool stopped,
+                  const std::string& out) {
   struct rusage usage;
   getrusage(RUSAGE_SELF, &usage);
   std::printf(
@@ -212,13 +193,63 @@ int Main(int argc, char** argv) {
       "snapshot %llu bytes; learner peak RSS %.1f MB\n"
       "greedy evaluation, %d episodes: success %.1f%%, collisions %.3f, steps %.1f, reward %.2f\n"
       "run folder: %s\n",
-      FLAGS_run_id.c_str(), static_cast<unsigned long long>((*learner)->episodes_total()),
-      static_cast<unsigned long long>((*learner)->transitions_total()),
-      static_cast<unsigned long long>((*learner)->table_version()),
-      stop.load() ? " (stopped by a signal)" : "",
-      static_cast<unsigned long long>((*learner)->snapshot_bytes()), usage.ru_maxrss / 1024.0,
+      FLAGS_run_id.c_str(), static_cast<unsigned long long>(learner.episodes_total()),
+      static_cast<unsigned long long>(learner.transitions_total()),
+      static_cast<unsigned long long>(learner.table_version()),
+      stopped ? " (stopped by a signal)" : "",
+      static_cast<unsigned long long>(learner.snapshot_bytes()), usage.ru_maxrss / 1024.0,
       eval.episodes, 100 * eval.success_rate,
       eval.mean_collisions, eval.mean_steps, eval.mean_reward, out.c_str());
+}
+
+int Main(int argc, char** argv) {
+  FLAGS_logtostderr = true;
+  SetFlagHelp("run_id", "the run: DDS partition and the default run folder runs/<run_id>");
+  ParseFlagsOrExit(argc, argv,
+                   "the learner of a distributed MNDQ run.\n"
+                   "  mndq_learner --run_id=X --map=deploy/maps/scene2_20x20.txt [flags]");
+  google::InitGoogleLogging(argv[0]);
+  RequireFlag(FLAGS_checkpoint_interval_s > 0, "checkpoint_interval_s", FLAGS_checkpoint_interval_s,
+              "must be > 0");
+  const std::optional<proto::Checkpoint> checkpoint = ReadResumeCheckpointOrExit();
+  CheckRunFlagsOrExit();
+  proto::RunConfig config = RunConfigOrExit(checkpoint);
+  const std::string out = FLAGS_out.empty() ? "runs/" + FLAGS_run_id : FLAGS_out;
+  CreateFolderOrExit("out", out);
+  const std::atomic<bool>& stop = StopFlag();
+
+  absl::StatusOr<std::unique_ptr<DdsTransport>> transport =
+      DdsTransport::Create(FLAGS_dds_domain, FLAGS_run_id);
+  ExitOnError(transport.status(), "DDS");
+  const ShutdownWatchdog watchdog;  // after the transport: it goes first
+  LearnerOptions options = MakeLearnerOptions(checkpoint.has_value(), out, &config);
+  // Episodes go to episodes.csv as they come (flushed before every checkpoint), not into
+  // memory: the learner's memory does not grow with the run.
+  EpisodesCsv episodes_csv;
+  uint64_t episode_number = OpenEpisodesCsvOrExit(checkpoint, out + "/episodes.csv", &episodes_csv);
+  options.keep_episode_log = false;
+  options.on_episode = [&](const EpisodeLogRow& row) {
+    episodes_csv.Append(++episode_number, row.summary, row.actor);
+  };
+  options.before_checkpoint = [&] {
+    if (absl::Status s = episodes_csv.Flush(); !s.ok()) LOG(ERROR) << s.message();
+  };
+  options.on_stats = LogStats;
+  absl::StatusOr<std::unique_ptr<Learner>> learner =
+      checkpoint ? Learner::Resume(*checkpoint, transport->get(), options)
+                 : Learner::Create(config, transport->get(), options);
+  // Delete the participant before exiting: std::exit with it alive lets Cyclone's own teardown
+  // race its threads (a crash, seen when DDS Security denied a writer while peers handshook).
+  if (!learner.ok()) transport->reset();
+  if (!learner.ok() && checkpoint) ExitBadInput(learner.status());
+  ExitOnError(learner.status(), "learner");
+  LOG(INFO) << "learner of run " << FLAGS_run_id << " on " << (*transport)->Describe()
+            << "; run folder " << out;
+  ExitOnError(WriteConfigJson(out, config), "config.json");
+  ExitOnError((*learner)->Run(stop), "run");
+  ExitOnError(episodes_csv.Close(), "episodes.csv");
+  const EvalResult eval = WriteRunEndOrExit(**learner, checkpoint.has_value(), out, config);
+  PrintSummary(**learner, eval, stop.load(), out);
   return 0;
 }
 

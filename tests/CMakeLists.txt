@@ -16,7 +16,10 @@ mndq_cc_test(NAME mndq_quality_test SRCS common/agent/mndq_quality_test.cc DEPS 
 mndq_cc_test(NAME mlp_test SRCS common/ddpg/mlp_test.cc DEPS mndq_ddpg)
 mndq_cc_test(NAME ddpg_test SRCS common/ddpg/ddpg_test.cc DEPS mndq_run)
 mndq_cc_test(NAME trainer_test SRCS common/run/tabular_trainer_test.cc DEPS mndq_run)
+mndq_cc_test(NAME run_folder_test SRCS common/run/run_folder_test.cc DEPS mndq_run)
+mndq_cc_test(NAME cli_test SRCS common/cli/cli_test.cc DEPS mndq_cli)  # exit codes, shared flags
 mndq_cc_test(NAME wire_test SRCS common/wire/wire_test.cc DEPS mndq_wire)
+mndq_cc_test(NAME drop_reason_test SRCS common/wire/drop_reason_test.cc DEPS mndq_wire)
 mndq_cc_test(NAME mndq_train_test SRCS tools/mndq_train_test.cc DEPS mndq_run)
 add_dependencies(mndq_train_test mndq_train)
 mndq_cc_test(NAME mndq_experiment_test SRCS tools/mndq_experiment_test.cc DEPS mndq_run absl::strings)
@@ -60,8 +63,15 @@ set_tests_properties(security_test PROPERTIES TIMEOUT 120 LABELS "multiprocess"
 add_test(NAME netns_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy/netns_test.sh)
 set_tests_properties(netns_test PROPERTIES TIMEOUT 180 LABELS "multiprocess" RUN_SERIAL TRUE
   SKIP_RETURN_CODE 77)
-# The inputs the fuzz targets of tests/fuzz crashed on, refused now (README "Fuzzing and sanitizers").
+# The inputs the fuzz targets of tests/fuzz crashed on, refused now (docs/testing.md "Fuzzing and sanitizers").
 mndq_cc_test(NAME fuzz_regression_test SRCS fuzz/fuzz_regression_test.cc DEPS mndq_wire)
 # Multi-process: mndq_inject's every kind on every topic against a learner and an actor.
 add_test(NAME inject_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy/inject_test.sh)
 set_tests_properties(inject_test PROPERTIES TIMEOUT 300 LABELS "multiprocess")
+# The install and the .deb (issue 10): cmake --install into a temporary prefix and cpack -G DEB;
+# the installed and the packaged binaries, with the source and build trees hidden, find their
+# maps, plot.py and Cyclone configuration; a learner and an actor train over DDS. Needs the
+# programs built (ctest after the build); "multiprocess": not in the sanitizer stages.
+add_test(NAME install_test
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(install_test PROPERTIES TIMEOUT 120 LABELS "install;multiprocess")

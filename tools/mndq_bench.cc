@@ -1,4 +1,4 @@
-// mndq_bench: the speed targets of issue 2 (README "Speed"). Google Benchmark.
+// mndq_bench: the speed targets of issue 2 (docs/performance.md). Google Benchmark.
 #include <memory>
 
 #include "benchmark/benchmark.h"
@@ -40,7 +40,7 @@ void BM_EnvStep(benchmark::State& state) {
   Rng rng(1, 0, Stream::kPolicy);
   for (auto _ : state) {
     if (env.Done()) env.Reset();
-    benchmark::DoNotOptimize(env.Step(static_cast<int>(rng.UniformInt(5))));
+    benchmark::DoNotOptimize(env.Step(static_cast<int>(rng.UniformInt(kNumActions))));
   }
   state.SetItemsProcessed(state.iterations());
 }

@@ -1,5 +1,5 @@
 // mndq_eval: evaluates the greedy policy (ε = 0) of a learner checkpoint and writes eval.json
-// and trajectory.csv (README "Checkpoints").
+// and trajectory.csv (docs/fault_tolerance.md).
 #include <filesystem>
 
 #include "absl/strings/str_cat.h"
@@ -7,6 +7,7 @@
 #include "common/run/plot.h"
 #include "common/run/proto_convert.h"
 #include "common/run/run_files.h"
+#include "common/run/run_folder.h"
 #include "common/run/run_setup.h"
 #include "common/util/files.h"
 #include "common/wire/wire.h"
@@ -37,32 +38,26 @@ int Main(int argc, char** argv) {
       absl::StrCat(FLAGS_checkpoint, ": its configuration: ", setup.status().message())));
   AgentTables tables((*setup)->layout());
   SnapshotInfo info;
-  const char* reason = nullptr;
+  DropReason reason = DropReason::kDecode;
   if (!DecodeSnapshot(c->tables().SerializeAsString(), &tables, &info, &reason)) {
     ExitBadInput(absl::InvalidArgumentError(
-        absl::StrCat(FLAGS_checkpoint, ": its tables do not fit its configuration (", reason, ")")));
+        absl::StrCat(FLAGS_checkpoint, ": its tables do not fit its configuration (", DropReasonName(reason), ")")));
   }
   // Beside the checkpoint, but not over the run's own eval.json and trajectory.csv.
   const std::string out =
       FLAGS_out.empty()
           ? (std::filesystem::path(FLAGS_checkpoint).parent_path() / "checkpoint_eval").string()
           : FLAGS_out;
-  std::error_code ec;
-  if (!out.empty()) std::filesystem::create_directories(out, ec);
   const std::string dir = out.empty() ? "." : out;
+  ExitOnError(CreateRunFolder(dir));
   std::vector<TrajectoryStep> trajectory;
   const EvalResult eval = (*setup)->Evaluate(tables, c->config().seed(), FLAGS_episodes, &trajectory);
-  for (const absl::Status& s : {WriteJson(dir + "/eval.json", ToProto(eval)),
-                                WriteTextFile(dir + "/trajectory.csv",
-                                              TrajectoryCsv(trajectory, (*setup)->map()))}) {
-    if (!s.ok()) {
-      std::fprintf(stderr, "mndq_eval: %s\n", std::string(s.message()).c_str());
-      return 1;
-    }
-  }
+  ExitOnError(WriteEvalJson(dir, eval));
+  ExitOnError(WriteTrajectoryCsv(dir, trajectory, (*setup)->map()));
   if (FLAGS_plot) {
-    // The plot reads the map from config.json beside the trajectory.
-    if (absl::Status s = WriteJson(dir + "/config.json", c->config()); !s.ok()) {
+    // The plot reads the map from config.json beside the trajectory; a failure is reported, not
+    // fatal (the evaluation is written).
+    if (absl::Status s = WriteConfigJson(dir, c->config()); !s.ok()) {
       std::fprintf(stderr, "mndq_eval: %s\n", std::string(s.message()).c_str());
     } else if (absl::Status p = RunPlot("trajectory", dir); !p.ok()) {
       std::fprintf(stderr, "mndq_eval: --plot: %s\n", std::string(p.message()).c_str());

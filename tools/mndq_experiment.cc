@@ -1,4 +1,4 @@
-// mndq_experiment: the paper's §6 experiments (README "Results"), every run single-process and
+// mndq_experiment: the paper's §6 experiments (docs/experiments.md "Results"), every run single-process and
 // seeded, so a suite is reproduced seed for seed whatever --jobs is.
 //
 //   ablation  mndq exp1 exp2 exp3 on scene2 at 20×20 (Fig. 10)
@@ -31,11 +31,11 @@
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 #include "common/cli/cli.h"
-#include "common/run/proto_convert.h"
-#include "common/run/trainer.h"
+#include "common/cli/run_flags.h"
 #include "common/run/plot.h"
 #include "common/run/run_files.h"
-#include "common/cli/run_flags.h"
+#include "common/run/run_folder.h"
+#include "common/run/trainer.h"
 #include "common/util/files.h"
 #include "common/util/signals.h"
 #include "gflags/gflags.h"
@@ -146,36 +146,26 @@ class ProgressBar {
   std::chrono::steady_clock::time_point start_;
 };
 
-void Check(const absl::Status& status) {
-  if (status.ok()) return;
-  std::fprintf(stderr, "mndq_experiment: %s\n", std::string(status.message()).c_str());
-  std::exit(1);
-}
-
 struct LoadedMap {
   std::string path;
   std::string text;
   GridMap map;
 };
+using Maps = std::map<std::string, LoadedMap>;  // by name: "scene2_20x20"
+using MapAlgo = std::pair<std::string, std::string>;
+// (map, algorithm) → the results of its seeds, in seed order.
+using ResultsBySeed = std::map<MapAlgo, std::vector<const JobResult*>>;
 
 // A seed-1 run's folder, readable by tools/plot.py.
 void WriteRunFolder(const std::string& dir, const LoadedMap& m, const Job& job,
                     const Trainer& trainer, const JobResult& r,
                     const std::vector<TrajectoryStep>& trajectory) {
-  std::filesystem::create_directories(dir);
-  Check(WriteJson(dir + "/config.json",
-                  MakeRunConfig(job.algo, job.seed, FLAGS_episodes, FLAGS_eval_episodes, m.path,
-                                m.text, trainer.setup().params())));
-  EpisodesCsv csv;
-  Check(csv.Open(dir + "/episodes.csv"));
-  for (size_t e = 0; e < r.episodes.size(); ++e) csv.Append(e + 1, r.episodes[e]);
-  Check(csv.Close());
-  Check(WriteJson(dir + "/eval.json", ToProto(r.eval)));
-  Check(WriteTextFile(dir + "/trajectory.csv", TrajectoryCsv(trajectory, m.map)));
-  if (const std::string risk = RiskCsv(trainer.tables(), trainer.setup().risk_states());
-      !risk.empty()) {
-    Check(WriteTextFile(dir + "/risk.csv", risk));
-  }
+  ExitOnError(CreateRunFolder(dir));
+  ExitOnError(WriteConfigJson(
+      dir, MakeRunConfig(job.algo, job.seed, FLAGS_episodes, FLAGS_eval_episodes, m.path, m.text,
+                         trainer.setup().params())));
+  ExitOnError(WriteRunResults(dir, m.map, r.episodes, r.eval, trajectory,
+                              RiskCsv(trainer.tables(), trainer.setup().risk_states())));
 }
 
 std::string PaperName(const std::string& algo) {
@@ -195,7 +185,13 @@ std::string SceneName(const std::string& map) {  // "scene2_20x20" → "Scene 2 
   return absl::StrCat("Scene ", parts.front().substr(5), " (", wh.front(), "×", wh.back(), ")");
 }
 
-int Main(int argc, char** argv) {
+struct Settings {
+  std::vector<std::string> sizes;  // "20x20", "10x10"
+  Params params;
+};
+
+// Parses and checks the flags; exits 2 on bad input.
+Settings SettingsFromFlagsOrExit(int argc, char** argv) {
   ParseFlagsOrExit(argc, argv,
                    "the paper's experiments: learning curves, Table 2, trajectories.\n"
                    "  mndq_experiment --suite=all --seeds=10 --episodes=300 --plot\n"
@@ -215,17 +211,21 @@ int Main(int argc, char** argv) {
           "--seeds; for one run use mndq_train")));
     }
   }
-  std::vector<std::string> sizes = absl::StrSplit(FLAGS_sizes, ',', absl::SkipEmpty());
-  for (const std::string& size : sizes) {
+  Settings settings;
+  settings.sizes = absl::StrSplit(FLAGS_sizes, ',', absl::SkipEmpty());
+  for (const std::string& size : settings.sizes) {
     RequireFlag(size == "20x20" || size == "10x10", "sizes", FLAGS_sizes,
                 "must list 20x20 and/or 10x10");
   }
-  RequireFlag(!sizes.empty(), "sizes", FLAGS_sizes, "must list 20x20 and/or 10x10");
-  const Params params = ParamsFromFlags();
-  if (absl::Status s = ValidateParams(params); !s.ok()) ExitBadInput(s);
+  RequireFlag(!settings.sizes.empty(), "sizes", FLAGS_sizes, "must list 20x20 and/or 10x10");
+  settings.params = ParamsFromFlags();
+  if (absl::Status s = ValidateParams(settings.params); !s.ok()) ExitBadInput(s);
+  return settings;
+}
 
-  const std::vector<SuitePart> parts = Plan(FLAGS_suite, sizes);
-  std::map<std::string, LoadedMap> maps;
+// Every map the plan names, read from --maps_dir; exits 2 on one that cannot be read.
+Maps LoadMapsOrExit(const std::vector<SuitePart>& parts) {
+  Maps maps;
   for (const SuitePart& part : parts) {
     if (maps.count(part.map)) continue;
     LoadedMap m;
@@ -240,22 +240,38 @@ int Main(int argc, char** argv) {
     m.map = *map;
     maps[part.map] = std::move(m);
   }
-  // Every (map, algorithm, seed) once; DDPG and the big maps first, for an even load.
-  std::set<std::pair<std::string, std::string>> pairs;
+  return maps;
+}
+
+// Every (map, algorithm) pair of the plan, once.
+std::set<MapAlgo> TrainedPairs(const std::vector<SuitePart>& parts) {
+  std::set<MapAlgo> pairs;
   for (const SuitePart& part : parts) {
     for (const std::string& algo : part.algos) pairs.insert({part.map, algo});
   }
+  return pairs;
+}
+
+// Seconds, roughly, as measured here: DDPG runs take about 100 times a tabular one.
+double JobCost(const Job& job, const Maps& maps) {
+  const GridMap& map = maps.at(job.map).map;
+  return (job.algo == "ddpg" ? 100.0 : 1.0) * map.width * map.height;
+}
+
+// Every (map, algorithm, seed) once; DDPG and the big maps first, for an even load.
+std::vector<Job> PlanJobs(const std::set<MapAlgo>& pairs, const Maps& maps) {
   std::vector<Job> jobs;
   for (const auto& [map, algo] : pairs) {
     for (int seed = 1; seed <= FLAGS_seeds; ++seed) jobs.push_back({map, algo, uint64_t(seed)});
   }
-  // Seconds, roughly, as measured here: DDPG runs take about 100 times a tabular one.
-  auto cost = [&](const Job& j) {
-    return (j.algo == "ddpg" ? 100.0 : 1.0) * maps[j.map].map.width * maps[j.map].map.height;
-  };
-  std::stable_sort(jobs.begin(), jobs.end(),
-                   [&](const Job& a, const Job& b) { return cost(a) > cost(b); });
+  std::stable_sort(jobs.begin(), jobs.end(), [&](const Job& a, const Job& b) {
+    return JobCost(a, maps) > JobCost(b, maps);
+  });
+  return jobs;
+}
 
+// Creates --out; exits 2 when it cannot, or when it holds files already.
+void CreateOutFolderOrExit() {
   std::error_code ec;
   // A folder that holds files already (an earlier experiment's, most likely) is refused: its
   // seed1/ folders and plots would mix with this run's, and nothing here deletes results.
@@ -265,65 +281,61 @@ int Main(int argc, char** argv) {
         "--out=", FLAGS_out, ": the folder holds files already (an earlier experiment?); give "
         "a new or empty folder, or remove it")));
   }
-  std::filesystem::create_directories(FLAGS_out, ec);
-  if (ec) {
-    ExitBadInput(absl::InvalidArgumentError(
-        absl::StrCat("--out=", FLAGS_out, ": cannot create folder: ", ec.message())));
-  }
-  const int threads = std::max(
-      1, std::min<int>(FLAGS_jobs > 0 ? FLAGS_jobs : std::thread::hardware_concurrency(),
-                       static_cast<int>(jobs.size())));
-  std::fprintf(stderr, "mndq_experiment: suite %s, %zu runs (%d seed%s × %zu map/algorithm pairs), "
-               "%d episodes each, %d job%s\n",
-               FLAGS_suite.c_str(), jobs.size(), FLAGS_seeds, FLAGS_seeds == 1 ? "" : "s",
-               pairs.size(), FLAGS_episodes, threads, threads == 1 ? "" : "s");
+  CreateFolderOrExit("out", FLAGS_out);
+}
 
+// Trains and evaluates one run, and writes its folder when it is seed 1. False when stopped
+// by a signal before it ended.
+bool RunJob(const Job& job, const LoadedMap& m, const Params& params, JobResult* r) {
+  const std::atomic<bool>& stop = StopFlag();
+  const auto t0 = std::chrono::steady_clock::now();
+  absl::StatusOr<std::unique_ptr<Trainer>> trainer = MakeTrainer(m.map, params, job.algo, job.seed);
+  ExitOnError(trainer.status());
+  for (int e = 0; e < FLAGS_episodes && !stop; ++e) r->episodes.push_back((*trainer)->TrainEpisode());
+  if (stop) return false;
+  std::vector<TrajectoryStep> trajectory;
+  r->eval = (*trainer)->Evaluate(FLAGS_eval_episodes, job.seed == 1 ? &trajectory : nullptr);
+  r->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (job.seed == 1) {
+    WriteRunFolder(absl::StrCat(FLAGS_out, "/seed1/", job.map, "/", job.algo), m, job, **trainer,
+                   *r, trajectory);
+  }
+  return true;
+}
+
+// Every job on `threads` threads, each taking the next job not taken; stops early on a signal.
+std::vector<JobResult> RunJobs(const std::vector<Job>& jobs, const Maps& maps,
+                               const Params& params, int threads) {
   std::vector<JobResult> results(jobs.size());
   std::atomic<size_t> next{0};
   const std::atomic<bool>& stop = StopFlag();
   double total_cost = 0;
-  for (const Job& j : jobs) total_cost += cost(j);
+  for (const Job& j : jobs) total_cost += JobCost(j, maps);
   ProgressBar bar(static_cast<int>(jobs.size()), total_cost);
-  const auto start = std::chrono::steady_clock::now();
   auto worker = [&] {
     for (size_t i; !stop && (i = next++) < jobs.size();) {
-      const Job& job = jobs[i];
-      const LoadedMap& m = maps.at(job.map);
-      const auto t0 = std::chrono::steady_clock::now();
-      absl::StatusOr<std::unique_ptr<Trainer>> trainer =
-          MakeTrainer(m.map, params, job.algo, job.seed);
-      Check(trainer.status());
-      JobResult& r = results[i];
-      for (int e = 0; e < FLAGS_episodes && !stop; ++e) r.episodes.push_back((*trainer)->TrainEpisode());
-      if (stop) return;
-      std::vector<TrajectoryStep> trajectory;
-      r.eval = (*trainer)->Evaluate(FLAGS_eval_episodes, job.seed == 1 ? &trajectory : nullptr);
-      r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      if (job.seed == 1) {
-        WriteRunFolder(absl::StrCat(FLAGS_out, "/seed1/", job.map, "/", job.algo), m, job,
-                       **trainer, r, trajectory);
-      }
-      bar.Done(job, cost(job));
+      if (!RunJob(jobs[i], maps.at(jobs[i].map), params, &results[i])) return;
+      bar.Done(jobs[i], JobCost(jobs[i], maps));
     }
   };
   std::vector<std::thread> pool;
   for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
   for (std::thread& t : pool) t.join();
-  if (stop) {
-    std::fprintf(stderr, "mndq_experiment: stopped by a signal; nothing written but seed1/\n");
-    return 1;
-  }
-  const double total_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return results;
+}
 
-  // (map, algo) → the results of its seeds, in seed order.
-  std::map<std::pair<std::string, std::string>, std::vector<const JobResult*>> by_pair;
+ResultsBySeed GroupBySeed(const std::vector<Job>& jobs, const std::vector<JobResult>& results) {
+  ResultsBySeed by_pair;
   for (size_t i = 0; i < jobs.size(); ++i) {
     std::vector<const JobResult*>& rs = by_pair[{jobs[i].map, jobs[i].algo}];
     rs.resize(FLAGS_seeds);
     rs[jobs[i].seed - 1] = &results[i];
   }
+  return by_pair;
+}
 
+// curves.csv: per suite part, algorithm and episode, the mean and spread over the seeds.
+std::string CurvesCsv(const std::vector<SuitePart>& parts, const ResultsBySeed& by_pair) {
   std::string curves =
       "suite,map,algo,episode,reward_mean,reward_std,steps_mean,steps_std,collisions_mean\n";
   for (const SuitePart& part : parts) {
@@ -344,8 +356,11 @@ int Main(int argc, char** argv) {
       }
     }
   }
-  Check(WriteTextFile(FLAGS_out + "/curves.csv", curves));
+  return curves;
+}
 
+// runs.csv: the evaluation of every run.
+std::string RunsCsv(const std::vector<Job>& jobs, const std::vector<JobResult>& results) {
   std::string runs = "map,algo,seed,success_rate,collisions,steps,reward,train_seconds\n";
   for (size_t i = 0; i < jobs.size(); ++i) {
     const EvalResult& e = results[i].eval;
@@ -353,22 +368,29 @@ int Main(int argc, char** argv) {
                           jobs[i].seed, e.success_rate, e.mean_collisions, e.mean_steps,
                           e.mean_reward, results[i].seconds);
   }
-  Check(WriteTextFile(FLAGS_out + "/runs.csv", runs));
+  return runs;
+}
 
-  // Table 2: every (map, algorithm) pair that was trained, maps in plan order, algorithms in
-  // kTable's order; a pair not trained is "–".
-  std::vector<std::string> table_maps, table_algos;
+// Table 2's rows: the plan's maps in the paper's order, scene 1 before scene 2, the larger
+// map first.
+std::vector<std::string> TableMaps(const std::vector<SuitePart>& parts, const Maps& maps) {
+  std::vector<std::string> table_maps;
   for (const SuitePart& part : parts) {
     if (std::find(table_maps.begin(), table_maps.end(), part.map) == table_maps.end()) {
       table_maps.push_back(part.map);
     }
   }
-  // The paper's order: scene 1 before scene 2, the larger map first.
   auto order = [&](const std::string& m) {
     return std::make_pair(m.substr(0, m.find('_')), -maps.at(m).map.width);
   };
   std::sort(table_maps.begin(), table_maps.end(),
             [&](const std::string& a, const std::string& b) { return order(a) < order(b); });
+  return table_maps;
+}
+
+// Table 2's columns: the trained algorithms, in kTable's order.
+std::vector<std::string> TableAlgos(const std::set<MapAlgo>& pairs) {
+  std::vector<std::string> table_algos;
   for (const std::string& algo : kTable) {
     for (const auto& pair : pairs) {
       if (pair.second == algo) {
@@ -377,22 +399,34 @@ int Main(int argc, char** argv) {
       }
     }
   }
-  std::string table_csv =
-      "map,algo,seeds,collisions_mean,collisions_std,success_rate,reward_mean,steps_mean\n";
-  std::string md = absl::StrCat(
+  return table_algos;
+}
+
+struct Table2 {
+  std::string csv;  // table2.csv
+  std::string md;   // table2.md
+};
+
+// Table 2: every (map, algorithm) pair that was trained; a pair not trained is "–".
+Table2 MakeTable2(const std::vector<SuitePart>& parts, const std::set<MapAlgo>& pairs,
+                  const Maps& maps, const ResultsBySeed& by_pair) {
+  const std::vector<std::string> table_algos = TableAlgos(pairs);
+  Table2 t;
+  t.csv = "map,algo,seeds,collisions_mean,collisions_std,success_rate,reward_mean,steps_mean\n";
+  t.md = absl::StrCat(
       "Mean collisions per greedy episode after training (success rate), mean over ",
       FLAGS_seeds, " seed", FLAGS_seeds == 1 ? "" : "s", ", ", FLAGS_eval_episodes,
       " evaluation episodes each, ", FLAGS_episodes, " training episodes.\n\n| Scene |");
-  for (const std::string& algo : table_algos) absl::StrAppend(&md, " ", PaperName(algo), " |");
-  absl::StrAppend(&md, "\n|---|");
-  for (size_t i = 0; i < table_algos.size(); ++i) absl::StrAppend(&md, "---|");
-  absl::StrAppend(&md, "\n");
-  for (const std::string& map : table_maps) {
-    absl::StrAppend(&md, "| ", SceneName(map), " |");
+  for (const std::string& algo : table_algos) absl::StrAppend(&t.md, " ", PaperName(algo), " |");
+  absl::StrAppend(&t.md, "\n|---|");
+  for (size_t i = 0; i < table_algos.size(); ++i) absl::StrAppend(&t.md, "---|");
+  absl::StrAppend(&t.md, "\n");
+  for (const std::string& map : TableMaps(parts, maps)) {
+    absl::StrAppend(&t.md, "| ", SceneName(map), " |");
     for (const std::string& algo : table_algos) {
       auto it = by_pair.find({map, algo});
       if (it == by_pair.end()) {
-        absl::StrAppend(&md, " – |");
+        absl::StrAppend(&t.md, " – |");
         continue;
       }
       std::vector<double> collisions, success, reward, steps;
@@ -404,24 +438,59 @@ int Main(int argc, char** argv) {
       }
       const auto [cm, csd] = MeanStd(collisions);
       const double sr = MeanStd(success).first;
-      absl::StrAppendFormat(&table_csv, "%s,%s,%d,%.4f,%.4f,%.4f,%.4f,%.2f\n", map, algo,
+      absl::StrAppendFormat(&t.csv, "%s,%s,%d,%.4f,%.4f,%.4f,%.4f,%.2f\n", map, algo,
                             FLAGS_seeds, cm, csd, sr, MeanStd(reward).first, MeanStd(steps).first);
-      absl::StrAppendFormat(&md, " %.2f (%.0f%%) |", cm, 100 * sr);
+      absl::StrAppendFormat(&t.md, " %.2f (%.0f%%) |", cm, 100 * sr);
     }
-    absl::StrAppend(&md, "\n");
+    absl::StrAppend(&t.md, "\n");
   }
-  Check(WriteTextFile(FLAGS_out + "/table2.csv", table_csv));
-  Check(WriteTextFile(FLAGS_out + "/table2.md", md));
+  return t;
+}
 
-  char host[256] = "?";
-  gethostname(host, sizeof host);
-  Check(WriteTextFile(
-      FLAGS_out + "/experiment.json",
-      absl::StrFormat("{\"suite\": \"%s\", \"seeds\": %d, \"episodes\": %d, \"eval_episodes\": %d, "
-                      "\"sizes\": \"%s\", \"jobs\": %d, \"runs\": %zu, \"cores\": %u, "
-                      "\"seconds\": %.1f}\n",
-                      FLAGS_suite, FLAGS_seeds, FLAGS_episodes, FLAGS_eval_episodes, FLAGS_sizes,
-                      threads, jobs.size(), std::thread::hardware_concurrency(), total_s)));
+// experiment.json: the settings and the time, one line. Written by hand, not with protobuf's
+// printer (whose output would need a message of its own and differ in layout); no value
+// needs escaping: --suite and --sizes hold only the words checked above.
+std::string ExperimentJson(int threads, size_t runs, double seconds) {
+  return absl::StrFormat(
+      "{\"suite\": \"%s\", \"seeds\": %d, \"episodes\": %d, \"eval_episodes\": %d, "
+      "\"sizes\": \"%s\", \"jobs\": %d, \"runs\": %zu, \"cores\": %u, "
+      "\"seconds\": %.1f}\n",
+      FLAGS_suite, FLAGS_seeds, FLAGS_episodes, FLAGS_eval_episodes, FLAGS_sizes, threads, runs,
+      std::thread::hardware_concurrency(), seconds);
+}
+
+int Main(int argc, char** argv) {
+  const Settings settings = SettingsFromFlagsOrExit(argc, argv);
+  const std::vector<SuitePart> parts = Plan(FLAGS_suite, settings.sizes);
+  const Maps maps = LoadMapsOrExit(parts);
+  const std::set<MapAlgo> pairs = TrainedPairs(parts);
+  const std::vector<Job> jobs = PlanJobs(pairs, maps);
+  CreateOutFolderOrExit();
+  const int threads = std::max(
+      1, std::min<int>(FLAGS_jobs > 0 ? FLAGS_jobs : std::thread::hardware_concurrency(),
+                       static_cast<int>(jobs.size())));
+  std::fprintf(stderr, "mndq_experiment: suite %s, %zu runs (%d seed%s × %zu map/algorithm pairs), "
+               "%d episodes each, %d job%s\n",
+               FLAGS_suite.c_str(), jobs.size(), FLAGS_seeds, FLAGS_seeds == 1 ? "" : "s",
+               pairs.size(), FLAGS_episodes, threads, threads == 1 ? "" : "s");
+
+  const auto start = std::chrono::steady_clock::now();
+  const std::vector<JobResult> results = RunJobs(jobs, maps, settings.params, threads);
+  if (StopFlag().load()) {
+    std::fprintf(stderr, "mndq_experiment: stopped by a signal; nothing written but seed1/\n");
+    return 1;
+  }
+  const double total_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  const ResultsBySeed by_pair = GroupBySeed(jobs, results);
+  ExitOnError(WriteTextFile(FLAGS_out + "/curves.csv", CurvesCsv(parts, by_pair)));
+  ExitOnError(WriteTextFile(FLAGS_out + "/runs.csv", RunsCsv(jobs, results)));
+  const Table2 table = MakeTable2(parts, pairs, maps, by_pair);
+  ExitOnError(WriteTextFile(FLAGS_out + "/table2.csv", table.csv));
+  ExitOnError(WriteTextFile(FLAGS_out + "/table2.md", table.md));
+  ExitOnError(WriteTextFile(FLAGS_out + "/experiment.json",
+                            ExperimentJson(threads, jobs.size(), total_s)));
   if (FLAGS_plot) {
     if (absl::Status s = RunPlot("experiment", FLAGS_out); !s.ok()) {
       std::fprintf(stderr, "mndq_experiment: --plot: %s\n", std::string(s.message()).c_str());
@@ -429,7 +498,7 @@ int Main(int argc, char** argv) {
   }
   std::printf("%s\n%zu runs in %.1f s with %d job%s; files in %s/ (curves.csv table2.csv "
               "table2.md runs.csv seed1/%s)\n",
-              md.c_str(), jobs.size(), total_s, threads, threads == 1 ? "" : "s",
+              table.md.c_str(), jobs.size(), total_s, threads, threads == 1 ? "" : "s",
               FLAGS_out.c_str(), FLAGS_plot ? ", plots in plots/" : "");
   return 0;
 }

@@ -1,6 +1,6 @@
-// mndq_inject: publishes hostile envelopes on a run's real DDS topics (README "Hostile input"),
+// mndq_inject: publishes hostile envelopes on a run's real DDS topics (docs/security.md "Hostile input"),
 // one kind at a time, to show that every receiver drops and counts them and goes on. It joins
-// the run like any process (common/dds_transport.h: the same topics, QoS and partition), reads
+// the run like any process (common/transport/dds_transport.h: the same topics, QoS and partition), reads
 // the run's configuration first so that it can make messages that are wrong in one way only,
 // then sends. A writer DDS refuses (DDS Security: a participant not allowed to publish on the
 // topic) ends it with exit code 1 and a message saying so.
@@ -13,7 +13,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "common/cli/cli.h"
-#include "common/transport/run_address.h"
+#include "common/cli/run_address_flags.h"
 #include "common/transport/dds_transport.h"
 #include "common/agent/episode.h"
 #include "common/util/random.h"
@@ -23,10 +23,8 @@
 #include "gflags/gflags.h"
 #include "glog/logging.h"
 
-DEFINE_string(run_id, "", "the run to attack (its DDS partition)");
 DEFINE_string(topic, "", "transitions, tables, config or stats");
 DEFINE_string(kind, "", "random truncated huge nan dims run_id schema replay flood");
-DEFINE_int32(dds_domain, 0, "DDS domain id (0 to 232)");
 DEFINE_double(seconds, 3, "send for at most this long");
 DEFINE_int64(count, 200, "send at most this many messages; 0: no limit (flood: none unless given)");
 DEFINE_int32(interval_ms, 5, "pause between messages (flood: none)");
@@ -124,7 +122,7 @@ class Injector {
   proto::TableSnapshot Snapshot(uint64_t version) {
     proto::TableSnapshot s;
     s.ParseFromString(EncodeSnapshot(AgentTables(setup_->layout()),
-                                     {version, 0, false, 0, {}, 0}));
+                                     {.version = version}));
     return s;
   }
   proto::Stats Stats() {
@@ -153,7 +151,7 @@ class Injector {
       case Topic::kTables: {
         // Absurd counts. (A snapshot with kMaxAcks + 1 acknowledgements, about 400 kB, is
         // dropped too, but while they arrive the actor stops getting the learner's snapshots:
-        // README "Hostile input", open.)
+        // docs/security.md "Hostile input", open.)
         proto::TableSnapshot s = Snapshot(1);
         s.set_num_states(std::numeric_limits<int32_t>::max());
         s.set_num_tables(std::numeric_limits<int32_t>::max());
@@ -335,8 +333,8 @@ absl::StatusOr<proto::RunConfig> WaitForConfig(Transport* transport, const std::
     if (absl::StatusOr<int> n = (*reader)->Take(&got, 1 << 16); !n.ok()) return n.status();
     for (const Envelope& e : got) {
       proto::RunConfig config;
-      const char* reason = nullptr;
-      if (CheckLearnerEnvelope(e, run_id) == nullptr && DecodeConfig(e.payload, &config, &reason)) {
+      DropReason reason = DropReason::kDecode;
+      if (!CheckLearnerEnvelope(e, run_id) && DecodeConfig(e.payload, &config, &reason)) {
         return config;
       }
     }
@@ -346,20 +344,24 @@ absl::StatusOr<proto::RunConfig> WaitForConfig(Transport* transport, const std::
                                                   transport->Describe()));
 }
 
-int Main(int argc, char** argv) {
-  FLAGS_logtostderr = true;
-  ParseFlagsOrExit(argc, argv,
-                   "publishes hostile messages on a run's DDS topics.\n"
-                   "  mndq_inject --run_id=X --topic=transitions|tables|config|stats --kind=K");
-  google::InitGoogleLogging(argv[0]);
-  if (absl::Status s = ValidateRunId(FLAGS_run_id); !s.ok()) ExitBadInput(s);
+// What to send, from the flags.
+struct SendPlan {
+  Topic topic;
+  int64_t count;  // 0: no limit
+  absl::Duration interval;
+  uint32_t sender;
+};
+
+// Checks the flags (exits 2 on bad input) and makes the plan: flood has no pause and, unless
+// --count is given, no limit; the sender is the topic's usual one unless --sender is given.
+SendPlan SendPlanFromFlagsOrExit() {
+  ValidateRunAddressFlagsOrExit();
   const auto* topic = std::find_if(std::begin(kTopics), std::end(kTopics),
                                    [](const auto& t) { return FLAGS_topic == t.name; });
   RequireFlag(topic != std::end(kTopics), "topic", FLAGS_topic,
               "must be one of transitions tables config stats");
   RequireFlag(std::find(std::begin(kKinds), std::end(kKinds), FLAGS_kind) != std::end(kKinds),
               "kind", FLAGS_kind, absl::StrCat("must be one of ", absl::StrJoin(kKinds, " ")));
-  if (absl::Status s = ValidateDdsDomain(FLAGS_dds_domain); !s.ok()) ExitBadInput(s);
   RequireFlag(FLAGS_seconds > 0 && std::isfinite(FLAGS_seconds), "seconds", FLAGS_seconds,
               "must be > 0");
   RequireFlag(FLAGS_count >= 0, "count", FLAGS_count, "must be >= 0");
@@ -369,11 +371,55 @@ int Main(int argc, char** argv) {
   RequireFlag(FLAGS_wait_s > 0, "wait_s", FLAGS_wait_s, "must be > 0");
   const bool flood = FLAGS_kind == "flood";
   const bool count_given = !google::GetCommandLineFlagInfoOrDie("count").is_default;
-  const int64_t count = flood && !count_given ? 0 : FLAGS_count;
-  const absl::Duration interval = absl::Milliseconds(flood ? 0 : FLAGS_interval_ms);
-  const uint32_t sender =
-      FLAGS_sender >= 0 ? static_cast<uint32_t>(FLAGS_sender)
-                        : topic->topic == Topic::kTransitions ? kMaxActorId : kLearnerSender;
+  return {.topic = topic->topic,
+          .count = flood && !count_given ? 0 : FLAGS_count,
+          .interval = absl::Milliseconds(flood ? 0 : FLAGS_interval_ms),
+          .sender = FLAGS_sender >= 0 ? static_cast<uint32_t>(FLAGS_sender)
+                    : topic->topic == Topic::kTransitions ? kMaxActorId
+                                                          : kLearnerSender};
+}
+
+// Sends --kind messages until --seconds, the plan's count or a signal, then says how many;
+// the exit code (1: a write failed otherwise than by a full reader's timeout).
+int SendAll(const SendPlan& plan, Injector* injector, Writer* writer,
+            const std::atomic<bool>& stop) {
+  const absl::Time start = absl::Now();
+  const absl::Time end = start + absl::Seconds(FLAGS_seconds);
+  uint64_t sent = 0, refused = 0, seq = 0;
+  while (!stop.load() && absl::Now() < end &&
+         (plan.count == 0 || static_cast<int64_t>(sent) < plan.count)) {
+    Message m = injector->Make(FLAGS_kind, sent);
+    const Envelope e{m.run_id.empty() ? FLAGS_run_id : m.run_id, plan.sender,
+                     m.seq != 0 || FLAGS_kind == "replay" ? m.seq : ++seq, std::move(m.payload)};
+    // A keep-all reader that is full (transitions) makes the write wait: that is the reader
+    // defending itself, so a message it did not take is counted, not retried.
+    const absl::Status s = writer->Write(e, absl::Milliseconds(100));
+    if (!s.ok() && !absl::IsDeadlineExceeded(s)) {
+      std::fprintf(stderr, "mndq_inject: %s\n", std::string(s.message()).c_str());
+      return 1;
+    }
+    ++sent;
+    refused += !s.ok();
+    if (plan.interval > absl::ZeroDuration()) absl::SleepFor(plan.interval);
+  }
+  std::printf("mndq_inject: %llu %s messages on %s of run %s as sender %u in %.1f s (%llu not "
+              "taken by a reader in time)\n",
+              static_cast<unsigned long long>(sent), FLAGS_kind.c_str(), TopicName(plan.topic),
+              FLAGS_run_id.c_str(), plan.sender, absl::ToDoubleSeconds(absl::Now() - start),
+              static_cast<unsigned long long>(refused));
+  // Transient-local samples stay with the writer; give late reliable deliveries a moment.
+  absl::SleepFor(absl::Milliseconds(200));
+  return 0;
+}
+
+int Main(int argc, char** argv) {
+  FLAGS_logtostderr = true;
+  SetFlagHelp("run_id", "the run to attack (its DDS partition)");
+  ParseFlagsOrExit(argc, argv,
+                   "publishes hostile messages on a run's DDS topics.\n"
+                   "  mndq_inject --run_id=X --topic=transitions|tables|config|stats --kind=K");
+  google::InitGoogleLogging(argv[0]);
+  const SendPlan plan = SendPlanFromFlagsOrExit();
 
   const std::atomic<bool>& stop = StopFlag();
   absl::StatusOr<std::unique_ptr<DdsTransport>> transport =
@@ -384,10 +430,10 @@ int Main(int argc, char** argv) {
   }
   const ShutdownWatchdog watchdog;  // after the transport: it goes first
   // The writer first: a participant that may not publish here hears so before anything else.
-  absl::StatusOr<std::unique_ptr<Writer>> writer = (*transport)->CreateWriter(topic->topic);
+  absl::StatusOr<std::unique_ptr<Writer>> writer = (*transport)->CreateWriter(plan.topic);
   if (!writer.ok()) {
     std::fprintf(stderr, "mndq_inject: DDS refused a writer on %s as sender %u: %s\n",
-                 TopicName(topic->topic), sender, std::string(writer.status().message()).c_str());
+                 TopicName(plan.topic), plan.sender, std::string(writer.status().message()).c_str());
     return 1;
   }
   absl::StatusOr<proto::RunConfig> config =
@@ -399,35 +445,9 @@ int Main(int argc, char** argv) {
   }
   absl::StatusOr<std::unique_ptr<RunSetup>> setup = RunSetup::FromConfig(*config);
   CHECK(setup.ok()) << "DecodeConfig accepted it: " << setup.status();
-  Injector injector(*config, std::move(*setup), topic->topic, sender);
+  Injector injector(*config, std::move(*setup), plan.topic, plan.sender);
   injector.set_run_id(FLAGS_run_id);
-
-  const absl::Time start = absl::Now();
-  const absl::Time end = start + absl::Seconds(FLAGS_seconds);
-  uint64_t sent = 0, refused = 0, seq = 0;
-  while (!stop.load() && absl::Now() < end && (count == 0 || static_cast<int64_t>(sent) < count)) {
-    Message m = injector.Make(FLAGS_kind, sent);
-    const Envelope e{m.run_id.empty() ? FLAGS_run_id : m.run_id, sender,
-                     m.seq != 0 || FLAGS_kind == "replay" ? m.seq : ++seq, std::move(m.payload)};
-    // A keep-all reader that is full (transitions) makes the write wait: that is the reader
-    // defending itself, so a message it did not take is counted, not retried.
-    const absl::Status s = (*writer)->Write(e, absl::Milliseconds(100));
-    if (!s.ok() && !absl::IsDeadlineExceeded(s)) {
-      std::fprintf(stderr, "mndq_inject: %s\n", std::string(s.message()).c_str());
-      return 1;
-    }
-    ++sent;
-    refused += !s.ok();
-    if (interval > absl::ZeroDuration()) absl::SleepFor(interval);
-  }
-  std::printf("mndq_inject: %llu %s messages on %s of run %s as sender %u in %.1f s (%llu not "
-              "taken by a reader in time)\n",
-              static_cast<unsigned long long>(sent), FLAGS_kind.c_str(), TopicName(topic->topic),
-              FLAGS_run_id.c_str(), sender, absl::ToDoubleSeconds(absl::Now() - start),
-              static_cast<unsigned long long>(refused));
-  // Transient-local samples stay with the writer; give late reliable deliveries a moment.
-  absl::SleepFor(absl::Milliseconds(200));
-  return 0;
+  return SendAll(plan, &injector, writer->get(), stop);
 }
 
 }  // namespace

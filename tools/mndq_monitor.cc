@@ -3,11 +3,13 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <map>
+#include <optional>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "common/cli/cli.h"
-#include "common/transport/run_address.h"
+#include "common/cli/run_address_flags.h"
 #include "common/transport/dds_transport.h"
 #include "common/run/run_files.h"
 #include "common/util/signals.h"
@@ -15,11 +17,9 @@
 #include "gflags/gflags.h"
 #include "glog/logging.h"
 
-DEFINE_string(run_id, "", "the run to watch");
 DEFINE_bool(json, false, "print each stats message as one JSON object on one line");
 DEFINE_bool(once, false, "print the first stats message and exit");
 DEFINE_double(timeout_s, 10, "give up when no stats come for this many seconds");
-DEFINE_int32(dds_domain, 0, "DDS domain id (0 to 232)");
 
 namespace mndq {
 namespace {
@@ -68,15 +68,72 @@ std::string Screen(const proto::Stats& s, const DropCounts& dropped_here) {
 // DDS notices the old one is gone (deploy/cyclonedds.xml's lease is 3 s).
 constexpr absl::Duration kRestartAfter = absl::Seconds(3);
 
+// Takes the stats messages of the run's learner and drops, counting them by reason, those
+// that are not its, do not decode, or come out of sequence.
+class StatsFilter {
+ public:
+  // The stats `e` carries, or none when it is dropped.
+  std::optional<proto::Stats> Take(const Envelope& e) {
+    proto::Stats s;
+    DropReason reason = DropReason::kDecode;
+    if (const std::optional<DropReason> why = CheckLearnerEnvelope(e, FLAGS_run_id)) {
+      Drop(*why);
+      return std::nullopt;
+    }
+    if (!DecodeStats(e.payload, FLAGS_run_id, &s, &reason)) {
+      Drop(reason);
+      return std::nullopt;
+    }
+    const absl::Time now = absl::Now();
+    auto [it, first] = newest_.try_emplace(e.sender, e.seq, now);
+    if (e.seq == 0 || (!first && e.seq > it->second.first + kMaxSeqGap)) {
+      Drop(DropReason::kSequence);
+      return std::nullopt;
+    }
+    if (!first && e.seq <= it->second.first && now - it->second.second < kRestartAfter) {
+      Drop(DropReason::kDuplicate);
+      return std::nullopt;
+    }
+    it->second = {e.seq, now};
+    return s;
+  }
+
+  const DropCounts& dropped() const { return dropped_; }
+
+ private:
+  void Drop(DropReason why) {
+    const absl::string_view reason = DropReasonName(why);
+    const uint64_t n = ++dropped_[std::string(reason)];
+    LOG_EVERY_T(WARNING, 1) << "dropped a stats message: " << reason << " (" << n
+                            << " for this reason so far)";
+  }
+
+  DropCounts dropped_;
+  // The newest sequence number taken from each sender, and when: a replayed or older one is
+  // dropped, unless nothing came for a while (a learner started again counts from 1).
+  std::map<uint32_t, std::pair<uint64_t, absl::Time>> newest_;
+};
+
+// One stats message on stdout: a JSON line (--json), or the screen (cleared first on a tty).
+void PrintStats(const proto::Stats& s, const DropCounts& dropped, bool tty) {
+  if (FLAGS_json) {
+    std::printf("%s\n", StatsJson(s).c_str());
+  } else {
+    std::printf("%s%s", tty ? "\033[H\033[2J" : "", Screen(s, dropped).c_str());
+    if (!tty) std::printf("\n");
+  }
+  std::fflush(stdout);
+}
+
 int Main(int argc, char** argv) {
   FLAGS_logtostderr = true;
+  SetFlagHelp("run_id", "the run to watch");
   ParseFlagsOrExit(argc, argv,
                    "watches the stats of a distributed MNDQ run.\n"
                    "  mndq_monitor --run_id=X [--json] [--once] [--timeout_s=10]");
   google::InitGoogleLogging(argv[0]);
-  if (absl::Status s = ValidateRunId(FLAGS_run_id); !s.ok()) ExitBadInput(s);
+  ValidateRunAddressFlagsOrExit();
   RequireFlag(FLAGS_timeout_s > 0, "timeout_s", FLAGS_timeout_s, "must be > 0");
-  if (absl::Status s = ValidateDdsDomain(FLAGS_dds_domain); !s.ok()) ExitBadInput(s);
   const std::atomic<bool>& stop = StopFlag();
   absl::StatusOr<std::unique_ptr<DdsTransport>> transport =
       DdsTransport::Create(FLAGS_dds_domain, FLAGS_run_id);
@@ -91,15 +148,7 @@ int Main(int argc, char** argv) {
     return 1;
   }
   const bool tty = isatty(fileno(stdout)) && !FLAGS_json;
-  DropCounts dropped;
-  // The newest sequence number taken from each sender, and when: a replayed or older one is
-  // dropped, unless nothing came for a while (a learner started again counts from 1).
-  std::map<uint32_t, std::pair<uint64_t, absl::Time>> newest;
-  auto drop = [&](const char* reason) {
-    const uint64_t n = ++dropped[reason];
-    LOG_EVERY_T(WARNING, 1) << "dropped a stats message: " << reason << " (" << n
-                            << " for this reason so far)";
-  };
+  StatsFilter filter;
   absl::Time last = absl::Now();
   std::vector<Envelope> got;
   while (!stop.load()) {
@@ -112,37 +161,12 @@ int Main(int argc, char** argv) {
     got.clear();
     if (!(*reader)->Take(&got, 16).ok()) continue;
     for (const Envelope& e : got) {
-      proto::Stats s;
-      const char* reason = nullptr;
-      if (const char* why = CheckLearnerEnvelope(e, FLAGS_run_id); why != nullptr) {
-        drop(why);
-        continue;
-      }
-      if (!DecodeStats(e.payload, FLAGS_run_id, &s, &reason)) {
-        drop(reason);
-        continue;
-      }
-      const absl::Time now = absl::Now();
-      auto [it, first] = newest.try_emplace(e.sender, e.seq, now);
-      if (e.seq == 0 || (!first && e.seq > it->second.first + kMaxSeqGap)) {
-        drop(kDropSequence);
-        continue;
-      }
-      if (!first && e.seq <= it->second.first && now - it->second.second < kRestartAfter) {
-        drop(kDropDuplicate);
-        continue;
-      }
-      it->second = {e.seq, now};
-      last = now;
-      if (FLAGS_json) {
-        std::printf("%s\n", StatsJson(s).c_str());
-      } else {
-        std::printf("%s%s", tty ? "\033[H\033[2J" : "", Screen(s, dropped).c_str());
-        if (!tty) std::printf("\n");
-      }
-      std::fflush(stdout);
+      const std::optional<proto::Stats> s = filter.Take(e);
+      if (!s) continue;
+      last = absl::Now();
+      PrintStats(*s, filter.dropped(), tty);
       if (FLAGS_once) return 0;
-      if (s.done()) {
+      if (s->done()) {
         if (!FLAGS_json) std::printf("run %s is done.\n", FLAGS_run_id.c_str());
         return 0;
       }

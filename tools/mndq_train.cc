@@ -1,5 +1,5 @@
 // mndq_train: trains MNDQ or one of its variants on a map in one process, evaluates the greedy
-// policy, and writes the run folder (README "Run files").
+// policy, and writes the run folder (docs/training.md "Run files").
 //   --actors=0 (default): Algorithm 2 run directly, no transport.
 //   --actors=N: the learner and N actor threads of the distributed system, over the in-process
 //   transport or Cyclone DDS on loopback; --lockstep with one actor reproduces --actors=0.
@@ -18,14 +18,14 @@
 #include "absl/strings/str_format.h"
 #include "actor/actor.h"
 #include "common/cli/cli.h"
+#include "common/cli/run_address_flags.h"
+#include "common/cli/run_flags.h"
 #include "common/run/proto_convert.h"
-#include "common/transport/run_address.h"
+#include "common/run/run_files.h"
+#include "common/run/run_folder.h"
+#include "common/run/plot.h"
 #include "common/transport/dds_transport.h"
 #include "common/transport/inproc_transport.h"
-#include "common/run/run_files.h"
-#include "common/run/plot.h"
-#include "common/cli/run_flags.h"
-#include "common/util/files.h"
 #include "common/util/signals.h"
 #include "common/run/trainer.h"
 #include "gflags/gflags.h"
@@ -40,7 +40,6 @@ DEFINE_bool(lockstep, false, "with --actors=1: exchange after every step (reprod
 DEFINE_bool(plot, false,
             "render trajectory.png, curves.png and, with Q_e, risk.png (tools/plot.py, "
             "matplotlib)");
-DEFINE_int32(dds_domain, 0, "DDS domain id, 0 to 232 (--transport=dds)");
 
 namespace mndq {
 namespace {
@@ -53,12 +52,6 @@ std::string DefaultRunFolder() {
   std::string folder = absl::StrCat("runs/", stamp);
   for (int n = 2; std::filesystem::exists(folder); ++n) folder = absl::StrCat("runs/", stamp, "-", n);
   return folder;
-}
-
-void Check(const absl::Status& status) {
-  if (status.ok()) return;
-  std::fprintf(stderr, "mndq_train: %s\n", std::string(status.message()).c_str());
-  std::exit(1);
 }
 
 // The progress line: a moving window of the last 20 episodes.
@@ -104,10 +97,10 @@ struct TrainResult {
 
 TrainResult TrainDirect(const proto::RunConfig& config) {
   absl::StatusOr<GridMap> map = ParseMap(config.map_text(), config.map_path());
-  Check(map.status());
+  ExitOnError(map.status());
   absl::StatusOr<std::unique_ptr<Trainer>> trainer =
       MakeTrainer(*map, FromProto(config.params()), config.algo(), config.seed());
-  Check(trainer.status());
+  ExitOnError(trainer.status());
   TrainResult r;
   Progress progress(config.episodes());
   for (int e = 1; e <= config.episodes(); ++e) {
@@ -131,7 +124,7 @@ TrainResult TrainDistributed(const proto::RunConfig& config, const std::atomic<b
       transports.push_back(std::make_unique<InprocTransport>(&bus, run_id));
     } else {
       auto t = DdsTransport::Create(FLAGS_dds_domain, run_id);
-      Check(t.status());
+      ExitOnError(t.status());
       transports.push_back(std::move(*t));
     }
     return transports.back().get();
@@ -144,7 +137,7 @@ TrainResult TrainDistributed(const proto::RunConfig& config, const std::atomic<b
   lo.on_episode = [&progress](const EpisodeLogRow& row) { progress.Add(row.summary); };
   absl::StatusOr<std::unique_ptr<Learner>> learner =
       Learner::Create(config, make_transport(), lo);
-  Check(learner.status());
+  ExitOnError(learner.status());
 
   std::atomic<bool> actors_stop{false};
   std::vector<std::thread> threads;
@@ -167,10 +160,10 @@ TrainResult TrainDistributed(const proto::RunConfig& config, const std::atomic<b
     });
   }
   TrainResult r;
-  Check((*learner)->Run(stop));
+  ExitOnError((*learner)->Run(stop));
   actors_stop = true;
   for (std::thread& th : threads) th.join();
-  for (const absl::Status& s : actor_status) Check(s);
+  for (const absl::Status& s : actor_status) ExitOnError(s);
   for (const EpisodeLogRow& row : (*learner)->episodes()) {
     r.episodes.push_back(row.summary);
     r.steps += row.summary.steps;
@@ -191,16 +184,10 @@ TrainResult TrainDistributed(const proto::RunConfig& config, const std::atomic<b
   return r;
 }
 
-int Main(int argc, char** argv) {
-  FLAGS_logtostderr = true;
-  FLAGS_minloglevel = 1;
-  ParseFlagsOrExit(argc, argv,
-                   "trains MNDQ (or a variant) on a map in one process.\n"
-                   "  mndq_train --map=deploy/maps/scene2_20x20.txt [--algo=mndq] [flags]");
-  google::InitGoogleLogging(argv[0]);
-  proto::RunConfig config = RunConfigFromFlagsOrExit(FLAGS_episodes);
+// The flags of the run's processes, after the algorithm flags; exits 2 on bad input.
+void CheckProcessFlagsOrExit() {
   RequireFlag(FLAGS_actors >= 0, "actors", FLAGS_actors, "must be >= 0");
-  if (absl::Status s = ValidateDdsDomain(FLAGS_dds_domain); !s.ok()) ExitBadInput(s);
+  ValidateDdsDomainFlagOrExit();
   RequireFlag(FLAGS_transport == "inproc" || FLAGS_transport == "dds", "transport",
               FLAGS_transport, "must be inproc or dds");
   if (FLAGS_actors == 0 && !google::GetCommandLineFlagInfoOrDie("transport").is_default) {
@@ -215,44 +202,22 @@ int Main(int argc, char** argv) {
     ExitBadInput(absl::InvalidArgumentError(
         absl::StrCat("--lockstep needs --actors=1 (got --actors=", FLAGS_actors, ")")));
   }
+}
 
-  config.set_actors(FLAGS_actors);
-  config.set_transport(FLAGS_actors == 0 ? "none" : FLAGS_transport);
-  config.set_lockstep(FLAGS_lockstep);
-  const std::string out = FLAGS_out.empty() ? DefaultRunFolder() : FLAGS_out;
-  std::error_code ec;
-  std::filesystem::create_directories(out, ec);
-  if (ec) {
-    ExitBadInput(absl::InvalidArgumentError(
-        absl::StrCat("--out=", out, ": cannot create folder: ", ec.message())));
-  }
-  Check(WriteJson(out + "/config.json", config));
-
-  const auto start = std::chrono::steady_clock::now();
-  const TrainResult r =
-      FLAGS_actors == 0 ? TrainDirect(config) : TrainDistributed(config, StopFlag());
-  const double train_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-
-  EpisodesCsv episodes_csv;
-  Check(episodes_csv.Open(out + "/episodes.csv"));
-  for (size_t e = 0; e < r.episodes.size(); ++e) episodes_csv.Append(e + 1, r.episodes[e]);
-  Check(episodes_csv.Close());
-  Check(WriteJson(out + "/eval.json", ToProto(r.eval)));
-  absl::StatusOr<GridMap> map = ParseMap(config.map_text(), config.map_path());
-  Check(WriteTextFile(out + "/trajectory.csv", TrajectoryCsv(r.trajectory, *map)));
-
-  if (!r.risk_csv.empty()) Check(WriteTextFile(out + "/risk.csv", r.risk_csv));
-
-  if (FLAGS_plot) {
-    std::vector<const char*> plots = {"trajectory", "curves"};
-    if (!r.risk_csv.empty()) plots.push_back("risk");
-    for (const char* what : plots) {
-      if (absl::Status s = RunPlot(what, out); !s.ok()) {
-        std::fprintf(stderr, "mndq_train: --plot: %s\n", std::string(s.message()).c_str());
-      }
+// trajectory.png, curves.png and, with a risk table, risk.png; a plot that fails is reported,
+// not fatal.
+void Plot(const std::string& out, const TrainResult& r) {
+  std::vector<const char*> plots = {"trajectory", "curves"};
+  if (!r.risk_csv.empty()) plots.push_back("risk");
+  for (const char* what : plots) {
+    if (absl::Status s = RunPlot(what, out); !s.ok()) {
+      std::fprintf(stderr, "mndq_train: --plot: %s\n", std::string(s.message()).c_str());
     }
   }
+}
+
+void PrintSummary(const proto::RunConfig& config, const TrainResult& r, double train_s,
+                  const std::string& out) {
   std::printf(
       "trained %s on %s: %d episodes, %llu steps%s in %.2f s\n%s"
       "greedy evaluation, %d episodes: success %.1f%%, collisions %.3f, steps %.1f, "
@@ -266,6 +231,34 @@ int Main(int argc, char** argv) {
       r.risk_csv.empty() ? "" : " risk.csv",
       !FLAGS_plot ? "" : r.risk_csv.empty() ? " trajectory.png curves.png, .svg"
                                             : " trajectory.png curves.png risk.png, .svg");
+}
+
+int Main(int argc, char** argv) {
+  FLAGS_logtostderr = true;
+  FLAGS_minloglevel = 1;
+  SetFlagHelp("dds_domain", "DDS domain id, 0 to 232 (--transport=dds)");
+  ParseFlagsOrExit(argc, argv,
+                   "trains MNDQ (or a variant) on a map in one process.\n"
+                   "  mndq_train --map=deploy/maps/scene2_20x20.txt [--algo=mndq] [flags]");
+  google::InitGoogleLogging(argv[0]);
+  proto::RunConfig config = RunConfigFromFlagsOrExit(FLAGS_episodes);
+  CheckProcessFlagsOrExit();
+  config.set_actors(FLAGS_actors);
+  config.set_transport(FLAGS_actors == 0 ? "none" : FLAGS_transport);
+  config.set_lockstep(FLAGS_lockstep);
+  const std::string out = FLAGS_out.empty() ? DefaultRunFolder() : FLAGS_out;
+  CreateFolderOrExit("out", out);
+  ExitOnError(WriteConfigJson(out, config));
+
+  const auto start = std::chrono::steady_clock::now();
+  const TrainResult r =
+      FLAGS_actors == 0 ? TrainDirect(config) : TrainDistributed(config, StopFlag());
+  const double train_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  absl::StatusOr<GridMap> map = ParseMap(config.map_text(), config.map_path());
+  ExitOnError(WriteRunResults(out, *map, r.episodes, r.eval, r.trajectory, r.risk_csv));
+  if (FLAGS_plot) Plot(out, r);
+  PrintSummary(config, r, train_s, out);
   return 0;
 }
 

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Plots of a run folder (README "Plots"), with Debian's matplotlib.
+"""Plots of a run folder (docs/training.md "Plots"), with Debian's matplotlib.
 
   tools/plot.py trajectory RUN_DIR   # RUN_DIR/trajectory.png and .svg
   tools/plot.py curves RUN_DIR       # RUN_DIR/curves.png and .svg (from episodes.csv)

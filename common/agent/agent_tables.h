@@ -8,6 +8,7 @@
 #include <cstdint>
 
 #include "absl/status/statusor.h"
+#include "common/env/events.h"
 #include "common/env/map.h"
 #include "common/env/params.h"
 #include "common/agent/q_table.h"
@@ -24,7 +25,7 @@ struct TableLayout {
   bool risk = true;
   int num_cells = 0;
   int num_targets = 0;
-  int num_actions = 5;
+  int num_actions = kNumActions;
   int num_risk_states = 1;  // 1 when the variant has no risk table
 
   int NumTables() const { return layered ? num_targets + 1 : 1; }

@@ -11,7 +11,7 @@ MixedEquilibrium SolveZeroSum2x2(const Payoff2x2& g) {
     for (int j = 0; j < 2; ++j) {
       const double v = g.r[i][j];
       if (v <= g.r[i][1 - j] && v >= g.r[1 - i][j]) {
-        MixedEquilibrium e{{0, 0}, {0, 0}, v, true};
+        MixedEquilibrium e{.p = {0, 0}, .q = {0, 0}, .value = v, .pure = true};
         e.p[i] = 1;
         e.q[j] = 1;
         return e;
@@ -23,7 +23,10 @@ MixedEquilibrium SolveZeroSum2x2(const Payoff2x2& g) {
   const double denom = r11 - r12 - r21 + r22;
   const double p1 = std::clamp((r22 - r21) / denom, 0.0, 1.0);
   const double q1 = std::clamp((r22 - r12) / denom, 0.0, 1.0);
-  return {{p1, 1 - p1}, {q1, 1 - q1}, (r11 * r22 - r12 * r21) / denom, false};
+  return {.p = {p1, 1 - p1},
+          .q = {q1, 1 - q1},
+          .value = (r11 * r22 - r12 * r21) / denom,
+          .pure = false};
 }
 
 }  // namespace mndq

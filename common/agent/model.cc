@@ -7,7 +7,7 @@
 namespace mndq {
 
 Model::Model(const TableLayout& layout) : layout_(layout) {
-  CHECK_LE(layout.num_actions, 5);
+  CHECK_LE(layout.num_actions, kNumActions);
   CHECK_LE(layout.num_cells, 1 << 15);
   index_.assign(static_cast<size_t>(layout.NumStates()) * layout.num_risk_states, -1);
 }
@@ -23,8 +23,10 @@ void Model::Insert(const Transition& t) {
   Entry& e = entries_[i];
   e.actions_seen |= uint8_t(1u << t.action);
   e.layer = static_cast<int8_t>(t.layer);
-  e.outcomes[t.action] = {t.events, static_cast<int16_t>(t.next_cell),
-                          static_cast<int16_t>(t.next_risk), t.next_mask};
+  e.outcomes[t.action] = {.events = t.events,
+                          .next_cell = static_cast<int16_t>(t.next_cell),
+                          .next_risk = static_cast<int16_t>(t.next_risk),
+                          .next_mask = t.next_mask};
 }
 
 bool Model::Restore(std::vector<Entry> entries) {

@@ -12,8 +12,9 @@
 #include <vector>
 
 #include "common/agent/agent_tables.h"
-#include "common/util/random.h"
 #include "common/agent/transition.h"
+#include "common/env/events.h"
+#include "common/util/random.h"
 
 namespace mndq {
 
@@ -29,7 +30,7 @@ class Model {
     int32_t key = 0;             // state · num_risk_states + S_e
     uint8_t actions_seen = 0;    // bit a: action a observed
     int8_t layer = 0;            // the layer active when last observed
-    Outcome outcomes[5];
+    Outcome outcomes[kNumActions];
 
     // Null when the action was never observed here.
     const Outcome* Find(int action) const {

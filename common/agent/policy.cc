@@ -80,7 +80,7 @@ RiskGame Policy::BuildGame(const AgentTables& tables, const Observation& obs, in
   const int n = l.num_actions;
   const double* q_m = tables.main.Row(l.State(obs.cell, obs.mask), layer);
   RiskGame game;
-  double own_avoid[5];
+  double own_avoid[kNumActions];
   if (avoid == nullptr) {
     AvoidValues(tables, obs, layer, own_avoid);
     avoid = own_avoid;
@@ -120,7 +120,7 @@ int Policy::Act(const AgentTables& tables, const Observation& obs, int layer, do
   const int n = l.num_actions;
   const double* q_m = tables.main.Row(l.State(obs.cell, obs.mask), layer);
   if (ThreatActive(obs)) {
-    double avoid[5];
+    double avoid[kNumActions];
     AvoidValues(tables, obs, layer, avoid);
     if (variant_.mne) {
       const RiskGame game = BuildGame(tables, obs, layer, rng, avoid);

@@ -71,7 +71,7 @@ class Policy {
   // The patrolman is seen within r_o: the MNE policy (or exp1's sum) decides.
   bool ThreatActive(const Observation& obs) const;
   // Q_m(S, a) + Q_e(S_e, a) for every a: the avoid strategy's values. Q_e alone knows where
-  // the patrolman is but not where the walls are; Q_m knows the walls (README, Design).
+  // the patrolman is but not where the walls are; Q_m knows the walls (docs/algorithm.md, departure 2).
   void AvoidValues(const AgentTables& tables, const Observation& obs, int layer,
                    double* out) const;
   // Payoffs r_ij = Q_m(S, a_i) + R̂_e(i, j) + γ max_a Q_e(Ŝ_e(i, j), a) (DESIGN.md §4).

@@ -8,7 +8,7 @@
 //   qlearning      no       no          no   0         -
 //   dynaq          no       no          no   n_p       uniform; the same agent as exp3
 //   qlearning_mne  yes      yes         yes  0         -
-//   ddpg           neural: actor–critic MLPs (common/ddpg.h); the switches do not apply
+//   ddpg           neural: actor–critic MLPs (common/ddpg/ddpg.h); the switches do not apply
 // Search control "the policy" picks the planning action as the agent would act (DESIGN.md §5);
 // "uniform" picks a uniformly random action observed in the state (Sutton & Barto §8.2).
 #ifndef MNDQ_COMMON_AGENT_VARIANT_H_

@@ -1,13 +1,15 @@
 #include "common/cli/cli.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <vector>
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "absl/strings/str_cat.h"
+#include "common/run/run_folder.h"
 #include "gflags/gflags.h"
 
 namespace mndq {
@@ -16,6 +18,12 @@ namespace {
 std::string& ProgramName() {
   static auto* name = new std::string("mndq");
   return *name;
+}
+
+// Flag name → the text --help shows for it in this binary (SetFlagHelp).
+std::map<std::string, std::string, std::less<>>& HelpOverrides() {
+  static auto* overrides = new std::map<std::string, std::string, std::less<>>;
+  return *overrides;
 }
 
 bool IsBoolFlag(const std::string& name) {
@@ -30,27 +38,58 @@ bool FlagExists(const std::string& name) {
 
 }  // namespace
 
+void SetFlagHelp(absl::string_view flag, absl::string_view help) {
+  HelpOverrides()[std::string(flag)] = std::string(help);
+}
+
 void ExitBadInput(const absl::Status& status) {
   std::fprintf(stderr, "%s: %s\n", ProgramName().c_str(), std::string(status.message()).c_str());
   std::exit(kExitBadInput);
 }
 
+void ExitOnError(const absl::Status& status, absl::string_view what) {
+  if (status.ok()) return;
+  std::fprintf(stderr, "%s: %s%s%s\n", ProgramName().c_str(), std::string(what).c_str(),
+               what.empty() ? "" : ": ", std::string(status.message()).c_str());
+  std::exit(kExitFailure);
+}
+
+void CreateFolderOrExit(absl::string_view flag, const std::string& dir) {
+  // CreateRunFolder's message starts with the folder.
+  if (absl::Status s = CreateRunFolder(dir); !s.ok()) {
+    ExitBadInput(absl::InvalidArgumentError(absl::StrCat("--", flag, "=", s.message())));
+  }
+}
+
 void PrintHelp(const std::string& usage) {
   std::printf("%s: %s\n\nflags:\n", ProgramName().c_str(), usage.c_str());
+  std::vector<google::CommandLineFlagInfo> all;
+  google::GetAllFlags(&all);
   std::vector<google::CommandLineFlagInfo> flags;
-  google::GetAllFlags(&flags);
-  for (const auto& f : flags) {
+  for (const auto& f : all) {
     // The project's own flags: defined in its tools/, learner/, actor/ or common/ sources.
     const bool ours = absl::StrContains(f.filename, "tools/") ||
                       absl::StrContains(f.filename, "learner/") ||
                       absl::StrContains(f.filename, "actor/") ||
                       absl::StrContains(f.filename, "common/");
-    if (!ours) continue;
+    if (ours) flags.push_back(f);
+  }
+  // The algorithm flags (common/cli/run_flags.cc) first, then the binary's own together with
+  // the shared ones of common/cli/run_address_flags.h, each group by name.
+  auto group = [](const google::CommandLineFlagInfo& f) {
+    return absl::EndsWith(f.filename, "common/cli/run_flags.cc") ? 0 : 1;
+  };
+  std::sort(flags.begin(), flags.end(), [&](const auto& a, const auto& b) {
+    return std::make_pair(group(a), a.name) < std::make_pair(group(b), b.name);
+  });
+  for (const auto& f : flags) {
     std::string shown = f.default_value;
     if (f.type == "string") shown = "\"" + shown + "\"";
     if (f.type == "double") shown = absl::StrFormat("%g", std::stod(f.default_value));
+    const auto help = HelpOverrides().find(f.name);
     std::printf("  --%s (%s, default %s)\n      %s\n", f.name.c_str(), f.type.c_str(),
-                shown.c_str(), f.description.c_str());
+                shown.c_str(),
+                (help == HelpOverrides().end() ? f.description : help->second).c_str());
   }
 }
 

@@ -14,13 +14,28 @@ namespace mndq {
 
 // Exit status for bad input: a flag, a map, a config or a checkpoint.
 inline constexpr int kExitBadInput = 2;
+// Exit status for a failure that is not the input's: a file that cannot be written, DDS.
+inline constexpr int kExitFailure = 1;
 
 // Parses argv into the defined gflags. --help prints the project's flags (not glog's) and
 // exits 0; any error prints "<program>: <message>" and exits 2.
 void ParseFlagsOrExit(int argc, char** argv, const std::string& usage);
 
+// Says what --help tells of `flag` in this binary instead of the text it was defined with: for
+// a flag several binaries share (common/cli/run_address_flags.h) whose use differs between
+// them. Call before ParseFlagsOrExit.
+void SetFlagHelp(absl::string_view flag, absl::string_view help);
+
 // Prints "<program>: <message>" to stderr and exits with kExitBadInput.
 [[noreturn]] void ExitBadInput(const absl::Status& status);
+
+// Unless `status` is ok, prints "<program>: <what>: <message>" ("<program>: <message>" when
+// `what` is empty) to stderr and exits with kExitFailure.
+void ExitOnError(const absl::Status& status, absl::string_view what = "");
+
+// Creates the folder `--<flag>=<dir>` names, and its parents; when it cannot, exits through
+// ExitBadInput with "--<flag>=<dir>: cannot create folder: <why>".
+void CreateFolderOrExit(absl::string_view flag, const std::string& dir);
 
 // Unless `ok`, exits through ExitBadInput with "--<flag>=<value>: <rule>".
 template <typename T>

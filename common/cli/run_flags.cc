@@ -8,12 +8,12 @@
 #include "common/util/data_files.h"
 #include "common/util/files.h"
 
-DEFINE_string(map, "deploy/maps/scene2_20x20.txt", "map file (format: README, 'Maps')");
+DEFINE_string(map, "deploy/maps/scene2_20x20.txt", "map file (format: docs/training.md, 'Maps')");
 DEFINE_string(algo, "mndq", "mndq, exp1, exp2, exp3, qlearning, dynaq, qlearning_mne or ddpg");
 DEFINE_uint64(seed, 1, "seed of every random stream of the run");
 DEFINE_int32(eval_episodes, 100, "greedy (ε = 0) evaluation episodes after training");
 // Every parameter of common/env/params.h as a flag of the same name (--ddpg_<name> for the
-// DDPG ones, README "The DDPG baseline"), with its default and help.
+// DDPG ones, docs/algorithm.md "The DDPG baseline"), with its default and help.
 #define MNDQ_DEFINE_TASK_FLAG(type, name, default_value, help, ...) \
   DEFINE_##type(name, default_value, help);
 #define MNDQ_DEFINE_DDPG_FLAG(type, name, default_value, help, ...) \

@@ -1,6 +1,6 @@
 // The DDPG agent (Lillicrap et al. 2016) of the paper's baseline (DESIGN.md §7), independent
 // of the grid world: a feature vector in, a 2-D action in [-1, 1]² out. An actor μ(s) and a
-// critic Q(s, a), both MLPs (common/mlp.h), their target copies μ', Q' with soft updates,
+// critic Q(s, a), both MLPs (common/ddpg/mlp.h), their target copies μ', Q' with soft updates,
 // a replay buffer, and Gaussian exploration noise.
 //
 // One gradient step on a minibatch of B transitions (s, a, r, s', terminal):

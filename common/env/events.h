@@ -1,5 +1,5 @@
 // What happened in one environment step. Rewards for every table are derived from these
-// events by one function (common/rewards.h), so actors, learner and model never disagree.
+// events by one function (common/agent/rewards.h), so actors, learner and model never disagree.
 #ifndef MNDQ_COMMON_ENV_EVENTS_H_
 #define MNDQ_COMMON_ENV_EVENTS_H_
 
@@ -10,9 +10,14 @@ namespace mndq {
 
 // Robot actions (paper §4.1). y grows downward (row index): N is y - 1.
 enum Action : int { kNorth = 0, kSouth = 1, kEast = 2, kWest = 3, kStay = 4 };
-inline constexpr int kActionDx[5] = {0, 0, 1, -1, 0};
-inline constexpr int kActionDy[5] = {-1, 1, 0, 0, 0};
-inline constexpr char kActionNames[5] = {'N', 'S', 'E', 'W', 'O'};
+// How many actions there are: with the stay action O, and without it (N S E W only, when
+// Params::stay_action is false; O is the last action, so the others keep their numbers).
+inline constexpr int kNumActions = 5;
+inline constexpr int kNumMoveActions = 4;
+static_assert(kStay == kNumMoveActions && kNumActions == kStay + 1);
+inline constexpr int kActionDx[kNumActions] = {0, 0, 1, -1, 0};
+inline constexpr int kActionDy[kNumActions] = {-1, 1, 0, 0, 0};
+inline constexpr char kActionNames[kNumActions] = {'N', 'S', 'E', 'W', 'O'};
 
 struct StepEvents {
   bool bump = false;          // move into an obstacle or off the map: the robot stayed

@@ -18,12 +18,18 @@ absl::Status Bad(absl::string_view flag, double value, absl::string_view rule) {
 const std::vector<ParamInfo>& ParamTable() {
   static const std::vector<ParamInfo>* table = [] {
     auto* t = new std::vector<ParamInfo>;
-#define MNDQ_PARAM_INFO(type, name, default_value, help, ...) \
-  t->push_back({#name, #type, static_cast<double>(default_value), help});
+#define MNDQ_PARAM_INFO(param_type, param_name, param_default, param_help, ...)           \
+  t->push_back({.flag = #param_name,                                                     \
+                .type = #param_type,                                                     \
+                .default_value = static_cast<double>(param_default),                     \
+                .help = param_help});
     MNDQ_TASK_PARAMS(MNDQ_PARAM_INFO)
 #undef MNDQ_PARAM_INFO
-#define MNDQ_PARAM_INFO(type, name, default_value, help, ...) \
-  t->push_back({"ddpg_" #name, #type, static_cast<double>(default_value), help});
+#define MNDQ_PARAM_INFO(param_type, param_name, param_default, param_help, ...)           \
+  t->push_back({.flag = "ddpg_" #param_name,                                             \
+                .type = #param_type,                                                     \
+                .default_value = static_cast<double>(param_default),                     \
+                .help = param_help});
     MNDQ_DDPG_PARAMS(MNDQ_PARAM_INFO)
 #undef MNDQ_PARAM_INFO
     return t;

@@ -5,7 +5,8 @@
 // (common/cli/run_flags.cc), the conversion to and from proto::Params
 // (common/run/proto_convert.cc) and the range checks of ValidateParams. params_test fails when
 // proto/mndq.proto or the flag tables of docs/ miss one. To add a parameter: one line here, one
-// field in proto::Params (or proto::DdpgParams), one row in docs/training.md.
+// field in proto::Params (or proto::DdpgParams), one row in the flag table of docs/training.md
+// (docs/algorithm.md for the DDPG ones).
 //
 // X(type, name, default, help, check, rule):
 //   type     double, int32 or bool (the gflags type; the member is double, int or bool)
@@ -21,6 +22,7 @@
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
+#include "common/env/events.h"
 #include "common/env/map.h"
 
 namespace mndq {
@@ -100,7 +102,7 @@ struct DdpgParams {
 struct Params {
   MNDQ_TASK_PARAMS(MNDQ_PARAM_MEMBER)
   DdpgParams ddpg;
-  int NumActions() const { return stay_action ? 5 : 4; }
+  int NumActions() const { return stay_action ? kNumActions : kNumMoveActions; }
 };
 
 // One parameter as the lists define it, for tools and tests that enumerate them.

@@ -3,7 +3,7 @@
 # files, plotting, and the conversions to and from proto/mndq.proto. May use: util, env,
 # agent, ddpg, proto.
 mndq_cc_library(NAME mndq_run
-  SRCS ddpg_trainer.cc plot.cc proto_convert.cc run_files.cc run_setup.cc tabular_trainer.cc
-       trainer.cc
+  SRCS ddpg_trainer.cc plot.cc proto_convert.cc run_files.cc run_folder.cc run_setup.cc
+       tabular_trainer.cc trainer.cc
   DEPS mndq_agent mndq_ddpg mndq_proto absl::function_ref absl::strings absl::str_format
        glog::glog)

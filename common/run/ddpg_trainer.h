@@ -1,4 +1,4 @@
-// The DDPG baseline on the grid world (DESIGN.md §7): the agent of common/ddpg.h acting
+// The DDPG baseline on the grid world (DESIGN.md §7): the agent of common/ddpg/ddpg.h acting
 // through GridAction, on these features of the robot's observation (all in [-1, 1]):
 //   x / (W − 1), y / (H − 1)              the robot's normalised position
 //   seen, Δx / d_max, Δy / d_max          the patrolman's offset when sensed, else 0 0 0

@@ -18,7 +18,7 @@ proto::RunConfig MakeRunConfig(absl::string_view algo, uint64_t seed, int episod
                                int eval_episodes, const std::string& map_path,
                                const std::string& map_text, const Params& p) {
   proto::RunConfig c;
-  c.set_schema_version(kRunConfigSchemaVersion);
+  c.set_schema_version(kRunConfigSchema);
   c.set_algo(std::string(algo));
   c.set_seed(seed);
   c.set_episodes(episodes);

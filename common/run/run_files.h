@@ -1,4 +1,4 @@
-// The files a run writes to its folder (README "Run files"): config.json, episodes.csv,
+// The files a run writes to its folder (docs/training.md "Run files"): config.json, episodes.csv,
 // eval.json and trajectory.csv. JSON comes from protobuf's printer over proto/mndq.proto.
 #ifndef MNDQ_COMMON_RUN_RUN_FILES_H_
 #define MNDQ_COMMON_RUN_RUN_FILES_H_
@@ -18,7 +18,10 @@
 
 namespace mndq {
 
-inline constexpr uint32_t kRunConfigSchemaVersion = 1;
+// The schema of a RunConfig (its `schema_version`, "schema_version" in config.json): the
+// version of its layout in proto/mndq.proto. The config topic carries RunConfigs, so this is
+// common/wire/wire.h's kWireSchema too (wire.cc checks that they agree).
+inline constexpr uint32_t kRunConfigSchema = 1;
 
 proto::RunConfig MakeRunConfig(absl::string_view algo, uint64_t seed, int episodes,
                                int eval_episodes, const std::string& map_path,
@@ -44,7 +47,7 @@ class EpisodesCsv {
   std::ofstream out_;
 };
 
-// stats.csv: one row per stats message (README "Stats").
+// stats.csv: one row per stats message (docs/distributed.md "Stats and mndq_monitor").
 std::string StatsCsv(const std::vector<proto::Stats>& stats);
 // One JSON object on one line: the stats a monitor prints with --json.
 std::string StatsJson(const proto::Stats& stats);

@@ -60,17 +60,28 @@ EvalResult RunSetup::EvaluateWith(uint64_t seed, int episodes,
     const bool record = trajectory != nullptr && e == 0;
     if (record) {
       trajectory->clear();
-      trajectory->push_back({0, map_.robot_start, patrol_cell(env.patrol()), -1, {}});
+      trajectory->push_back({.step = 0,
+                             .robot = map_.robot_start,
+                             .patrol = patrol_cell(env.patrol()),
+                             .action = -1,
+                             .events = {}});
     }
     summaries.push_back(episode(env, rng, [&](int action, const StepEvents& events) {
       if (record) {
-        trajectory->push_back(
-            {env.steps(), map_.CellAt(env.robot()), patrol_cell(env.patrol()), action, events});
+        trajectory->push_back({.step = env.steps(),
+                               .robot = map_.CellAt(env.robot()),
+                               .patrol = patrol_cell(env.patrol()),
+                               .action = action,
+                               .events = events});
       }
     }));
   }
   const EpisodeMeans m = Average(summaries);
-  return {episodes, m.success_rate, m.collisions, m.steps, m.reward};
+  return {.episodes = episodes,
+          .success_rate = m.success_rate,
+          .mean_collisions = m.collisions,
+          .mean_steps = m.steps,
+          .mean_reward = m.reward};
 }
 
 }  // namespace mndq

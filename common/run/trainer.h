@@ -1,5 +1,5 @@
 // One seeded training run in one process, whatever the algorithm: MNDQ and its tabular
-// variants (common/trainer.h) or the DDPG baseline (common/ddpg_trainer.h). mndq_train
+// variants (common/run/tabular_trainer.h) or the DDPG baseline (common/run/ddpg_trainer.h). mndq_train
 // --actors=0 and mndq_experiment drive runs through this.
 #ifndef MNDQ_COMMON_RUN_TRAINER_H_
 #define MNDQ_COMMON_RUN_TRAINER_H_

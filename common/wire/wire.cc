@@ -4,12 +4,16 @@
 
 #include "absl/strings/str_cat.h"
 #include "common/run/proto_convert.h"
+#include "common/run/run_files.h"
 #include "common/run/run_setup.h"
 
 namespace mndq {
+
+static_assert(kRunConfigSchema == kWireSchema, "one schema for every payload, RunConfig too");
+
 namespace {
 
-bool Fail(const char** reason, const char* why) {
+bool Fail(DropReason* reason, DropReason why) {
   *reason = why;
   return false;
 }
@@ -101,19 +105,19 @@ std::string EncodeBatch(uint32_t actor_id, uint64_t incarnation, uint64_t table_
 }
 
 bool DecodeBatch(const std::string& payload, const GridMap& map, const Params& params,
-                 const TableLayout& layout, DecodedBatch* out, const char** reason) {
-  if (payload.size() > kMaxPayloadBytes) return Fail(reason, kDropDecode);
+                 const TableLayout& layout, DecodedBatch* out, DropReason* reason) {
+  if (payload.size() > kMaxPayloadBytes) return Fail(reason, DropReason::kDecode);
   proto::TransitionBatch b;
-  if (!b.ParseFromString(payload)) return Fail(reason, kDropDecode);
-  if (b.schema() != kWireSchema) return Fail(reason, kDropSchema);
+  if (!b.ParseFromString(payload)) return Fail(reason, DropReason::kDecode);
+  if (b.schema() != kWireSchema) return Fail(reason, DropReason::kSchema);
   const int n = b.cell_size();
   if (n > kMaxBatchTransitions || b.episodes_size() > kMaxBatchTransitions) {
-    return Fail(reason, kDropDims);
+    return Fail(reason, DropReason::kDims);
   }
   for (int size : {b.mask_size(), b.risk_size(), b.action_size(), b.layer_size(),
                    b.event_bits_size(), b.entered_target_size(), b.next_cell_size(),
                    b.next_mask_size(), b.next_risk_size()}) {
-    if (size != n) return Fail(reason, kDropDims);
+    if (size != n) return Fail(reason, DropReason::kDims);
   }
   const uint32_t mask_limit = uint32_t{1} << layout.num_targets;
   auto free_cell = [&](int32_t c) {
@@ -121,10 +125,12 @@ bool DecodeBatch(const std::string& payload, const GridMap& map, const Params& p
   };
   out->actor_id = b.actor_id();
   out->incarnation = b.incarnation();
-  if (!std::isfinite(b.blocked_s()) || b.blocked_s() < 0) return Fail(reason, kDropNonFinite);
+  if (!std::isfinite(b.blocked_s()) || b.blocked_s() < 0) {
+    return Fail(reason, DropReason::kNonFinite);
+  }
   out->blocked_s = b.blocked_s();
   out->table_version = b.table_version();
-  if (!ReasonsFit(b.dropped())) return Fail(reason, kDropDims);
+  if (!ReasonsFit(b.dropped())) return Fail(reason, DropReason::kDims);
   out->dropped = DropCounts(b.dropped().begin(), b.dropped().end());
   out->transitions.clear();
   out->transitions.reserve(n);
@@ -145,18 +151,18 @@ bool DecodeBatch(const std::string& payload, const GridMap& map, const Params& p
         t.action >= layout.num_actions || t.layer < 0 || t.layer >= layout.NumTables() ||
         (b.event_bits(i) & ~kAllEventBits) != 0 || entered < -1 ||
         entered >= layout.num_targets) {
-      return Fail(reason, kDropRange);
+      return Fail(reason, DropReason::kRange);
     }
     t.events = UnpackEvents(b.event_bits(i), entered);
     out->transitions.push_back(t);
   }
   out->episodes.clear();
   for (const proto::EpisodeRecord& r : b.episodes()) {
-    if (!std::isfinite(r.reward())) return Fail(reason, kDropNonFinite);
+    if (!std::isfinite(r.reward())) return Fail(reason, DropReason::kNonFinite);
     if (r.steps() < 1 || r.steps() > params.max_steps || r.collisions() < 0 ||
         int64_t{r.collisions()} > 2 * int64_t{r.steps()} || r.targets() < 0 ||
         r.targets() > layout.num_targets) {
-      return Fail(reason, kDropRange);
+      return Fail(reason, DropReason::kRange);
     }
     out->episodes.push_back(FromProto(r));
   }
@@ -187,22 +193,24 @@ std::string EncodeSnapshot(const AgentTables& tables, const SnapshotInfo& info) 
 }
 
 bool DecodeSnapshot(const std::string& payload, AgentTables* tables, SnapshotInfo* info,
-                    const char** reason) {
-  if (payload.size() > kMaxPayloadBytes) return Fail(reason, kDropDecode);
+                    DropReason* reason) {
+  if (payload.size() > kMaxPayloadBytes) return Fail(reason, DropReason::kDecode);
   proto::TableSnapshot s;
-  if (!s.ParseFromString(payload)) return Fail(reason, kDropDecode);
-  if (s.schema() != kWireSchema) return Fail(reason, kDropSchema);
+  if (!s.ParseFromString(payload)) return Fail(reason, DropReason::kDecode);
+  if (s.schema() != kWireSchema) return Fail(reason, DropReason::kSchema);
   if (s.num_states() != tables->main.states() || s.num_tables() != tables->main.tables() ||
       s.num_actions() != tables->main.actions() ||
       s.num_risk_states() != tables->risk.states() ||
       static_cast<size_t>(s.main_size()) != tables->main.values().size() ||
       static_cast<size_t>(s.risk_size()) != tables->risk.values().size() ||
       s.acks_size() > kMaxAcks) {
-    return Fail(reason, kDropDims);
+    return Fail(reason, DropReason::kDims);
   }
-  if (!AllFinite(s.main()) || !AllFinite(s.risk())) return Fail(reason, kDropNonFinite);
+  if (!AllFinite(s.main()) || !AllFinite(s.risk())) {
+    return Fail(reason, DropReason::kNonFinite);
+  }
   for (const proto::ActorAck& a : s.acks()) {
-    if (a.actor_id() > kMaxActorId) return Fail(reason, kDropRange);
+    if (a.actor_id() > kMaxActorId) return Fail(reason, DropReason::kRange);
   }
   std::copy(s.main().begin(), s.main().end(), tables->main.values().begin());
   std::copy(s.risk().begin(), s.risk().end(), tables->risk.values().begin());
@@ -212,58 +220,60 @@ bool DecodeSnapshot(const std::string& payload, AgentTables* tables, SnapshotInf
   info->published_unix_ns = s.published_unix_ns();
   info->epoch = s.epoch();
   info->acks.clear();
-  for (const proto::ActorAck& a : s.acks()) info->acks.push_back({a.actor_id(), a.incarnation(), a.seq()});
+  for (const proto::ActorAck& a : s.acks()) {
+    info->acks.push_back({.actor_id = a.actor_id(), .incarnation = a.incarnation(), .seq = a.seq()});
+  }
   return true;
 }
 
-bool SnapshotFollows(const SnapshotInfo& held, const SnapshotInfo& incoming, const char** reason) {
+bool SnapshotFollows(const SnapshotInfo& held, const SnapshotInfo& incoming, DropReason* reason) {
   if (incoming.epoch < held.epoch ||
       (incoming.epoch == held.epoch && incoming.version <= held.version)) {
-    return Fail(reason, kDropStale);
+    return Fail(reason, DropReason::kStale);
   }
   if (incoming.epoch - held.epoch > kMaxEpochJump ||
       (incoming.epoch == held.epoch && incoming.version - held.version > kMaxVersionJump)) {
-    return Fail(reason, kDropSequence);
+    return Fail(reason, DropReason::kSequence);
   }
   return true;
 }
 
-const char* CheckLearnerEnvelope(const Envelope& e, absl::string_view run_id) {
-  if (e.run_id != run_id) return kDropRunId;
-  if (e.sender != kLearnerSender) return kDropSender;
-  return nullptr;
+std::optional<DropReason> CheckLearnerEnvelope(const Envelope& e, absl::string_view run_id) {
+  if (e.run_id != run_id) return DropReason::kRunId;
+  if (e.sender != kLearnerSender) return DropReason::kSender;
+  return std::nullopt;
 }
 
-bool DecodeConfig(const std::string& payload, proto::RunConfig* config, const char** reason) {
-  if (payload.size() > kMaxPayloadBytes) return Fail(reason, kDropDecode);
+bool DecodeConfig(const std::string& payload, proto::RunConfig* config, DropReason* reason) {
+  if (payload.size() > kMaxPayloadBytes) return Fail(reason, DropReason::kDecode);
   proto::RunConfig c;
-  if (!c.ParseFromString(payload)) return Fail(reason, kDropDecode);
-  if (c.schema_version() != kWireSchema) return Fail(reason, kDropSchema);
-  if (!RunSetup::FromConfig(c).ok()) return Fail(reason, kDropRange);
+  if (!c.ParseFromString(payload)) return Fail(reason, DropReason::kDecode);
+  if (c.schema_version() != kWireSchema) return Fail(reason, DropReason::kSchema);
+  if (!RunSetup::FromConfig(c).ok()) return Fail(reason, DropReason::kRange);
   *config = std::move(c);
   return true;
 }
 
 bool DecodeStats(const std::string& payload, absl::string_view run_id, proto::Stats* stats,
-                 const char** reason) {
-  if (payload.size() > kMaxPayloadBytes) return Fail(reason, kDropDecode);
+                 DropReason* reason) {
+  if (payload.size() > kMaxPayloadBytes) return Fail(reason, DropReason::kDecode);
   proto::Stats s;
-  if (!s.ParseFromString(payload)) return Fail(reason, kDropDecode);
-  if (s.schema() != kWireSchema) return Fail(reason, kDropSchema);
-  if (s.run_id() != run_id) return Fail(reason, kDropRunId);
+  if (!s.ParseFromString(payload)) return Fail(reason, DropReason::kDecode);
+  if (s.schema() != kWireSchema) return Fail(reason, DropReason::kSchema);
+  if (s.run_id() != run_id) return Fail(reason, DropReason::kRunId);
   if (s.actors_size() > static_cast<int>(kMaxActorId) + 1 || !ReasonsFit(s.dropped())) {
-    return Fail(reason, kDropDims);
+    return Fail(reason, DropReason::kDims);
   }
   for (const proto::ActorStats& a : s.actors()) {
-    if (!ReasonsFit(a.dropped())) return Fail(reason, kDropDims);
+    if (!ReasonsFit(a.dropped())) return Fail(reason, DropReason::kDims);
   }
   for (double v : {s.elapsed_s(), s.transitions_per_s(), s.planning_updates_per_s(),
                    s.mean_reward(), s.mean_steps(), s.mean_collisions(), s.success_rate()}) {
-    if (!std::isfinite(v)) return Fail(reason, kDropNonFinite);
+    if (!std::isfinite(v)) return Fail(reason, DropReason::kNonFinite);
   }
   for (const proto::ActorStats& a : s.actors()) {
     if (!std::isfinite(a.last_seen_s()) || !std::isfinite(a.blocked_s())) {
-      return Fail(reason, kDropNonFinite);
+      return Fail(reason, DropReason::kNonFinite);
     }
   }
   uint64_t dropped = 0;
@@ -272,16 +282,16 @@ bool DecodeStats(const std::string& payload, absl::string_view run_id, proto::St
       s.window_episodes() < 0 || static_cast<uint64_t>(s.window_episodes()) > s.episodes_total() ||
       s.actors_alive() > static_cast<uint32_t>(s.actors_size()) ||
       !SumCounts(s.dropped(), &dropped) || dropped != s.dropped_total()) {
-    return Fail(reason, kDropRange);
+    return Fail(reason, DropReason::kRange);
   }
   uint64_t lost = 0;
   for (const proto::ActorStats& a : s.actors()) {
     if (a.actor_id() > kMaxActorId || a.last_seen_s() < 0 || a.blocked_s() < 0 ||
         __builtin_add_overflow(lost, a.lost(), &lost)) {
-      return Fail(reason, kDropRange);
+      return Fail(reason, DropReason::kRange);
     }
   }
-  if (lost != s.lost_total()) return Fail(reason, kDropRange);
+  if (lost != s.lost_total()) return Fail(reason, DropReason::kRange);
   *stats = std::move(s);
   return true;
 }

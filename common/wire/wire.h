@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -17,28 +18,19 @@
 #include "common/env/params.h"
 #include "common/agent/transition.h"
 #include "common/transport/transport.h"
+#include "common/wire/drop_reason.h"
 #include "proto/mndq.pb.h"
 
 namespace mndq {
 
-// Schema version of every payload; receivers drop other versions ("schema").
+// The schema of every payload: the version of its layout in proto/mndq.proto, carried in
+// its `schema` field (RunConfig's `schema_version`); receivers drop any other ("schema").
+// A RunConfig is the config topic's payload: kRunConfigSchema (common/run/run_files.h, which
+// writes config.json) is this one, and wire.cc checks that they agree.
 inline constexpr uint32_t kWireSchema = 1;
 // Largest payload a receiver parses, and most transitions in one batch.
 inline constexpr size_t kMaxPayloadBytes = 64u << 20;
 inline constexpr int kMaxBatchTransitions = 1 << 16;
-
-// Drop reasons, as counted in the stats.
-inline constexpr char kDropDecode[] = "decode";        // not a parsable payload, or too large
-inline constexpr char kDropSchema[] = "schema";        // unknown schema version
-inline constexpr char kDropRunId[] = "run_id";         // another run's id
-inline constexpr char kDropSender[] = "sender";        // envelope and payload disagree
-inline constexpr char kDropDims[] = "dims";            // sizes that do not fit the run
-inline constexpr char kDropRange[] = "range";          // an index outside the run's ranges
-inline constexpr char kDropNonFinite[] = "nonfinite";  // NaN or infinity
-inline constexpr char kDropDuplicate[] = "duplicate";  // a sequence number seen already
-inline constexpr char kDropStale[] = "stale";          // a table older than the one held
-inline constexpr char kDropSequence[] = "sequence";    // a sequence number 0 or far ahead
-inline constexpr char kDropConflict[] = "conflict";    // a valid configuration not the run's
 
 // Sanity limits (proto/README.md "Validation"). Actor ids are 0…kMaxActorId. A batch whose
 // sequence number jumps more than kMaxSeqGap past the sender's last is refused ("sequence"):
@@ -54,7 +46,8 @@ inline constexpr int kMaxAcks = 1 << 16;
 inline constexpr int kMaxReasons = 32;
 inline constexpr size_t kMaxReasonLength = 32;
 
-// Drop counts by reason, as processes keep and report them.
+// Drop counts by reason name (DropReasonName), as processes keep and report them: keyed by
+// the name, since an actor's report on the wire may hold names this build does not know.
 using DropCounts = std::map<std::string, uint64_t>;
 
 // A step's events as the bits of TransitionBatch.event_bits (proto/README.md), and back.
@@ -76,9 +69,10 @@ std::string EncodeBatch(uint32_t actor_id, uint64_t incarnation, uint64_t table_
                         const std::vector<Transition>& transitions,
                         const std::vector<EpisodeSummary>& episodes, double blocked_s = 0,
                         const DropCounts& dropped = {});
-// False, with `reason` one of the kDrop* names, when the payload must be dropped.
+// False, with `reason` set, when the payload must be dropped. So are the other checks below:
+// `reason` is written only when they return false.
 bool DecodeBatch(const std::string& payload, const GridMap& map, const Params& params,
-                 const TableLayout& layout, DecodedBatch* out, const char** reason);
+                 const TableLayout& layout, DecodedBatch* out, DropReason* reason);
 
 struct ActorAck {
   uint32_t actor_id = 0;
@@ -91,31 +85,31 @@ struct SnapshotInfo {
   uint64_t transitions_applied = 0;
   bool done = false;
   int64_t published_unix_ns = 0;
-  std::vector<ActorAck> acks;
+  std::vector<ActorAck> acks = {};
   uint64_t epoch = 0;  // which learner (a resumed one has a higher epoch)
 };
 
 std::string EncodeSnapshot(const AgentTables& tables, const SnapshotInfo& info);
 // Parses and checks a snapshot; only when it is valid are `tables` overwritten.
 bool DecodeSnapshot(const std::string& payload, AgentTables* tables, SnapshotInfo* info,
-                    const char** reason);
+                    DropReason* reason);
 // Whether a valid snapshot may follow the one held (epoch, version): false with `reason`
-// "stale" for an older or the same one, "sequence" for an absurd jump ahead. The learner's
+// kStale for an older or the same one, kSequence for an absurd jump ahead. The learner's
 // first snapshot is version 1, so anything follows (epoch 0, version 0) but itself.
-bool SnapshotFollows(const SnapshotInfo& held, const SnapshotInfo& incoming, const char** reason);
+bool SnapshotFollows(const SnapshotInfo& held, const SnapshotInfo& incoming, DropReason* reason);
 
-// The envelope of a message only the learner sends (config, tables, stats): nullptr when it
-// names run `run_id` and the learner, else the reason to drop it ("run_id", "sender").
-const char* CheckLearnerEnvelope(const Envelope& envelope, absl::string_view run_id);
+// The envelope of a message only the learner sends (config, tables, stats): nullopt when it
+// names run `run_id` and the learner, else the reason to drop it (kRunId, kSender).
+std::optional<DropReason> CheckLearnerEnvelope(const Envelope& envelope, absl::string_view run_id);
 
-// A run configuration: parsable, the schema, a map and parameters that validate ("range").
-bool DecodeConfig(const std::string& payload, proto::RunConfig* config, const char** reason);
+// A run configuration: parsable, the schema, a map and parameters that validate (kRange).
+bool DecodeConfig(const std::string& payload, proto::RunConfig* config, DropReason* reason);
 
 // A stats message as a monitor of run `run_id` checks it: parsable, the schema and run id,
-// at most kMaxActorId + 1 actors and kMaxReasons reasons ("dims"), finite numbers, rates,
-// means and counts in range and totals that add up ("range").
+// at most kMaxActorId + 1 actors and kMaxReasons reasons (kDims), finite numbers, rates,
+// means and counts in range and totals that add up (kRange).
 bool DecodeStats(const std::string& payload, absl::string_view run_id, proto::Stats* stats,
-                 const char** reason);
+                 DropReason* reason);
 
 
 }  // namespace mndq

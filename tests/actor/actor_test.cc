@@ -2,6 +2,7 @@
 // goes back to an older table, and drops snapshots that are not valid.
 #include "actor/actor.h"
 
+#include <atomic>
 #include <cmath>
 #include <thread>
 
@@ -16,6 +17,7 @@ namespace mndq {
 namespace {
 
 proto::RunConfig Config() { return TestConfig(); }
+std::string Name(DropReason reason) { return std::string(DropReasonName(reason)); }
 
 class ActorTest : public testing::Test {
  protected:
@@ -32,7 +34,7 @@ class ActorTest : public testing::Test {
     AgentTables t(setup_->layout());
     t.main.values()[0] = value;
     ASSERT_TRUE(tables_writer_->Write({"r", kLearnerSender, version,
-                                       EncodeSnapshot(t, {version, 0, done, 0, {}, epoch})},
+                                       EncodeSnapshot(t, {.version = version, .done = done, .epoch = epoch})},
                                       absl::Seconds(1)).ok());
   }
   std::unique_ptr<Actor> Connect() {
@@ -59,15 +61,15 @@ class ActorTest : public testing::Test {
   }
   // Each batch carries the actor's drop counts: takes batches until one counts `reason` at
   // least `count` times.
-  void WaitForReport(Reader* transitions, const char* reason, uint64_t count = 1) {
+  void WaitForReport(Reader* transitions, DropReason reason, uint64_t count = 1) {
     DecodedBatch batch;
     std::vector<Envelope> got;
-    while (batch.dropped[reason] < count) {
+    while (batch.dropped[std::string(DropReasonName(reason))] < count) {
       transitions->Wait(absl::Milliseconds(50));
       got.clear();
       ASSERT_TRUE(transitions->Take(&got, 100).ok());
       for (const Envelope& e : got) {
-        const char* why = nullptr;
+        DropReason why = DropReason::kDecode;
         ASSERT_TRUE(DecodeBatch(e.payload, setup_->map(), setup_->params(), setup_->layout(),
                                 &batch, &why));
       }
@@ -110,7 +112,7 @@ TEST_F(ActorTest, NeverGoesBackToAnOlderTableAndDropsBadOnes) {
   PublishTable(3, 9.0);  // older: refused
   AgentTables nan(setup_->layout());
   nan.main.values()[1] = std::nan("");
-  ASSERT_TRUE(tables_writer_->Write({"r", kLearnerSender, 9, EncodeSnapshot(nan, {9, 0, false, 0, {}})},
+  ASSERT_TRUE(tables_writer_->Write({"r", kLearnerSender, 9, EncodeSnapshot(nan, {.version = 9})},
                                     absl::Seconds(1)).ok());
   ASSERT_TRUE(tables_writer_->Write({"r", kLearnerSender, 10, "not a snapshot"}, absl::Seconds(1)).ok());
   PublishTable(6, 1.0, /*done=*/true);
@@ -129,21 +131,21 @@ TEST_F(ActorTest, DropsTablesNotFromTheLearnerOrFarAheadAndCountsThem) {
   // of the real learner after it would be "older". Each "done": taken, it would stop the actor.
   AgentTables t(setup_->layout());
   auto rogue = std::move(*learner_side_.CreateWriter(Topic::kTables));
-  ASSERT_TRUE(rogue->Write({"r", 3, 1, EncodeSnapshot(t, {100, 0, true, 0, {}})},
+  ASSERT_TRUE(rogue->Write({"r", 3, 1, EncodeSnapshot(t, {.version = 100, .done = true})},
                            absl::Seconds(1)).ok());
-  WaitForReport(reader.get(), kDropSender);
+  WaitForReport(reader.get(), DropReason::kSender);
   PublishTable(6 + kMaxVersionJump, 7.0, /*done=*/true);
-  WaitForReport(reader.get(), kDropSequence);
+  WaitForReport(reader.get(), DropReason::kSequence);
   PublishTable(1, 7.0, /*done=*/true, /*epoch=*/kMaxEpochJump + 1);
-  WaitForReport(reader.get(), kDropSequence, 2);
+  WaitForReport(reader.get(), DropReason::kSequence, 2);
   PublishTable(4, 7.0, /*done=*/true);
-  WaitForReport(reader.get(), kDropStale);
+  WaitForReport(reader.get(), DropReason::kStale);
   PublishTable(7, 2.0, /*done=*/true);
   run.join();  // stops on the real "done"
   EXPECT_EQ(a->table_version(), 7u);
-  EXPECT_EQ(a->counters().dropped.at(kDropSender), 1u);
-  EXPECT_EQ(a->counters().dropped.at(kDropSequence), 2u);
-  EXPECT_EQ(a->counters().dropped.at(kDropStale), 1u);
+  EXPECT_EQ(a->counters().dropped.at(Name(DropReason::kSender)), 1u);
+  EXPECT_EQ(a->counters().dropped.at(Name(DropReason::kSequence)), 2u);
+  EXPECT_EQ(a->counters().dropped.at(Name(DropReason::kStale)), 1u);
 }
 
 TEST_F(ActorTest, CountsConfigurationsThatAreNotTheRunsOwn) {
@@ -162,15 +164,15 @@ TEST_F(ActorTest, CountsConfigurationsThatAreNotTheRunsOwn) {
   ASSERT_TRUE(config_writer_->Write({"r", kLearnerSender, 2, other.SerializeAsString()},
                                     absl::Seconds(1)).ok());
   std::thread run([&] { EXPECT_TRUE(a->Run(stop_).ok()); });
-  WaitForReport(reader.get(), kDropConflict);
+  WaitForReport(reader.get(), DropReason::kConflict);
   ASSERT_TRUE(config_writer_->Write({"r", kLearnerSender, 3, nan.SerializeAsString()},
                                     absl::Seconds(1)).ok());
-  WaitForReport(reader.get(), kDropRange);
+  WaitForReport(reader.get(), DropReason::kRange);
   PublishTable(2, 0.0, /*done=*/true);
   run.join();
-  EXPECT_EQ(a->counters().dropped.at(kDropSender), 1u);
-  EXPECT_EQ(a->counters().dropped.at(kDropConflict), 1u);
-  EXPECT_EQ(a->counters().dropped.at(kDropRange), 1u);
+  EXPECT_EQ(a->counters().dropped.at(Name(DropReason::kSender)), 1u);
+  EXPECT_EQ(a->counters().dropped.at(Name(DropReason::kConflict)), 1u);
+  EXPECT_EQ(a->counters().dropped.at(Name(DropReason::kRange)), 1u);
   EXPECT_EQ(a->config().seed(), 1u);  // it still trains with the run's configuration
 }
 
@@ -198,6 +200,68 @@ TEST_F(ActorTest, WhenNobodyReadsTransitionsItWaitsThenSaysTheLearnerIsGone) {
   EXPECT_TRUE(absl::IsUnavailable(s)) << s;
   EXPECT_THAT(std::string(s.message()), testing::HasSubstr("the learner of run r is gone"));
   EXPECT_EQ((*a)->counters().transitions_published, 0u);
+}
+
+// Lock-step: after every step and after every episode the actor waits for the table that
+// includes its transitions. A learner that goes away meanwhile is said to be gone (after
+// orphan_timeout) at either place; after an episode it used to be waited for forever.
+TEST_F(ActorTest, InLockStepALearnerGoneAfterAnEpisodeIsSaidToBeGone) {
+  PublishConfig();
+  PublishTable(1, 0.0);
+  std::unique_ptr<Reader> transitions = std::move(*learner_side_.CreateReader(Topic::kTransitions));
+  ActorOptions o;
+  o.run_id = "r";
+  o.lockstep = true;
+  o.orphan_timeout = absl::Milliseconds(300);
+  auto a = Actor::Connect(&actor_side_, o, stop_);
+  ASSERT_TRUE(a.ok()) << a.status();
+  absl::Status result;
+  std::atomic<bool> finished{false};
+  std::thread run([&] {
+    result = (*a)->Run(stop_);
+    finished = true;
+  });
+  // The learner's side of lock-step: a table that includes every transition, until a batch
+  // finishes an episode; that one it leaves unanswered.
+  uint64_t applied = 0, version = 1;
+  bool episode_ended = false, decoded = true;
+  const absl::Time deadline = absl::Now() + absl::Seconds(30);
+  std::vector<Envelope> got;
+  while (!episode_ended && decoded && !finished && absl::Now() < deadline) {
+    transitions->Wait(absl::Milliseconds(50));
+    got.clear();
+    if (!transitions->Take(&got, 100).ok() || got.empty()) continue;
+    for (const Envelope& e : got) {
+      DecodedBatch batch;
+      DropReason why = DropReason::kDecode;
+      decoded &= DecodeBatch(e.payload, setup_->map(), setup_->params(), setup_->layout(), &batch,
+                             &why);
+      applied += batch.transitions.size();
+      episode_ended |= !batch.episodes.empty();
+    }
+    if (episode_ended) break;
+    AgentTables t(setup_->layout());
+    ++version;
+    decoded &= tables_writer_->Write({.run_id = "r",
+                                      .sender = kLearnerSender,
+                                      .seq = version,
+                                      .payload = EncodeSnapshot(
+                                          t, {.version = version, .transitions_applied = applied})},
+                                     absl::Seconds(1)).ok();
+  }
+  transitions.reset();  // the learner is gone
+  for (const absl::Time until = absl::Now() + absl::Seconds(10); !finished && absl::Now() < until;) {
+    absl::SleepFor(absl::Milliseconds(20));
+  }
+  const bool in_time = finished;
+  stop_ = true;  // a regression waits for ever: end it
+  run.join();
+  EXPECT_TRUE(decoded);
+  ASSERT_TRUE(episode_ended);
+  EXPECT_TRUE(in_time) << "still waiting for the learner's table 10 s after it went";
+  EXPECT_TRUE(absl::IsUnavailable(result)) << result;
+  EXPECT_THAT(std::string(result.message()), testing::HasSubstr("the learner of run r is gone"));
+  EXPECT_EQ((*a)->counters().episodes, 1u);
 }
 
 TEST_F(ActorTest, PublishesOnlyWhileALearnerReads) {

@@ -9,32 +9,16 @@
 # Kills only the pids it started.
 set -uo pipefail
 cd "$(dirname "$0")/../.."
+source tests/deploy/lib.sh
 export MNDQ_RUNS_DIR=$(mktemp -d)
 run="crashtest-$$"
 dir=$MNDQ_RUNS_DIR/$run
 monitor=build/bin/mndq_monitor
 
-fail() { echo "FAIL: $*"; tail -5 "$dir"/logs/*.log 2>/dev/null; exit 1; }
-cleanup() {
-  if [[ -f $dir/pids ]]; then
-    while read -r _ pid; do
-      grep -q mndq_ "/proc/$pid/cmdline" 2>/dev/null && kill -KILL "$pid" 2>/dev/null
-    done < "$dir/pids"
-  fi
-  rm -rf "$MNDQ_RUNS_DIR"
-}
-trap cleanup EXIT
-stat() {
+fail_details() { tail -5 "$dir"/logs/*.log 2>/dev/null; }
+on_exit 'kill_pids_file "$dir/pids"; rm -rf "$MNDQ_RUNS_DIR"'
+stat() {  # key: the value of one key in the newest stats message (for wait_for)
   $monitor --run_id="$run" --json --once --timeout_s=10 | grep -o "\"$1\": [0-9.]*" | head -1 | awk '{print $2}'
-}
-wait_for() {  # key op value seconds
-  local v
-  for ((i = 0; i < $4 * 5; i++)); do
-    v=$(stat "$1")
-    if [[ -n "$v" ]] && awk "BEGIN{exit !($v $2 $3)}"; then echo "$v"; return 0; fi
-    sleep 0.2
-  done
-  fail "$1 $2 $3 not reached within $4 s (last: ${v:-none})"
 }
 pid_of() { awk -v n="$1" '$1==n{print $2}' "$dir/pids" | tail -1; }
 

@@ -8,32 +8,24 @@
 # the actor's peak RSS stayed below 200 MB. Kills only the pids it started.
 set -uo pipefail
 cd "$(dirname "$0")/../.."
+source tests/deploy/lib.sh
 tmp=$(mktemp -d)
 run="injecttest-$$"
 bin=build/bin
-pids=()
-fail() {
-  echo "FAIL: $*"
+fail_details() {
   tail -3 "$tmp"/*.log 2>/dev/null
   grep -h "dropped a" "$tmp/actor.log" | tail -3
-  exit 1
 }
-cleanup() {
-  for pid in "${pids[@]}"; do
-    grep -q mndq_ "/proc/$pid/cmdline" 2>/dev/null && kill -KILL "$pid" 2>/dev/null
-  done
-  rm -rf "$tmp"
-}
-trap cleanup EXIT
+on_exit 'kill_started; rm -rf "$tmp"'
 
 $bin/mndq_learner --run_id="$run" --map=deploy/maps/scene2_10x10.txt --max_episodes=1000000000 \
   --max_seconds=280 --stats_interval_ms=200 --checkpoint_interval_s=5 --out="$tmp/run" \
   > "$tmp/learner.log" 2>&1 &
-learner=$!; pids+=("$learner")
+learner=$!; started "$learner"
 $bin/mndq_actor --run_id="$run" --actor_id=0 > "$tmp/actor.log" 2>&1 &
-actor=$!; pids+=("$actor")
+actor=$!; started "$actor"
 $bin/mndq_monitor --run_id="$run" --timeout_s=30 > "$tmp/monitor.log" 2>&1 &
-monitor=$!; pids+=("$monitor")
+monitor=$!; started "$monitor"
 
 stats() { $bin/mndq_monitor --run_id="$run" --json --once --timeout_s=10 2>/dev/null; }
 # count WHERE REASON: a drop count in the newest stats (learner: the learner's own; actor: what

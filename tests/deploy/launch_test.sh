@@ -7,35 +7,18 @@
 # monitor command it prints get it too. Kills only the pids it started.
 set -uo pipefail
 cd "$(dirname "$0")/../.."
+source tests/deploy/lib.sh
 export MNDQ_RUNS_DIR=$(mktemp -d)
 run="launchtest-$$"
 dir=$MNDQ_RUNS_DIR/$run
 domain=$((100 + $$ % 50))  # not the other tests' domains (0; security_test: 180-219)
 monitor="build/bin/mndq_monitor --dds_domain=$domain"
 
-fail() { echo "FAIL: $*"; exit 1; }
-cleanup() {
-  if [[ -f $dir/pids ]]; then
-    while read -r _ pid; do
-      grep -q mndq_ "/proc/$pid/cmdline" 2>/dev/null && kill -KILL "$pid" 2>/dev/null
-    done < "$dir/pids"
-  fi
-  rm -rf "$MNDQ_RUNS_DIR"
-}
-trap cleanup EXIT
+on_exit 'kill_pids_file "$dir/pids"; rm -rf "$MNDQ_RUNS_DIR"'
 
-stat() {  # key: the value of one key in the newest stats message
+stat() {  # key: the value of one key in the newest stats message (for wait_for)
   $monitor --run_id="$run" --json --once --timeout_s=10 | grep -o "\"$1\": [0-9.]*" | head -1 |
     awk '{print $2}'
-}
-wait_for() {  # key op value seconds
-  local v
-  for ((i = 0; i < $4 * 5; i++)); do
-    v=$(stat "$1")
-    if [[ -n "$v" ]] && awk "BEGIN{exit !($v $2 $3)}"; then echo "$v"; return 0; fi
-    sleep 0.2
-  done
-  fail "$1 $2 $3 not reached within $4 s (last: ${v:-none})"
 }
 
 out=$(deploy/launch.sh --run_id="$run" --actors=2 --map=deploy/maps/scene2_20x20.txt \
@@ -71,7 +54,7 @@ echo "kill -9 of actor 1: it left the stats, training goes on ($t3 -> $t4)"
 # The printed command, as a user pastes it into a shell without MNDQ_RUNS_DIR.
 env -u MNDQ_RUNS_DIR bash -c "$stop_cmd" || fail "the printed stop command: $stop_cmd"
 while read -r name pid; do
-  kill -0 "$pid" 2>/dev/null && grep -q mndq_ "/proc/$pid/cmdline" && fail "$name (pid $pid) still running"
+  ours "$pid" && fail "$name (pid $pid) still running"
 done < "$dir/pids"
 for f in config.json episodes.csv stats.csv eval.json trajectory.csv; do
   [[ -s $dir/$f ]] || fail "the learner did not write $f"

@@ -7,6 +7,7 @@
 # namespaces and kills what it started, also when it fails. Traffic stays inside the namespaces.
 set -uo pipefail
 cd "$(dirname "$0")/../.."
+source tests/deploy/lib.sh
 if [[ $(id -u) -ne 0 ]]; then echo "SKIP: needs root to create network namespaces"; exit 77; fi
 if ! command -v ip >/dev/null || ! ip netns list >/dev/null 2>&1; then
   echo "SKIP: needs 'ip netns' (Debian package iproute2)"; exit 77
@@ -17,17 +18,16 @@ ns_l="mndq$tag-l" ns_1="mndq$tag-a1" ns_2="mndq$tag-a2"
 work=$(mktemp -d)
 run="netns-$tag"
 pids=()
-fail() { echo "FAIL: $*"; tail -3 "$work"/*.log 2>/dev/null; exit 1; }
+fail_details() { tail -3 "$work"/*.log 2>/dev/null; }
 cleanup() {
-  # The processes first, and gone, then their namespaces.
+  # The processes first, and gone, then their namespaces. (Every pid is killed: each is the
+  # `ip netns exec` this test started, exec'd into one of its mndq_ binaries.)
   for pid in "${pids[@]}"; do kill -KILL "$pid" 2>/dev/null; done
-  for pid in "${pids[@]}"; do
-    for ((i = 0; i < 50; i++)); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
-  done
+  wait_gone 5 "${pids[@]}"
   for ns in "$ns_l" "$ns_1" "$ns_2"; do ip netns del "$ns" 2>/dev/null; done
   rm -rf "$work"
 }
-trap cleanup EXIT
+on_exit cleanup
 
 # 10.77.0.1 learner (bridge), 10.77.0.2 and .3 actors.
 ip netns add "$ns_l" && ip netns add "$ns_1" && ip netns add "$ns_2" || fail "ip netns add"
@@ -63,15 +63,6 @@ stat() {
   (in_ns "$ns_l" 10.77.0.1 build/bin/mndq_monitor --run_id="$run" --json --once --timeout_s=10) |
     grep -o "\"$1\": [0-9.]*" | head -1 | awk '{print $2}'
 }
-wait_for() {  # key op value seconds
-  local v
-  for ((i = 0; i < $4 * 2; i++)); do
-    v=$(stat "$1")
-    if [[ -n "$v" ]] && awk "BEGIN{exit !($v $2 $3)}"; then return 0; fi
-    sleep 0.5
-  done
-  fail "$1 $2 $3 not reached within $4 s (last: ${v:-none})"
-}
 
 in_ns "$ns_l" 10.77.0.1 build/bin/mndq_learner --run_id="$run" --out="$work/run" \
   --map=deploy/maps/scene2_10x10.txt --max_episodes=1000000000 --max_seconds=90 \
@@ -83,22 +74,21 @@ pids+=($!)
 in_ns "$ns_2" 10.77.0.3 build/bin/mndq_actor --run_id="$run" --actor_id=2 --wait_s=20 \
   > "$work/actor2.log" 2>&1 &
 pids+=($!)
-wait_for actors_alive == 2 20
+wait_for actors_alive == 2 20 0.5 > /dev/null
 echo "learner and 2 actors in 3 namespaces: both actors alive"
 
 ip -n "$ns_1" link set "v$tag-2" down
-wait_for actors_alive == 1 15
+wait_for actors_alive == 1 15 0.5 > /dev/null
 t1=$(stat transitions_total); sleep 1; t2=$(stat transitions_total)
 awk "BEGIN{exit !($t2 > $t1)}" || fail "the learner stopped learning without actor 1"
 kill -0 "${pids[0]}" || fail "the learner died"
 echo "actor 1's link down: 1 actor alive, the learner goes on ($t1 -> $t2)"
 
 ip -n "$ns_1" link set "v$tag-2" up
-wait_for actors_alive == 2 30
+wait_for actors_alive == 2 30 0.5 > /dev/null
 echo "actor 1's link up: it came back"
 for pid in "${pids[@]}"; do kill -TERM "$pid"; done
 for pid in "${pids[@]}"; do
-  for ((i = 0; i < 50; i++)); do kill -0 "$pid" 2>/dev/null || break; sleep 0.2; done
-  kill -0 "$pid" 2>/dev/null && fail "pid $pid did not stop on SIGTERM within 10 s"
+  wait_gone 10 "$pid" || fail "pid $pid did not stop on SIGTERM within 10 s"
 done
 echo "PASS"

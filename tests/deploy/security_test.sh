@@ -16,6 +16,7 @@
 # only the pids it started.
 set -uo pipefail
 cd "$(dirname "$0")/../.." || exit 2
+source tests/deploy/lib.sh
 tmp=$(mktemp -d)
 export MNDQ_RUNS_DIR=$tmp/runs MNDQ_SECURITY_DIR=$tmp/security
 run="sectest-$$"
@@ -23,32 +24,14 @@ domain=$((180 + $$ % 40))  # not the other tests' domain 0; within 0-230 (secure
 dir=$MNDQ_RUNS_DIR/$run
 sec=$MNDQ_SECURITY_DIR
 bin=build/bin
-started=()  # pids started here, not by launch.sh
-
-fail() { echo "FAIL: $*"; exit 1; }
-cleanup() {
-  local pid
-  for pid in "${started[@]}" $( [[ -f $dir/pids ]] && awk '{print $2}' "$dir/pids"); do
-    grep -q mndq_ "/proc/$pid/cmdline" 2>/dev/null && kill -KILL "$pid" 2>/dev/null
-  done
-  rm -rf "$tmp"
-}
-trap cleanup EXIT
+on_exit 'kill_started; kill_pids_file "$dir/pids"; rm -rf "$tmp"'  # started: not by launch.sh
 
 stats() {  # the newest stats message, as the monitor identity reads it
   CYCLONEDDS_URI=file://$sec/monitor.xml $bin/mndq_monitor --run_id="$run" --dds_domain="$domain" \
     --json --once --timeout_s=10
 }
 key() { grep -o "\"$1\": [0-9.]*" | head -1 | awk '{print $2}'; }  # key < json
-wait_for() {  # key op value seconds
-  local v
-  for ((i = 0; i < $4 * 5; i++)); do
-    v=$(stats | key "$1")
-    if [[ -n "$v" ]] && awk "BEGIN{exit !($v $2 $3)}"; then return 0; fi
-    sleep 0.2
-  done
-  fail "$1 $2 $3 not reached within $4 s (last: ${v:-none})"
-}
+stat() { stats | key "$1"; }  # for wait_for
 
 # Bad input: exit code 2 and a message.
 deploy/security/make_certs.sh > /dev/null 2>&1; [[ $? == 2 ]] || fail "make_certs.sh without a folder: not exit 2"
@@ -63,8 +46,8 @@ for f in identity_ca.pem permissions_ca.pem governance.p7s learner.xml actor-0.x
   [[ -s $sec/$f ]] || fail "launch.sh --secure did not make $sec/$f"
 done
 grep -q '<Security>' "$sec/actor-0.xml" || fail "actor-0.xml has no Security section"
-wait_for actors_alive == 2 15
-wait_for episodes_total '>' 0 10
+wait_for actors_alive == 2 15 > /dev/null
+wait_for episodes_total '>' 0 10 > /dev/null
 before=$(stats)
 echo "secure run: 2 actors alive, $(key episodes_total <<< "$before") episodes"
 
@@ -76,15 +59,16 @@ sed -e "s|file:$tmp/rogue/permissions_ca.pem|file:$sec/permissions_ca.pem|" \
   "$tmp/rogue/actor-0.xml" > "$tmp/foreign-identity.xml"
 grep -q "file:$sec/actor-0.permissions.p7s" "$tmp/foreign-identity.xml" || fail "foreign-identity.xml"
 
+intruders=()
 intruder() {  # name config actor_id: an actor that must never get in
   CYCLONEDDS_URI=$2 $bin/mndq_actor --run_id="$run" --actor_id="$3" --dds_domain="$domain" \
     --wait_s=5 > "$tmp/$1.log" 2>&1 &
-  started+=($!)
+  started $!
+  intruders+=($!)
 }
 intruder no_credentials "file://$PWD/deploy/cyclonedds.xml" 5
 intruder foreign_identity "file://$tmp/foreign-identity.xml" 6
 intruder foreign_ca_set "file://$tmp/rogue/actor-0.xml" 7
-intruders=("${started[@]}")
 
 # (c) Forged permissions: actor-0's real key and certificate with a grant of the learner's topics
 # for its subject, signed by the second set's permissions CA (with that set's governance).
@@ -100,7 +84,7 @@ sed -e "s|file:$sec/permissions_ca.pem|file:$tmp/rogue/permissions_ca.pem|" \
 CYCLONEDDS_URI=file://$tmp/forged.xml $bin/mndq_learner --run_id="$run" --dds_domain="$domain" \
   --out="$tmp/forger" --max_seconds=6 --stats_interval_ms=200 > "$tmp/forger.log" 2>&1 &
 forger=$!
-started+=("$forger")
+started "$forger"
 
 # (c) An actor identity publishing tables: the learner under actor-0's credentials.
 CYCLONEDDS_URI=file://$sec/actor-0.xml timeout 20 $bin/mndq_learner --run_id="$run" \
@@ -164,8 +148,8 @@ if command -v strace > /dev/null && strace -qq -o /dev/null true 2> /dev/null; t
     -s 65536 -x -o "$tmp/wire.txt" $bin/mndq_actor --run_id="$run" --actor_id=3 \
     --dds_domain="$domain" > "$tmp/traced_actor.log" 2>&1 &
   wire=$!
-  started+=("$wire")
-  for ((i = 0; i < 50; i++)); do grep -q "joined run" "$tmp/traced_actor.log" && break; sleep 0.2; done
+  started "$wire"
+  wait_until 10 grep -q "joined run" "$tmp/traced_actor.log"
   sleep 2
 else
   echo "strace is missing or may not trace here: no look at the wire"
@@ -173,7 +157,7 @@ fi
 
 deploy/stop.sh "$run" > /dev/null || fail "stop.sh"
 if [[ -n $wire ]]; then
-  for ((i = 0; i < 50; i++)); do kill -0 "$wire" 2> /dev/null || break; sleep 0.2; done
+  wait_gone 10 "$wire"
   grep -q "joined run" "$tmp/traced_actor.log" || fail "the traced actor did not join: $(tail -2 "$tmp/traced_actor.log")"
   read -r sends clear < <(python3 - "$tmp/wire.txt" "$run" <<'PY'
 import codecs, re, sys

@@ -24,10 +24,10 @@ proto::RunConfig WireConfig(const std::string& name) {
   EXPECT_EQ(input->at(0), 0) << name << " is not a config-topic input";
   EXPECT_TRUE(config.ParseFromString(input->substr(1))) << name;
   // What an actor does with it: dropped as out of range.
-  const char* reason = nullptr;
+  DropReason reason = DropReason::kDecode;
   proto::RunConfig decoded;
   EXPECT_FALSE(DecodeConfig(input->substr(1), &decoded, &reason)) << name;
-  EXPECT_STREQ(reason, kDropRange) << name;
+  EXPECT_EQ(reason, DropReason::kRange) << name;
   return config;
 }
 

@@ -1,4 +1,4 @@
-// libFuzzer target: the map parser (common/map.h) on any bytes. A map it accepts must hold
+// libFuzzer target: the map parser (common/env/map.h) on any bytes. A map it accepts must hold
 // what the rest of the program relies on: size within kMaxMapCells, robot, exit, patrolman
 // and targets on free cells inside the grid, and a terrain (the patrolman's shortest paths)
 // that can be built from it.

@@ -1,4 +1,4 @@
-// libFuzzer target: every topic's decode and validation path (common/wire.h, proto/README.md)
+// libFuzzer target: every topic's decode and validation path (common/wire/wire.h, proto/README.md)
 // on any payload. The first byte picks the topic (FuzzTopic), the rest is the payload:
 //   config       DecodeConfig, then RunSetup::FromConfig and the tables it sizes (an actor)
 //   transitions  DecodeBatch against the fuzz run, then Learner::Ingest of it twice (a
@@ -21,6 +21,9 @@
 namespace mndq {
 namespace {
 
+// Not a DropReason: a check that refuses must replace it with one.
+constexpr DropReason kUnset = static_cast<DropReason>(0xFF);
+
 struct FuzzRun {
   proto::RunConfig config = FuzzRunConfig();
   std::unique_ptr<RunSetup> setup = *RunSetup::FromConfig(config);
@@ -34,10 +37,10 @@ const FuzzRun& Run() {
 void FuzzTransitions(const std::string& payload) {
   const FuzzRun& run = Run();
   DecodedBatch batch;
-  const char* reason = nullptr;
+  DropReason reason = kUnset;
   if (!DecodeBatch(payload, run.setup->map(), run.setup->params(), run.setup->layout(), &batch,
                    &reason)) {
-    CHECK(reason != nullptr);
+    CHECK(reason != kUnset) << "dropped without a reason";
     return;
   }
   InprocBus bus;
@@ -66,7 +69,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size == 0) return 0;
   const auto topic = static_cast<FuzzTopic>(data[0] % kFuzzTopics);
   const std::string payload(reinterpret_cast<const char*>(data) + 1, size - 1);
-  const char* reason = nullptr;
+  DropReason reason = kUnset;
   switch (topic) {
     case FuzzTopic::kConfig: {
       proto::RunConfig config;

@@ -75,7 +75,7 @@ TEST(DdsRunTest, TrainsThroughGarbageOnEveryTopicAndCountsIt) {
   rogue.join();
 
   EXPECT_GE((*learner)->episodes().size(), 3000u);
-  EXPECT_GT((*learner)->dropped().at(kDropDecode), 0u);
+  EXPECT_GT((*learner)->dropped().at(std::string(DropReasonName(DropReason::kDecode))), 0u);
   uint64_t actor_dropped = 0;
   for (const auto& [reason, n] : actor_counters.dropped) actor_dropped += n;
   EXPECT_GT(actor_dropped, 0u);

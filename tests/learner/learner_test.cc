@@ -84,8 +84,8 @@ class IngestTest : public testing::Test {
                  std::vector<EpisodeSummary> episodes = {}, uint64_t incarnation = 77) {
     return {"run", sender, seq, EncodeBatch(sender, incarnation, 1, ts, episodes)};
   }
-  uint64_t Dropped(const char* reason) {
-    auto it = learner_->dropped().find(reason);
+  uint64_t Dropped(DropReason reason) {
+    auto it = learner_->dropped().find(std::string(DropReasonName(reason)));
     return it == learner_->dropped().end() ? 0 : it->second;
   }
 
@@ -104,26 +104,26 @@ TEST_F(IngestTest, DropsEachKindOfBadBatchAndCountsIt) {
   Envelope other = Batch(3, 1, {Step()});
   other.run_id = "another-run";
   learner_->Ingest(other);
-  EXPECT_EQ(Dropped(kDropRunId), 1u);
+  EXPECT_EQ(Dropped(DropReason::kRunId), 1u);
 
   learner_->Ingest({"run", 3, 1, "\xff\xff\xff garbage"});
-  EXPECT_EQ(Dropped(kDropDecode), 1u);
+  EXPECT_EQ(Dropped(DropReason::kDecode), 1u);
 
   proto::TransitionBatch future;
   future.set_schema(kWireSchema + 1);
   learner_->Ingest({"run", 3, 1, future.SerializeAsString()});
-  EXPECT_EQ(Dropped(kDropSchema), 1u);
+  EXPECT_EQ(Dropped(DropReason::kSchema), 1u);
 
   Envelope liar = Batch(3, 1, {Step()});
   liar.sender = 4;
   learner_->Ingest(liar);
-  EXPECT_EQ(Dropped(kDropSender), 1u);
+  EXPECT_EQ(Dropped(DropReason::kSender), 1u);
 
   proto::TransitionBatch ragged;
   ragged.ParseFromString(Batch(3, 1, {Step()}).payload);
   ragged.add_cell(5);
   learner_->Ingest({"run", 3, 1, ragged.SerializeAsString()});
-  EXPECT_EQ(Dropped(kDropDims), 1u);
+  EXPECT_EQ(Dropped(DropReason::kDims), 1u);
 
   for (auto bad : std::vector<void (*)(Transition&)>{
            [](Transition& t) { t.cell = 100; },        // off the map
@@ -137,13 +137,13 @@ TEST_F(IngestTest, DropsEachKindOfBadBatchAndCountsIt) {
     bad(t);
     learner_->Ingest(Batch(3, 1, {Step(), t}));
   }
-  EXPECT_EQ(Dropped(kDropRange), 7u);
+  EXPECT_EQ(Dropped(DropReason::kRange), 7u);
 
   EpisodeSummary nan;
   nan.reward = std::nan("");
   nan.steps = 3;
   learner_->Ingest(Batch(3, 1, {Step()}, {nan}));
-  EXPECT_EQ(Dropped(kDropNonFinite), 1u);
+  EXPECT_EQ(Dropped(DropReason::kNonFinite), 1u);
 
   // Nothing of the above touched the tables.
   EXPECT_EQ(learner_->transitions_total(), 0u);
@@ -155,7 +155,7 @@ TEST_F(IngestTest, CountsDuplicatesAndGapsPerActor) {
   learner_->Ingest(Batch(1, 1, {Step()}));  // replayed
   learner_->Ingest(Batch(1, 5, {Step()}));  // 2, 3, 4 missing
   learner_->Ingest(Batch(2, 1, {Step()}));  // another actor has its own sequence
-  EXPECT_EQ(Dropped(kDropDuplicate), 1u);
+  EXPECT_EQ(Dropped(DropReason::kDuplicate), 1u);
   EXPECT_EQ(learner_->transitions_total(), 3u);
   const proto::Stats s = learner_->MakeStats(absl::Now());
   EXPECT_EQ(s.lost_total(), 3u);
@@ -199,8 +199,8 @@ TEST_F(IngestTest, RefusesSequenceNumbersThatAreZeroOrJumpFarAhead) {
   learner_->Ingest(Batch(1, ~uint64_t{0}, {Step()}));
   learner_->Ingest(Batch(1, 2, {Step()}));
   learner_->Ingest(Batch(1, 1 + kMaxSeqGap, {Step()}));  // exactly the largest gap: lost
-  EXPECT_EQ(Dropped(kDropSequence), 4u);
-  EXPECT_EQ(Dropped(kDropDuplicate), 0u);
+  EXPECT_EQ(Dropped(DropReason::kSequence), 4u);
+  EXPECT_EQ(Dropped(DropReason::kDuplicate), 0u);
   EXPECT_EQ(learner_->transitions_total(), 3u);
   EXPECT_EQ(learner_->MakeStats(absl::Now()).lost_total(), kMaxSeqGap - 2);
 }
@@ -208,7 +208,7 @@ TEST_F(IngestTest, RefusesSequenceNumbersThatAreZeroOrJumpFarAhead) {
 TEST_F(IngestTest, RefusesSendersThatAreNoActorId) {
   learner_->Ingest(Batch(kMaxActorId + 1, 1, {Step()}));
   learner_->Ingest(Batch(kLearnerSender, 1, {Step()}));
-  EXPECT_EQ(Dropped(kDropSender), 2u);
+  EXPECT_EQ(Dropped(DropReason::kSender), 2u);
   EXPECT_EQ(learner_->transitions_total(), 0u);
   EXPECT_EQ(learner_->MakeStats(absl::Now()).actors_size(), 0);
 }
@@ -224,13 +224,13 @@ TEST_F(IngestTest, AFloodOfMadeUpProcessesKeepsTheStateBounded) {
 }
 
 TEST_F(IngestTest, StatsCarryWhatEachActorReportsItDropped) {
-  learner_->Ingest({"run", 2, 1, EncodeBatch(2, 9, 1, {Step()}, {}, 0, {{kDropStale, 3}})});
+  learner_->Ingest({"run", 2, 1, EncodeBatch(2, 9, 1, {Step()}, {}, 0, {{"stale", 3}})});
   learner_->Ingest({"run", 2, 2, EncodeBatch(2, 9, 1, {Step()}, {}, 0,
-                                             {{kDropStale, 5}, {kDropDecode, 1}})});
+                                             {{"stale", 5}, {"decode", 1}})});
   const proto::Stats s = learner_->MakeStats(absl::Now());
   ASSERT_EQ(s.actors_size(), 1);
-  EXPECT_EQ(s.actors(0).dropped().at(kDropStale), 5u);  // the newest report, not a sum
-  EXPECT_EQ(s.actors(0).dropped().at(kDropDecode), 1u);
+  EXPECT_EQ(s.actors(0).dropped().at("stale"), 5u);  // the newest report, not a sum
+  EXPECT_EQ(s.actors(0).dropped().at("decode"), 1u);
   EXPECT_EQ(s.dropped_total(), 0u);  // the learner itself dropped nothing
 }
 

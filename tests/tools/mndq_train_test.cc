@@ -135,7 +135,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{kMap + " --planning_steps=-1", "--planning_steps=-1: must be in [0, 1000]"},
         BadInput{kMap + " --observation_radius=-1", "--observation_radius=-1"},
         BadInput{kMap + " --sensing_range=-2", "--sensing_range=-2"},
-        // Found by wire_fuzzer (README "Fuzzing and sanitizers"): overflowed int before.
+        // Found by wire_fuzzer (docs/testing.md "Fuzzing and sanitizers"): overflowed int before.
         BadInput{kMap + " --sensing_range=100000", "--sensing_range=100000: must be in [0, 128]"},
         BadInput{kMap + " --observation_radius=1e300", "--observation_radius=1e+300: must be"},
         BadInput{kMap + " --max_steps=-5", "--max_steps=-5"},

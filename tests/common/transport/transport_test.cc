@@ -1,4 +1,4 @@
-// One contract, two transports (typed tests): what common/transport.h promises holds for the
+// One contract, two transports (typed tests): what common/transport/transport.h promises holds for the
 // in-process transport and for Cyclone DDS on loopback.
 #include <atomic>
 #include <memory>

@@ -1,10 +1,12 @@
-// The payload checks of common/wire.h that have no receiver state: run configurations, stats
+// The payload checks of common/wire/wire.h that have no receiver state: run configurations, stats
 // messages (as the monitor checks them), snapshots' sequence sanity, reported drop counts.
 #include "common/wire/wire.h"
 
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <optional>
+#include <string>
 
 #include "common/run/run_setup.h"
 #include "gtest/gtest.h"
@@ -15,44 +17,45 @@ namespace {
 
 proto::RunConfig Config() { return TestConfig(); }
 
-const char* ConfigReason(const proto::RunConfig& c) {
+// The reason the check gives, nullopt when it accepts.
+std::optional<DropReason> ConfigReason(const proto::RunConfig& c) {
   proto::RunConfig out;
-  const char* reason = "accepted";
-  DecodeConfig(c.SerializeAsString(), &out, &reason);
+  DropReason reason = DropReason::kDecode;
+  if (DecodeConfig(c.SerializeAsString(), &out, &reason)) return std::nullopt;
   return reason;
 }
 
 TEST(DecodeConfigTest, AcceptsTheRunsConfiguration) {
   proto::RunConfig out;
-  const char* reason = nullptr;
+  DropReason reason = DropReason::kDecode;
   ASSERT_TRUE(DecodeConfig(Config().SerializeAsString(), &out, &reason));
   EXPECT_EQ(out.map_hash(), Config().map_hash());
 }
 
 TEST(DecodeConfigTest, DropsEachKindOfBadConfiguration) {
   proto::RunConfig out;
-  const char* reason = nullptr;
+  DropReason reason = DropReason::kDecode;
   EXPECT_FALSE(DecodeConfig("\xff\xff\xff\xff", &out, &reason));
-  EXPECT_STREQ(reason, kDropDecode);
+  EXPECT_EQ(reason, DropReason::kDecode);
   const std::string whole = Config().SerializeAsString();
   EXPECT_FALSE(DecodeConfig(whole.substr(0, whole.size() / 2), &out, &reason));
-  EXPECT_STREQ(reason, kDropDecode);
+  EXPECT_EQ(reason, DropReason::kDecode);
 
   proto::RunConfig c = Config();
   c.set_schema_version(kWireSchema + 1);
-  EXPECT_STREQ(ConfigReason(c), kDropSchema);
+  EXPECT_EQ(ConfigReason(c), DropReason::kSchema);
   c = Config();
   c.mutable_params()->set_alpha(std::nan(""));
-  EXPECT_STREQ(ConfigReason(c), kDropRange);
+  EXPECT_EQ(ConfigReason(c), DropReason::kRange);
   c = Config();
   c.mutable_params()->set_gamma(std::numeric_limits<double>::infinity());
-  EXPECT_STREQ(ConfigReason(c), kDropRange);
+  EXPECT_EQ(ConfigReason(c), DropReason::kRange);
   c = Config();
   c.set_map_text("R.#\n..");  // ragged, no exit
-  EXPECT_STREQ(ConfigReason(c), kDropRange);
+  EXPECT_EQ(ConfigReason(c), DropReason::kRange);
   c = Config();
   c.set_algo("ddpg-from-the-network");
-  EXPECT_STREQ(ConfigReason(c), kDropRange);
+  EXPECT_EQ(ConfigReason(c), DropReason::kRange);
   EXPECT_TRUE(out.map_text().empty());  // nothing written on failure
 }
 
@@ -65,108 +68,108 @@ proto::Stats GoodStats() {
   s.set_window_episodes(10);
   s.set_success_rate(0.5);
   s.set_actors_alive(1);
-  (*s.mutable_dropped())[kDropDecode] = 3;
+  (*s.mutable_dropped())[std::string(DropReasonName(DropReason::kDecode))] = 3;
   s.set_dropped_total(3);
   proto::ActorStats* a = s.add_actors();
   a->set_actor_id(4);
   a->set_lost(2);
-  (*a->mutable_dropped())[kDropStale] = 1;
+  (*a->mutable_dropped())[std::string(DropReasonName(DropReason::kStale))] = 1;
   s.set_lost_total(2);
   return s;
 }
 
-const char* StatsReason(const proto::Stats& s) {
+std::optional<DropReason> StatsReason(const proto::Stats& s) {
   proto::Stats out;
-  const char* reason = "accepted";
-  DecodeStats(s.SerializeAsString(), "r", &out, &reason);
+  DropReason reason = DropReason::kDecode;
+  if (DecodeStats(s.SerializeAsString(), "r", &out, &reason)) return std::nullopt;
   return reason;
 }
 
-TEST(DecodeStatsTest, AcceptsTheLearnersStats) { EXPECT_STREQ(StatsReason(GoodStats()), "accepted"); }
+TEST(DecodeStatsTest, AcceptsTheLearnersStats) { EXPECT_EQ(StatsReason(GoodStats()), std::nullopt); }
 
 TEST(DecodeStatsTest, DropsEachKindOfBadStats) {
   proto::Stats out;
-  const char* reason = nullptr;
+  DropReason reason = DropReason::kDecode;
   EXPECT_FALSE(DecodeStats("\x0a\xff\xff\xff\xff\x0f", "r", &out, &reason));  // length too long
-  EXPECT_STREQ(reason, kDropDecode);
+  EXPECT_EQ(reason, DropReason::kDecode);
 
   using Edit = void (*)(proto::Stats&);
-  const std::vector<std::pair<Edit, const char*>> cases = {
-      {[](proto::Stats& s) { s.set_schema(kWireSchema + 7); }, kDropSchema},
-      {[](proto::Stats& s) { s.set_run_id("other"); }, kDropRunId},
-      {[](proto::Stats& s) { s.set_mean_reward(std::nan("")); }, kDropNonFinite},
+  const std::vector<std::pair<Edit, DropReason>> cases = {
+      {[](proto::Stats& s) { s.set_schema(kWireSchema + 7); }, DropReason::kSchema},
+      {[](proto::Stats& s) { s.set_run_id("other"); }, DropReason::kRunId},
+      {[](proto::Stats& s) { s.set_mean_reward(std::nan("")); }, DropReason::kNonFinite},
       {[](proto::Stats& s) { s.set_transitions_per_s(-std::numeric_limits<double>::infinity()); },
-       kDropNonFinite},
-      {[](proto::Stats& s) { s.mutable_actors(0)->set_blocked_s(std::nan("")); }, kDropNonFinite},
-      {[](proto::Stats& s) { s.set_success_rate(1.5); }, kDropRange},
-      {[](proto::Stats& s) { s.set_elapsed_s(-1); }, kDropRange},
-      {[](proto::Stats& s) { s.set_window_episodes(11); }, kDropRange},
-      {[](proto::Stats& s) { s.set_actors_alive(2); }, kDropRange},
-      {[](proto::Stats& s) { s.set_dropped_total(4); }, kDropRange},
-      {[](proto::Stats& s) { s.set_lost_total(0); }, kDropRange},
-      {[](proto::Stats& s) { s.mutable_actors(0)->set_actor_id(kMaxActorId + 1); }, kDropRange},
+       DropReason::kNonFinite},
+      {[](proto::Stats& s) { s.mutable_actors(0)->set_blocked_s(std::nan("")); }, DropReason::kNonFinite},
+      {[](proto::Stats& s) { s.set_success_rate(1.5); }, DropReason::kRange},
+      {[](proto::Stats& s) { s.set_elapsed_s(-1); }, DropReason::kRange},
+      {[](proto::Stats& s) { s.set_window_episodes(11); }, DropReason::kRange},
+      {[](proto::Stats& s) { s.set_actors_alive(2); }, DropReason::kRange},
+      {[](proto::Stats& s) { s.set_dropped_total(4); }, DropReason::kRange},
+      {[](proto::Stats& s) { s.set_lost_total(0); }, DropReason::kRange},
+      {[](proto::Stats& s) { s.mutable_actors(0)->set_actor_id(kMaxActorId + 1); }, DropReason::kRange},
       {[](proto::Stats& s) {  // two counts that overflow and wrap to the total
          (*s.mutable_dropped())["a"] = std::numeric_limits<uint64_t>::max();
          (*s.mutable_dropped())["b"] = 2;
          s.set_dropped_total(4);
        },
-       kDropRange},
+       DropReason::kRange},
       {[](proto::Stats& s) {
          for (int i = 0; i <= kMaxReasons; ++i) (*s.mutable_dropped())[std::to_string(i)] = 0;
        },
-       kDropDims},
+       DropReason::kDims},
       {[](proto::Stats& s) { (*s.mutable_dropped())[std::string(kMaxReasonLength + 1, 'x')] = 0; },
-       kDropDims},
+       DropReason::kDims},
       {[](proto::Stats& s) {
          for (uint32_t i = 0; i <= kMaxActorId + 1; ++i) s.add_actors();
        },
-       kDropDims},
+       DropReason::kDims},
   };
   for (const auto& [edit, want] : cases) {
     proto::Stats s = GoodStats();
     edit(s);
-    EXPECT_STREQ(StatsReason(s), want) << s.ShortDebugString().substr(0, 200);
+    EXPECT_EQ(StatsReason(s), want) << s.ShortDebugString().substr(0, 200);
   }
 }
 
 TEST(SnapshotFollowsTest, OrdersByEpochThenVersionAndRefusesAbsurdJumps) {
-  const char* reason = nullptr;
+  DropReason reason = DropReason::kDecode;
   auto follows = [&](uint64_t held_epoch, uint64_t held_version, uint64_t epoch,
                      uint64_t version) {
-    reason = "accepted";
-    return SnapshotFollows({held_version, 0, false, 0, {}, held_epoch},
-                           {version, 0, false, 0, {}, epoch}, &reason);
+    reason = DropReason::kDecode;
+    return SnapshotFollows({.version = held_version, .epoch = held_epoch},
+                           {.version = version, .epoch = epoch}, &reason);
   };
   EXPECT_TRUE(follows(0, 0, 0, 1));   // the first table
   EXPECT_TRUE(follows(0, 5, 0, 6));
   EXPECT_TRUE(follows(0, 5, 1, 2));   // a resumed learner
   EXPECT_FALSE(follows(0, 0, 0, 0));  // no learner sends version 0
-  EXPECT_STREQ(reason, kDropStale);
+  EXPECT_EQ(reason, DropReason::kStale);
   EXPECT_FALSE(follows(0, 5, 0, 5));
-  EXPECT_STREQ(reason, kDropStale);
+  EXPECT_EQ(reason, DropReason::kStale);
   EXPECT_FALSE(follows(2, 5, 1, 900));
-  EXPECT_STREQ(reason, kDropStale);
+  EXPECT_EQ(reason, DropReason::kStale);
   EXPECT_TRUE(follows(0, 5, 0, 5 + kMaxVersionJump));
   EXPECT_FALSE(follows(0, 5, 0, 6 + kMaxVersionJump));
-  EXPECT_STREQ(reason, kDropSequence);
+  EXPECT_EQ(reason, DropReason::kSequence);
   EXPECT_FALSE(follows(0, 5, 0, std::numeric_limits<uint64_t>::max()));
-  EXPECT_STREQ(reason, kDropSequence);
+  EXPECT_EQ(reason, DropReason::kSequence);
   EXPECT_FALSE(follows(3, 5, 4 + kMaxEpochJump, 1));
-  EXPECT_STREQ(reason, kDropSequence);
+  EXPECT_EQ(reason, DropReason::kSequence);
 }
 
 TEST(DecodeSnapshotTest, RefusesTooManyAcknowledgementsAndForeignActorIds) {
   const TableLayout layout = (*RunSetup::FromConfig(Config()))->layout();
   AgentTables tables(layout);
-  SnapshotInfo info{1, 0, false, 0, {}, 0};
-  info.acks.push_back({kMaxActorId + 1, 1, 1});
-  const char* reason = nullptr;
+  SnapshotInfo info{.version = 1};
+  info.acks.push_back({.actor_id = kMaxActorId + 1, .incarnation = 1, .seq = 1});
+  DropReason reason = DropReason::kDecode;
   SnapshotInfo out;
   EXPECT_FALSE(DecodeSnapshot(EncodeSnapshot(tables, info), &tables, &out, &reason));
-  EXPECT_STREQ(reason, kDropRange);
-  info.acks.assign(kMaxAcks + 1, {1, 1, 1});
+  EXPECT_EQ(reason, DropReason::kRange);
+  info.acks.assign(kMaxAcks + 1, {.actor_id = 1, .incarnation = 1, .seq = 1});
   EXPECT_FALSE(DecodeSnapshot(EncodeSnapshot(tables, info), &tables, &out, &reason));
-  EXPECT_STREQ(reason, kDropDims);
+  EXPECT_EQ(reason, DropReason::kDims);
   info.acks.resize(kMaxAcks);
   EXPECT_TRUE(DecodeSnapshot(EncodeSnapshot(tables, info), &tables, &out, &reason));
 }
@@ -179,15 +182,16 @@ TEST(DecodeBatchTest, CarriesTheActorsDropCountsWithinLimits) {
   t.next_cell = 10;
   t.action = kSouth;
   DecodedBatch out;
-  const char* reason = nullptr;
-  ASSERT_TRUE(DecodeBatch(EncodeBatch(1, 2, 3, {t}, {}, 0, {{kDropStale, 4}}), (*setup)->map(),
+  DropReason reason = DropReason::kDecode;
+  const std::string stale(DropReasonName(DropReason::kStale));
+  ASSERT_TRUE(DecodeBatch(EncodeBatch(1, 2, 3, {t}, {}, 0, {{stale, 4}}), (*setup)->map(),
                           (*setup)->params(), (*setup)->layout(), &out, &reason));
-  EXPECT_EQ(out.dropped.at(kDropStale), 4u);
+  EXPECT_EQ(out.dropped.at(stale), 4u);
   DropCounts many;
   for (int i = 0; i <= kMaxReasons; ++i) many[std::to_string(i)] = 1;
   EXPECT_FALSE(DecodeBatch(EncodeBatch(1, 2, 3, {t}, {}, 0, many), (*setup)->map(),
                            (*setup)->params(), (*setup)->layout(), &out, &reason));
-  EXPECT_STREQ(reason, kDropDims);
+  EXPECT_EQ(reason, DropReason::kDims);
 }
 
 // --max_steps near INT_MAX: the episode counts are checked in 64 bits.
@@ -201,15 +205,17 @@ std::unique_ptr<RunSetup> RunWithMaxSteps(int max_steps) {
   return std::move(*setup);
 }
 
-const char* DecodeEpisode(const RunSetup& setup, int steps, int collisions) {
+std::optional<DropReason> DecodeEpisode(const RunSetup& setup, int steps, int collisions) {
   EpisodeSummary s;
   s.steps = steps;
   s.collisions = collisions;
   DecodedBatch out;
-  const char* reason = nullptr;
-  const bool ok = DecodeBatch(EncodeBatch(7, 1, 0, {}, {s}), setup.map(), setup.params(),
-                              setup.layout(), &out, &reason);
-  return ok ? "ok" : reason;
+  DropReason reason = DropReason::kDecode;
+  if (DecodeBatch(EncodeBatch(7, 1, 0, {}, {s}), setup.map(), setup.params(), setup.layout(), &out,
+                  &reason)) {
+    return std::nullopt;
+  }
+  return reason;
 }
 
 // With --max_steps near INT_MAX, 2·steps overflowed int (UBSan) before the check was made in
@@ -217,11 +223,11 @@ const char* DecodeEpisode(const RunSetup& setup, int steps, int collisions) {
 TEST(DecodeBatchTest, EpisodeCountsNearIntMaxAreCheckedWithoutOverflow) {
   const int kMax = std::numeric_limits<int>::max();
   const std::unique_ptr<RunSetup> setup = RunWithMaxSteps(kMax);
-  EXPECT_STREQ(DecodeEpisode(*setup, kMax, kMax), "ok");
-  EXPECT_STREQ(DecodeEpisode(*setup, kMax / 2 + 1, kMax), "ok");
-  EXPECT_STREQ(DecodeEpisode(*setup, 10, 21), kDropRange);
-  EXPECT_STREQ(DecodeEpisode(*setup, 10, 20), "ok");
-  EXPECT_STREQ(DecodeEpisode(*setup, 0, 0), kDropRange);
+  EXPECT_EQ(DecodeEpisode(*setup, kMax, kMax), std::nullopt);
+  EXPECT_EQ(DecodeEpisode(*setup, kMax / 2 + 1, kMax), std::nullopt);
+  EXPECT_EQ(DecodeEpisode(*setup, 10, 21), DropReason::kRange);
+  EXPECT_EQ(DecodeEpisode(*setup, 10, 20), std::nullopt);
+  EXPECT_EQ(DecodeEpisode(*setup, 0, 0), DropReason::kRange);
 }
 
 }  // namespace
