@@ -45,9 +45,9 @@ absl::StatusOr<std::unique_ptr<Actor>> Actor::Connect(Transport* transport,
   while (a->setup_ == nullptr) {
     if (stop.load()) return absl::CancelledError("stopped while waiting for the learner");
     if (absl::Now() >= deadline) {
-      return absl::DeadlineExceededError(absl::StrCat(
-          "no learner answered within ", absl::FormatDuration(options.wait), " on ",
-          transport->Describe()));
+      return absl::DeadlineExceededError(absl::StrCat("no learner answered within ",
+                                                      absl::FormatDuration(options.wait), " on ",
+                                                      transport->Describe()));
     }
     a->config_reader_->Wait(kPoll);
     a->PollConfig();
@@ -62,9 +62,9 @@ absl::StatusOr<std::unique_ptr<Actor>> Actor::Connect(Transport* transport,
   while (!a->have_table_) {
     if (stop.load()) return absl::CancelledError("stopped while waiting for the first table");
     if (absl::Now() >= deadline) {
-      return absl::DeadlineExceededError(absl::StrCat(
-          "the learner sent its configuration but no table within ",
-          absl::FormatDuration(options.wait), " on ", transport->Describe()));
+      return absl::DeadlineExceededError(
+          absl::StrCat("the learner sent its configuration but no table within ",
+                       absl::FormatDuration(options.wait), " on ", transport->Describe()));
     }
     a->tables_reader_->Wait(kPoll);
     a->PollTables();
@@ -225,14 +225,14 @@ absl::Status Actor::Flush(const std::atomic<bool>& stop) {
     counters_.flow_wait_time += absl::Now() - start;
     if (stop.load() && done_) return absl::OkStatus();
   }
-  const Envelope e{.run_id = options_.run_id,
-                   .sender = options_.actor_id,
-                   .seq = ++seq_,
-                   .payload = EncodeBatch(options_.actor_id, incarnation_, version_, batch_,
-                                          batch_episodes_,
-                                          absl::ToDoubleSeconds(transitions_writer_->blocked_time() +
-                                                                counters_.flow_wait_time),
-                                          counters_.dropped)};
+  const Envelope e{
+      .run_id = options_.run_id,
+      .sender = options_.actor_id,
+      .seq = ++seq_,
+      .payload = EncodeBatch(
+          options_.actor_id, incarnation_, version_, batch_, batch_episodes_,
+          absl::ToDoubleSeconds(transitions_writer_->blocked_time() + counters_.flow_wait_time),
+          counters_.dropped)};
   while (true) {
     const absl::Status s = transitions_writer_->Write(e, absl::Milliseconds(100));
     if (s.ok()) break;
@@ -263,32 +263,33 @@ absl::Status Actor::Run(const std::atomic<bool>& stop) {
   batch_started_ = absl::Now();
   absl::Status error;
   while (!stop.load() && !done_ && error.ok()) {
-    EpisodeSummary summary = RunEpisode(
-        env, observer, setup_->policy(), *tables_, setup_->params().epsilon, rng,
-        [&](const Transition& t, const GridWorld& w) {
-          batch_.push_back(t);
-          if (w.Done()) return true;  // the summary goes into this batch, after the episode
-          if (options_.lockstep) {
-            if (absl::Status s = Flush(stop); !s.ok()) {
-              error = s;
-              return false;
-            }
-            if (absl::Status s = WaitUntilApplied(stop); !s.ok()) {
-              error = s;
-              return false;
-            }
-          } else {
-            if (static_cast<int>(batch_.size()) >= options_.batch_size ||
-                absl::Now() - batch_started_ >= options_.batch_interval) {
-              if (absl::Status s = Flush(stop); !s.ok()) {
-                error = s;
-                return false;
-              }
-            }
-            PollTables();
-          }
-          return !stop.load() && !done_;
-        });
+    EpisodeSummary summary =
+        RunEpisode(env, observer, setup_->policy(), *tables_, setup_->params().epsilon, rng,
+                   [&](const Transition& t, const GridWorld& w) {
+                     batch_.push_back(t);
+                     if (w.Done())
+                       return true;  // the summary goes into this batch, after the episode
+                     if (options_.lockstep) {
+                       if (absl::Status s = Flush(stop); !s.ok()) {
+                         error = s;
+                         return false;
+                       }
+                       if (absl::Status s = WaitUntilApplied(stop); !s.ok()) {
+                         error = s;
+                         return false;
+                       }
+                     } else {
+                       if (static_cast<int>(batch_.size()) >= options_.batch_size ||
+                           absl::Now() - batch_started_ >= options_.batch_interval) {
+                         if (absl::Status s = Flush(stop); !s.ok()) {
+                           error = s;
+                           return false;
+                         }
+                       }
+                       PollTables();
+                     }
+                     return !stop.load() && !done_;
+                   });
     if (!summary.completed) break;
     ++counters_.episodes;
     batch_episodes_.push_back(summary);

@@ -27,7 +27,7 @@ struct ActorOptions {
   uint32_t actor_id = 0;
   // Seeds the actor's environment and policy streams with (seed, actor id); 0: the run's seed.
   uint64_t seed = 0;
-  int batch_size = 256;                                // transitions
+  int batch_size = 256;  // transitions
   absl::Duration batch_interval = absl::Milliseconds(20);
   // Publish every step and wait for the table that includes it (mndq_train --lockstep).
   bool lockstep = false;
@@ -45,9 +45,9 @@ struct ActorCounters {
   uint64_t episodes = 0;
   uint64_t table_swaps = 0;
   uint64_t write_retries = 0;
-  uint64_t flow_waits = 0;             // times it waited for the learner's acknowledgement
-  uint64_t learner_gone = 0;           // times it found no learner and waited for one
-  uint64_t unsent_transitions = 0;     // held when it stopped and the learner did not take them
+  uint64_t flow_waits = 0;          // times it waited for the learner's acknowledgement
+  uint64_t learner_gone = 0;        // times it found no learner and waited for one
+  uint64_t unsent_transitions = 0;  // held when it stopped and the learner did not take them
   absl::Duration flow_wait_time;
   std::map<std::string, uint64_t> dropped;  // received snapshots and configs that failed
   // From the learner sending a snapshot to this actor swapping it in, in ms (the newest

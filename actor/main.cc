@@ -14,7 +14,8 @@ DEFINE_uint64(seed, 0, "seeds the environment and policy with (seed, actor id); 
 DEFINE_int32(batch_size, 256, "a batch goes out at this many transitions…");
 DEFINE_int32(batch_ms, 20, "…or when its first transition is this old");
 DEFINE_double(wait_s, 10, "give up when no learner answers within this many seconds");
-DEFINE_double(orphan_timeout_s, 60, "when the learner is gone, wait this long for one, then exit 1");
+DEFINE_double(orphan_timeout_s, 60,
+              "when the learner is gone, wait this long for one, then exit 1");
 
 namespace mndq {
 namespace {
@@ -44,7 +45,8 @@ int Main(int argc, char** argv) {
               FLAGS_batch_size, absl::StrCat("must be in [1, ", kMaxBatchTransitions, "]"));
   RequireFlag(FLAGS_batch_ms >= 0, "batch_ms", FLAGS_batch_ms, "must be >= 0");
   RequireFlag(FLAGS_wait_s > 0, "wait_s", FLAGS_wait_s, "must be > 0");
-  RequireFlag(FLAGS_orphan_timeout_s > 0, "orphan_timeout_s", FLAGS_orphan_timeout_s, "must be > 0");
+  RequireFlag(FLAGS_orphan_timeout_s > 0, "orphan_timeout_s", FLAGS_orphan_timeout_s,
+              "must be > 0");
   const std::atomic<bool>& stop = StopFlag();
   absl::StatusOr<std::unique_ptr<DdsTransport>> transport =
       DdsTransport::Create(FLAGS_dds_domain, FLAGS_run_id);
@@ -74,7 +76,9 @@ int Main(int argc, char** argv) {
   const absl::Status s = (*actor)->Run(stop);
   const ActorCounters& c = (*actor)->counters();
   LOG(INFO) << "actor " << FLAGS_actor_id << " stopped"
-            << (!s.ok() ? " (error)" : stop.load() ? " (signal)" : " (run done)")
+            << (!s.ok()       ? " (error)"
+                : stop.load() ? " (signal)"
+                              : " (run done)")
             << ": " << c.episodes << " episodes, " << c.transitions_published << " transitions in "
             << c.batches_published << " batches, " << c.table_swaps << " table swaps, "
             << c.write_retries << " blocked writes, " << c.unsent_transitions

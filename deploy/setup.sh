@@ -24,6 +24,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev libeigen3-dev
   python3 python3-matplotlib
   openssl strace
+  clang-format  # tests/tools/format_test.sh
   dpkg-dev  # cpack -G DEB: dpkg-shlibdeps finds the .deb's Depends (tests/install)
   clang-14 libclang-rt-14-dev llvm-14  # deploy/test.sh: libFuzzer targets, symbolized reports
 )

@@ -56,7 +56,8 @@ absl::StatusOr<proto::Checkpoint> DecodeCheckpointFile(absl::string_view bytes,
   if (bytes.size() < kHeader) return refuse("truncated checkpoint (header cut short)");
   const uint64_t format = GetLe(bytes, 8, 4);
   if (format != kCheckpointFormat) {
-    return refuse(absl::StrCat("checkpoint format ", format, ", this build reads ", kCheckpointFormat));
+    return refuse(
+        absl::StrCat("checkpoint format ", format, ", this build reads ", kCheckpointFormat));
   }
   const uint64_t length = GetLe(bytes, 12, 8);
   if (bytes.size() - kHeader < length) {
@@ -73,7 +74,8 @@ absl::StatusOr<proto::Checkpoint> DecodeCheckpointFile(absl::string_view bytes,
     return refuse("checkpoint payload does not parse");
   }
   if (c.schema() != kWireSchema) {
-    return refuse(absl::StrCat("checkpoint schema ", c.schema(), ", this build reads ", kWireSchema));
+    return refuse(
+        absl::StrCat("checkpoint schema ", c.schema(), ", this build reads ", kWireSchema));
   }
   return c;
 }
@@ -85,9 +87,10 @@ absl::StatusOr<proto::Checkpoint> ReadCheckpointFile(const std::string& path) {
 }
 
 absl::StatusOr<CheckpointLearningState> DecodeLearningState(const proto::Checkpoint& c,
-                                                             const TableLayout& layout) {
+                                                            const TableLayout& layout) {
   auto refuse = [](absl::string_view why) {
-    return absl::InvalidArgumentError(absl::StrCat("checkpoint does not fit its configuration: ", why));
+    return absl::InvalidArgumentError(
+        absl::StrCat("checkpoint does not fit its configuration: ", why));
   };
   CheckpointLearningState state{.tables = AgentTables(layout), .model = Model(layout)};
   SnapshotInfo info;

@@ -42,7 +42,7 @@ struct CheckpointLearningState {
 // part, tables of other sizes or with bad values, a model entry or outcome that does not fit,
 // a planning stream that is not 4 words.
 absl::StatusOr<CheckpointLearningState> DecodeLearningState(const proto::Checkpoint& checkpoint,
-                                                             const TableLayout& layout);
+                                                            const TableLayout& layout);
 // The model's entries into checkpoint.model, in insertion order: for each entry the outcomes
 // of the actions it has seen, in action order (the inverse of DecodeLearningState's).
 void AddModelEntries(const Model& model, proto::Checkpoint* checkpoint);

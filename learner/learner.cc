@@ -7,8 +7,8 @@
 #include "common/run/proto_convert.h"
 #include "common/util/files.h"
 #include "common/wire/wire.h"
-#include "learner/checkpoint.h"
 #include "glog/logging.h"
+#include "learner/checkpoint.h"
 
 namespace mndq {
 namespace {
@@ -31,8 +31,8 @@ absl::StatusOr<std::unique_ptr<Learner>> Learner::Create(const proto::RunConfig&
   auto tables_writer = transport->CreateWriter(Topic::kTables);
   auto stats_writer = transport->CreateWriter(Topic::kStats);
   auto reader = transport->CreateReader(Topic::kTransitions);
-  for (const absl::Status& s : {config_writer.status(), tables_writer.status(),
-                                stats_writer.status(), reader.status()}) {
+  for (const absl::Status& s :
+       {config_writer.status(), tables_writer.status(), stats_writer.status(), reader.status()}) {
     if (!s.ok()) return s;
   }
   l->config_writer_ = std::move(*config_writer);
@@ -65,8 +65,9 @@ proto::Checkpoint Learner::MakeCheckpoint() const {
   c.set_planning_updates(dyna_.planning_updates());
   c.set_transitions_total(transitions_total_);
   // The whole log, or (not kept) the stats window only; the count either way.
-  for (const EpisodeLogRow& row : options_.keep_episode_log ? episodes_ : std::vector<EpisodeLogRow>(
-                                                                 window_.begin(), window_.end())) {
+  for (const EpisodeLogRow& row :
+       options_.keep_episode_log ? episodes_
+                                 : std::vector<EpisodeLogRow>(window_.begin(), window_.end())) {
     ToProto(row.summary, c.add_episodes());
     c.add_episode_actors(row.actor);
   }
@@ -98,7 +99,8 @@ absl::StatusOr<std::unique_ptr<Learner>> Learner::Resume(const proto::Checkpoint
   if (!made.ok()) return made.status();
   Learner& l = **made;
   auto refuse = [](absl::string_view why) {
-    return absl::InvalidArgumentError(absl::StrCat("checkpoint does not fit its configuration: ", why));
+    return absl::InvalidArgumentError(
+        absl::StrCat("checkpoint does not fit its configuration: ", why));
   };
   absl::StatusOr<CheckpointLearningState> state = DecodeLearningState(c, l.setup_->layout());
   if (!state.ok()) return state.status();
@@ -109,7 +111,8 @@ absl::StatusOr<std::unique_ptr<Learner>> Learner::Resume(const proto::Checkpoint
   if (c.episodes_size() != c.episode_actors_size()) return refuse("the episode log");
   // Checkpoints before episodes_total existed hold the whole log.
   l.episodes_total_ = c.has_episodes_total() ? c.episodes_total() : c.episodes_size();
-  if (l.episodes_total_ < static_cast<uint64_t>(c.episodes_size())) return refuse("the episode count");
+  if (l.episodes_total_ < static_cast<uint64_t>(c.episodes_size()))
+    return refuse("the episode count");
   if (options.keep_episode_log && l.episodes_total_ != static_cast<uint64_t>(c.episodes_size())) {
     return refuse(absl::StrCat("it holds the last ", c.episodes_size(), " of ", l.episodes_total_,
                                " episodes (mndq_learner's), not the whole log"));
@@ -151,8 +154,7 @@ void Learner::Ingest(const Envelope& e) {
   if (e.sender > kMaxActorId) return Drop(DropReason::kSender, e.sender);
   DecodedBatch batch;
   DropReason reason = DropReason::kDecode;
-  if (!DecodeBatch(e.payload, setup_->map(), setup_->params(), setup_->layout(), &batch,
-                   &reason)) {
+  if (!DecodeBatch(e.payload, setup_->map(), setup_->params(), setup_->layout(), &batch, &reason)) {
     return Drop(reason, e.sender);
   }
   if (batch.actor_id != e.sender) return Drop(DropReason::kSender, e.sender);
@@ -234,7 +236,10 @@ absl::Status Learner::Broadcast(bool done) {
   }
   const std::string payload = EncodeSnapshot(dyna_.tables(), info);
   snapshot_bytes_ = payload.size();
-  return tables_writer_->Write({.run_id = options_.run_id, .sender = kLearnerSender, .seq = ++seq_tables_, .payload = payload},
+  return tables_writer_->Write({.run_id = options_.run_id,
+                                .sender = kLearnerSender,
+                                .seq = ++seq_tables_,
+                                .payload = payload},
                                kWriteTimeout);
 }
 
@@ -301,15 +306,20 @@ absl::Status Learner::PublishStats(absl::Time now, bool done) {
   last_stats_planning_ = dyna_.planning_updates();
   stats_log_.push_back(s);
   if (options_.on_stats) options_.on_stats(s);
-  return stats_writer_->Write({.run_id = options_.run_id, .sender = kLearnerSender, .seq = ++seq_stats_, .payload = s.SerializeAsString()},
+  return stats_writer_->Write({.run_id = options_.run_id,
+                               .sender = kLearnerSender,
+                               .seq = ++seq_stats_,
+                               .payload = s.SerializeAsString()},
                               kWriteTimeout);
 }
 
 absl::Status Learner::Run(const std::atomic<bool>& stop) {
   start_ = last_stats_time_ = absl::Now();
-  if (absl::Status s = config_writer_->Write(
-          {.run_id = options_.run_id, .sender = kLearnerSender, .seq = 1, .payload = config_.SerializeAsString()},
-          kWriteTimeout);
+  if (absl::Status s = config_writer_->Write({.run_id = options_.run_id,
+                                              .sender = kLearnerSender,
+                                              .seq = 1,
+                                              .payload = config_.SerializeAsString()},
+                                             kWriteTimeout);
       !s.ok()) {
     return s;
   }
@@ -317,9 +327,8 @@ absl::Status Learner::Run(const std::atomic<bool>& stop) {
   absl::Time next_broadcast = start_ + options_.broadcast_interval;
   absl::Time next_stats = start_ + options_.stats_interval;
   absl::Time next_checkpoint = start_ + options_.checkpoint_interval;
-  const absl::Time end = options_.max_time == absl::InfiniteDuration()
-                             ? absl::InfiniteFuture()
-                             : start_ + options_.max_time;
+  const absl::Time end = options_.max_time == absl::InfiniteDuration() ? absl::InfiniteFuture()
+                                                                       : start_ + options_.max_time;
   // Snapshots, stats and checkpoints when they are due; also between the batches of a big
   // inbox, so that a long backlog does not delay the snapshots the actors wait for.
   auto tick = [&]() -> absl::Status {

@@ -29,7 +29,7 @@ struct LearnerOptions {
   std::string run_id;
   absl::Duration broadcast_interval = absl::Milliseconds(50);
   absl::Duration stats_interval = absl::Seconds(1);
-  int64_t max_episodes = 1000;                          // from all actors together
+  int64_t max_episodes = 1000;                         // from all actors together
   absl::Duration max_time = absl::InfiniteDuration();  // the run ends at whichever comes first
   // Broadcast after every batch (mndq_train --lockstep: one actor, one step per batch).
   bool lockstep = false;
@@ -131,7 +131,7 @@ class Learner {
   std::unique_ptr<Reader> transitions_reader_;
 
   uint64_t version_ = 0;
-  uint64_t epoch_ = 0;  // 0 for a fresh run, +1 per resume
+  uint64_t epoch_ = 0;                  // 0 for a fresh run, +1 per resume
   uint64_t broadcast_transitions_ = 0;  // transitions_total_ at the last broadcast
   uint64_t transitions_total_ = 0;
   uint64_t snapshot_bytes_ = 0;

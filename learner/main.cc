@@ -28,8 +28,10 @@ DEFINE_int32(stats_interval_ms, 1000, "stats message every this many ms");
 DEFINE_int64(max_episodes, 1000, "the run ends after this many episodes from all actors");
 DEFINE_double(max_seconds, 0, "the run ends after this many seconds; 0: no limit");
 DEFINE_string(out, "", "run folder (default runs/<run_id>)");
-DEFINE_double(checkpoint_interval_s, 30, "write <run folder>/checkpoint.pb this often (and at the end)");
-DEFINE_string(resume, "", "go on with the run whose checkpoint.pb is in this folder; no other flag is needed");
+DEFINE_double(checkpoint_interval_s, 30,
+              "write <run folder>/checkpoint.pb this often (and at the end)");
+DEFINE_string(resume, "",
+              "go on with the run whose checkpoint.pb is in this folder; no other flag is needed");
 
 namespace mndq {
 namespace {
@@ -48,9 +50,9 @@ void RefuseForeignCheckpointOrExit(const proto::Checkpoint& c) {
     const std::string given = google::GetCommandLineFlagInfoOrDie(flag).current_value;
     const std::string held = std::string(flag) == "map" ? c.config().map_path() : c.config().algo();
     if (Given(flag) && given != held) {
-      ExitBadInput(absl::InvalidArgumentError(absl::StrCat(
-          "--", flag, "=", given, ": foreign checkpoint, ", FLAGS_resume, " holds a run of ",
-          held, " (resume needs no other flag)")));
+      ExitBadInput(absl::InvalidArgumentError(
+          absl::StrCat("--", flag, "=", given, ": foreign checkpoint, ", FLAGS_resume,
+                       " holds a run of ", held, " (resume needs no other flag)")));
     }
   }
   if (absl::StatusOr<std::string> json = ReadFile(FLAGS_resume + "/config.json"); json.ok()) {
@@ -59,9 +61,10 @@ void RefuseForeignCheckpointOrExit(const proto::Checkpoint& c) {
     o.ignore_unknown_fields = true;
     if (google::protobuf::util::JsonStringToMessage(*json, &written, o).ok() &&
         written.map_hash() != c.config().map_hash()) {
-      ExitBadInput(absl::InvalidArgumentError(absl::StrCat(
-          FLAGS_resume, "/", kCheckpointFile, ": foreign checkpoint: its map hash ",
-          c.config().map_hash(), " is not the run folder's (config.json: ", written.map_hash(), ")")));
+      ExitBadInput(absl::InvalidArgumentError(
+          absl::StrCat(FLAGS_resume, "/", kCheckpointFile, ": foreign checkpoint: its map hash ",
+                       c.config().map_hash(),
+                       " is not the run folder's (config.json: ", written.map_hash(), ")")));
     }
   }
 }
@@ -85,8 +88,8 @@ std::optional<proto::Checkpoint> ReadResumeCheckpointOrExit() {
 // The run's address, intervals and limits; exits 2 on bad input.
 void CheckRunFlagsOrExit() {
   ValidateRunAddressFlagsOrExit();
-  RequireFlag(FLAGS_broadcast_interval_ms > 0, "broadcast_interval_ms",
-              FLAGS_broadcast_interval_ms, "must be > 0");
+  RequireFlag(FLAGS_broadcast_interval_ms > 0, "broadcast_interval_ms", FLAGS_broadcast_interval_ms,
+              "must be > 0");
   RequireFlag(FLAGS_stats_interval_ms > 0, "stats_interval_ms", FLAGS_stats_interval_ms,
               "must be > 0");
   RequireFlag(FLAGS_max_episodes > 0, "max_episodes", FLAGS_max_episodes, "must be > 0");
@@ -115,8 +118,7 @@ proto::RunConfig RunConfigOrExit(const std::optional<proto::Checkpoint>& checkpo
 
 // The options from the flags, the episode log and callbacks aside. On resume the checkpoint's
 // limits hold, unless given again; `config` records the limits that hold.
-LearnerOptions MakeLearnerOptions(bool resumed, const std::string& out,
-                                  proto::RunConfig* config) {
+LearnerOptions MakeLearnerOptions(bool resumed, const std::string& out, proto::RunConfig* config) {
   LearnerOptions options;
   options.run_id = FLAGS_run_id;
   options.broadcast_interval = absl::Milliseconds(FLAGS_broadcast_interval_ms);
@@ -160,9 +162,9 @@ void LogStats(const proto::Stats& s) {
   LOG(INFO) << absl::StrFormat(
       "v%d  %d transitions (%.0f/s)  %.0f planning/s  %d episodes  reward %.2f  success "
       "%.0f%%  actors %d  dropped %d  lost %d",
-      s.table_version(), s.transitions_total(), s.transitions_per_s(),
-      s.planning_updates_per_s(), s.episodes_total(), s.mean_reward(), 100 * s.success_rate(),
-      s.actors_alive(), s.dropped_total(), s.lost_total());
+      s.table_version(), s.transitions_total(), s.transitions_per_s(), s.planning_updates_per_s(),
+      s.episodes_total(), s.mean_reward(), 100 * s.success_rate(), s.actors_alive(),
+      s.dropped_total(), s.lost_total());
 }
 
 // What the run leaves at its end: stats.csv (a resumed run adds its rows to the earlier ones),
@@ -198,8 +200,8 @@ void PrintSummary(const Learner& learner, const EvalResult& eval, bool stopped,
       static_cast<unsigned long long>(learner.table_version()),
       stopped ? " (stopped by a signal)" : "",
       static_cast<unsigned long long>(learner.snapshot_bytes()), usage.ru_maxrss / 1024.0,
-      eval.episodes, 100 * eval.success_rate,
-      eval.mean_collisions, eval.mean_steps, eval.mean_reward, out.c_str());
+      eval.episodes, 100 * eval.success_rate, eval.mean_collisions, eval.mean_steps,
+      eval.mean_reward, out.c_str());
 }
 
 int Main(int argc, char** argv) {

@@ -24,6 +24,8 @@ mndq_cc_test(NAME mndq_train_test SRCS tools/mndq_train_test.cc DEPS mndq_run)
 add_dependencies(mndq_train_test mndq_train)
 mndq_cc_test(NAME mndq_experiment_test SRCS tools/mndq_experiment_test.cc DEPS mndq_run absl::strings)
 add_dependencies(mndq_experiment_test mndq_experiment)
+# Every .h and .cc formatted as .clang-format says.
+add_test(NAME format_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/format_test.sh)
 # tools/check_layering.py passes on the tree and fails on a broken include.
 add_test(NAME check_layering_test COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_layering_test.py)
 set_tests_properties(check_layering_test PROPERTIES ENVIRONMENT PYTHONDONTWRITEBYTECODE=1)

@@ -4,12 +4,12 @@
 #include "benchmark/benchmark.h"
 #include "common/agent/dyna_learner.h"
 #include "common/agent/episode.h"
+#include "common/agent/mne.h"
 #include "common/env/grid_world.h"
 #include "common/env/map.h"
-#include "common/agent/mne.h"
+#include "common/run/run_files.h"
 #include "common/run/tabular_trainer.h"
 #include "common/transport/inproc_transport.h"
-#include "common/run/run_files.h"
 #include "common/util/data_files.h"
 #include "common/util/files.h"
 #include "common/wire/wire.h"
@@ -80,8 +80,8 @@ void BM_MndqRealStep(benchmark::State& state) {
     const int action = policy.Act(learner.tables(), obs, layer, params.epsilon, rng);
     const StepEvents events = env.Step(action);
     const Observation next = observer.Observe(env);
-    Transition t{obs.cell, obs.mask, obs.risk, action, layer, events,
-                 next.cell, next.mask, next.risk};
+    Transition t{obs.cell, obs.mask,  obs.risk,  action,   layer,
+                 events,   next.cell, next.mask, next.risk};
     learner.Learn(t);
     obs = next;
     if (Policy::LayerCompleted(layout, layer, events) && !events.Done()) {
@@ -148,7 +148,8 @@ void BM_LearnerIngest(benchmark::State& state) {
   }
   std::vector<std::string> payloads;
   for (size_t i = 0; i + 256 <= recorded.size(); i += 256) {
-    payloads.push_back(EncodeBatch(1, 1, 0, {recorded.begin() + i, recorded.begin() + i + 256}, {}));
+    payloads.push_back(
+        EncodeBatch(1, 1, 0, {recorded.begin() + i, recorded.begin() + i + 256}, {}));
   }
   InprocBus bus;
   InprocTransport transport(&bus, "bench");

@@ -17,7 +17,9 @@
 
 DEFINE_string(checkpoint, "", "a checkpoint.pb written by mndq_learner");
 DEFINE_int32(episodes, 100, "greedy evaluation episodes");
-DEFINE_string(out, "", "folder for eval.json and trajectory.csv (default: checkpoint_eval/ beside the checkpoint)");
+DEFINE_string(
+    out, "",
+    "folder for eval.json and trajectory.csv (default: checkpoint_eval/ beside the checkpoint)");
 DEFINE_bool(plot, false, "render trajectory.png (tools/plot.py, matplotlib)");
 
 namespace mndq {
@@ -29,19 +31,22 @@ int Main(int argc, char** argv) {
                    "evaluates the greedy policy of a learner checkpoint.\n"
                    "  mndq_eval --checkpoint=runs/X/checkpoint.pb [--episodes=100]");
   google::InitGoogleLogging(argv[0]);
-  if (FLAGS_checkpoint.empty()) ExitBadInput(absl::InvalidArgumentError("--checkpoint is required"));
+  if (FLAGS_checkpoint.empty())
+    ExitBadInput(absl::InvalidArgumentError("--checkpoint is required"));
   RequireFlag(FLAGS_episodes >= 1, "episodes", FLAGS_episodes, "must be >= 1");
   absl::StatusOr<proto::Checkpoint> c = ReadCheckpointFile(FLAGS_checkpoint);
   if (!c.ok()) ExitBadInput(c.status());
   absl::StatusOr<std::unique_ptr<RunSetup>> setup = RunSetup::FromConfig(c->config());
-  if (!setup.ok()) ExitBadInput(absl::InvalidArgumentError(
-      absl::StrCat(FLAGS_checkpoint, ": its configuration: ", setup.status().message())));
+  if (!setup.ok())
+    ExitBadInput(absl::InvalidArgumentError(
+        absl::StrCat(FLAGS_checkpoint, ": its configuration: ", setup.status().message())));
   AgentTables tables((*setup)->layout());
   SnapshotInfo info;
   DropReason reason = DropReason::kDecode;
   if (!DecodeSnapshot(c->tables().SerializeAsString(), &tables, &info, &reason)) {
     ExitBadInput(absl::InvalidArgumentError(
-        absl::StrCat(FLAGS_checkpoint, ": its tables do not fit its configuration (", DropReasonName(reason), ")")));
+        absl::StrCat(FLAGS_checkpoint, ": its tables do not fit its configuration (",
+                     DropReasonName(reason), ")")));
   }
   // Beside the checkpoint, but not over the run's own eval.json and trajectory.csv.
   const std::string out =
@@ -51,7 +56,8 @@ int Main(int argc, char** argv) {
   const std::string dir = out.empty() ? "." : out;
   ExitOnError(CreateRunFolder(dir));
   std::vector<TrajectoryStep> trajectory;
-  const EvalResult eval = (*setup)->Evaluate(tables, c->config().seed(), FLAGS_episodes, &trajectory);
+  const EvalResult eval =
+      (*setup)->Evaluate(tables, c->config().seed(), FLAGS_episodes, &trajectory);
   ExitOnError(WriteEvalJson(dir, eval));
   ExitOnError(WriteTrajectoryCsv(dir, trajectory, (*setup)->map()));
   if (FLAGS_plot) {
@@ -70,8 +76,8 @@ int Main(int argc, char** argv) {
       c->run_id().c_str(), c->config().algo().c_str(), c->config().map_path().c_str(),
       static_cast<unsigned long long>(info.version),
       static_cast<unsigned long long>(c->transitions_total()), eval.episodes,
-      100 * eval.success_rate, eval.mean_collisions, eval.mean_steps, eval.mean_reward,
-      dir.c_str(), dir.c_str(), FLAGS_plot ? " (and trajectory.png, .svg)" : "");
+      100 * eval.success_rate, eval.mean_collisions, eval.mean_steps, eval.mean_reward, dir.c_str(),
+      dir.c_str(), FLAGS_plot ? " (and trajectory.png, .svg)" : "");
   return 0;
 }
 

@@ -1,5 +1,5 @@
-// mndq_experiment: the paper's §6 experiments (docs/experiments.md "Results"), every run single-process and
-// seeded, so a suite is reproduced seed for seed whatever --jobs is.
+// mndq_experiment: the paper's §6 experiments (docs/experiments.md "Results"), every run
+// single-process and seeded, so a suite is reproduced seed for seed whatever --jobs is.
 //
 //   ablation  mndq exp1 exp2 exp3 on scene2 at 20×20 (Fig. 10)
 //   scene1    mndq qlearning_mne dynaq qlearning ddpg on scene1 at 20×20 and 10×10 (Fig. 13)
@@ -53,11 +53,10 @@ namespace mndq {
 namespace {
 
 const std::vector<std::string> kAblation = {"mndq", "exp1", "exp2", "exp3"};
-const std::vector<std::string> kCompared = {"mndq", "qlearning_mne", "dynaq", "qlearning",
-                                            "ddpg"};
+const std::vector<std::string> kCompared = {"mndq", "qlearning_mne", "dynaq", "qlearning", "ddpg"};
 // Table 2's columns: the paper's five (in its order), then the ablations.
-const std::vector<std::string> kTable = {"mndq", "dynaq", "qlearning", "qlearning_mne", "ddpg",
-                                         "exp1", "exp2", "exp3"};
+const std::vector<std::string> kTable = {"mndq", "dynaq", "qlearning", "qlearning_mne",
+                                         "ddpg", "exp1",  "exp2",      "exp3"};
 
 // One curve set: a suite's algorithms on one map.
 struct SuitePart {
@@ -81,7 +80,8 @@ struct JobResult {
 std::vector<SuitePart> Plan(const std::string& suite, const std::vector<std::string>& sizes) {
   std::vector<SuitePart> parts;
   const bool all = suite == "all";
-  if (all || suite == "ablation") parts.push_back({"ablation", "scene2_" + sizes.front(), kAblation});
+  if (all || suite == "ablation")
+    parts.push_back({"ablation", "scene2_" + sizes.front(), kAblation});
   for (const char* scene : {"scene1", "scene2"}) {
     if (all || suite == scene) {
       for (const std::string& size : sizes) {
@@ -161,9 +161,9 @@ void WriteRunFolder(const std::string& dir, const LoadedMap& m, const Job& job,
                     const Trainer& trainer, const JobResult& r,
                     const std::vector<TrajectoryStep>& trajectory) {
   ExitOnError(CreateRunFolder(dir));
-  ExitOnError(WriteConfigJson(
-      dir, MakeRunConfig(job.algo, job.seed, FLAGS_episodes, FLAGS_eval_episodes, m.path, m.text,
-                         trainer.setup().params())));
+  ExitOnError(
+      WriteConfigJson(dir, MakeRunConfig(job.algo, job.seed, FLAGS_episodes, FLAGS_eval_episodes,
+                                         m.path, m.text, trainer.setup().params())));
   ExitOnError(WriteRunResults(dir, m.map, r.episodes, r.eval, trajectory,
                               RiskCsv(trainer.tables(), trainer.setup().risk_states())));
 }
@@ -200,15 +200,17 @@ Settings SettingsFromFlagsOrExit(int argc, char** argv) {
   RequireFlag(FLAGS_suite == "ablation" || FLAGS_suite == "scene1" || FLAGS_suite == "scene2" ||
                   FLAGS_suite == "table2" || FLAGS_suite == "all",
               "suite", FLAGS_suite, "must be ablation, scene1, scene2, table2 or all");
-  RequireFlag(FLAGS_seeds >= 1 && FLAGS_seeds <= 1000, "seeds", FLAGS_seeds, "must be in [1, 1000]");
+  RequireFlag(FLAGS_seeds >= 1 && FLAGS_seeds <= 1000, "seeds", FLAGS_seeds,
+              "must be in [1, 1000]");
   RequireFlag(FLAGS_episodes >= 1, "episodes", FLAGS_episodes, "must be >= 1");
   RequireFlag(FLAGS_eval_episodes >= 1, "eval_episodes", FLAGS_eval_episodes, "must be >= 1");
   RequireFlag(FLAGS_jobs >= 0, "jobs", FLAGS_jobs, "must be >= 0 (0: the number of cores)");
   for (const char* flag : {"map", "algo", "seed"}) {
     if (!google::GetCommandLineFlagInfoOrDie(flag).is_default) {
-      ExitBadInput(absl::InvalidArgumentError(absl::StrCat(
-          "--", flag, ": mndq_experiment picks maps, algorithms and seeds by --suite and "
-          "--seeds; for one run use mndq_train")));
+      ExitBadInput(absl::InvalidArgumentError(
+          absl::StrCat("--", flag,
+                       ": mndq_experiment picks maps, algorithms and seeds by --suite and "
+                       "--seeds; for one run use mndq_train")));
     }
   }
   Settings settings;
@@ -232,7 +234,8 @@ Maps LoadMapsOrExit(const std::vector<SuitePart>& parts) {
     m.path = absl::StrCat(FLAGS_maps_dir, "/", part.map, ".txt");
     absl::StatusOr<std::string> text = ReadFile(m.path);
     if (!text.ok()) {
-      ExitBadInput(absl::InvalidArgumentError(absl::StrCat("--maps_dir: ", text.status().message())));
+      ExitBadInput(
+          absl::InvalidArgumentError(absl::StrCat("--maps_dir: ", text.status().message())));
     }
     absl::StatusOr<GridMap> map = ParseMap(*text, m.path);
     if (!map.ok()) ExitBadInput(map.status());
@@ -264,9 +267,8 @@ std::vector<Job> PlanJobs(const std::set<MapAlgo>& pairs, const Maps& maps) {
   for (const auto& [map, algo] : pairs) {
     for (int seed = 1; seed <= FLAGS_seeds; ++seed) jobs.push_back({map, algo, uint64_t(seed)});
   }
-  std::stable_sort(jobs.begin(), jobs.end(), [&](const Job& a, const Job& b) {
-    return JobCost(a, maps) > JobCost(b, maps);
-  });
+  std::stable_sort(jobs.begin(), jobs.end(),
+                   [&](const Job& a, const Job& b) { return JobCost(a, maps) > JobCost(b, maps); });
   return jobs;
 }
 
@@ -275,11 +277,11 @@ void CreateOutFolderOrExit() {
   std::error_code ec;
   // A folder that holds files already (an earlier experiment's, most likely) is refused: its
   // seed1/ folders and plots would mix with this run's, and nothing here deletes results.
-  if (std::filesystem::is_directory(FLAGS_out, ec) &&
-      !std::filesystem::is_empty(FLAGS_out, ec)) {
-    ExitBadInput(absl::InvalidArgumentError(absl::StrCat(
-        "--out=", FLAGS_out, ": the folder holds files already (an earlier experiment?); give "
-        "a new or empty folder, or remove it")));
+  if (std::filesystem::is_directory(FLAGS_out, ec) && !std::filesystem::is_empty(FLAGS_out, ec)) {
+    ExitBadInput(absl::InvalidArgumentError(
+        absl::StrCat("--out=", FLAGS_out,
+                     ": the folder holds files already (an earlier experiment?); give "
+                     "a new or empty folder, or remove it")));
   }
   CreateFolderOrExit("out", FLAGS_out);
 }
@@ -291,7 +293,8 @@ bool RunJob(const Job& job, const LoadedMap& m, const Params& params, JobResult*
   const auto t0 = std::chrono::steady_clock::now();
   absl::StatusOr<std::unique_ptr<Trainer>> trainer = MakeTrainer(m.map, params, job.algo, job.seed);
   ExitOnError(trainer.status());
-  for (int e = 0; e < FLAGS_episodes && !stop; ++e) r->episodes.push_back((*trainer)->TrainEpisode());
+  for (int e = 0; e < FLAGS_episodes && !stop; ++e)
+    r->episodes.push_back((*trainer)->TrainEpisode());
   if (stop) return false;
   std::vector<TrajectoryStep> trajectory;
   r->eval = (*trainer)->Evaluate(FLAGS_eval_episodes, job.seed == 1 ? &trajectory : nullptr);
@@ -304,8 +307,8 @@ bool RunJob(const Job& job, const LoadedMap& m, const Params& params, JobResult*
 }
 
 // Every job on `threads` threads, each taking the next job not taken; stops early on a signal.
-std::vector<JobResult> RunJobs(const std::vector<Job>& jobs, const Maps& maps,
-                               const Params& params, int threads) {
+std::vector<JobResult> RunJobs(const std::vector<Job>& jobs, const Maps& maps, const Params& params,
+                               int threads) {
   std::vector<JobResult> results(jobs.size());
   std::atomic<size_t> next{0};
   const std::atomic<bool>& stop = StopFlag();
@@ -414,8 +417,8 @@ Table2 MakeTable2(const std::vector<SuitePart>& parts, const std::set<MapAlgo>& 
   Table2 t;
   t.csv = "map,algo,seeds,collisions_mean,collisions_std,success_rate,reward_mean,steps_mean\n";
   t.md = absl::StrCat(
-      "Mean collisions per greedy episode after training (success rate), mean over ",
-      FLAGS_seeds, " seed", FLAGS_seeds == 1 ? "" : "s", ", ", FLAGS_eval_episodes,
+      "Mean collisions per greedy episode after training (success rate), mean over ", FLAGS_seeds,
+      " seed", FLAGS_seeds == 1 ? "" : "s", ", ", FLAGS_eval_episodes,
       " evaluation episodes each, ", FLAGS_episodes, " training episodes.\n\n| Scene |");
   for (const std::string& algo : table_algos) absl::StrAppend(&t.md, " ", PaperName(algo), " |");
   absl::StrAppend(&t.md, "\n|---|");
@@ -438,8 +441,8 @@ Table2 MakeTable2(const std::vector<SuitePart>& parts, const std::set<MapAlgo>& 
       }
       const auto [cm, csd] = MeanStd(collisions);
       const double sr = MeanStd(success).first;
-      absl::StrAppendFormat(&t.csv, "%s,%s,%d,%.4f,%.4f,%.4f,%.4f,%.2f\n", map, algo,
-                            FLAGS_seeds, cm, csd, sr, MeanStd(reward).first, MeanStd(steps).first);
+      absl::StrAppendFormat(&t.csv, "%s,%s,%d,%.4f,%.4f,%.4f,%.4f,%.2f\n", map, algo, FLAGS_seeds,
+                            cm, csd, sr, MeanStd(reward).first, MeanStd(steps).first);
       absl::StrAppendFormat(&t.md, " %.2f (%.0f%%) |", cm, 100 * sr);
     }
     absl::StrAppend(&t.md, "\n");
@@ -466,10 +469,11 @@ int Main(int argc, char** argv) {
   const std::set<MapAlgo> pairs = TrainedPairs(parts);
   const std::vector<Job> jobs = PlanJobs(pairs, maps);
   CreateOutFolderOrExit();
-  const int threads = std::max(
-      1, std::min<int>(FLAGS_jobs > 0 ? FLAGS_jobs : std::thread::hardware_concurrency(),
-                       static_cast<int>(jobs.size())));
-  std::fprintf(stderr, "mndq_experiment: suite %s, %zu runs (%d seed%s × %zu map/algorithm pairs), "
+  const int threads =
+      std::max(1, std::min<int>(FLAGS_jobs > 0 ? FLAGS_jobs : std::thread::hardware_concurrency(),
+                                static_cast<int>(jobs.size())));
+  std::fprintf(stderr,
+               "mndq_experiment: suite %s, %zu runs (%d seed%s × %zu map/algorithm pairs), "
                "%d episodes each, %d job%s\n",
                FLAGS_suite.c_str(), jobs.size(), FLAGS_seeds, FLAGS_seeds == 1 ? "" : "s",
                pairs.size(), FLAGS_episodes, threads, threads == 1 ? "" : "s");
@@ -489,17 +493,18 @@ int Main(int argc, char** argv) {
   const Table2 table = MakeTable2(parts, pairs, maps, by_pair);
   ExitOnError(WriteTextFile(FLAGS_out + "/table2.csv", table.csv));
   ExitOnError(WriteTextFile(FLAGS_out + "/table2.md", table.md));
-  ExitOnError(WriteTextFile(FLAGS_out + "/experiment.json",
-                            ExperimentJson(threads, jobs.size(), total_s)));
+  ExitOnError(
+      WriteTextFile(FLAGS_out + "/experiment.json", ExperimentJson(threads, jobs.size(), total_s)));
   if (FLAGS_plot) {
     if (absl::Status s = RunPlot("experiment", FLAGS_out); !s.ok()) {
       std::fprintf(stderr, "mndq_experiment: --plot: %s\n", std::string(s.message()).c_str());
     }
   }
-  std::printf("%s\n%zu runs in %.1f s with %d job%s; files in %s/ (curves.csv table2.csv "
-              "table2.md runs.csv seed1/%s)\n",
-              table.md.c_str(), jobs.size(), total_s, threads, threads == 1 ? "" : "s",
-              FLAGS_out.c_str(), FLAGS_plot ? ", plots in plots/" : "");
+  std::printf(
+      "%s\n%zu runs in %.1f s with %d job%s; files in %s/ (curves.csv table2.csv "
+      "table2.md runs.csv seed1/%s)\n",
+      table.md.c_str(), jobs.size(), total_s, threads, threads == 1 ? "" : "s", FLAGS_out.c_str(),
+      FLAGS_plot ? ", plots in plots/" : "");
   return 0;
 }
 

@@ -1,9 +1,9 @@
-// mndq_inject: publishes hostile envelopes on a run's real DDS topics (docs/security.md "Hostile input"),
-// one kind at a time, to show that every receiver drops and counts them and goes on. It joins
-// the run like any process (common/transport/dds_transport.h: the same topics, QoS and partition), reads
-// the run's configuration first so that it can make messages that are wrong in one way only,
-// then sends. A writer DDS refuses (DDS Security: a participant not allowed to publish on the
-// topic) ends it with exit code 1 and a message saying so.
+// mndq_inject: publishes hostile envelopes on a run's real DDS topics (docs/security.md "Hostile
+// input"), one kind at a time, to show that every receiver drops and counts them and goes on. It
+// joins the run like any process (common/transport/dds_transport.h: the same topics, QoS and
+// partition), reads the run's configuration first so that it can make messages that are wrong in
+// one way only, then sends. A writer DDS refuses (DDS Security: a participant not allowed to
+// publish on the topic) ends it with exit code 1 and a message saying so.
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -12,12 +12,12 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "common/agent/episode.h"
 #include "common/cli/cli.h"
 #include "common/cli/run_address_flags.h"
-#include "common/transport/dds_transport.h"
-#include "common/agent/episode.h"
-#include "common/util/random.h"
 #include "common/run/run_setup.h"
+#include "common/transport/dds_transport.h"
+#include "common/util/random.h"
 #include "common/util/signals.h"
 #include "common/wire/wire.h"
 #include "gflags/gflags.h"
@@ -121,8 +121,7 @@ class Injector {
   }
   proto::TableSnapshot Snapshot(uint64_t version) {
     proto::TableSnapshot s;
-    s.ParseFromString(EncodeSnapshot(AgentTables(setup_->layout()),
-                                     {.version = version}));
+    s.ParseFromString(EncodeSnapshot(AgentTables(setup_->layout()), {.version = version}));
     return s;
   }
   proto::Stats Stats() {
@@ -137,17 +136,22 @@ class Injector {
   // sequence numbers beyond what the run has reached only in the replay kind).
   std::string Valid() {
     switch (topic_) {
-      case Topic::kTransitions: return Batch().SerializeAsString();
-      case Topic::kTables: return Snapshot(1).SerializeAsString();
-      case Topic::kConfig: return config_.SerializeAsString();
-      case Topic::kStats: return Stats().SerializeAsString();
+      case Topic::kTransitions:
+        return Batch().SerializeAsString();
+      case Topic::kTables:
+        return Snapshot(1).SerializeAsString();
+      case Topic::kConfig:
+        return config_.SerializeAsString();
+      case Topic::kStats:
+        return Stats().SerializeAsString();
     }
     return "";
   }
 
   std::string Huge() {
     switch (topic_) {
-      case Topic::kTransitions: return Batch(kMaxBatchTransitions + 1).SerializeAsString();
+      case Topic::kTransitions:
+        return Batch(kMaxBatchTransitions + 1).SerializeAsString();
       case Topic::kTables: {
         // Absurd counts. (A snapshot with kMaxAcks + 1 acknowledgements, about 400 kB, is
         // dropped too, but while they arrive the actor stops getting the learner's snapshots:
@@ -194,7 +198,8 @@ class Injector {
       }
       case Topic::kConfig: {
         proto::RunConfig c = config_;
-        (i % 2 ? c.mutable_params()->set_alpha(bad) : c.mutable_params()->set_collision_reward(bad));
+        (i % 2 ? c.mutable_params()->set_alpha(bad)
+               : c.mutable_params()->set_collision_reward(bad));
         return c.SerializeAsString();
       }
       case Topic::kStats: {
@@ -321,8 +326,7 @@ class Injector {
 
 // The run's configuration as an actor takes it (CheckLearnerEnvelope, DecodeConfig).
 absl::StatusOr<proto::RunConfig> WaitForConfig(Transport* transport, const std::string& run_id,
-                                               absl::Duration wait,
-                                               const std::atomic<bool>& stop) {
+                                               absl::Duration wait, const std::atomic<bool>& stop) {
   absl::StatusOr<std::unique_ptr<Reader>> reader = transport->CreateReader(Topic::kConfig);
   if (!reader.ok()) return reader.status();
   const absl::Time deadline = absl::Now() + wait;
@@ -339,9 +343,8 @@ absl::StatusOr<proto::RunConfig> WaitForConfig(Transport* transport, const std::
       }
     }
   }
-  return absl::DeadlineExceededError(absl::StrCat("no run configuration within ",
-                                                  absl::FormatDuration(wait), " on ",
-                                                  transport->Describe()));
+  return absl::DeadlineExceededError(absl::StrCat(
+      "no run configuration within ", absl::FormatDuration(wait), " on ", transport->Describe()));
 }
 
 // What to send, from the flags.
@@ -366,15 +369,15 @@ SendPlan SendPlanFromFlagsOrExit() {
               "must be > 0");
   RequireFlag(FLAGS_count >= 0, "count", FLAGS_count, "must be >= 0");
   RequireFlag(FLAGS_interval_ms >= 0, "interval_ms", FLAGS_interval_ms, "must be >= 0");
-  RequireFlag(FLAGS_sender >= -1 && FLAGS_sender <= int64_t{kLearnerSender}, "sender",
-              FLAGS_sender, "must be -1 or in [0, 4294967295]");
+  RequireFlag(FLAGS_sender >= -1 && FLAGS_sender <= int64_t{kLearnerSender}, "sender", FLAGS_sender,
+              "must be -1 or in [0, 4294967295]");
   RequireFlag(FLAGS_wait_s > 0, "wait_s", FLAGS_wait_s, "must be > 0");
   const bool flood = FLAGS_kind == "flood";
   const bool count_given = !google::GetCommandLineFlagInfoOrDie("count").is_default;
   return {.topic = topic->topic,
           .count = flood && !count_given ? 0 : FLAGS_count,
           .interval = absl::Milliseconds(flood ? 0 : FLAGS_interval_ms),
-          .sender = FLAGS_sender >= 0 ? static_cast<uint32_t>(FLAGS_sender)
+          .sender = FLAGS_sender >= 0                     ? static_cast<uint32_t>(FLAGS_sender)
                     : topic->topic == Topic::kTransitions ? kMaxActorId
                                                           : kLearnerSender};
 }
@@ -402,11 +405,12 @@ int SendAll(const SendPlan& plan, Injector* injector, Writer* writer,
     refused += !s.ok();
     if (plan.interval > absl::ZeroDuration()) absl::SleepFor(plan.interval);
   }
-  std::printf("mndq_inject: %llu %s messages on %s of run %s as sender %u in %.1f s (%llu not "
-              "taken by a reader in time)\n",
-              static_cast<unsigned long long>(sent), FLAGS_kind.c_str(), TopicName(plan.topic),
-              FLAGS_run_id.c_str(), plan.sender, absl::ToDoubleSeconds(absl::Now() - start),
-              static_cast<unsigned long long>(refused));
+  std::printf(
+      "mndq_inject: %llu %s messages on %s of run %s as sender %u in %.1f s (%llu not "
+      "taken by a reader in time)\n",
+      static_cast<unsigned long long>(sent), FLAGS_kind.c_str(), TopicName(plan.topic),
+      FLAGS_run_id.c_str(), plan.sender, absl::ToDoubleSeconds(absl::Now() - start),
+      static_cast<unsigned long long>(refused));
   // Transient-local samples stay with the writer; give late reliable deliveries a moment.
   absl::SleepFor(absl::Milliseconds(200));
   return 0;
@@ -433,7 +437,8 @@ int Main(int argc, char** argv) {
   absl::StatusOr<std::unique_ptr<Writer>> writer = (*transport)->CreateWriter(plan.topic);
   if (!writer.ok()) {
     std::fprintf(stderr, "mndq_inject: DDS refused a writer on %s as sender %u: %s\n",
-                 TopicName(plan.topic), plan.sender, std::string(writer.status().message()).c_str());
+                 TopicName(plan.topic), plan.sender,
+                 std::string(writer.status().message()).c_str());
     return 1;
   }
   absl::StatusOr<proto::RunConfig> config =

@@ -10,8 +10,8 @@
 #include "absl/strings/str_format.h"
 #include "common/cli/cli.h"
 #include "common/cli/run_address_flags.h"
-#include "common/transport/dds_transport.h"
 #include "common/run/run_files.h"
+#include "common/transport/dds_transport.h"
 #include "common/util/signals.h"
 #include "common/wire/wire.h"
 #include "gflags/gflags.h"
@@ -56,8 +56,8 @@ std::string Screen(const proto::Stats& s, const DropCounts& dropped_here) {
   out += "actor  alive  last seen  lag  transitions  episodes  lost  blocked  dropped\n";
   for (const proto::ActorStats& a : s.actors()) {
     absl::StrAppendFormat(&out, "%5d  %-5s  %7.1f s  %3d  %11d  %8d  %4d  %6.1f s  %s%s\n",
-                          a.actor_id(), a.alive() ? "yes" : "no", a.last_seen_s(),
-                          a.policy_lag(), a.transitions(), a.episodes(), a.lost(), a.blocked_s(),
+                          a.actor_id(), a.alive() ? "yes" : "no", a.last_seen_s(), a.policy_lag(),
+                          a.transitions(), a.episodes(), a.lost(), a.blocked_s(),
                           DroppedHere(DropCounts(a.dropped().begin(), a.dropped().end())),
                           a.processes() > 1 ? "  (id used by several processes)" : "");
   }

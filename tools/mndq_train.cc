@@ -20,14 +20,14 @@
 #include "common/cli/cli.h"
 #include "common/cli/run_address_flags.h"
 #include "common/cli/run_flags.h"
+#include "common/run/plot.h"
 #include "common/run/proto_convert.h"
 #include "common/run/run_files.h"
 #include "common/run/run_folder.h"
-#include "common/run/plot.h"
+#include "common/run/trainer.h"
 #include "common/transport/dds_transport.h"
 #include "common/transport/inproc_transport.h"
 #include "common/util/signals.h"
-#include "common/run/trainer.h"
 #include "gflags/gflags.h"
 #include "glog/logging.h"
 #include "learner/learner.h"
@@ -50,7 +50,8 @@ std::string DefaultRunFolder() {
   char stamp[32];
   std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
   std::string folder = absl::StrCat("runs/", stamp);
-  for (int n = 2; std::filesystem::exists(folder); ++n) folder = absl::StrCat("runs/", stamp, "-", n);
+  for (int n = 2; std::filesystem::exists(folder); ++n)
+    folder = absl::StrCat("runs/", stamp, "-", n);
   return folder;
 }
 
@@ -91,7 +92,7 @@ struct TrainResult {
   std::string updates;  // "1234 planning updates" (direct runs only)
   EvalResult eval;
   std::vector<TrajectoryStep> trajectory;
-  std::string extra;  // one more summary line
+  std::string extra;     // one more summary line
   std::string risk_csv;  // empty for an algorithm without a risk table
 };
 
@@ -135,8 +136,7 @@ TrainResult TrainDistributed(const proto::RunConfig& config, const std::atomic<b
   lo.lockstep = FLAGS_lockstep;
   Progress progress(config.episodes());
   lo.on_episode = [&progress](const EpisodeLogRow& row) { progress.Add(row.summary); };
-  absl::StatusOr<std::unique_ptr<Learner>> learner =
-      Learner::Create(config, make_transport(), lo);
+  absl::StatusOr<std::unique_ptr<Learner>> learner = Learner::Create(config, make_transport(), lo);
   ExitOnError(learner.status());
 
   std::atomic<bool> actors_stop{false};
@@ -175,11 +175,10 @@ TrainResult TrainDistributed(const proto::RunConfig& config, const std::atomic<b
       "%s: %d actor%s, %d transitions published, %d applied, table version %d, "
       "%d dropped, %d lost\n",
       FLAGS_transport == "inproc" ? "in-process" : "Cyclone DDS", FLAGS_actors,
-      FLAGS_actors == 1 ? "" : "s", published,
-      (*learner)->transitions_total(), (*learner)->table_version(), last.dropped_total(),
-      last.lost_total());
-  r.eval = (*learner)->setup().Evaluate((*learner)->tables(), config.seed(),
-                                        config.eval_episodes(), &r.trajectory);
+      FLAGS_actors == 1 ? "" : "s", published, (*learner)->transitions_total(),
+      (*learner)->table_version(), last.dropped_total(), last.lost_total());
+  r.eval = (*learner)->setup().Evaluate((*learner)->tables(), config.seed(), config.eval_episodes(),
+                                        &r.trajectory);
   r.risk_csv = RiskCsv(&(*learner)->tables(), (*learner)->setup().risk_states());
   return r;
 }
@@ -188,15 +187,15 @@ TrainResult TrainDistributed(const proto::RunConfig& config, const std::atomic<b
 void CheckProcessFlagsOrExit() {
   RequireFlag(FLAGS_actors >= 0, "actors", FLAGS_actors, "must be >= 0");
   ValidateDdsDomainFlagOrExit();
-  RequireFlag(FLAGS_transport == "inproc" || FLAGS_transport == "dds", "transport",
-              FLAGS_transport, "must be inproc or dds");
+  RequireFlag(FLAGS_transport == "inproc" || FLAGS_transport == "dds", "transport", FLAGS_transport,
+              "must be inproc or dds");
   if (FLAGS_actors == 0 && !google::GetCommandLineFlagInfoOrDie("transport").is_default) {
     ExitBadInput(absl::InvalidArgumentError("--transport needs --actors=N (N >= 1)"));
   }
   if (FLAGS_algo == "ddpg" && FLAGS_actors != 0) {
-    ExitBadInput(absl::InvalidArgumentError(
-        absl::StrCat("--algo=ddpg trains in one process only: it needs --actors=0 (got --actors=",
-                     FLAGS_actors, ")")));
+    ExitBadInput(absl::InvalidArgumentError(absl::StrCat(
+        "--algo=ddpg trains in one process only: it needs --actors=0 (got --actors=", FLAGS_actors,
+        ")")));
   }
   if (FLAGS_lockstep && FLAGS_actors != 1) {
     ExitBadInput(absl::InvalidArgumentError(
@@ -225,12 +224,12 @@ void PrintSummary(const proto::RunConfig& config, const TrainResult& r, double t
       "run folder: %s (config.json episodes.csv eval.json trajectory.csv%s%s)\n",
       config.algo().c_str(), config.map_path().c_str(), static_cast<int>(r.episodes.size()),
       static_cast<unsigned long long>(r.steps),
-      r.updates.empty() ? "" : absl::StrCat(", ", r.updates).c_str(),
-      train_s, r.extra.c_str(), r.eval.episodes, 100 * r.eval.success_rate,
-      r.eval.mean_collisions, r.eval.mean_steps, r.eval.mean_reward, out.c_str(),
-      r.risk_csv.empty() ? "" : " risk.csv",
-      !FLAGS_plot ? "" : r.risk_csv.empty() ? " trajectory.png curves.png, .svg"
-                                            : " trajectory.png curves.png risk.png, .svg");
+      r.updates.empty() ? "" : absl::StrCat(", ", r.updates).c_str(), train_s, r.extra.c_str(),
+      r.eval.episodes, 100 * r.eval.success_rate, r.eval.mean_collisions, r.eval.mean_steps,
+      r.eval.mean_reward, out.c_str(), r.risk_csv.empty() ? "" : " risk.csv",
+      !FLAGS_plot          ? ""
+      : r.risk_csv.empty() ? " trajectory.png curves.png, .svg"
+                           : " trajectory.png curves.png risk.png, .svg");
 }
 
 int Main(int argc, char** argv) {

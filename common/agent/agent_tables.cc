@@ -18,8 +18,7 @@ absl::StatusOr<TableLayout> MakeLayout(const Variant& variant, const GridMap& ma
   if ((!l.layered && l.num_targets > 24) || values > kMaxTableValues) {
     return absl::InvalidArgumentError(absl::StrCat(
         map.source, ": --algo=", variant.name, " needs a table of ", states, " states (",
-        l.num_targets, " targets); more than this project allows (", kMaxTableValues,
-        " values)"));
+        l.num_targets, " targets); more than this project allows (", kMaxTableValues, " values)"));
   }
   return l;
 }

@@ -8,12 +8,12 @@
 #include <cstdint>
 
 #include "absl/status/statusor.h"
-#include "common/env/events.h"
-#include "common/env/map.h"
-#include "common/env/params.h"
 #include "common/agent/q_table.h"
 #include "common/agent/risk_state.h"
 #include "common/agent/variant.h"
+#include "common/env/events.h"
+#include "common/env/map.h"
+#include "common/env/params.h"
 
 namespace mndq {
 

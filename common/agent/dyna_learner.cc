@@ -7,8 +7,7 @@
 namespace mndq {
 
 DynaLearner::DynaLearner(const Variant& variant, const Params& params,
-                         const RiskStates& risk_states, const TableLayout& layout,
-                         Rng planning_rng)
+                         const RiskStates& risk_states, const TableLayout& layout, Rng planning_rng)
     : variant_(variant),
       params_(params),
       risk_states_(risk_states),

@@ -10,12 +10,12 @@
 
 #include "common/agent/agent_tables.h"
 #include "common/agent/model.h"
-#include "common/env/params.h"
 #include "common/agent/policy.h"
-#include "common/util/random.h"
 #include "common/agent/risk_state.h"
 #include "common/agent/transition.h"
 #include "common/agent/variant.h"
+#include "common/env/params.h"
+#include "common/util/random.h"
 
 namespace mndq {
 

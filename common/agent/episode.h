@@ -6,14 +6,14 @@
 
 #include "absl/functional/function_ref.h"
 #include "common/agent/agent_tables.h"
-#include "common/env/grid_world.h"
 #include "common/agent/policy.h"
 #include "common/agent/transition.h"
+#include "common/env/grid_world.h"
 
 namespace mndq {
 
 struct EpisodeSummary {
-  double reward = 0;   // task reward summed over the episode
+  double reward = 0;  // task reward summed over the episode
   int steps = 0;
   int collisions = 0;  // bumps + caught (Table 2)
   int targets = 0;     // targets collected

@@ -27,9 +27,9 @@ class Model {
     uint32_t next_mask = 0;
   };
   struct Entry {
-    int32_t key = 0;             // state · num_risk_states + S_e
-    uint8_t actions_seen = 0;    // bit a: action a observed
-    int8_t layer = 0;            // the layer active when last observed
+    int32_t key = 0;           // state · num_risk_states + S_e
+    uint8_t actions_seen = 0;  // bit a: action a observed
+    int8_t layer = 0;          // the layer active when last observed
     Outcome outcomes[kNumActions];
 
     // Null when the action was never observed here.

@@ -74,8 +74,8 @@ bool Policy::ThreatActive(const Observation& obs) const {
   return dx * dx + dy * dy <= r_o_squared_;
 }
 
-RiskGame Policy::BuildGame(const AgentTables& tables, const Observation& obs, int layer,
-                           Rng& rng, const double* avoid) const {
+RiskGame Policy::BuildGame(const AgentTables& tables, const Observation& obs, int layer, Rng& rng,
+                           const double* avoid) const {
   const TableLayout& l = tables.layout;
   const int n = l.num_actions;
   const double* q_m = tables.main.Row(l.State(obs.cell, obs.mask), layer);

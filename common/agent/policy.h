@@ -7,23 +7,23 @@
 #include <cstdint>
 
 #include "common/agent/agent_tables.h"
-#include "common/env/grid_world.h"
 #include "common/agent/mne.h"
-#include "common/env/params.h"
-#include "common/util/random.h"
 #include "common/agent/risk_state.h"
 #include "common/agent/variant.h"
+#include "common/env/grid_world.h"
+#include "common/env/params.h"
+#include "common/util/random.h"
 
 namespace mndq {
 
 struct Observation {
   int cell = 0;
   uint32_t mask = 0;
-  int risk = 0;          // S_e; 0 when not seen or the variant has no risk monitoring
+  int risk = 0;  // S_e; 0 when not seen or the variant has no risk monitoring
   bool seen = false;
-  Offset offset;         // patrol − robot, when seen
+  Offset offset;  // patrol − robot, when seen
   bool has_motion = false;
-  Offset motion;         // the patrolman's last observed displacement
+  Offset motion;  // the patrolman's last observed displacement
 };
 
 // Builds observations from the robot's sensor, remembering the last one for the patrolman's
@@ -71,9 +71,9 @@ class Policy {
   // The patrolman is seen within r_o: the MNE policy (or exp1's sum) decides.
   bool ThreatActive(const Observation& obs) const;
   // Q_m(S, a) + Q_e(S_e, a) for every a: the avoid strategy's values. Q_e alone knows where
-  // the patrolman is but not where the walls are; Q_m knows the walls (docs/algorithm.md, departure 2).
-  void AvoidValues(const AgentTables& tables, const Observation& obs, int layer,
-                   double* out) const;
+  // the patrolman is but not where the walls are; Q_m knows the walls (docs/algorithm.md, departure
+  // 2).
+  void AvoidValues(const AgentTables& tables, const Observation& obs, int layer, double* out) const;
   // Payoffs r_ij = Q_m(S, a_i) + R̂_e(i, j) + γ max_a Q_e(Ŝ_e(i, j), a) (DESIGN.md §4).
   // `avoid`: AvoidValues already computed by the caller, or null.
   RiskGame BuildGame(const AgentTables& tables, const Observation& obs, int layer, Rng& rng,

@@ -14,7 +14,9 @@ class QTable {
  public:
   QTable() = default;
   QTable(int states, int tables, int actions)
-      : states_(states), tables_(tables), actions_(actions),
+      : states_(states),
+        tables_(tables),
+        actions_(actions),
         values_(static_cast<size_t>(states) * tables * actions, 0.0) {}
 
   int states() const { return states_; }

@@ -52,5 +52,4 @@ RiskStates::RiskStates(int sensing_range, int theta_bins)
   }
 }
 
-
 }  // namespace mndq

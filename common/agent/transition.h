@@ -11,15 +11,15 @@
 namespace mndq {
 
 struct Transition {
-  int32_t cell = 0;        // S
-  uint32_t mask = 0;       // targets collected before the step
-  int32_t risk = 0;        // S_e (0: patrolman not seen, or a variant without risk)
-  int32_t action = 0;      // A
-  int32_t layer = 0;       // layer m active when A was chosen
+  int32_t cell = 0;    // S
+  uint32_t mask = 0;   // targets collected before the step
+  int32_t risk = 0;    // S_e (0: patrolman not seen, or a variant without risk)
+  int32_t action = 0;  // A
+  int32_t layer = 0;   // layer m active when A was chosen
   StepEvents events;
-  int32_t next_cell = 0;   // S'
+  int32_t next_cell = 0;  // S'
   uint32_t next_mask = 0;
-  int32_t next_risk = 0;   // S'_e
+  int32_t next_risk = 0;  // S'_e
 };
 
 }  // namespace mndq

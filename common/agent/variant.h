@@ -15,8 +15,8 @@
 #define MNDQ_COMMON_AGENT_VARIANT_H_
 
 #include <string>
-#include "absl/strings/string_view.h"
 #include <vector>
+#include "absl/strings/string_view.h"
 
 #include "absl/status/statusor.h"
 
@@ -24,12 +24,12 @@ namespace mndq {
 
 struct Variant {
   std::string name;
-  bool layered = true;  // k layered tables (§5.1); else one table over (cell, collected mask)
-  bool risk = true;     // risk monitoring: Q_e over S_e (§5.2)
-  bool mne = true;      // the MNE policy when the patrolman is seen (§5.3); needs risk
+  bool layered = true;   // k layered tables (§5.1); else one table over (cell, collected mask)
+  bool risk = true;      // risk monitoring: Q_e over S_e (§5.2)
+  bool mne = true;       // the MNE policy when the patrolman is seen (§5.3); needs risk
   bool planning = true;  // Dyna planning with n_p steps; else n_p = 0
   bool policy_search_control = true;  // planning acts by the policy; else uniformly
-  bool neural = false;  // the DDPG baseline: no tables; trained in one process only
+  bool neural = false;                // the DDPG baseline: no tables; trained in one process only
 };
 
 absl::StatusOr<Variant> VariantByName(absl::string_view name);

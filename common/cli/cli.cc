@@ -68,10 +68,9 @@ void PrintHelp(const std::string& usage) {
   std::vector<google::CommandLineFlagInfo> flags;
   for (const auto& f : all) {
     // The project's own flags: defined in its tools/, learner/, actor/ or common/ sources.
-    const bool ours = absl::StrContains(f.filename, "tools/") ||
-                      absl::StrContains(f.filename, "learner/") ||
-                      absl::StrContains(f.filename, "actor/") ||
-                      absl::StrContains(f.filename, "common/");
+    const bool ours =
+        absl::StrContains(f.filename, "tools/") || absl::StrContains(f.filename, "learner/") ||
+        absl::StrContains(f.filename, "actor/") || absl::StrContains(f.filename, "common/");
     if (ours) flags.push_back(f);
   }
   // The algorithm flags (common/cli/run_flags.cc) first, then the binary's own together with
@@ -130,8 +129,8 @@ void ParseFlagsOrExit(int argc, char** argv, const std::string& usage) {
       }
     }
     if (!FlagExists(name)) {
-      ExitBadInput(absl::InvalidArgumentError(
-          absl::StrCat("unknown flag --", name, " (see --help)")));
+      ExitBadInput(
+          absl::InvalidArgumentError(absl::StrCat("unknown flag --", name, " (see --help)")));
     }
     if (google::SetCommandLineOption(name.c_str(), value.c_str()).empty()) {
       google::CommandLineFlagInfo info;

@@ -40,7 +40,8 @@ void CreateFolderOrExit(absl::string_view flag, const std::string& dir);
 // Unless `ok`, exits through ExitBadInput with "--<flag>=<value>: <rule>".
 template <typename T>
 void RequireFlag(bool ok, absl::string_view flag, const T& value, absl::string_view rule) {
-  if (!ok) ExitBadInput(absl::InvalidArgumentError(absl::StrCat("--", flag, "=", value, ": ", rule)));
+  if (!ok)
+    ExitBadInput(absl::InvalidArgumentError(absl::StrCat("--", flag, "=", value, ": ", rule)));
 }
 
 }  // namespace mndq

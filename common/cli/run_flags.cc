@@ -39,7 +39,8 @@ Params ParamsFromFlags() {
 proto::RunConfig RunConfigFromFlagsOrExit(int episodes) {
   RequireFlag(episodes >= 0, "episodes", episodes, "must be >= 0");
   RequireFlag(FLAGS_eval_episodes >= 0, "eval_episodes", FLAGS_eval_episodes, "must be >= 0");
-  if (FLAGS_map.empty()) ExitBadInput(absl::InvalidArgumentError("--map is empty: give a map file"));
+  if (FLAGS_map.empty())
+    ExitBadInput(absl::InvalidArgumentError("--map is empty: give a map file"));
   const std::string map_path = ResolveMapPath(FLAGS_map);
   absl::StatusOr<std::string> text = ReadFile(map_path);
   if (!text.ok()) {

@@ -8,7 +8,7 @@
 namespace mndq {
 namespace {
 
-float Gaussian(Rng& rng) {  // Box–Muller
+float Gaussian(Rng& rng) {                // Box–Muller
   const double u1 = 1.0 - rng.Uniform();  // (0, 1]
   const double u2 = rng.Uniform();
   return static_cast<float>(std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2));

@@ -8,8 +8,8 @@
 namespace mndq {
 
 std::shared_ptr<const Terrain> MakeTerrain(const GridMap& map, const Params& params) {
-  const int radius = std::max(static_cast<int>(std::ceil(params.observation_radius)),
-                              params.sensing_range);
+  const int radius =
+      std::max(static_cast<int>(std::ceil(params.observation_radius)), params.sensing_range);
   return std::make_shared<const Terrain>(map, radius);
 }
 

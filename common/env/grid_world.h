@@ -16,8 +16,8 @@
 
 #include "common/env/events.h"
 #include "common/env/params.h"
-#include "common/util/random.h"
 #include "common/env/terrain.h"
+#include "common/util/random.h"
 
 namespace mndq {
 

@@ -8,8 +8,8 @@
 #include <sstream>
 
 #include "absl/status/status.h"
-#include "absl/strings/str_cat.h"
 #include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 #include "common/util/files.h"
 #include "glog/logging.h"
@@ -70,10 +70,10 @@ absl::StatusOr<GridMap> ParseMap(absl::string_view text, absl::string_view sourc
     if (bad != absl::string_view::npos) {
       const char ch = line[bad];
       std::string shown = (ch >= 0x20 && ch < 0x7f) ? absl::StrCat("'", std::string(1, ch), "'")
-                                                     : absl::StrCat("byte ", int(uint8_t(ch)));
-      return Error(source, line_no, static_cast<int>(bad) + 1,
-                   absl::StrCat("unknown character ", shown,
-                                " (expected # . R E P or a target a-z)"));
+                                                    : absl::StrCat("byte ", int(uint8_t(ch)));
+      return Error(
+          source, line_no, static_cast<int>(bad) + 1,
+          absl::StrCat("unknown character ", shown, " (expected # . R E P or a target a-z)"));
     }
     if (!rows.empty() && line.size() != rows.front().size()) {
       const int column = static_cast<int>(std::min(line.size(), rows.front().size())) + 1;
@@ -90,17 +90,17 @@ absl::StatusOr<GridMap> ParseMap(absl::string_view text, absl::string_view sourc
   map.height = static_cast<int>(rows.size());
   if (map.NumCells() > kMaxMapCells) {
     return Error(source, row_lines.front(), 1,
-                 absl::StrCat("map is ", map.width, "x", map.height, ", more than ",
-                              kMaxMapCells, " cells"));
+                 absl::StrCat("map is ", map.width, "x", map.height, ", more than ", kMaxMapCells,
+                              " cells"));
   }
   map.obstacle.assign(map.NumCells(), 0);
 
   auto place = [&](std::optional<Located>& slot, Located here,
                    absl::string_view what) -> absl::Status {
     if (slot) {
-      return Error(source, here.line, here.column,
-                   absl::StrCat("duplicate ", what, " (first at ", slot->line, ":", slot->column,
-                                ")"));
+      return Error(
+          source, here.line, here.column,
+          absl::StrCat("duplicate ", what, " (first at ", slot->line, ":", slot->column, ")"));
     }
     slot = here;
     return absl::OkStatus();

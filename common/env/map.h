@@ -7,8 +7,8 @@
 
 #include <cstdint>
 #include <string>
-#include "absl/strings/string_view.h"
 #include <vector>
+#include "absl/strings/string_view.h"
 
 #include "absl/status/statusor.h"
 
@@ -32,9 +32,9 @@ struct GridMap {
   Cell patrol_start;
   // False when the map has no targets and no `P`: nothing to patrol, so no patrolman.
   bool has_patrolman = true;
-  std::vector<Cell> targets;        // alphabetical order of their letters
+  std::vector<Cell> targets;         // alphabetical order of their letters
   std::vector<char> target_letters;  // same order
-  std::string source;               // file name used in messages
+  std::string source;                // file name used in messages
 
   int NumCells() const { return width * height; }
   int Index(Cell c) const { return c.y * width + c.x; }

@@ -18,17 +18,17 @@ absl::Status Bad(absl::string_view flag, double value, absl::string_view rule) {
 const std::vector<ParamInfo>& ParamTable() {
   static const std::vector<ParamInfo>* table = [] {
     auto* t = new std::vector<ParamInfo>;
-#define MNDQ_PARAM_INFO(param_type, param_name, param_default, param_help, ...)           \
-  t->push_back({.flag = #param_name,                                                     \
-                .type = #param_type,                                                     \
-                .default_value = static_cast<double>(param_default),                     \
+#define MNDQ_PARAM_INFO(param_type, param_name, param_default, param_help, ...) \
+  t->push_back({.flag = #param_name,                                            \
+                .type = #param_type,                                            \
+                .default_value = static_cast<double>(param_default),            \
                 .help = param_help});
     MNDQ_TASK_PARAMS(MNDQ_PARAM_INFO)
 #undef MNDQ_PARAM_INFO
-#define MNDQ_PARAM_INFO(param_type, param_name, param_default, param_help, ...)           \
-  t->push_back({.flag = "ddpg_" #param_name,                                             \
-                .type = #param_type,                                                     \
-                .default_value = static_cast<double>(param_default),                     \
+#define MNDQ_PARAM_INFO(param_type, param_name, param_default, param_help, ...) \
+  t->push_back({.flag = "ddpg_" #param_name,                                    \
+                .type = #param_type,                                            \
+                .default_value = static_cast<double>(param_default),            \
                 .help = param_help});
     MNDQ_DDPG_PARAMS(MNDQ_PARAM_INFO)
 #undef MNDQ_PARAM_INFO
@@ -39,10 +39,10 @@ const std::vector<ParamInfo>& ParamTable() {
 
 // Each parameter in the lists' order: the first that fails is the one reported.
 #define MNDQ_PARAM_CHECK(flag_prefix, type, name, default_value, help, check, rule) \
-  {                                                                                \
-    const auto v = p.name;                                                         \
-    static_cast<void>(v); /* unused where `check` is `true` */                     \
-    if (!(check)) return Bad(flag_prefix #name, static_cast<double>(v), rule);     \
+  {                                                                                 \
+    const auto v = p.name;                                                          \
+    static_cast<void>(v); /* unused where `check` is `true` */                      \
+    if (!(check)) return Bad(flag_prefix #name, static_cast<double>(v), rule);      \
   }
 #define MNDQ_TASK_CHECK(...) MNDQ_PARAM_CHECK("", __VA_ARGS__)
 #define MNDQ_DDPG_CHECK(...) MNDQ_PARAM_CHECK("ddpg_", __VA_ARGS__)

@@ -35,56 +35,55 @@ inline constexpr int kMaxSenseRadius = 128;
 // would stall the learner.
 inline constexpr int kMaxPlanningSteps = 1000;
 
-#define MNDQ_TASK_PARAMS(X)                                                                     \
-  X(double, alpha, 0.1, "step size α, in (0, 1]", v > 0 && v <= 1, "must be in (0, 1]")        \
-  X(double, gamma, 0.95, "discount γ, in [0, 1]", v >= 0 && v <= 1, "must be in [0, 1]")       \
-  X(double, epsilon, 0.1, "exploration rate ε, in [0, 1]", v >= 0 && v <= 1,                   \
-    "must be in [0, 1]")                                                                        \
-  X(int32, planning_steps, 5, "Dyna planning steps n_p per real step (qlearning*: 0)",         \
-    v >= 0 && v <= kMaxPlanningSteps, (absl::StrCat("must be in [0, ", kMaxPlanningSteps, "]"))) \
-  X(double, observation_radius, 5, "r_o: the patrolman's view and the robot's MNE switch",     \
-    v >= 0 && v <= kMaxSenseRadius, (absl::StrCat("must be a number in [0, ", kMaxSenseRadius, "]"))) \
-  X(int32, sensing_range, -1, "d_max, Manhattan; -1: floor(observation_radius)",               \
-    v >= -1 && v <= kMaxSenseRadius,                                                            \
-    (absl::StrCat("must be in [0, ", kMaxSenseRadius, "] (or -1: the observation radius)")))   \
-  X(int32, theta_bins, 8, "sectors of the orientation θ in the risk state", v >= 1 && v <= 360, \
-    "must be in [1, 360]")                                                                      \
-  X(double, p_track, 0.8, "probability the patrolman tracks a robot it sees", v >= 0 && v <= 1, \
-    "must be in [0, 1]")                                                                        \
-  X(double, bump_reward, -10, "reward of a move into an obstacle or off the map",              \
-    std::isfinite(v), "must be finite")                                                         \
-  X(double, collision_reward, -10, "reward of being caught by the patrolman", std::isfinite(v), \
-    "must be finite")                                                                           \
-  X(double, target_reward, 1, "reward of collecting a target", std::isfinite(v),               \
-    "must be finite")                                                                           \
-  X(double, exit_reward, 1, "reward of reaching the exit with every target", std::isfinite(v), \
-    "must be finite")                                                                           \
-  X(double, step_reward, 0, "reward of every other step", std::isfinite(v), "must be finite")  \
-  X(int32, max_steps, 0, "steps before an episode times out; 0: 4·W·H", v >= 0,                \
-    "must be >= 0 (0: 4·W·H)")                                                                  \
+#define MNDQ_TASK_PARAMS(X)                                                                        \
+  X(double, alpha, 0.1, "step size α, in (0, 1]", v > 0 && v <= 1, "must be in (0, 1]")            \
+  X(double, gamma, 0.95, "discount γ, in [0, 1]", v >= 0 && v <= 1, "must be in [0, 1]")           \
+  X(double, epsilon, 0.1, "exploration rate ε, in [0, 1]", v >= 0 && v <= 1, "must be in [0, 1]")  \
+  X(int32, planning_steps, 5, "Dyna planning steps n_p per real step (qlearning*: 0)",             \
+    v >= 0 && v <= kMaxPlanningSteps, (absl::StrCat("must be in [0, ", kMaxPlanningSteps, "]")))   \
+  X(double, observation_radius, 5, "r_o: the patrolman's view and the robot's MNE switch",         \
+    v >= 0 && v <= kMaxSenseRadius,                                                                \
+    (absl::StrCat("must be a number in [0, ", kMaxSenseRadius, "]")))                              \
+  X(int32, sensing_range, -1, "d_max, Manhattan; -1: floor(observation_radius)",                   \
+    v >= -1 && v <= kMaxSenseRadius,                                                               \
+    (absl::StrCat("must be in [0, ", kMaxSenseRadius, "] (or -1: the observation radius)")))       \
+  X(int32, theta_bins, 8, "sectors of the orientation θ in the risk state", v >= 1 && v <= 360,    \
+    "must be in [1, 360]")                                                                         \
+  X(double, p_track, 0.8, "probability the patrolman tracks a robot it sees", v >= 0 && v <= 1,    \
+    "must be in [0, 1]")                                                                           \
+  X(double, bump_reward, -10, "reward of a move into an obstacle or off the map",                  \
+    std::isfinite(v), "must be finite")                                                            \
+  X(double, collision_reward, -10, "reward of being caught by the patrolman", std::isfinite(v),    \
+    "must be finite")                                                                              \
+  X(double, target_reward, 1, "reward of collecting a target", std::isfinite(v), "must be finite") \
+  X(double, exit_reward, 1, "reward of reaching the exit with every target", std::isfinite(v),     \
+    "must be finite")                                                                              \
+  X(double, step_reward, 0, "reward of every other step", std::isfinite(v), "must be finite")      \
+  X(int32, max_steps, 0, "steps before an episode times out; 0: 4·W·H", v >= 0,                    \
+    "must be >= 0 (0: 4·W·H)")                                                                     \
   X(bool, stay_action, true, "allow the action O (stay); false: N S E W only", true, "")
 
 // The DDPG baseline's own parameters (--algo=ddpg, DESIGN.md §7); its discount is
 // Params::gamma.
-#define MNDQ_DDPG_PARAMS(X)                                                                     \
-  X(int32, hidden, 32, "ddpg: units in each of the two hidden layers", v >= 1 && v <= 4096,    \
-    "must be in [1, 4096]")                                                                     \
-  X(double, actor_lr, 1e-3, "ddpg: Adam step size of the actor", v > 0 && v <= 1,              \
-    "must be in (0, 1]")                                                                        \
-  X(double, critic_lr, 1e-3, "ddpg: Adam step size of the critic", v > 0 && v <= 1,            \
-    "must be in (0, 1]")                                                                        \
-  X(double, tau, 0.005, "ddpg: soft update rate of the target networks", v > 0 && v <= 1,      \
-    "must be in (0, 1]")                                                                        \
-  X(int32, batch, 32, "ddpg: minibatch size", v >= 1 && v <= 65536, "must be in [1, 65536]")   \
-  X(int32, buffer, 100000, "ddpg: replay buffer capacity (transitions)",                       \
-    v >= p.batch && v <= 100000000, "must be in [--ddpg_batch, 1e8]")                           \
-  X(double, noise, 0.3, "ddpg: std of the Gaussian exploration noise per action component",    \
-    v >= 0 && v <= 10, "must be in [0, 10]")                                                    \
-  X(int32, warmup, 1000, "ddpg: steps of random actions before learning starts", v >= 0,       \
-    "must be >= 0")                                                                             \
-  X(int32, train_every, 2, "ddpg: one gradient step per this many environment steps", v >= 1,  \
-    "must be >= 1")                                                                             \
-  X(double, reward_scale, 0.1, "ddpg: rewards are multiplied by this before learning",         \
+#define MNDQ_DDPG_PARAMS(X)                                                                   \
+  X(int32, hidden, 32, "ddpg: units in each of the two hidden layers", v >= 1 && v <= 4096,   \
+    "must be in [1, 4096]")                                                                   \
+  X(double, actor_lr, 1e-3, "ddpg: Adam step size of the actor", v > 0 && v <= 1,             \
+    "must be in (0, 1]")                                                                      \
+  X(double, critic_lr, 1e-3, "ddpg: Adam step size of the critic", v > 0 && v <= 1,           \
+    "must be in (0, 1]")                                                                      \
+  X(double, tau, 0.005, "ddpg: soft update rate of the target networks", v > 0 && v <= 1,     \
+    "must be in (0, 1]")                                                                      \
+  X(int32, batch, 32, "ddpg: minibatch size", v >= 1 && v <= 65536, "must be in [1, 65536]")  \
+  X(int32, buffer, 100000, "ddpg: replay buffer capacity (transitions)",                      \
+    v >= p.batch && v <= 100000000, "must be in [--ddpg_batch, 1e8]")                         \
+  X(double, noise, 0.3, "ddpg: std of the Gaussian exploration noise per action component",   \
+    v >= 0 && v <= 10, "must be in [0, 10]")                                                  \
+  X(int32, warmup, 1000, "ddpg: steps of random actions before learning starts", v >= 0,      \
+    "must be >= 0")                                                                           \
+  X(int32, train_every, 2, "ddpg: one gradient step per this many environment steps", v >= 1, \
+    "must be >= 1")                                                                           \
+  X(double, reward_scale, 0.1, "ddpg: rewards are multiplied by this before learning",        \
     v > 0 && std::isfinite(v), "must be a finite number > 0")
 
 // The member type of a parameter of gflags type `type`.
@@ -107,8 +106,8 @@ struct Params {
 
 // One parameter as the lists define it, for tools and tests that enumerate them.
 struct ParamInfo {
-  std::string flag;  // "alpha", "ddpg_hidden"
-  std::string type;  // "double", "int32", "bool"
+  std::string flag;          // "alpha", "ddpg_hidden"
+  std::string type;          // "double", "int32", "bool"
   double default_value = 0;  // true is 1
   std::string help;
 };

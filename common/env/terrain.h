@@ -36,10 +36,10 @@ class Terrain {
   GridMap map_;
   int cells_;
   int radius_;
-  int window_;          // 2 * radius + 1
-  int words_per_cell_;  // 64-bit words of the sight bitmap per cell
-  std::vector<uint16_t> dist_;     // [to][from]
-  std::vector<uint64_t> sight_;    // [cell][offset bit]
+  int window_;                   // 2 * radius + 1
+  int words_per_cell_;           // 64-bit words of the sight bitmap per cell
+  std::vector<uint16_t> dist_;   // [to][from]
+  std::vector<uint64_t> sight_;  // [cell][offset bit]
 };
 
 }  // namespace mndq

@@ -12,8 +12,8 @@
 
 #include "Eigen/Dense"
 #include "common/ddpg/ddpg.h"
-#include "common/run/trainer.h"
 #include "common/env/grid_world.h"
+#include "common/run/trainer.h"
 
 namespace mndq {
 

@@ -18,8 +18,8 @@ absl::Status RunPlot(const std::string& what, const std::string& run_dir) {
   if (run_dir.find('\'') != std::string::npos) {
     return absl::InvalidArgumentError(absl::StrCat(run_dir, ": a quote in the folder name"));
   }
-  const std::string command = absl::StrCat("/usr/bin/python3 '", script.string(), "' ", what,
-                                           " '", run_dir, "' > /dev/null");
+  const std::string command = absl::StrCat("/usr/bin/python3 '", script.string(), "' ", what, " '",
+                                           run_dir, "' > /dev/null");
   const int status = std::system(command.c_str());
   if (status != 0) {
     return absl::UnavailableError(absl::StrCat(

@@ -5,10 +5,10 @@
 #include "common/run/proto_convert.h"
 #include "common/run/run_setup.h"
 
-#include "absl/strings/str_cat.h"
-#include "absl/strings/escaping.h"
-#include "absl/strings/str_format.h"
 #include <algorithm>
+#include "absl/strings/escaping.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "common/util/files.h"
 #include "google/protobuf/util/json_util.h"
 
@@ -47,7 +47,8 @@ absl::Status EpisodesCsv::Open(const std::string& path, bool with_actor) {
   with_actor_ = with_actor;
   out_.open(path, std::ios::trunc);
   if (!out_) return absl::InternalError(absl::StrCat(path, ": cannot write file"));
-  out_ << (with_actor ? "episode,actor," : "episode,") << "reward,steps,collisions,targets,success\n";
+  out_ << (with_actor ? "episode,actor," : "episode,")
+       << "reward,steps,collisions,targets,success\n";
   return absl::OkStatus();
 }
 
@@ -137,8 +138,8 @@ std::string StatsJson(const proto::Stats& s) {
                           "\"episodes\": %d, \"processes\": %d, \"blocked_s\": %.3f, "
                           "\"dropped\": ",
                           i ? ", " : "", a.actor_id(), a.alive() ? "true" : "false",
-                          a.last_seen_s(), a.policy_lag(), a.transitions(), a.lost(),
-                          a.episodes(), a.processes(), a.blocked_s());
+                          a.last_seen_s(), a.policy_lag(), a.transitions(), a.lost(), a.episodes(),
+                          a.processes(), a.blocked_s());
     append_counts(a.dropped());
     out += "}";
   }
@@ -156,9 +157,10 @@ std::string TrajectoryCsv(const std::vector<TrajectoryStep>& steps, const GridMa
   std::string out = "step,robot_x,robot_y,patrol_x,patrol_y,action,event\n";
   for (const TrajectoryStep& s : steps) {
     const std::string action = s.action < 0 ? "-" : std::string(1, kActionNames[s.action]);
-    const std::string event = s.action < 0 ? "start" : DescribeEvents(s.events, map.target_letters.data());
-    absl::StrAppend(&out, s.step, ",", s.robot.x, ",", s.robot.y, ",", s.patrol.x, ",",
-                    s.patrol.y, ",", action, ",", event, "\n");
+    const std::string event =
+        s.action < 0 ? "start" : DescribeEvents(s.events, map.target_letters.data());
+    absl::StrAppend(&out, s.step, ",", s.robot.x, ",", s.robot.y, ",", s.patrol.x, ",", s.patrol.y,
+                    ",", action, ",", event, "\n");
   }
   return out;
 }

@@ -5,8 +5,7 @@
 
 namespace mndq {
 
-absl::StatusOr<std::unique_ptr<RunSetup>> RunSetup::Create(const GridMap& map,
-                                                           const Params& params,
+absl::StatusOr<std::unique_ptr<RunSetup>> RunSetup::Create(const GridMap& map, const Params& params,
                                                            absl::string_view algo) {
   absl::StatusOr<Variant> variant = VariantByName(algo);
   if (!variant.ok()) return variant.status();

@@ -12,12 +12,12 @@
 #include "absl/status/statusor.h"
 #include "common/agent/agent_tables.h"
 #include "common/agent/episode.h"
-#include "common/env/grid_world.h"
-#include "common/env/map.h"
-#include "common/env/params.h"
 #include "common/agent/policy.h"
 #include "common/agent/risk_state.h"
 #include "common/agent/variant.h"
+#include "common/env/grid_world.h"
+#include "common/env/map.h"
+#include "common/env/params.h"
 #include "proto/mndq.pb.h"
 
 namespace mndq {
@@ -34,7 +34,7 @@ struct EvalResult {
 struct TrajectoryStep {
   int step = 0;
   Cell robot;
-  Cell patrol;  // (-1, -1) on maps without a patrolman
+  Cell patrol;      // (-1, -1) on maps without a patrolman
   int action = -1;  // -1 at step 0
   StepEvents events;
 };

@@ -4,8 +4,10 @@
 
 namespace mndq {
 
-absl::StatusOr<std::unique_ptr<TabularTrainer>> TabularTrainer::Create(const GridMap& map, const Params& params,
-                                                         absl::string_view algo, uint64_t seed) {
+absl::StatusOr<std::unique_ptr<TabularTrainer>> TabularTrainer::Create(const GridMap& map,
+                                                                       const Params& params,
+                                                                       absl::string_view algo,
+                                                                       uint64_t seed) {
   absl::StatusOr<std::unique_ptr<RunSetup>> setup = RunSetup::Create(map, params, algo);
   if (!setup.ok()) return setup.status();
   return std::unique_ptr<TabularTrainer>(new TabularTrainer(std::move(*setup), seed));
@@ -21,12 +23,12 @@ TabularTrainer::TabularTrainer(std::unique_ptr<RunSetup> setup, uint64_t seed)
                Rng(seed, Rng::kLearnerOwner, Stream::kPlanning)) {}
 
 EpisodeSummary TabularTrainer::TrainEpisode() {
-  EpisodeSummary s = RunEpisode(env_, observer_, setup_->policy(), learner_.tables(),
-                                setup_->params().epsilon, policy_rng_,
-                                [this](const Transition& t, const GridWorld&) {
-                                  learner_.Learn(t);
-                                  return true;
-                                });
+  EpisodeSummary s =
+      RunEpisode(env_, observer_, setup_->policy(), learner_.tables(), setup_->params().epsilon,
+                 policy_rng_, [this](const Transition& t, const GridWorld&) {
+                   learner_.Learn(t);
+                   return true;
+                 });
   env_steps_ += s.steps;
   return s;
 }

@@ -11,23 +11,25 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 #include "common/agent/dyna_learner.h"
-#include "common/run/trainer.h"
 #include "common/agent/episode.h"
+#include "common/agent/policy.h"
+#include "common/agent/risk_state.h"
+#include "common/agent/variant.h"
 #include "common/env/grid_world.h"
 #include "common/env/map.h"
 #include "common/env/params.h"
-#include "common/agent/policy.h"
-#include "common/agent/risk_state.h"
 #include "common/run/run_setup.h"
-#include "common/agent/variant.h"
+#include "common/run/trainer.h"
 
 namespace mndq {
 
 class TabularTrainer : public Trainer {
  public:
   // Validates the parameters and sizes the tables; errors name the flag or the map file.
-  static absl::StatusOr<std::unique_ptr<TabularTrainer>> Create(const GridMap& map, const Params& params,
-                                                         absl::string_view algo, uint64_t seed);
+  static absl::StatusOr<std::unique_ptr<TabularTrainer>> Create(const GridMap& map,
+                                                                const Params& params,
+                                                                absl::string_view algo,
+                                                                uint64_t seed);
 
   // One training episode: act ε-greedily / MNE, learn from every step.
   EpisodeSummary TrainEpisode() override;

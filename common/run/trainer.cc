@@ -5,10 +5,8 @@
 
 namespace mndq {
 
-absl::StatusOr<std::unique_ptr<Trainer>> MakeTrainer(const GridMap& map,
-                                                             const Params& params,
-                                                             absl::string_view algo,
-                                                             uint64_t seed) {
+absl::StatusOr<std::unique_ptr<Trainer>> MakeTrainer(const GridMap& map, const Params& params,
+                                                     absl::string_view algo, uint64_t seed) {
   absl::StatusOr<std::unique_ptr<RunSetup>> setup = RunSetup::Create(map, params, algo);
   if (!setup.ok()) return setup.status();
   if ((*setup)->variant().neural) return DdpgTrainer::Create(std::move(*setup), seed);

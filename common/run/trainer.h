@@ -1,5 +1,6 @@
 // One seeded training run in one process, whatever the algorithm: MNDQ and its tabular
-// variants (common/run/tabular_trainer.h) or the DDPG baseline (common/run/ddpg_trainer.h). mndq_train
+// variants (common/run/tabular_trainer.h) or the DDPG baseline (common/run/ddpg_trainer.h).
+// mndq_train
 // --actors=0 and mndq_experiment drive runs through this.
 #ifndef MNDQ_COMMON_RUN_TRAINER_H_
 #define MNDQ_COMMON_RUN_TRAINER_H_
@@ -36,10 +37,8 @@ class Trainer {
 };
 
 // Validates the parameters; errors name the flag or the map file.
-absl::StatusOr<std::unique_ptr<Trainer>> MakeTrainer(const GridMap& map,
-                                                             const Params& params,
-                                                             absl::string_view algo,
-                                                             uint64_t seed);
+absl::StatusOr<std::unique_ptr<Trainer>> MakeTrainer(const GridMap& map, const Params& params,
+                                                     absl::string_view algo, uint64_t seed);
 
 }  // namespace mndq
 

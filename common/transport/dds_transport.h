@@ -25,7 +25,7 @@ absl::StatusOr<std::string> UseProjectDdsConfig();
 class DdsTransport : public Transport {
  public:
   static absl::StatusOr<std::unique_ptr<DdsTransport>> Create(uint32_t domain,
-                                                             const std::string& run_id);
+                                                              const std::string& run_id);
   ~DdsTransport() override;
   DdsTransport(const DdsTransport&) = delete;
   DdsTransport& operator=(const DdsTransport&) = delete;

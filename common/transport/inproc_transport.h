@@ -1,5 +1,6 @@
 // In-process transport: threads of one process exchange envelopes through an InprocBus with
-// the topic semantics of common/transport/transport.h. Deterministic, used by tests and by mndq_train's
+// the topic semantics of common/transport/transport.h. Deterministic, used by tests and by
+// mndq_train's
 // --transport=inproc. Locks are std::mutex and std::condition_variable, not absl::Mutex:
 // ThreadSanitizer (MNDQ_SANITIZE=thread) sees pthread synchronization, but not that of
 // Debian's libabsl, which is built without TSan annotations (every access under an

@@ -1,6 +1,7 @@
 // The transport between actors and the learner (DESIGN.md §8): four topics, one envelope type,
-// behind one small interface with two implementations, Cyclone DDS (common/transport/dds_transport.h)
-// and in-process (common/transport/inproc_transport.h), which the contract tests check alike.
+// behind one small interface with two implementations, Cyclone DDS
+// (common/transport/dds_transport.h) and in-process (common/transport/inproc_transport.h), which
+// the contract tests check alike.
 //
 // Topic semantics, which both implementations keep:
 //   transitions  reliable, keep-all, bounded per sender: a writer blocks while a reader holds

@@ -91,5 +91,4 @@ uint64_t Fnv1a64(absl::string_view bytes) {
 
 std::string HashHex(absl::string_view bytes) { return absl::StrFormat("%016x", Fnv1a64(bytes)); }
 
-
 }  // namespace mndq

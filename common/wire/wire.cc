@@ -114,15 +114,13 @@ bool DecodeBatch(const std::string& payload, const GridMap& map, const Params& p
   if (n > kMaxBatchTransitions || b.episodes_size() > kMaxBatchTransitions) {
     return Fail(reason, DropReason::kDims);
   }
-  for (int size : {b.mask_size(), b.risk_size(), b.action_size(), b.layer_size(),
-                   b.event_bits_size(), b.entered_target_size(), b.next_cell_size(),
-                   b.next_mask_size(), b.next_risk_size()}) {
+  for (int size :
+       {b.mask_size(), b.risk_size(), b.action_size(), b.layer_size(), b.event_bits_size(),
+        b.entered_target_size(), b.next_cell_size(), b.next_mask_size(), b.next_risk_size()}) {
     if (size != n) return Fail(reason, DropReason::kDims);
   }
   const uint32_t mask_limit = uint32_t{1} << layout.num_targets;
-  auto free_cell = [&](int32_t c) {
-    return c >= 0 && c < layout.num_cells && !map.obstacle[c];
-  };
+  auto free_cell = [&](int32_t c) { return c >= 0 && c < layout.num_cells && !map.obstacle[c]; };
   out->actor_id = b.actor_id();
   out->incarnation = b.incarnation();
   if (!std::isfinite(b.blocked_s()) || b.blocked_s() < 0) {
@@ -149,8 +147,7 @@ bool DecodeBatch(const std::string& payload, const GridMap& map, const Params& p
         t.next_mask >= mask_limit || t.risk < 0 || t.risk >= layout.num_risk_states ||
         t.next_risk < 0 || t.next_risk >= layout.num_risk_states || t.action < 0 ||
         t.action >= layout.num_actions || t.layer < 0 || t.layer >= layout.NumTables() ||
-        (b.event_bits(i) & ~kAllEventBits) != 0 || entered < -1 ||
-        entered >= layout.num_targets) {
+        (b.event_bits(i) & ~kAllEventBits) != 0 || entered < -1 || entered >= layout.num_targets) {
       return Fail(reason, DropReason::kRange);
     }
     t.events = UnpackEvents(b.event_bits(i), entered);
@@ -199,8 +196,7 @@ bool DecodeSnapshot(const std::string& payload, AgentTables* tables, SnapshotInf
   if (!s.ParseFromString(payload)) return Fail(reason, DropReason::kDecode);
   if (s.schema() != kWireSchema) return Fail(reason, DropReason::kSchema);
   if (s.num_states() != tables->main.states() || s.num_tables() != tables->main.tables() ||
-      s.num_actions() != tables->main.actions() ||
-      s.num_risk_states() != tables->risk.states() ||
+      s.num_actions() != tables->main.actions() || s.num_risk_states() != tables->risk.states() ||
       static_cast<size_t>(s.main_size()) != tables->main.values().size() ||
       static_cast<size_t>(s.risk_size()) != tables->risk.values().size() ||
       s.acks_size() > kMaxAcks) {
@@ -221,7 +217,8 @@ bool DecodeSnapshot(const std::string& payload, AgentTables* tables, SnapshotInf
   info->epoch = s.epoch();
   info->acks.clear();
   for (const proto::ActorAck& a : s.acks()) {
-    info->acks.push_back({.actor_id = a.actor_id(), .incarnation = a.incarnation(), .seq = a.seq()});
+    info->acks.push_back(
+        {.actor_id = a.actor_id(), .incarnation = a.incarnation(), .seq = a.seq()});
   }
   return true;
 }

@@ -14,9 +14,9 @@
 #include "absl/strings/string_view.h"
 #include "common/agent/agent_tables.h"
 #include "common/agent/episode.h"
+#include "common/agent/transition.h"
 #include "common/env/map.h"
 #include "common/env/params.h"
-#include "common/agent/transition.h"
 #include "common/transport/transport.h"
 #include "common/wire/drop_reason.h"
 #include "proto/mndq.pb.h"
@@ -110,7 +110,6 @@ bool DecodeConfig(const std::string& payload, proto::RunConfig* config, DropReas
 // means and counts in range and totals that add up (kRange).
 bool DecodeStats(const std::string& payload, absl::string_view run_id, proto::Stats* stats,
                  DropReason* reason);
-
 
 }  // namespace mndq
 

@@ -6,8 +6,8 @@
 #include <cmath>
 #include <thread>
 
-#include "common/transport/inproc_transport.h"
 #include "common/run/run_files.h"
+#include "common/transport/inproc_transport.h"
 #include "common/wire/wire.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
@@ -27,15 +27,19 @@ class ActorTest : public testing::Test {
     setup_ = std::move(*RunSetup::FromConfig(Config()));
   }
   void PublishConfig() {
-    ASSERT_TRUE(config_writer_->Write({"r", kLearnerSender, 1, Config().SerializeAsString()},
-                                      absl::Seconds(1)).ok());
+    ASSERT_TRUE(
+        config_writer_
+            ->Write({"r", kLearnerSender, 1, Config().SerializeAsString()}, absl::Seconds(1))
+            .ok());
   }
   void PublishTable(uint64_t version, double value, bool done = false, uint64_t epoch = 0) {
     AgentTables t(setup_->layout());
     t.main.values()[0] = value;
-    ASSERT_TRUE(tables_writer_->Write({"r", kLearnerSender, version,
-                                       EncodeSnapshot(t, {.version = version, .done = done, .epoch = epoch})},
-                                      absl::Seconds(1)).ok());
+    ASSERT_TRUE(tables_writer_
+                    ->Write({"r", kLearnerSender, version,
+                             EncodeSnapshot(t, {.version = version, .done = done, .epoch = epoch})},
+                            absl::Seconds(1))
+                    .ok());
   }
   std::unique_ptr<Actor> Connect() {
     ActorOptions o;
@@ -112,9 +116,12 @@ TEST_F(ActorTest, NeverGoesBackToAnOlderTableAndDropsBadOnes) {
   PublishTable(3, 9.0);  // older: refused
   AgentTables nan(setup_->layout());
   nan.main.values()[1] = std::nan("");
-  ASSERT_TRUE(tables_writer_->Write({"r", kLearnerSender, 9, EncodeSnapshot(nan, {.version = 9})},
-                                    absl::Seconds(1)).ok());
-  ASSERT_TRUE(tables_writer_->Write({"r", kLearnerSender, 10, "not a snapshot"}, absl::Seconds(1)).ok());
+  ASSERT_TRUE(
+      tables_writer_
+          ->Write({"r", kLearnerSender, 9, EncodeSnapshot(nan, {.version = 9})}, absl::Seconds(1))
+          .ok());
+  ASSERT_TRUE(
+      tables_writer_->Write({"r", kLearnerSender, 10, "not a snapshot"}, absl::Seconds(1)).ok());
   PublishTable(6, 1.0, /*done=*/true);
   ASSERT_TRUE(a->Run(stop_).ok());  // stops on "done"
   EXPECT_EQ(a->table_version(), 6u);
@@ -131,8 +138,9 @@ TEST_F(ActorTest, DropsTablesNotFromTheLearnerOrFarAheadAndCountsThem) {
   // of the real learner after it would be "older". Each "done": taken, it would stop the actor.
   AgentTables t(setup_->layout());
   auto rogue = std::move(*learner_side_.CreateWriter(Topic::kTables));
-  ASSERT_TRUE(rogue->Write({"r", 3, 1, EncodeSnapshot(t, {.version = 100, .done = true})},
-                           absl::Seconds(1)).ok());
+  ASSERT_TRUE(
+      rogue->Write({"r", 3, 1, EncodeSnapshot(t, {.version = 100, .done = true})}, absl::Seconds(1))
+          .ok());
   WaitForReport(reader.get(), DropReason::kSender);
   PublishTable(6 + kMaxVersionJump, 7.0, /*done=*/true);
   WaitForReport(reader.get(), DropReason::kSequence);
@@ -161,12 +169,14 @@ TEST_F(ActorTest, CountsConfigurationsThatAreNotTheRunsOwn) {
   auto rogue = std::move(*learner_side_.CreateWriter(Topic::kConfig));
   ASSERT_TRUE(rogue->Write({"r", 7, 1, Config().SerializeAsString()}, absl::Seconds(1)).ok());
   PublishConfig();  // the learner's own, again (a resumed learner): not a drop
-  ASSERT_TRUE(config_writer_->Write({"r", kLearnerSender, 2, other.SerializeAsString()},
-                                    absl::Seconds(1)).ok());
+  ASSERT_TRUE(
+      config_writer_->Write({"r", kLearnerSender, 2, other.SerializeAsString()}, absl::Seconds(1))
+          .ok());
   std::thread run([&] { EXPECT_TRUE(a->Run(stop_).ok()); });
   WaitForReport(reader.get(), DropReason::kConflict);
-  ASSERT_TRUE(config_writer_->Write({"r", kLearnerSender, 3, nan.SerializeAsString()},
-                                    absl::Seconds(1)).ok());
+  ASSERT_TRUE(
+      config_writer_->Write({"r", kLearnerSender, 3, nan.SerializeAsString()}, absl::Seconds(1))
+          .ok());
   WaitForReport(reader.get(), DropReason::kRange);
   PublishTable(2, 0.0, /*done=*/true);
   run.join();
@@ -234,23 +244,26 @@ TEST_F(ActorTest, InLockStepALearnerGoneAfterAnEpisodeIsSaidToBeGone) {
     for (const Envelope& e : got) {
       DecodedBatch batch;
       DropReason why = DropReason::kDecode;
-      decoded &= DecodeBatch(e.payload, setup_->map(), setup_->params(), setup_->layout(), &batch,
-                             &why);
+      decoded &=
+          DecodeBatch(e.payload, setup_->map(), setup_->params(), setup_->layout(), &batch, &why);
       applied += batch.transitions.size();
       episode_ended |= !batch.episodes.empty();
     }
     if (episode_ended) break;
     AgentTables t(setup_->layout());
     ++version;
-    decoded &= tables_writer_->Write({.run_id = "r",
-                                      .sender = kLearnerSender,
-                                      .seq = version,
-                                      .payload = EncodeSnapshot(
-                                          t, {.version = version, .transitions_applied = applied})},
-                                     absl::Seconds(1)).ok();
+    decoded &= tables_writer_
+                   ->Write({.run_id = "r",
+                            .sender = kLearnerSender,
+                            .seq = version,
+                            .payload = EncodeSnapshot(
+                                t, {.version = version, .transitions_applied = applied})},
+                           absl::Seconds(1))
+                   .ok();
   }
   transitions.reset();  // the learner is gone
-  for (const absl::Time until = absl::Now() + absl::Seconds(10); !finished && absl::Now() < until;) {
+  for (const absl::Time until = absl::Now() + absl::Seconds(10);
+       !finished && absl::Now() < until;) {
     absl::SleepFor(absl::Milliseconds(20));
   }
   const bool in_time = finished;

@@ -13,10 +13,10 @@
 #include "actor/actor.h"
 #include "common/agent/episode.h"
 #include "common/env/grid_world.h"
+#include "common/run/run_setup.h"
 #include "common/transport/inproc_transport.h"
 #include "common/util/files.h"
 #include "common/util/random.h"
-#include "common/run/run_setup.h"
 #include "common/wire/wire.h"
 #include "learner/checkpoint.h"
 #include "learner/learner.h"
@@ -42,14 +42,13 @@ std::string RealBatch(const RunSetup& setup, int max_transitions) {
   Rng rng(1, 0, Stream::kPolicy);
   const AgentTables tables(setup.layout());
   std::vector<Transition> transitions;
-  const EpisodeSummary summary =
-      RunEpisode(env, observer, setup.policy(), tables, 0.1, rng,
-                 [&](const Transition& t, const GridWorld&) {
-                   if (static_cast<int>(transitions.size()) < max_transitions) {
-                     transitions.push_back(t);
-                   }
-                   return true;
-                 });
+  const EpisodeSummary summary = RunEpisode(
+      env, observer, setup.policy(), tables, 0.1, rng, [&](const Transition& t, const GridWorld&) {
+        if (static_cast<int>(transitions.size()) < max_transitions) {
+          transitions.push_back(t);
+        }
+        return true;
+      });
   return EncodeBatch(0, 42, 1, transitions, {summary});
 }
 
@@ -64,7 +63,8 @@ int Main(int argc, char** argv) {
   options.max_episodes = 20;
   absl::StatusOr<std::unique_ptr<Learner>> learner = Learner::Create(config, &transport, options);
   CHECK(learner.ok()) << learner.status();
-  Write(out / "checkpoint_fuzzer/untrained.ckpt", EncodeCheckpointFile((*learner)->MakeCheckpoint()));
+  Write(out / "checkpoint_fuzzer/untrained.ckpt",
+        EncodeCheckpointFile((*learner)->MakeCheckpoint()));
 
   std::atomic<bool> stop{false};
   std::thread actor([&] {
@@ -85,7 +85,8 @@ int Main(int argc, char** argv) {
   Write(out / "wire_fuzzer/transitions",
         WireSeed(FuzzTopic::kTransitions, RealBatch((*learner)->setup(), 64)));
   Write(out / "wire_fuzzer/tables", WireSeed(FuzzTopic::kTables, c.tables().SerializeAsString()));
-  Write(out / "wire_fuzzer/stats", WireSeed(FuzzTopic::kStats, (*learner)->stats_log().back().SerializeAsString()));
+  Write(out / "wire_fuzzer/stats",
+        WireSeed(FuzzTopic::kStats, (*learner)->stats_log().back().SerializeAsString()));
   return 0;
 }
 

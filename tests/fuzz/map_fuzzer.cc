@@ -6,9 +6,9 @@
 #include <cstdint>
 
 #include "absl/strings/string_view.h"
+#include "common/env/grid_world.h"
 #include "common/env/map.h"
 #include "common/env/params.h"
-#include "common/env/grid_world.h"
 #include "glog/logging.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

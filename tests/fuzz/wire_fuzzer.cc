@@ -11,8 +11,8 @@
 #include <string>
 
 #include "common/agent/agent_tables.h"
-#include "common/transport/inproc_transport.h"
 #include "common/run/run_setup.h"
+#include "common/transport/inproc_transport.h"
 #include "common/wire/wire.h"
 #include "glog/logging.h"
 #include "learner/learner.h"
@@ -47,7 +47,8 @@ void FuzzTransitions(const std::string& payload) {
   InprocTransport transport(&bus, kFuzzRunId);
   LearnerOptions options;
   options.run_id = kFuzzRunId;
-  absl::StatusOr<std::unique_ptr<Learner>> learner = Learner::Create(run.config, &transport, options);
+  absl::StatusOr<std::unique_ptr<Learner>> learner =
+      Learner::Create(run.config, &transport, options);
   CHECK(learner.ok()) << learner.status();
   const Envelope e{kFuzzRunId, batch.actor_id, 1, payload};
   (*learner)->Ingest(e);

@@ -1,7 +1,7 @@
 // Checkpoints: a bit-identical round trip, every kind of damage refused, and a resumed learner
 // that goes on from where the run was.
-#include "common/util/files.h"
 #include "learner/checkpoint.h"
+#include "common/util/files.h"
 
 #include <unistd.h>
 
@@ -9,8 +9,8 @@
 #include <thread>
 
 #include "actor/actor.h"
-#include "common/transport/inproc_transport.h"
 #include "common/run/run_files.h"
+#include "common/transport/inproc_transport.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "learner/learner.h"
@@ -110,8 +110,9 @@ TEST_F(CheckpointTest, ResumeGoesOnFromTheVersionAndTheEpisodes) {
 
 TEST_F(CheckpointTest, RefusesDamageSayingWhich) {
   const std::string good = *ReadFile(Path());
-  EXPECT_THAT(std::string(DecodeCheckpointFile(good.substr(0, good.size() - 10), "f").status().message()),
-              testing::HasSubstr("truncated checkpoint"));
+  EXPECT_THAT(
+      std::string(DecodeCheckpointFile(good.substr(0, good.size() - 10), "f").status().message()),
+      testing::HasSubstr("truncated checkpoint"));
   EXPECT_THAT(std::string(DecodeCheckpointFile(good.substr(0, 20), "f").status().message()),
               testing::HasSubstr("truncated checkpoint"));
   std::string flipped = good;
@@ -202,7 +203,7 @@ TEST(EpisodeStreamTest, CheckpointHoldsTheCountAndTheWindowOnly) {
   again.Append(56, EpisodeSummary{}, 0);
   ASSERT_TRUE(again.Close().ok());
   const std::string text = *ReadFile(dir + "/episodes.csv");
-  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 57);  // header + 56
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 57);         // header + 56
   EXPECT_FALSE(again.Reopen(dir + "/episodes.csv", true, 99).ok());  // fewer rows than counted
 }
 

@@ -7,8 +7,8 @@
 
 #include "absl/strings/str_cat.h"
 #include "actor/actor.h"
-#include "common/transport/dds_transport.h"
 #include "common/run/run_files.h"
+#include "common/transport/dds_transport.h"
 #include "common/util/files.h"
 #include "common/wire/wire.h"
 #include "gtest/gtest.h"

@@ -7,8 +7,8 @@
 #include <thread>
 
 #include "actor/actor.h"
-#include "common/transport/inproc_transport.h"
 #include "common/run/run_files.h"
+#include "common/transport/inproc_transport.h"
 #include "common/util/files.h"
 #include "gtest/gtest.h"
 #include "learner/learner.h"

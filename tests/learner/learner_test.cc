@@ -1,15 +1,15 @@
 // The learner over the in-process transport: lock-step equivalence with the direct trainer,
 // and every kind of bad batch dropped and counted.
-#include "common/util/files.h"
 #include "learner/learner.h"
+#include "common/util/files.h"
 
 #include <cmath>
 #include <thread>
 
 #include "actor/actor.h"
-#include "common/transport/inproc_transport.h"
 #include "common/run/run_files.h"
 #include "common/run/tabular_trainer.h"
+#include "common/transport/inproc_transport.h"
 #include "common/wire/wire.h"
 #include "gtest/gtest.h"
 
@@ -126,12 +126,10 @@ TEST_F(IngestTest, DropsEachKindOfBadBatchAndCountsIt) {
   EXPECT_EQ(Dropped(DropReason::kDims), 1u);
 
   for (auto bad : std::vector<void (*)(Transition&)>{
-           [](Transition& t) { t.cell = 100; },        // off the map
-           [](Transition& t) { t.next_cell = 22; },    // an obstacle of scene2_10x10
-           [](Transition& t) { t.action = 5; },
-           [](Transition& t) { t.risk = 1000; },
-           [](Transition& t) { t.layer = 4; },
-           [](Transition& t) { t.mask = 8; },
+           [](Transition& t) { t.cell = 100; },      // off the map
+           [](Transition& t) { t.next_cell = 22; },  // an obstacle of scene2_10x10
+           [](Transition& t) { t.action = 5; }, [](Transition& t) { t.risk = 1000; },
+           [](Transition& t) { t.layer = 4; }, [](Transition& t) { t.mask = 8; },
            [](Transition& t) { t.events.entered_target = 3; }}) {
     Transition t = Step();
     bad(t);
@@ -190,7 +188,7 @@ TEST_F(IngestTest, TwoProcessesWithOneActorIdKeepTheirOwnSequences) {
 }
 
 TEST_F(IngestTest, RefusesSequenceNumbersThatAreZeroOrJumpFarAhead) {
-  learner_->Ingest(Batch(1, 0, {Step()}));  // sequences start at 1
+  learner_->Ingest(Batch(1, 0, {Step()}));               // sequences start at 1
   learner_->Ingest(Batch(1, 1 + kMaxSeqGap, {Step()}));  // a first batch far ahead
   learner_->Ingest(Batch(1, 1, {Step()}));
   // Someone who read the actor's incarnation in a snapshot pushes its sequence far ahead: the
@@ -225,8 +223,8 @@ TEST_F(IngestTest, AFloodOfMadeUpProcessesKeepsTheStateBounded) {
 
 TEST_F(IngestTest, StatsCarryWhatEachActorReportsItDropped) {
   learner_->Ingest({"run", 2, 1, EncodeBatch(2, 9, 1, {Step()}, {}, 0, {{"stale", 3}})});
-  learner_->Ingest({"run", 2, 2, EncodeBatch(2, 9, 1, {Step()}, {}, 0,
-                                             {{"stale", 5}, {"decode", 1}})});
+  learner_->Ingest(
+      {"run", 2, 2, EncodeBatch(2, 9, 1, {Step()}, {}, 0, {{"stale", 5}, {"decode", 1}})});
   const proto::Stats s = learner_->MakeStats(absl::Now());
   ASSERT_EQ(s.actors_size(), 1);
   EXPECT_EQ(s.actors(0).dropped().at("stale"), 5u);  // the newest report, not a sum

@@ -9,8 +9,8 @@
 
 #include "absl/strings/str_cat.h"
 #include "actor/actor.h"
-#include "common/transport/dds_transport.h"
 #include "common/run/run_files.h"
+#include "common/transport/dds_transport.h"
 #include "common/util/files.h"
 #include "gtest/gtest.h"
 #include "learner/learner.h"

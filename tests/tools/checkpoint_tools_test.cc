@@ -4,8 +4,8 @@
 
 #include <filesystem>
 
-#include "common/transport/inproc_transport.h"
 #include "common/run/run_files.h"
+#include "common/transport/inproc_transport.h"
 #include "common/util/files.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
@@ -27,8 +27,8 @@ class CheckpointToolsTest : public testing::Test {
     std::filesystem::create_directories(dir_);
     const std::string path = MNDQ_SOURCE_DIR "/deploy/maps/scene2_10x10.txt";
     const std::string text = *ReadFile(path);
-    const proto::RunConfig config = MakeRunConfig(
-        "mndq", 1, 10, 10, path, text, ResolveParams(Params{}, *ParseMap(text, path)));
+    const proto::RunConfig config = MakeRunConfig("mndq", 1, 10, 10, path, text,
+                                                  ResolveParams(Params{}, *ParseMap(text, path)));
     ASSERT_TRUE(WriteJson(dir_ + "/config.json", config).ok());
     InprocBus bus;
     InprocTransport t(&bus, "tools");
@@ -45,13 +45,14 @@ class CheckpointToolsTest : public testing::Test {
 };
 
 TEST_F(CheckpointToolsTest, EvalWritesEvalJson) {
-  const CommandResult r = RunCommand(std::string(MNDQ_BINARY_DIR "/bin/mndq_eval --episodes=5 --checkpoint=") +
-                       Checkpoint());
+  const CommandResult r = RunCommand(
+      std::string(MNDQ_BINARY_DIR "/bin/mndq_eval --episodes=5 --checkpoint=") + Checkpoint());
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_THAT(r.output, testing::HasSubstr("greedy evaluation, 5 episodes"));
   EXPECT_TRUE(std::filesystem::exists(dir_ + "/checkpoint_eval/eval.json"));
-  const CommandResult plot = RunCommand(
-      std::string(MNDQ_BINARY_DIR "/bin/mndq_eval --episodes=2 --plot --checkpoint=") + Checkpoint());
+  const CommandResult plot =
+      RunCommand(std::string(MNDQ_BINARY_DIR "/bin/mndq_eval --episodes=2 --plot --checkpoint=") +
+                 Checkpoint());
   EXPECT_EQ(plot.exit_code, 0) << plot.output;
   EXPECT_GT(std::filesystem::file_size(dir_ + "/checkpoint_eval/trajectory.png"), 1000u)
       << plot.output;
@@ -69,25 +70,29 @@ TEST_F(CheckpointToolsTest, ADamagedCheckpointIsRefusedWithExitCode2) {
     EXPECT_THAT(r.output, testing::HasSubstr("checkpoint.pb: checkpoint checksum mismatch"));
   }
   ASSERT_TRUE(WriteTextFile(Checkpoint(), bytes.substr(0, bytes.size() / 2)).ok());
-  const CommandResult r = RunCommand(std::string(MNDQ_BINARY_DIR "/bin/mndq_learner --resume=") + dir_);
+  const CommandResult r =
+      RunCommand(std::string(MNDQ_BINARY_DIR "/bin/mndq_learner --resume=") + dir_);
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.output, testing::HasSubstr("truncated checkpoint"));
 }
 
 TEST_F(CheckpointToolsTest, AForeignCheckpointIsRefusedWithExitCode2) {
-  const CommandResult flag = RunCommand(std::string(MNDQ_BINARY_DIR "/bin/mndq_learner --resume=") + dir_ +
-                          " --map=" MNDQ_SOURCE_DIR "/deploy/maps/scene1_10x10.txt");
+  const CommandResult flag =
+      RunCommand(std::string(MNDQ_BINARY_DIR "/bin/mndq_learner --resume=") + dir_ +
+                 " --map=" MNDQ_SOURCE_DIR "/deploy/maps/scene1_10x10.txt");
   EXPECT_EQ(flag.exit_code, 2) << flag.output;
   EXPECT_THAT(flag.output, testing::HasSubstr("foreign checkpoint"));
   // The run folder says another map than the checkpoint holds.
   proto::RunConfig other;
   other.set_map_hash("0123456789abcdef");
   ASSERT_TRUE(WriteJson(dir_ + "/config.json", other).ok());
-  const CommandResult folder = RunCommand(std::string(MNDQ_BINARY_DIR "/bin/mndq_learner --resume=") + dir_);
+  const CommandResult folder =
+      RunCommand(std::string(MNDQ_BINARY_DIR "/bin/mndq_learner --resume=") + dir_);
   EXPECT_EQ(folder.exit_code, 2) << folder.output;
   EXPECT_THAT(folder.output, testing::HasSubstr("foreign checkpoint: its map hash"));
-  const CommandResult none = RunCommand(std::string(MNDQ_BINARY_DIR "/bin/mndq_eval --checkpoint=") +
-                          MNDQ_SOURCE_DIR "/deploy/maps/scene1_10x10.txt");
+  const CommandResult none =
+      RunCommand(std::string(MNDQ_BINARY_DIR "/bin/mndq_eval --checkpoint=") + MNDQ_SOURCE_DIR
+                 "/deploy/maps/scene1_10x10.txt");
   EXPECT_EQ(none.exit_code, 2);
   EXPECT_THAT(none.output, testing::HasSubstr("not an MNDQ checkpoint"));
 }

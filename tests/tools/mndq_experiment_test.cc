@@ -57,8 +57,8 @@ std::string TempDir(const std::string& name) {
 }
 
 mndq::CommandResult RunExperiment(const std::string& args) {
-  return mndq::RunCommand(std::string("cd " MNDQ_SOURCE_DIR " && " MNDQ_BINARY_DIR
-                                      "/bin/mndq_experiment ") + args);
+  return mndq::RunCommand(
+      std::string("cd " MNDQ_SOURCE_DIR " && " MNDQ_BINARY_DIR "/bin/mndq_experiment ") + args);
 }
 
 const std::string kSmall = "--suite=all --episodes=30 --sizes=10x10 --eval_episodes=5 ";
@@ -90,8 +90,8 @@ TEST_F(MndqExperimentTest, CurvesHaveTheColumnsAndEveryEpisodeWithFiniteNumbers)
   std::set<std::string> suites;
   for (const Row& row : rows) {
     suites.insert(row.at("suite"));
-    for (const char* column : {"reward_mean", "reward_std", "steps_mean", "steps_std",
-                               "collisions_mean"}) {
+    for (const char* column :
+         {"reward_mean", "reward_std", "steps_mean", "steps_std", "collisions_mean"}) {
       const double v = std::stod(row.at(column));
       EXPECT_TRUE(std::isfinite(v)) << column;
       if (std::string(column).find("std") != std::string::npos) {
@@ -159,7 +159,8 @@ TEST_F(MndqExperimentTest, ASuccessImpliesEveryTargetCollected) {
            ReadCsv(*out_ + "/seed1/" + map + "/" + algo + "/episodes.csv", &header)) {
         if (row.at("success") == "1") {
           ++successes;
-          EXPECT_EQ(row.at("targets"), "3") << map << " " << algo << " episode " << row.at("episode");
+          EXPECT_EQ(row.at("targets"), "3")
+              << map << " " << algo << " episode " << row.at("episode");
         }
       }
       const std::vector<std::string> trajectory =
@@ -227,8 +228,8 @@ TEST(PlotToolTest, RendersTheFixtureIntoPngs) {
       std::string("/usr/bin/python3 " MNDQ_SOURCE_DIR "/tools/plot.py experiment ") + dir);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   for (const std::string& path :
-       {dir + "/plots/curves_scene2_scene2_10x10.png", dir + "/plots/curves_scene2_scene2_10x10.svg",
-        dir + "/plots/trajectories_scene2_10x10.png",
+       {dir + "/plots/curves_scene2_scene2_10x10.png",
+        dir + "/plots/curves_scene2_scene2_10x10.svg", dir + "/plots/trajectories_scene2_10x10.png",
         dir + "/seed1/scene2_10x10/mndq/trajectory.png", dir + "/seed1/scene2_10x10/mndq/risk.png",
         dir + "/seed1/scene2_10x10/ddpg/trajectory.png"}) {
     EXPECT_GT(Slurp(path).size(), 1000u) << path;
@@ -250,27 +251,27 @@ struct BadFlag {
 class MndqExperimentBadFlagTest : public testing::TestWithParam<BadFlag> {};
 
 TEST_P(MndqExperimentBadFlagTest, ExitsTwoNamingTheFlag) {
-  const mndq::CommandResult r =
-      RunExperiment("--out=" + TempDir("bad") + " " + GetParam().args);
+  const mndq::CommandResult r = RunExperiment("--out=" + TempDir("bad") + " " + GetParam().args);
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_THAT(r.output, testing::HasSubstr(GetParam().message));
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Flags, MndqExperimentBadFlagTest,
-    testing::Values(BadFlag{"--suite=fig99", "--suite=fig99"}, BadFlag{"--seeds=0", "--seeds=0"},
-                    BadFlag{"--sizes=30x30", "--sizes=30x30"},
-                    BadFlag{"--map=deploy/maps/scene1_10x10.txt", "--map"},
-                    BadFlag{"--maps_dir=/nonexistent", "--maps_dir"},
-                    BadFlag{"--alpha=2", "--alpha=2"}, BadFlag{"--ddpg_batch=0", "--ddpg_batch"},
-                    BadFlag{"--no_such_flag", "no_such_flag"}),
-    [](const testing::TestParamInfo<BadFlag>& info) {
-      std::string name;
-      for (char c : info.param.args) {
-        if (std::isalnum(static_cast<unsigned char>(c))) name += c;
-        if (c == '=') break;
-      }
-      return name + std::to_string(info.index);
-    });
+INSTANTIATE_TEST_SUITE_P(Flags, MndqExperimentBadFlagTest,
+                         testing::Values(BadFlag{"--suite=fig99", "--suite=fig99"},
+                                         BadFlag{"--seeds=0", "--seeds=0"},
+                                         BadFlag{"--sizes=30x30", "--sizes=30x30"},
+                                         BadFlag{"--map=deploy/maps/scene1_10x10.txt", "--map"},
+                                         BadFlag{"--maps_dir=/nonexistent", "--maps_dir"},
+                                         BadFlag{"--alpha=2", "--alpha=2"},
+                                         BadFlag{"--ddpg_batch=0", "--ddpg_batch"},
+                                         BadFlag{"--no_such_flag", "no_such_flag"}),
+                         [](const testing::TestParamInfo<BadFlag>& info) {
+                           std::string name;
+                           for (char c : info.param.args) {
+                             if (std::isalnum(static_cast<unsigned char>(c))) name += c;
+                             if (c == '=') break;
+                           }
+                           return name + std::to_string(info.index);
+                         });
 
 }  // namespace

@@ -1,7 +1,7 @@
 // mndq_train end to end: the run folder's files and columns, and bad input stopping with a
 // message that names the flag or file and exit code 2.
-#include <cstdio>
 #include <unistd.h>
+#include <cstdio>
 
 #include <algorithm>
 #include <filesystem>
@@ -44,10 +44,10 @@ TEST(MndqTrainTest, WritesEveryRunFile) {
   EXPECT_THAT(r.output, testing::HasSubstr("greedy evaluation, 5 episodes"));
 
   const std::string config = Slurp(out + "/config.json");
-  for (const char* key : {"\"algo\": \"mndq\"", "\"seed\"", "\"map_path\"", "\"map_hash\"",
-                          "\"map_text\"", "\"alpha\": 0.1", "\"gamma\": 0.95",
-                          "\"planning_steps\": 5", "\"sensing_range\": 5", "\"max_steps\": 400",
-                          "\"stay_action\": true", "\"p_track\": 0.8"}) {
+  for (const char* key :
+       {"\"algo\": \"mndq\"", "\"seed\"", "\"map_path\"", "\"map_hash\"", "\"map_text\"",
+        "\"alpha\": 0.1", "\"gamma\": 0.95", "\"planning_steps\": 5", "\"sensing_range\": 5",
+        "\"max_steps\": 400", "\"stay_action\": true", "\"p_track\": 0.8"}) {
     EXPECT_THAT(config, testing::HasSubstr(key));
   }
   const std::string episodes = Slurp(out + "/episodes.csv");
@@ -87,8 +87,10 @@ TEST(MndqTrainTest, LockstepWithOneActorWritesTheSameFilesAsTheDirectRun) {
 
 TEST(MndqTrainTest, SingleProcessModeOverDds) {
   const std::string out = TempDir("dds");
-  const mndq::CommandResult r = RunTrain(kMap + " --episodes=600 --eval_episodes=20 --actors=2 "
-                                   "--transport=dds --out=" + out);
+  const mndq::CommandResult r = RunTrain(kMap +
+                                         " --episodes=600 --eval_episodes=20 --actors=2 "
+                                         "--transport=dds --out=" +
+                                         out);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_THAT(r.output, testing::HasSubstr("Cyclone DDS: 2 actors"));
   EXPECT_THAT(r.output, testing::HasSubstr(" 0 dropped, 0 lost"));
@@ -98,7 +100,8 @@ TEST(MndqTrainTest, SingleProcessModeOverDds) {
 
 TEST(MndqTrainTest, PlotRendersTheTrajectoryTheCurvesAndTheRiskContour) {
   const std::string out = TempDir("plot");
-  const mndq::CommandResult r = RunTrain(kMap + " --episodes=30 --eval_episodes=2 --plot --out=" + out);
+  const mndq::CommandResult r =
+      RunTrain(kMap + " --episodes=30 --eval_episodes=2 --plot --out=" + out);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   for (const char* name :
        {"trajectory.png", "curves.png", "risk.png", "trajectory.svg", "curves.svg", "risk.svg"}) {
@@ -116,7 +119,8 @@ struct BadInput {
 class MndqTrainBadInputTest : public testing::TestWithParam<BadInput> {};
 
 TEST_P(MndqTrainBadInputTest, StopsWithExitCode2AndNamesTheProblem) {
-  const mndq::CommandResult r = RunTrain("--episodes=1 --out=" + TempDir("bad") + " " + GetParam().args);
+  const mndq::CommandResult r =
+      RunTrain("--episodes=1 --out=" + TempDir("bad") + " " + GetParam().args);
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_THAT(r.output, testing::HasSubstr(GetParam().message));
 }
@@ -125,7 +129,8 @@ INSTANTIATE_TEST_SUITE_P(
     Flags, MndqTrainBadInputTest,
     testing::Values(
         BadInput{"--map=/nonexistent/map.txt", "/nonexistent/map.txt: cannot open file"},
-        BadInput{"--map=" MNDQ_SOURCE_DIR "/CMakeLists.txt", "CMakeLists.txt:1:6: unknown character '_'"},
+        BadInput{"--map=" MNDQ_SOURCE_DIR "/CMakeLists.txt",
+                 "CMakeLists.txt:1:6: unknown character '_'"},
         BadInput{kMap + " --algo=sarsa", "--algo=sarsa: unknown algorithm"},
         BadInput{kMap + " --alpha=0", "--alpha=0: must be in (0, 1]"},
         BadInput{kMap + " --alpha=1.5", "--alpha=1.5: must be in (0, 1]"},

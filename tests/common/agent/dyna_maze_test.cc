@@ -67,9 +67,10 @@ TEST(DynaMazeTest, MorePlanningLearnsFasterAsInFigure8_2) {
     EXPECT_GE(Median(first), 100) << "n=" << n;
     EXPECT_LE(Median(first), 5000) << "n=" << n;
     medians.push_back(Median(near));
-    std::printf("n=%2d: first episode median %.0f steps; median episodes to within 2 steps of "
-                "optimal %.1f; seeds reaching 14 steps within %d episodes: %d/%d\n",
-                n, Median(first), medians.back(), kEpisodes, optimal_within_50, kSeeds);
+    std::printf(
+        "n=%2d: first episode median %.0f steps; median episodes to within 2 steps of "
+        "optimal %.1f; seeds reaching 14 steps within %d episodes: %d/%d\n",
+        n, Median(first), medians.back(), kEpisodes, optimal_within_50, kSeeds);
     if (n == 50) {
       EXPECT_GE(optimal_within_50, kSeeds / 2);
     }

@@ -87,16 +87,16 @@ struct SaddleCase {
 
 TEST(SolveZeroSum2x2Test, SaddlePointsArePure) {
   const SaddleCase cases[] = {
-      {{{{3, 5}, {1, 4}}}, 0, 0, 3},    // row 1 dominates; column 1 is smaller
+      {{{{3, 5}, {1, 4}}}, 0, 0, 3},  // row 1 dominates; column 1 is smaller
       {{{{1, 2}, {4, 3}}}, 1, 1, 3},
-      {{{{2, -1}, {3, 0}}}, 1, 1, 0},   // row 2 dominates
+      {{{{2, -1}, {3, 0}}}, 1, 1, 0},  // row 2 dominates
       {{{{-5, 7}, {-6, 8}}}, 0, 0, -5},
-      {{{{2, 5}, {3, 4}}}, 1, 0, 3},    // no row dominates; column 1 does (for the minimiser)
-      {{{{1, 1}, {0, 2}}}, 0, 0, 1},    // a tie in the row
+      {{{{2, 5}, {3, 4}}}, 1, 0, 3},  // no row dominates; column 1 does (for the minimiser)
+      {{{{1, 1}, {0, 2}}}, 0, 0, 1},  // a tie in the row
   };
   for (const SaddleCase& c : cases) {
-    SCOPED_TRACE(testing::Message() << "game [[" << c.game.r[0][0] << "," << c.game.r[0][1]
-                                    << "],[" << c.game.r[1][0] << "," << c.game.r[1][1] << "]]");
+    SCOPED_TRACE(testing::Message() << "game [[" << c.game.r[0][0] << "," << c.game.r[0][1] << "],["
+                                    << c.game.r[1][0] << "," << c.game.r[1][1] << "]]");
     const MixedEquilibrium e = SolveZeroSum2x2(c.game);
     EXPECT_TRUE(e.pure);
     EXPECT_EQ(e.value, c.value);

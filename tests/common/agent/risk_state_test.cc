@@ -19,14 +19,14 @@ double Degrees(double deg) { return deg * kPi / 180; }
 
 TEST(OrientationTest, AllEightBranches) {
   constexpr double kTol = 1e-12;
-  EXPECT_NEAR(Orientation(3, 0), 0, kTol);                 // dy = 0, dx > 0
-  EXPECT_NEAR(Orientation(1, 1), kPi / 4, kTol);           // dy > 0, dx > 0
-  EXPECT_NEAR(Orientation(0, 2), kPi / 2, kTol);           // dy > 0, dx = 0
-  EXPECT_NEAR(Orientation(-1, 1), 3 * kPi / 4, kTol);      // dy > 0, dx < 0
-  EXPECT_NEAR(Orientation(-2, 0), kPi, kTol);              // dy = 0, dx < 0
-  EXPECT_NEAR(Orientation(-1, -1), 5 * kPi / 4, kTol);     // dy < 0, dx < 0
-  EXPECT_NEAR(Orientation(0, -3), 3 * kPi / 2, kTol);      // dy < 0, dx = 0
-  EXPECT_NEAR(Orientation(1, -1), 7 * kPi / 4, kTol);      // dy < 0, dx > 0
+  EXPECT_NEAR(Orientation(3, 0), 0, kTol);              // dy = 0, dx > 0
+  EXPECT_NEAR(Orientation(1, 1), kPi / 4, kTol);        // dy > 0, dx > 0
+  EXPECT_NEAR(Orientation(0, 2), kPi / 2, kTol);        // dy > 0, dx = 0
+  EXPECT_NEAR(Orientation(-1, 1), 3 * kPi / 4, kTol);   // dy > 0, dx < 0
+  EXPECT_NEAR(Orientation(-2, 0), kPi, kTol);           // dy = 0, dx < 0
+  EXPECT_NEAR(Orientation(-1, -1), 5 * kPi / 4, kTol);  // dy < 0, dx < 0
+  EXPECT_NEAR(Orientation(0, -3), 3 * kPi / 2, kTol);   // dy < 0, dx = 0
+  EXPECT_NEAR(Orientation(1, -1), 7 * kPi / 4, kTol);   // dy < 0, dx > 0
   // Off the diagonals too.
   EXPECT_NEAR(Orientation(2, 1), std::atan(0.5), kTol);
   EXPECT_NEAR(Orientation(-1, 2), kPi - std::atan(2.0), kTol);
@@ -110,14 +110,14 @@ TEST(RiskStatesTest, ZeroBeyondTheSensingRange) {
 TEST(RiskStatesTest, EncodingFormula) {
   const int d_max = 5;
   const RiskStates rs(d_max, 8);
-  EXPECT_EQ(rs.Encode(0, 0), 1);                         // bin 0, d 0
-  EXPECT_EQ(rs.Encode(3, 0), 1 + 0 * 6 + 3);             // east
-  EXPECT_EQ(rs.Encode(2, 2), 1 + 1 * 6 + 4);             // south-east (y grows down)
-  EXPECT_EQ(rs.Encode(0, 1), 1 + 2 * 6 + 1);             // south
+  EXPECT_EQ(rs.Encode(0, 0), 1);              // bin 0, d 0
+  EXPECT_EQ(rs.Encode(3, 0), 1 + 0 * 6 + 3);  // east
+  EXPECT_EQ(rs.Encode(2, 2), 1 + 1 * 6 + 4);  // south-east (y grows down)
+  EXPECT_EQ(rs.Encode(0, 1), 1 + 2 * 6 + 1);  // south
   EXPECT_EQ(rs.Encode(-1, 1), 1 + 3 * 6 + 2);
-  EXPECT_EQ(rs.Encode(-5, 0), 1 + 4 * 6 + 5);            // west
+  EXPECT_EQ(rs.Encode(-5, 0), 1 + 4 * 6 + 5);  // west
   EXPECT_EQ(rs.Encode(-2, -2), 1 + 5 * 6 + 4);
-  EXPECT_EQ(rs.Encode(0, -4), 1 + 6 * 6 + 4);            // north
+  EXPECT_EQ(rs.Encode(0, -4), 1 + 6 * 6 + 4);  // north
   EXPECT_EQ(rs.Encode(1, -1), 1 + 7 * 6 + 2);
   EXPECT_EQ(rs.Encode(4, -1), 1 + 0 * 6 + 5) << "14° is in the east sector";
   for (int dy = -d_max; dy <= d_max; ++dy) {
@@ -180,14 +180,14 @@ TEST_P(RiskStatesParamTest, RepresentativeHasTheStatesDistanceAndBin) {
   EXPECT_EQ(checked, static_cast<int>(reachable.size()));
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Ranges, RiskStatesParamTest,
-    ::testing::Values(std::pair{5, 8}, std::pair{3, 8}, std::pair{1, 8}, std::pair{0, 8},
-                      std::pair{7, 8}, std::pair{5, 4}, std::pair{5, 1}, std::pair{5, 2},
-                      std::pair{6, 3}, std::pair{6, 6}, std::pair{8, 12}, std::pair{10, 16}),
-    [](const ::testing::TestParamInfo<std::pair<int, int>>& info) {
-      return absl::StrCat("d", info.param.first, "_bins", info.param.second);
-    });
+INSTANTIATE_TEST_SUITE_P(Ranges, RiskStatesParamTest,
+                         ::testing::Values(std::pair{5, 8}, std::pair{3, 8}, std::pair{1, 8},
+                                           std::pair{0, 8}, std::pair{7, 8}, std::pair{5, 4},
+                                           std::pair{5, 1}, std::pair{5, 2}, std::pair{6, 3},
+                                           std::pair{6, 6}, std::pair{8, 12}, std::pair{10, 16}),
+                         [](const ::testing::TestParamInfo<std::pair<int, int>>& info) {
+                           return absl::StrCat("d", info.param.first, "_bins", info.param.second);
+                         });
 
 TEST(RiskStatesTest, RepresentativeOfCompassStatesIsOnTheAxis) {
   const RiskStates rs(5, 8);

@@ -2,9 +2,9 @@
 
 #include <cstdio>
 
+#include "common/agent/rewards.h"
 #include "common/run/ddpg_trainer.h"
 #include "common/run/trainer.h"
-#include "common/agent/rewards.h"
 #include "gtest/gtest.h"
 
 namespace mndq {
@@ -80,8 +80,7 @@ double RandomPolicyReward(const RunSetup& setup, uint64_t seed, int episodes) {
                       EpisodeSummary s;
                       while (!env.Done()) {
                         const StepEvents e = env.Step(static_cast<int>(rng.UniformInt(5)));
-                        AddStep(e, RewardsFor(e, setup.params(), setup.map().NumTargets()).task,
-                                s);
+                        AddStep(e, RewardsFor(e, setup.params(), setup.map().NumTargets()).task, s);
                       }
                       return s;
                     })
@@ -99,7 +98,8 @@ TEST(DdpgTest, GreedyPolicyBeatsRandomOnScene1) {
     for (int e = 0; e < 300; ++e) (*trainer)->TrainEpisode();
     const double learned = (*trainer)->Evaluate(20, nullptr).mean_reward;
     const double random = RandomPolicyReward((*trainer)->setup(), seed, 20);
-    std::printf("seed %d: greedy DDPG reward %.2f, random policy %.2f\n", int(seed), learned, random);
+    std::printf("seed %d: greedy DDPG reward %.2f, random policy %.2f\n", int(seed), learned,
+                random);
     EXPECT_GT(learned, random) << "seed " << seed;
     EXPECT_EQ((*trainer)->tables(), nullptr);
   }

@@ -45,8 +45,7 @@ std::unique_ptr<World> MakeWorld(const std::string& text, Params params = {}, ui
 }
 
 std::unique_ptr<World> LoadWorld(const std::string& name, Params params, uint64_t seed) {
-  absl::StatusOr<std::string> text =
-      ReadFile(std::string(MNDQ_SOURCE_DIR "/deploy/maps/") + name);
+  absl::StatusOr<std::string> text = ReadFile(std::string(MNDQ_SOURCE_DIR "/deploy/maps/") + name);
   if (!text.ok()) {
     ADD_FAILURE() << text.status();
     return nullptr;
@@ -386,8 +385,8 @@ void ExpectPatrols(World& w, int laps) {
   // After step 2 the tour a -> b -> c -> a is 12 steps long.
   for (int step = 1; step <= 2 + 12 * laps; ++step) {
     const StepEvents e = w.env->Step(kStay);
-    const XY want = step <= static_cast<int>(path.size()) ? path[step - 1]
-                                                          : path[(step - 3) % 12 + 2];
+    const XY want =
+        step <= static_cast<int>(path.size()) ? path[step - 1] : path[(step - 3) % 12 + 2];
     ASSERT_EQ(w.patrol(), want) << "step " << step;
     ASSERT_FALSE(e.caught) << "step " << step;
   }
@@ -565,8 +564,7 @@ TEST(GridWorldTest, SensePatrolUsesManhattanRange) {
     ASSERT_NE(w, nullptr);
     int dx = 99, dy = 99;
     const bool seen = w->env->SensePatrol(&dx, &dy);
-    EXPECT_EQ(seen, c.seen) << "patrolman at (" << c.patrol.first << "," << c.patrol.second
-                            << ")";
+    EXPECT_EQ(seen, c.seen) << "patrolman at (" << c.patrol.first << "," << c.patrol.second << ")";
     if (seen) {
       EXPECT_EQ(dx, c.patrol.first - 3);
       EXPECT_EQ(dy, c.patrol.second - 3);
@@ -657,8 +655,8 @@ void RandomRollouts(const std::string& map_name, int episodes, uint64_t seed, Ta
       const int old_robot = env.robot(), old_patrol = env.patrol();
       const uint32_t old_collected = env.collected();
       const StepEvents e = env.Step(action);
-      const std::string where = map_name + " episode " + std::to_string(episode) + " step " +
-                                std::to_string(env.steps());
+      const std::string where =
+          map_name + " episode " + std::to_string(episode) + " step " + std::to_string(env.steps());
       ++tally->steps;
 
       // Positions stay on free cells of the grid.

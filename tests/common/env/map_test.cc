@@ -167,18 +167,20 @@ TEST(ParseMapErrorTest, RaggedRowTooLong) {
 }
 
 TEST(ParseMapErrorTest, NoRobotStart) {
-  const std::string message = ParseError("; no robot\n"
-                                         "...\n"
-                                         "..E\n");
+  const std::string message = ParseError(
+      "; no robot\n"
+      "...\n"
+      "..E\n");
   EXPECT_THAT(message, StartsWith("test.map:2:1: "));
   EXPECT_THAT(message, HasSubstr("'R'"));
 }
 
 TEST(ParseMapErrorTest, NoExit) {
-  const std::string message = ParseError("\n"
-                                         "\n"
-                                         "R..\n"
-                                         "..a\n");
+  const std::string message = ParseError(
+      "\n"
+      "\n"
+      "R..\n"
+      "..a\n");
   EXPECT_THAT(message, StartsWith("test.map:3:1: "));
   EXPECT_THAT(message, HasSubstr("'E'"));
 }
@@ -210,51 +212,57 @@ TEST(ParseMapErrorTest, DuplicateTarget) {
 }
 
 TEST(ParseMapErrorTest, DuplicateRobotStart) {
-  const std::string message = ParseError("R..\n"
-                                         ".R.\n"
-                                         "..E\n");
+  const std::string message = ParseError(
+      "R..\n"
+      ".R.\n"
+      "..E\n");
   EXPECT_THAT(message, StartsWith("test.map:2:2: duplicate robot start 'R'"));
   EXPECT_THAT(message, HasSubstr("(first at 1:1)"));
 }
 
 TEST(ParseMapErrorTest, DuplicateExit) {
-  const std::string message = ParseError("R.E\n"
-                                         "E..\n");
+  const std::string message = ParseError(
+      "R.E\n"
+      "E..\n");
   EXPECT_THAT(message, StartsWith("test.map:2:1: duplicate exit 'E'"));
   EXPECT_THAT(message, HasSubstr("(first at 1:3)"));
 }
 
 TEST(ParseMapErrorTest, DuplicatePatrolmanStart) {
-  const std::string message = ParseError("; two patrolmen\n"
-                                         "RP.\n"
-                                         "..P\n"
-                                         "..E\n");
+  const std::string message = ParseError(
+      "; two patrolmen\n"
+      "RP.\n"
+      "..P\n"
+      "..E\n");
   EXPECT_THAT(message, StartsWith("test.map:3:3: duplicate patrolman start 'P'"));
   EXPECT_THAT(message, HasSubstr("(first at 2:2)"));
 }
 
 TEST(ParseMapErrorTest, UnreachableTargetWalledIn) {
-  const std::string message = ParseError("R....\n"
-                                         "...#.\n"
-                                         "..#a#\n"
-                                         "...#.\n"
-                                         "....E\n");
+  const std::string message = ParseError(
+      "R....\n"
+      "...#.\n"
+      "..#a#\n"
+      "...#.\n"
+      "....E\n");
   EXPECT_THAT(message, StartsWith("test.map:3:4: target 'a'"));
   EXPECT_THAT(message, HasSubstr("cannot be reached"));
 }
 
 TEST(ParseMapErrorTest, UnreachableExit) {
-  const std::string message = ParseError("R..#.\n"
-                                         ".a.#E\n"
-                                         "...#.\n");
+  const std::string message = ParseError(
+      "R..#.\n"
+      ".a.#E\n"
+      "...#.\n");
   EXPECT_THAT(message, StartsWith("test.map:2:5: exit 'E'"));
   EXPECT_THAT(message, HasSubstr("cannot be reached"));
 }
 
 TEST(ParseMapErrorTest, UnreachablePatrolmanStart) {
-  const std::string message = ParseError("R.#P\n"
-                                         "..##\n"
-                                         "...E\n");
+  const std::string message = ParseError(
+      "R.#P\n"
+      "..##\n"
+      "...E\n");
   EXPECT_THAT(message, StartsWith("test.map:1:4: patrolman start 'P'"));
   EXPECT_THAT(message, HasSubstr("cannot be reached"));
 }

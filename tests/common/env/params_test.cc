@@ -72,7 +72,8 @@ TEST(ParamsTest, TheProtoHasAFieldForEveryEntryAndNoOther) {
   };
   check(proto::Params::descriptor(), "");
   check(proto::DdpgParams::descriptor(), "ddpg_");
-  for (const auto& [flag, info] : table) EXPECT_TRUE(seen.count(flag)) << flag << ": no proto field";
+  for (const auto& [flag, info] : table)
+    EXPECT_TRUE(seen.count(flag)) << flag << ": no proto field";
 }
 
 TEST(ParamsTest, EveryEntryIsAFlagWithItsDefaultAndHelp) {
@@ -98,9 +99,15 @@ TEST(ParamsTest, DefaultsOfTheStructAreTheTableDefaults) {
       if (f->type() == FieldDescriptor::TYPE_MESSAGE) continue;
       const double def = table.at(prefix + f->name()).default_value;
       switch (f->type()) {
-        case FieldDescriptor::TYPE_DOUBLE: EXPECT_EQ(r->GetDouble(m, f), def) << f->name(); break;
-        case FieldDescriptor::TYPE_INT32: EXPECT_EQ(r->GetInt32(m, f), def) << f->name(); break;
-        default: EXPECT_EQ(r->GetBool(m, f), def != 0) << f->name(); break;
+        case FieldDescriptor::TYPE_DOUBLE:
+          EXPECT_EQ(r->GetDouble(m, f), def) << f->name();
+          break;
+        case FieldDescriptor::TYPE_INT32:
+          EXPECT_EQ(r->GetInt32(m, f), def) << f->name();
+          break;
+        default:
+          EXPECT_EQ(r->GetBool(m, f), def != 0) << f->name();
+          break;
       }
     }
   };
@@ -115,7 +122,7 @@ TEST(ParamsTest, EveryFlagReachesTheProtoAndComesBack) {
   int k = 0;
   for (const ParamInfo& p : ParamTable()) {
     ++k;
-    std::string value = p.type == "bool" ? (p.default_value != 0 ? "false" : "true")
+    std::string value = p.type == "bool"    ? (p.default_value != 0 ? "false" : "true")
                         : p.type == "int32" ? absl::StrCat(static_cast<int>(p.default_value) + k)
                                             : absl::StrCat(p.default_value + 0.001 * k);
     ASSERT_FALSE(gflags::SetCommandLineOption(p.flag.c_str(), value.c_str()).empty()) << p.flag;
@@ -134,9 +141,15 @@ TEST(ParamsTest, EveryFlagReachesTheProtoAndComesBack) {
       double w = 0;
       ASSERT_TRUE(ParseDefault(want, &w));
       switch (f->type()) {
-        case FieldDescriptor::TYPE_DOUBLE: EXPECT_DOUBLE_EQ(r->GetDouble(m, f), w) << f->name(); break;
-        case FieldDescriptor::TYPE_INT32: EXPECT_EQ(r->GetInt32(m, f), w) << f->name(); break;
-        default: EXPECT_EQ(r->GetBool(m, f), w != 0) << f->name(); break;
+        case FieldDescriptor::TYPE_DOUBLE:
+          EXPECT_DOUBLE_EQ(r->GetDouble(m, f), w) << f->name();
+          break;
+        case FieldDescriptor::TYPE_INT32:
+          EXPECT_EQ(r->GetInt32(m, f), w) << f->name();
+          break;
+        default:
+          EXPECT_EQ(r->GetBool(m, f), w != 0) << f->name();
+          break;
       }
     }
   };
@@ -153,7 +166,8 @@ TEST(ParamsTest, EveryNumericParameterIsRangeChecked) {
     ASSERT_FALSE(gflags::SetCommandLineOption(p.flag.c_str(), bad.c_str()).empty()) << p.flag;
     const absl::Status s = ValidateParams(ParamsFromFlags());
     EXPECT_FALSE(s.ok()) << "--" << p.flag << "=" << bad << " was accepted";
-    EXPECT_THAT(std::string(s.message()), testing::StartsWith(absl::StrCat("--", p.flag, "="))) << s;
+    EXPECT_THAT(std::string(s.message()), testing::StartsWith(absl::StrCat("--", p.flag, "=")))
+        << s;
   }
   EXPECT_TRUE(ValidateParams(Params{}).ok());
 }

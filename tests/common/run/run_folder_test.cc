@@ -68,8 +68,8 @@ TEST(RunFolderTest, WritesConfigEpisodesEvalTrajectoryAndRisk) {
   const EvalResult eval{.episodes = 3, .success_rate = 1};
   TrajectoryStep start;
   const std::vector<TrajectoryStep> trajectory = {start};
-  ASSERT_TRUE(WriteRunResults(dir, TestMap(), episodes, eval, trajectory, "dx,dy,state,max_q\n")
-                  .ok());
+  ASSERT_TRUE(
+      WriteRunResults(dir, TestMap(), episodes, eval, trajectory, "dx,dy,state,max_q\n").ok());
 
   EXPECT_THAT(Slurp(dir + "/config.json"), HasSubstr("\"algo\": \"mndq\""));
   const std::string csv = Slurp(dir + "/episodes.csv");

@@ -1,5 +1,5 @@
-// One contract, two transports (typed tests): what common/transport/transport.h promises holds for the
-// in-process transport and for Cyclone DDS on loopback.
+// One contract, two transports (typed tests): what common/transport/transport.h promises holds for
+// the in-process transport and for Cyclone DDS on loopback.
 #include <atomic>
 #include <memory>
 #include <thread>
@@ -74,7 +74,8 @@ TYPED_TEST(TransportContractTest, TransitionsArriveInOrderAndComplete) {
   std::atomic<bool> done{false};
   std::thread producer([&] {
     for (uint64_t i = 1; i <= 200; ++i) {
-      ASSERT_TRUE((*writer)->Write(Make(run, i, std::string(1000, char(i))), absl::Seconds(10)).ok());
+      ASSERT_TRUE(
+          (*writer)->Write(Make(run, i, std::string(1000, char(i))), absl::Seconds(10)).ok());
     }
     done = true;
   });
@@ -151,7 +152,8 @@ TYPED_TEST(TransportContractTest, ASaturatedReaderServesEverySender) {
   const int total = got[0] + got[1] + got[2];
   ASSERT_GT(total, 100);
   for (int i = 0; i < kSenders; ++i) {
-    EXPECT_GT(got[i], total / (2 * kSenders)) << "sender " << i << " starved: " << got[i] << " of " << total;
+    EXPECT_GT(got[i], total / (2 * kSenders))
+        << "sender " << i << " starved: " << got[i] << " of " << total;
   }
 }
 

@@ -85,7 +85,9 @@ std::optional<DropReason> StatsReason(const proto::Stats& s) {
   return reason;
 }
 
-TEST(DecodeStatsTest, AcceptsTheLearnersStats) { EXPECT_EQ(StatsReason(GoodStats()), std::nullopt); }
+TEST(DecodeStatsTest, AcceptsTheLearnersStats) {
+  EXPECT_EQ(StatsReason(GoodStats()), std::nullopt);
+}
 
 TEST(DecodeStatsTest, DropsEachKindOfBadStats) {
   proto::Stats out;
@@ -100,14 +102,16 @@ TEST(DecodeStatsTest, DropsEachKindOfBadStats) {
       {[](proto::Stats& s) { s.set_mean_reward(std::nan("")); }, DropReason::kNonFinite},
       {[](proto::Stats& s) { s.set_transitions_per_s(-std::numeric_limits<double>::infinity()); },
        DropReason::kNonFinite},
-      {[](proto::Stats& s) { s.mutable_actors(0)->set_blocked_s(std::nan("")); }, DropReason::kNonFinite},
+      {[](proto::Stats& s) { s.mutable_actors(0)->set_blocked_s(std::nan("")); },
+       DropReason::kNonFinite},
       {[](proto::Stats& s) { s.set_success_rate(1.5); }, DropReason::kRange},
       {[](proto::Stats& s) { s.set_elapsed_s(-1); }, DropReason::kRange},
       {[](proto::Stats& s) { s.set_window_episodes(11); }, DropReason::kRange},
       {[](proto::Stats& s) { s.set_actors_alive(2); }, DropReason::kRange},
       {[](proto::Stats& s) { s.set_dropped_total(4); }, DropReason::kRange},
       {[](proto::Stats& s) { s.set_lost_total(0); }, DropReason::kRange},
-      {[](proto::Stats& s) { s.mutable_actors(0)->set_actor_id(kMaxActorId + 1); }, DropReason::kRange},
+      {[](proto::Stats& s) { s.mutable_actors(0)->set_actor_id(kMaxActorId + 1); },
+       DropReason::kRange},
       {[](proto::Stats& s) {  // two counts that overflow and wrap to the total
          (*s.mutable_dropped())["a"] = std::numeric_limits<uint64_t>::max();
          (*s.mutable_dropped())["b"] = 2;
@@ -134,13 +138,12 @@ TEST(DecodeStatsTest, DropsEachKindOfBadStats) {
 
 TEST(SnapshotFollowsTest, OrdersByEpochThenVersionAndRefusesAbsurdJumps) {
   DropReason reason = DropReason::kDecode;
-  auto follows = [&](uint64_t held_epoch, uint64_t held_version, uint64_t epoch,
-                     uint64_t version) {
+  auto follows = [&](uint64_t held_epoch, uint64_t held_version, uint64_t epoch, uint64_t version) {
     reason = DropReason::kDecode;
     return SnapshotFollows({.version = held_version, .epoch = held_epoch},
                            {.version = version, .epoch = epoch}, &reason);
   };
-  EXPECT_TRUE(follows(0, 0, 0, 1));   // the first table
+  EXPECT_TRUE(follows(0, 0, 0, 1));  // the first table
   EXPECT_TRUE(follows(0, 5, 0, 6));
   EXPECT_TRUE(follows(0, 5, 1, 2));   // a resumed learner
   EXPECT_FALSE(follows(0, 0, 0, 0));  // no learner sends version 0
