@@ -36,6 +36,7 @@
 #include "common/run/run_files.h"
 #include "common/run/run_folder.h"
 #include "common/run/trainer.h"
+#include "common/util/data_files.h"
 #include "common/util/files.h"
 #include "common/util/signals.h"
 #include "gflags/gflags.h"
@@ -226,12 +227,28 @@ Settings SettingsFromFlagsOrExit(int argc, char** argv) {
 }
 
 // Every map the plan names, read from --maps_dir; exits 2 on one that cannot be read.
+// --maps_dir; its default, deploy/maps, when it is not there (an installed binary run from
+// another folder), is the bundled maps beside the binary (common/util/data_files.h). A folder
+// the user names is never replaced.
+std::string MapsDir() {
+  std::error_code ec;
+  gflags::CommandLineFlagInfo info;
+  if (gflags::GetCommandLineFlagInfo("maps_dir", &info) && info.is_default &&
+      !std::filesystem::exists(FLAGS_maps_dir, ec)) {
+    if (absl::StatusOr<std::filesystem::path> bundled = FindDataFile("maps"); bundled.ok()) {
+      return bundled->string();
+    }
+  }
+  return FLAGS_maps_dir;
+}
+
 Maps LoadMapsOrExit(const std::vector<SuitePart>& parts) {
+  const std::string dir = MapsDir();
   Maps maps;
   for (const SuitePart& part : parts) {
     if (maps.count(part.map)) continue;
     LoadedMap m;
-    m.path = absl::StrCat(FLAGS_maps_dir, "/", part.map, ".txt");
+    m.path = absl::StrCat(dir, "/", part.map, ".txt");
     absl::StatusOr<std::string> text = ReadFile(m.path);
     if (!text.ok()) {
       ExitBadInput(

@@ -97,6 +97,18 @@ echo "mndq_train --map=$maps/scene1_10x10.txt: trained"
 rc=$?
 [[ $rc == 2 ]] && grep -q no_such_map.txt "$tmp/none.log" || fail "a missing map: exit $rc, $(tail -1 "$tmp/none.log")"
 echo "mndq_train --map=no_such_map.txt: exit 2, naming it"
+(clean "$prefix/bin" mndq_experiment --suite=ablation --seeds=1 --episodes=5 --eval_episodes=2 \
+  --sizes=10x10 --jobs=1 --out="$tmp/cwd/exp") > "$tmp/exp.log" 2>&1 ||
+  fail "mndq_experiment with its default --maps_dir: $(tail -3 "$tmp/exp.log")"
+[[ -s $tmp/cwd/exp/table2.csv ]] || fail "mndq_experiment: no table2.csv"
+grep -q "$maps/scene2_10x10.txt" "$tmp/cwd/exp/seed1/scene2_10x10/mndq/config.json" ||
+  fail "mndq_experiment: the run did not read the bundled map"
+(clean "$prefix/bin" mndq_experiment --suite=ablation --seeds=1 --episodes=5 --sizes=10x10 \
+  --maps_dir=no_such_dir --out="$tmp/cwd/exp2") > "$tmp/exp2.log" 2>&1
+rc=$?
+[[ $rc == 2 ]] && grep -q no_such_dir "$tmp/exp2.log" ||
+  fail "mndq_experiment --maps_dir=no_such_dir: exit $rc, $(tail -1 "$tmp/exp2.log")"
+echo "mndq_experiment: the default --maps_dir finds the bundled maps; a named folder is never replaced"
 
 # A learner and an actor over DDS, on a domain no other test uses (launch_test 100-149,
 # security_test 180-219, the rest 0).
