@@ -61,6 +61,12 @@ set(MNDQ_WARNINGS -Wall -Wextra)
 if(MNDQ_WERROR)
   list(APPEND MNDQ_WARNINGS -Werror)
 endif()
+if(MNDQ_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # gcc's -Wmaybe-uninitialized is known to be wrong under sanitizer instrumentation (its manual
+  # says the warning depends on optimization; the ASan build's -O1 made it fire inside
+  # libstdc++'s std::function for std::regex). The normal build keeps it.
+  list(APPEND MNDQ_WARNINGS -Wno-maybe-uninitialized)
+endif()
 
 # mndq_cc_library(NAME n SRCS ... DEPS ...): one component, headers found from the top.
 function(mndq_cc_library)
