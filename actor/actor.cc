@@ -229,9 +229,11 @@ absl::Status Actor::Flush(const std::atomic<bool>& stop) {
       .run_id = options_.run_id,
       .sender = options_.actor_id,
       .seq = ++seq_,
+      // Within what the learner takes (kMaxBlockedSeconds: it refuses more as "range").
       .payload = EncodeBatch(
           options_.actor_id, incarnation_, version_, batch_, batch_episodes_,
-          absl::ToDoubleSeconds(transitions_writer_->blocked_time() + counters_.flow_wait_time),
+          std::min(kMaxBlockedSeconds, absl::ToDoubleSeconds(transitions_writer_->blocked_time() +
+                                                             counters_.flow_wait_time)),
           counters_.dropped)};
   while (true) {
     const absl::Status s = transitions_writer_->Write(e, absl::Milliseconds(100));

@@ -14,10 +14,32 @@ namespace mndq {
 namespace {
 
 constexpr absl::Duration kWriteTimeout = absl::Seconds(5);
-// Processes one actor id may have at once; beyond it the one heard from longest ago is forgotten
-// (a flood of made-up incarnations cannot grow the learner's state or its snapshots).
-constexpr size_t kMaxIncarnations = 16;
 constexpr absl::Duration kRebroadcast = absl::Milliseconds(500);
+// How often the run loop forgets what expired (LearnerOptions::identity_expiry).
+constexpr absl::Duration kExpiryInterval = absl::Seconds(1);
+
+uint64_t SaturatingAdd(uint64_t a, uint64_t b) {
+  uint64_t sum;
+  return __builtin_add_overflow(a, b, &sum) ? ~uint64_t{0} : sum;
+}
+
+// An actor's report of what it dropped, with only the names of DropReason: anything else is
+// summed under kOtherDropReason, so that no sender can add keys to the stats.
+DropCounts KnownReasons(DropCounts reported) {
+  uint64_t other = 0;
+  bool any_other = false;
+  for (auto it = reported.begin(); it != reported.end();) {
+    if (DropReasonFromName(it->first)) {
+      ++it;
+      continue;
+    }
+    other = SaturatingAdd(other, it->second);
+    any_other = true;
+    it = reported.erase(it);
+  }
+  if (any_other) reported.emplace(kOtherDropReason, other);
+  return reported;
+}
 
 }  // namespace
 
@@ -72,15 +94,18 @@ proto::Checkpoint Learner::MakeCheckpoint() const {
     c.add_episode_actors(row.actor);
   }
   c.set_episodes_total(episodes_total_);
+  // What expired is not checkpointed: a resumed learner does not inherit a flood.
+  const absl::Time now = absl::Now();
   for (const auto& [id, a] : actors_) {
     for (const auto& [number, inc] : a.incarnations) {
+      if (!Remembered(inc.last_seen, now)) continue;
       proto::ActorAck* ack = c.add_actors();
       ack->set_actor_id(id);
       ack->set_incarnation(number);
       ack->set_seq(inc.last_seq);
     }
   }
-  c.set_written_unix_ns(absl::ToUnixNanos(absl::Now()));
+  c.set_written_unix_ns(absl::ToUnixNanos(now));
   c.set_run_id(options_.run_id);
   c.set_epoch(epoch_);
   return c;
@@ -124,12 +149,26 @@ absl::StatusOr<std::unique_ptr<Learner>> Learner::Resume(const proto::Checkpoint
     if (static_cast<int>(l.window_.size()) > options.stats_window) l.window_.pop_front();
   }
   const absl::Time now = absl::Now();
+  // Within the limits (an older learner's checkpoint may hold more): the lowest ids first.
+  int skipped = 0;
   for (const proto::ActorAck& ack : c.actors()) {
+    const auto found = l.actors_.find(ack.actor_id());
+    if (found == l.actors_.end() ? l.actors_.size() >= kMaxActors
+                                 : found->second.incarnations.size() >= kMaxIncarnations &&
+                                       !found->second.incarnations.contains(ack.incarnation())) {
+      ++skipped;
+      continue;
+    }
     ActorState& a = l.actors_[ack.actor_id()];
     // Not seen since the checkpoint: not alive until it sends again.
     a.incarnations[ack.incarnation()] = {
         .last_seq = ack.seq(), .last_seen = now - options.actor_timeout - absl::Seconds(1)};
     a.last_seen = now - options.actor_timeout - absl::Seconds(1);
+  }
+  if (skipped > 0) {
+    LOG(WARNING) << "checkpoint: " << skipped << " of " << c.actors_size()
+                 << " actor processes past the limits (" << kMaxActors << " ids, "
+                 << kMaxIncarnations << " processes each) not taken";
   }
   l.version_ = state->table_version;
   l.epoch_ = c.epoch() + 1;
@@ -149,6 +188,67 @@ void Learner::Drop(DropReason why, uint32_t sender) {
                           << " (" << n << " for this reason so far)";
 }
 
+size_t Learner::processes_tracked() const {
+  size_t n = 0;
+  for (const auto& [id, a] : actors_) n += a.incarnations.size();
+  return n;
+}
+
+bool Learner::Admit(uint32_t id, uint64_t incarnation, absl::Time now) {
+  auto found = actors_.find(id);
+  if (found == actors_.end()) {
+    if (actors_.size() >= static_cast<size_t>(kMaxActors)) ExpireIdle(now);
+    if (actors_.size() < static_cast<size_t>(kMaxActors)) return true;
+    LOG_EVERY_T(WARNING, 1) << "refused actor id " << id << ": the learner tracks " << kMaxActors
+                            << " actor ids already (a new one is taken when one of them has "
+                            << "not been heard from for "
+                            << absl::FormatDuration(options_.identity_expiry) << ")";
+    return false;
+  }
+  std::map<uint64_t, Incarnation>& processes = found->second.incarnations;
+  std::erase_if(processes, [&](const auto& p) { return !Remembered(p.second.last_seen, now); });
+  if (processes.size() < static_cast<size_t>(kMaxIncarnations)) return true;
+  const auto oldest = std::min_element(
+      processes.begin(), processes.end(),
+      [](const auto& x, const auto& y) { return x.second.last_seen < y.second.last_seen; });
+  if (now - oldest->second.last_seen > options_.actor_timeout) {
+    processes.erase(oldest);
+    return true;
+  }
+  LOG_EVERY_T(WARNING, 1) << "refused process " << incarnation << " of actor id " << id << ": "
+                          << kMaxIncarnations << " processes of that id are alive";
+  return false;
+}
+
+void Learner::ExpireIdle(absl::Time now) {
+  last_expiry_ = now;
+  for (auto a = actors_.begin(); a != actors_.end();) {
+    if (Remembered(a->second.last_seen, now) &&
+        a->second.incarnations.size() <= 1) {  // the common case: nothing to look at
+      ++a;
+      continue;
+    }
+    std::map<uint64_t, Incarnation>& processes = a->second.incarnations;
+    const size_t before = processes.size();
+    std::erase_if(processes, [&](const auto& p) { return !Remembered(p.second.last_seen, now); });
+    if (processes.empty()) {
+      a = actors_.erase(a);
+      continue;
+    }
+    if (processes.size() != before) {
+      a->second.blocked_s = 0;
+      for (const auto& [number, p] : processes) a->second.blocked_s += p.blocked_s;
+    }
+    ++a;
+  }
+}
+
+void Learner::RefuseSend(const char* what, size_t bytes, size_t max) {
+  ++sends_refused_;
+  LOG_EVERY_T(ERROR, 1) << "did not send a " << what << " of " << bytes << " bytes: more than "
+                        << max << " (" << sends_refused_ << " messages not sent so far)";
+}
+
 void Learner::Ingest(const Envelope& e) {
   if (e.run_id != options_.run_id) return Drop(DropReason::kRunId, e.sender);
   if (e.sender > kMaxActorId) return Drop(DropReason::kSender, e.sender);
@@ -158,32 +258,40 @@ void Learner::Ingest(const Envelope& e) {
     return Drop(reason, e.sender);
   }
   if (batch.actor_id != e.sender) return Drop(DropReason::kSender, e.sender);
-  ActorState& a = actors_[e.sender];
   const absl::Time now = absl::Now();
-  const auto known = a.incarnations.find(batch.incarnation);
-  const uint64_t last_seq = known == a.incarnations.end() ? 0 : known->second.last_seq;
+  // Nothing is made for a sender before its batch passed every check: state only for what
+  // is applied.
+  const auto found = actors_.find(e.sender);
+  const Incarnation* known = nullptr;
+  if (found != actors_.end()) {
+    const auto it = found->second.incarnations.find(batch.incarnation);
+    if (it != found->second.incarnations.end()) known = &it->second;
+  }
+  const uint64_t last_seq = known == nullptr ? 0 : known->last_seq;
   if (e.seq == 0 || e.seq - std::min(e.seq, last_seq) > kMaxSeqGap) {
     return Drop(DropReason::kSequence, e.sender);
   }
   if (e.seq <= last_seq) {
-    ++a.duplicates;
+    ++found->second.duplicates;
     return Drop(DropReason::kDuplicate, e.sender);
   }
-  if (known == a.incarnations.end() && a.incarnations.size() >= kMaxIncarnations) {
-    a.incarnations.erase(std::min_element(
-        a.incarnations.begin(), a.incarnations.end(),
-        [](const auto& x, const auto& y) { return x.second.last_seen < y.second.last_seen; }));
+  // Possible on the map and consistent with the sender's stream (learner/transition_audit.h).
+  EpisodeTrack track = known == nullptr ? EpisodeTrack{} : known->track;
+  if (const std::optional<DropReason> why = audit_.Audit(e.seq, &batch, &track)) {
+    LOG_EVERY_T(WARNING, 1) << "actor " << e.sender << ": " << audit_.refusal();
+    return Drop(*why, e.sender);
   }
+  if (known == nullptr && !Admit(e.sender, batch.incarnation, now)) {
+    return Drop(DropReason::kIdentities, e.sender);
+  }
+  ActorState& a = actors_[e.sender];
   auto [it, first] = a.incarnations.try_emplace(batch.incarnation);
   Incarnation& inc = it->second;
+  inc.track = track;
   if (first && a.incarnations.size() > 1) {
     LOG_EVERY_T(INFO, 1) << "actor " << e.sender << ": a new process (incarnation "
                          << batch.incarnation << ")";
   }
-  // Forget processes of this id not heard from for a minute.
-  std::erase_if(a.incarnations, [&](const auto& entry) {
-    return &entry.second != &inc && now - entry.second.last_seen > absl::Minutes(1);
-  });
   int concurrent = 0;
   for (const auto& [number, other] : a.incarnations) {
     concurrent += &other == &inc || now - other.last_seen <= options_.actor_timeout;
@@ -200,7 +308,7 @@ void Learner::Ingest(const Envelope& e) {
   inc.last_seq = e.seq;
   inc.last_seen = a.last_seen = now;
   inc.blocked_s = batch.blocked_s;
-  inc.dropped = std::move(batch.dropped);
+  inc.dropped = batch.dropped.empty() ? DropCounts{} : KnownReasons(std::move(batch.dropped));
   a.blocked_s = 0;
   for (const auto& [number, other] : a.incarnations) a.blocked_s += other.blocked_s;
   ++a.batches;
@@ -221,20 +329,34 @@ void Learner::Ingest(const Envelope& e) {
   }
 }
 
+std::vector<ActorAck> Learner::Acks(absl::Time now) const {
+  // Processes heard from recently, not only those alive: an actor that waits for its
+  // acknowledgement (flow control) sends nothing meanwhile.
+  std::vector<ActorAck> acks;
+  for (const auto& [id, a] : actors_) {
+    for (const auto& [number, inc] : a.incarnations) {
+      if (!Remembered(inc.last_seen, now)) continue;
+      acks.push_back({.actor_id = id, .incarnation = number, .seq = inc.last_seq});
+    }
+  }
+  return acks;
+}
+
 absl::Status Learner::Broadcast(bool done) {
   ++version_;
   broadcast_transitions_ = transitions_total_;
+  const absl::Time now = absl::Now();
   SnapshotInfo info{.version = version_,
                     .transitions_applied = transitions_total_,
                     .done = done,
-                    .published_unix_ns = absl::ToUnixNanos(absl::Now()),
+                    .published_unix_ns = absl::ToUnixNanos(now),
                     .epoch = epoch_};
-  for (const auto& [id, a] : actors_) {
-    for (const auto& [number, inc] : a.incarnations) {
-      info.acks.push_back({.actor_id = id, .incarnation = number, .seq = inc.last_seq});
-    }
-  }
+  info.acks = Acks(now);
   const std::string payload = EncodeSnapshot(dyna_.tables(), info);
+  if (payload.size() > kMaxSnapshotBytes || info.acks.size() > static_cast<size_t>(kMaxAcks)) {
+    RefuseSend("table snapshot", payload.size(), kMaxSnapshotBytes);
+    return absl::OkStatus();
+  }
   snapshot_bytes_ = payload.size();
   return tables_writer_->Write({.run_id = options_.run_id,
                                 .sender = kLearnerSender,
@@ -282,7 +404,10 @@ proto::Stats Learner::MakeStats(absl::Time now) {
     as->set_processes(processes);
     as->set_blocked_s(a.blocked_s);
     for (const auto& [number, inc] : a.incarnations) {
-      for (const auto& [reason, count] : inc.dropped) (*as->mutable_dropped())[reason] += count;
+      for (const auto& [reason, count] : inc.dropped) {
+        uint64_t& sum = (*as->mutable_dropped())[reason];
+        sum = SaturatingAdd(sum, count);
+      }
     }
     alive += as->alive();
     lost += a.lost;
@@ -295,6 +420,8 @@ proto::Stats Learner::MakeStats(absl::Time now) {
   }
   s.set_dropped_total(dropped_total);
   s.set_lost_total(lost);
+  s.set_episodes_unverified(audit_.episodes_unverified());
+  s.set_sends_refused(sends_refused_);
   return s;
 }
 
@@ -304,12 +431,19 @@ absl::Status Learner::PublishStats(absl::Time now, bool done) {
   last_stats_time_ = now;
   last_stats_transitions_ = transitions_total_;
   last_stats_planning_ = dyna_.planning_updates();
+  std::string payload = s.SerializeAsString();
+  if (payload.size() > kMaxStatsBytes) {
+    RefuseSend("stats message", payload.size(), kMaxStatsBytes);
+    s.set_sends_refused(sends_refused_);
+  }
   stats_log_.push_back(s);
+  if (stats_log_.size() > kMaxStatsLog) stats_log_.pop_front();
   if (options_.on_stats) options_.on_stats(s);
+  if (payload.size() > kMaxStatsBytes) return absl::OkStatus();
   return stats_writer_->Write({.run_id = options_.run_id,
                                .sender = kLearnerSender,
                                .seq = ++seq_stats_,
-                               .payload = s.SerializeAsString()},
+                               .payload = std::move(payload)},
                               kWriteTimeout);
 }
 
@@ -333,6 +467,7 @@ absl::Status Learner::Run(const std::atomic<bool>& stop) {
   // inbox, so that a long backlog does not delay the snapshots the actors wait for.
   auto tick = [&]() -> absl::Status {
     const absl::Time now = absl::Now();
+    if (now - last_expiry_ >= kExpiryInterval) ExpireIdle(now);
     if (now >= next_broadcast) {
       // Unchanged tables go out again now and then: a snapshot an actor never got (its reader
       // keeps one per sender, and anyone can write under the learner's key) would otherwise

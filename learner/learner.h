@@ -21,6 +21,8 @@
 #include "common/run/run_setup.h"
 #include "common/transport/transport.h"
 #include "common/wire/drop_reason.h"
+#include "common/wire/wire.h"
+#include "learner/transition_audit.h"
 #include "proto/mndq.pb.h"
 
 namespace mndq {
@@ -36,6 +38,10 @@ struct LearnerOptions {
   // An actor whose last batch is older than this is not alive.
   absl::Duration actor_timeout = absl::Seconds(3);
   int stats_window = 100;  // episodes in the moving window
+  // An actor id, or one process of it, not heard from for this long is forgotten: its state,
+  // its acknowledgements in the snapshots and its entry in the checkpoints (proto/README.md
+  // "Limits").
+  absl::Duration identity_expiry = absl::Minutes(1);
   // Called for every episode an actor reports (mndq_train's progress line), and for every
   // stats message published.
   std::function<void(const struct EpisodeLogRow&)> on_episode;
@@ -59,6 +65,10 @@ struct EpisodeLogRow {
 
 class Learner {
  public:
+  // The newest stats messages stats_log() keeps (mndq_learner streams every one to stats.csv
+  // through on_stats as it is published).
+  static constexpr size_t kMaxStatsLog = 64;
+
   // The transport must outlive the learner.
   static absl::StatusOr<std::unique_ptr<Learner>> Create(const proto::RunConfig& config,
                                                          Transport* transport,
@@ -83,6 +93,10 @@ class Learner {
   void Ingest(const Envelope& envelope);
   // The stats message as of now.
   proto::Stats MakeStats(absl::Time now);
+  // The acknowledgements a snapshot published at `now` carries: the newest sequence number of
+  // every process heard from within options.identity_expiry (alive or waiting for this very
+  // acknowledgement), at most kMaxActors * kMaxIncarnations.
+  std::vector<ActorAck> Acks(absl::Time now) const;
 
   const RunSetup& setup() const { return *setup_; }
   const proto::RunConfig& config() const { return config_; }
@@ -92,9 +106,17 @@ class Learner {
   // Empty unless options.keep_episode_log.
   const std::vector<EpisodeLogRow>& episodes() const { return episodes_; }
   uint64_t episodes_total() const { return episodes_total_; }
-  const std::vector<proto::Stats>& stats_log() const { return stats_log_; }
+  // The newest kMaxStatsLog stats messages, oldest first.
+  const std::deque<proto::Stats>& stats_log() const { return stats_log_; }
   const std::map<std::string, uint64_t>& dropped() const { return dropped_; }
   uint64_t snapshot_bytes() const { return snapshot_bytes_; }
+  // Actor ids and processes it keeps state for now (at most kMaxActors, kMaxIncarnations
+  // each: common/wire/wire.h).
+  size_t actors_tracked() const { return actors_.size(); }
+  size_t processes_tracked() const;
+  // Snapshots and stats messages it did not send: larger than kMaxSnapshotBytes,
+  // kMaxStatsBytes.
+  uint64_t sends_refused() const { return sends_refused_; }
 
  private:
   // One process of an actor id: its sequence numbers are its own.
@@ -103,6 +125,7 @@ class Learner {
     double blocked_s = 0;
     absl::Time last_seen;
     std::map<std::string, uint64_t> dropped = {};  // what the process says it dropped
+    EpisodeTrack track = {};                       // its stream, as the audit follows it
   };
   struct ActorState {
     std::map<uint64_t, Incarnation> incarnations;  // by the batch's incarnation number
@@ -122,11 +145,24 @@ class Learner {
   absl::Status PublishStats(absl::Time now, bool done);
   // Counts a dropped batch; the log says so at most once a second.
   void Drop(DropReason reason, uint32_t sender);
+  // Whether a new process `incarnation` of actor `id` fits the limits (kMaxActors,
+  // kMaxIncarnations), making room by forgetting what expired or, among a full id's
+  // processes, the one heard from longest ago when it is not alive.
+  bool Admit(uint32_t id, uint64_t incarnation, absl::Time now);
+  // Forgets the processes, and the actor ids, not heard from for options_.identity_expiry.
+  void ExpireIdle(absl::Time now);
+  // Whether a process heard from at `last_seen` is still remembered at `now`.
+  bool Remembered(absl::Time last_seen, absl::Time now) const {
+    return now - last_seen <= options_.identity_expiry;
+  }
+  // Counts and logs (at most once a second) a message not sent for its size.
+  void RefuseSend(const char* what, size_t bytes, size_t max);
 
   proto::RunConfig config_;
   std::unique_ptr<RunSetup> setup_;
   LearnerOptions options_;
-  DynaLearner dyna_;  // the tables, the Dyna model and the planning stream
+  DynaLearner dyna_;                // the tables, the Dyna model and the planning stream
+  TransitionAudit audit_{*setup_};  // every batch against the map (after setup_)
   std::unique_ptr<Writer> config_writer_, tables_writer_, stats_writer_;
   std::unique_ptr<Reader> transitions_reader_;
 
@@ -135,16 +171,18 @@ class Learner {
   uint64_t broadcast_transitions_ = 0;  // transitions_total_ at the last broadcast
   uint64_t transitions_total_ = 0;
   uint64_t snapshot_bytes_ = 0;
+  uint64_t sends_refused_ = 0;
   uint64_t seq_tables_ = 0, seq_stats_ = 0;
   std::map<uint32_t, ActorState> actors_;
   std::map<std::string, uint64_t> dropped_;
   std::vector<EpisodeLogRow> episodes_;
   uint64_t episodes_total_ = 0;
   std::deque<EpisodeLogRow> window_;
-  std::vector<proto::Stats> stats_log_;
+  std::deque<proto::Stats> stats_log_;  // a ring of kMaxStatsLog
   absl::Time start_;
   absl::Time last_stats_time_;
   absl::Time last_broadcast_;
+  absl::Time last_expiry_;
   uint64_t last_stats_transitions_ = 0;
   uint64_t last_stats_planning_ = 0;
 };

@@ -2,6 +2,7 @@
 #include <sys/resource.h>
 
 #include <filesystem>
+#include <fstream>
 #include <optional>
 
 #include "common/run/proto_convert.h"
@@ -167,17 +168,21 @@ void LogStats(const proto::Stats& s) {
       s.dropped_total(), s.lost_total());
 }
 
-// What the run leaves at its end: stats.csv (a resumed run adds its rows to the earlier ones),
-// and the greedy evaluation, eval.json and trajectory.csv. Exits 1 on a file not written.
-EvalResult WriteRunEndOrExit(const Learner& learner, bool resumed, const std::string& out,
+// Opens stats.csv at `path` for the stats rows, appended and flushed one by one as the learner
+// publishes them (a learner killed loses none, and none is held in memory): a resumed run adds
+// its rows to the earlier ones, a new one starts the file. Exits 1 when it cannot be written.
+void OpenStatsCsvOrExit(bool resumed, const std::string& path, std::ofstream* csv) {
+  std::error_code error;
+  const bool append = resumed && std::filesystem::file_size(path, error) > 0 && !error;
+  csv->open(path, append ? std::ios::app : std::ios::trunc);
+  if (!append) *csv << StatsCsvHeader() << std::flush;
+  if (!*csv) ExitOnError(absl::UnavailableError(absl::StrCat("cannot write ", path)), "stats.csv");
+}
+
+// What the run leaves at its end: the greedy evaluation, eval.json and trajectory.csv. Exits 1
+// on a file not written.
+EvalResult WriteRunEndOrExit(const Learner& learner, const std::string& out,
                              const proto::RunConfig& config) {
-  std::string stats = StatsCsv(learner.stats_log());
-  if (resumed) {
-    if (absl::StatusOr<std::string> earlier = ReadFile(out + "/stats.csv"); earlier.ok()) {
-      stats = *earlier + stats.substr(stats.find('\n') + 1);
-    }
-  }
-  ExitOnError(WriteTextFile(out + "/stats.csv", stats), "stats.csv");
   std::vector<TrajectoryStep> trajectory;
   const EvalResult eval =
       learner.setup().Evaluate(learner.tables(), config.seed(), FLAGS_eval_episodes, &trajectory);
@@ -236,7 +241,13 @@ int Main(int argc, char** argv) {
   options.before_checkpoint = [&] {
     if (absl::Status s = episodes_csv.Flush(); !s.ok()) LOG(ERROR) << s.message();
   };
-  options.on_stats = LogStats;
+  std::ofstream stats_csv;  // opened once the learner exists (a refused one writes no stats)
+  options.on_stats = [&](const proto::Stats& s) {
+    LogStats(s);
+    if (!(stats_csv << StatsCsvRow(s) << std::flush)) {
+      LOG_EVERY_T(ERROR, 10) << out << "/stats.csv: a row not written";
+    }
+  };
   absl::StatusOr<std::unique_ptr<Learner>> learner =
       checkpoint ? Learner::Resume(*checkpoint, transport->get(), options)
                  : Learner::Create(config, transport->get(), options);
@@ -248,9 +259,12 @@ int Main(int argc, char** argv) {
   LOG(INFO) << "learner of run " << FLAGS_run_id << " on " << (*transport)->Describe()
             << "; run folder " << out;
   ExitOnError(WriteConfigJson(out, config), "config.json");
+  OpenStatsCsvOrExit(checkpoint.has_value(), out + "/stats.csv", &stats_csv);
   ExitOnError((*learner)->Run(stop), "run");
   ExitOnError(episodes_csv.Close(), "episodes.csv");
-  const EvalResult eval = WriteRunEndOrExit(**learner, checkpoint.has_value(), out, config);
+  stats_csv.close();
+  if (!stats_csv) ExitOnError(absl::DataLossError("rows not written"), "stats.csv");
+  const EvalResult eval = WriteRunEndOrExit(**learner, out, config);
   PrintSummary(**learner, eval, stop.load(), out);
   return 0;
 }

@@ -36,7 +36,14 @@ set_tests_properties(plot_labels_test PROPERTIES ENVIRONMENT PYTHONDONTWRITEBYTE
 mndq_cc_test(NAME transport_test SRCS common/transport/transport_test.cc DEPS mndq_transport)
 mndq_cc_test(NAME learner_test SRCS learner/learner_test.cc
   DEPS mndq_learner_lib mndq_actor_lib)
+# Issue 11, item 1: what a sender can make the learner keep is bounded; stats.csv end to end.
+mndq_cc_test(NAME learner_limits_test SRCS learner/learner_limits_test.cc
+  DEPS mndq_learner_lib mndq_actor_lib)
+add_dependencies(learner_limits_test mndq_learner)
 mndq_cc_test(NAME actor_test SRCS actor/actor_test.cc DEPS mndq_actor_lib)
+# Transitions and episode records checked against the learner's own map (issue 11, item 2).
+mndq_cc_test(NAME transition_audit_test SRCS learner/transition_audit_test.cc
+  DEPS mndq_learner_lib mndq_actor_lib)
 mndq_cc_test(NAME dds_run_test SRCS learner/dds_run_test.cc
   DEPS mndq_learner_lib mndq_actor_lib)
 

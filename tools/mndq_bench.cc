@@ -1,5 +1,8 @@
 // mndq_bench: the speed targets of issue 2 (docs/performance.md). Google Benchmark.
+#include <algorithm>
 #include <memory>
+#include <utility>
+#include <vector>
 
 #include "benchmark/benchmark.h"
 #include "common/agent/dyna_learner.h"
@@ -122,7 +125,9 @@ void BM_Train300Episodes(benchmark::State& state) {
 BENCHMARK(BM_Train300Episodes)->Unit(benchmark::kMillisecond);
 
 // The learner alone: batches of 256 real transitions from memory (recorded from training
-// episodes, encoded as on the wire), each decoded, checked and applied with n_p planning steps.
+// episodes, encoded as on the wire with the records of the episodes that end in them, as an
+// actor sends them), each decoded, checked and applied with n_p planning steps. The recording
+// ends with an episode, so the stream stays one actor's honest stream when it wraps around.
 void BM_LearnerIngest(benchmark::State& state) {
   const std::string path = MapPath("scene2_20x20.txt");
   const std::string text = *ReadFile(path);
@@ -136,31 +141,43 @@ void BM_LearnerIngest(benchmark::State& state) {
   auto trainer = *TabularTrainer::Create(map, params, "mndq", 1);
   for (int e = 0; e < 30; ++e) trainer->TrainEpisode();
   std::vector<Transition> recorded;
+  std::vector<std::pair<size_t, EpisodeSummary>> ends;  // index of each last transition
   GridWorld env(setup->terrain(), setup->params(), Rng(2, 0, Stream::kEnvironment));
   Observer observer(true, setup->risk_states(), map.width);
   Rng rng(2, 0, Stream::kPolicy);
   while (recorded.size() < 256 * 64) {
-    RunEpisode(env, observer, setup->policy(), trainer->learner().tables(), 0.1, rng,
-               [&](const Transition& t, const GridWorld&) {
-                 recorded.push_back(t);
-                 return true;
-               });
+    const EpisodeSummary summary =
+        RunEpisode(env, observer, setup->policy(), trainer->learner().tables(), 0.1, rng,
+                   [&](const Transition& t, const GridWorld&) {
+                     recorded.push_back(t);
+                     return true;
+                   });
+    ends.emplace_back(recorded.size() - 1, summary);
   }
   std::vector<std::string> payloads;
-  for (size_t i = 0; i + 256 <= recorded.size(); i += 256) {
+  size_t next_end = 0;
+  for (size_t i = 0; i < recorded.size(); i += 256) {
+    const size_t end = std::min(i + 256, recorded.size());
+    std::vector<EpisodeSummary> episodes;
+    for (; next_end < ends.size() && ends[next_end].first < end; ++next_end) {
+      episodes.push_back(ends[next_end].second);
+    }
     payloads.push_back(
-        EncodeBatch(1, 1, 0, {recorded.begin() + i, recorded.begin() + i + 256}, {}));
+        EncodeBatch(1, 1, 0, {recorded.begin() + i, recorded.begin() + end}, episodes));
   }
   InprocBus bus;
   InprocTransport transport(&bus, "bench");
   LearnerOptions options;
   options.run_id = "bench";
+  options.keep_episode_log = false;
   auto learner = *Learner::Create(config, &transport, options);
   uint64_t seq = 0;
   for (auto _ : state) {
-    learner->Ingest({"bench", 1, ++seq, payloads[seq % payloads.size()]});
+    ++seq;
+    learner->Ingest({"bench", 1, seq, payloads[(seq - 1) % payloads.size()]});
   }
-  state.SetItemsProcessed(state.iterations() * 256);
+  CHECK(learner->dropped().empty()) << "the recorded stream is honest";
+  state.SetItemsProcessed(static_cast<int64_t>(learner->transitions_total()));
   state.counters["bytes_per_batch"] = payloads[0].size();
 }
 BENCHMARK(BM_LearnerIngest)->Arg(5)->Arg(0);

@@ -4,10 +4,13 @@
 // partition), reads the run's configuration first so that it can make messages that are wrong in
 // one way only, then sends. A writer DDS refuses (DDS Security: a participant not allowed to
 // publish on the topic) ends it with exit code 1 and a message saying so.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <functional>
 #include <limits>
+#include <optional>
 #include <random>
 
 #include "absl/strings/str_cat.h"
@@ -24,7 +27,9 @@
 #include "glog/logging.h"
 
 DEFINE_string(topic, "", "transitions, tables, config or stats");
-DEFINE_string(kind, "", "random truncated huge nan dims run_id schema replay flood");
+DEFINE_string(kind, "",
+              "random truncated huge nan dims run_id schema replay flood; transitions only: "
+              "impossible fake_episodes identities");
 DEFINE_double(seconds, 3, "send for at most this long");
 DEFINE_int64(count, 200, "send at most this many messages; 0: no limit (flood: none unless given)");
 DEFINE_int32(interval_ms, 5, "pause between messages (flood: none)");
@@ -36,8 +41,12 @@ DEFINE_double(wait_s, 10, "wait this long for the run's configuration");
 namespace mndq {
 namespace {
 
-constexpr const char* kKinds[] = {"random", "truncated", "huge",   "nan",  "dims",
-                                  "run_id", "schema",    "replay", "flood"};
+constexpr const char* kKinds[] = {"random", "truncated",  "huge",          "nan",
+                                  "dims",   "run_id",     "schema",        "replay",
+                                  "flood",  "impossible", "fake_episodes", "identities"};
+// Kinds that only the transitions topic has: well-formed batches the learner's audit of the
+// map refuses (learner/transition_audit.h), which a learner without it believed.
+constexpr const char* kTransitionKinds[] = {"impossible", "fake_episodes", "identities"};
 constexpr struct {
   const char* name;
   Topic topic;
@@ -55,7 +64,8 @@ std::string LengthLie() { return std::string("\x22\xff\xff\xff\xff\x0f\x01\x02",
 struct Message {
   std::string payload;
   uint64_t seq = 0;
-  std::string run_id{};  // empty: the run's
+  std::string run_id{};              // empty: the run's
+  std::optional<uint32_t> sender{};  // none: the plan's
 };
 
 class Injector {
@@ -80,6 +90,9 @@ class Injector {
     if (kind == "dims") return {.payload = Dims(i)};
     if (kind == "run_id") return {.payload = Valid(), .run_id = config_run_id_ + "-not-this-run"};
     if (kind == "schema") return {.payload = Schema()};
+    if (kind == "impossible") return {.payload = Impossible(i)};
+    if (kind == "fake_episodes") return {.payload = FakeEpisodes()};
+    if (kind == "identities") return Identity(i);
     CHECK_EQ(kind, "replay");
     return Replay(i);
   }
@@ -133,11 +146,15 @@ class Injector {
   }
 
   // A message that every receiver accepts (the learner's tables and stats have version and
-  // sequence numbers beyond what the run has reached only in the replay kind).
+  // sequence numbers beyond what the run has reached only in the replay kind). Transitions:
+  // real ones, without a record (no episode ends in them).
   std::string Valid() {
     switch (topic_) {
-      case Topic::kTransitions:
-        return Batch().SerializeAsString();
+      case Topic::kTransitions: {
+        proto::TransitionBatch b = Batch();
+        b.clear_episodes();
+        return b.SerializeAsString();
+      }
       case Topic::kTables:
         return Snapshot(1).SerializeAsString();
       case Topic::kConfig:
@@ -171,7 +188,9 @@ class Injector {
       }
       case Topic::kStats: {
         proto::Stats s = Stats();
-        for (uint32_t i = 0; i <= kMaxActorId + 1; ++i) s.add_actors()->set_actor_id(i);
+        // More actors than a learner lists (kMaxActors), in a message below kMaxStatsBytes: a
+        // larger one is refused as decode before its counts are looked at.
+        for (int i = 0; i <= kMaxActors; ++i) s.add_actors()->set_actor_id(i);
         return s.SerializeAsString();
       }
     }
@@ -258,6 +277,81 @@ class Injector {
     return "";
   }
 
+  // Transitions that cannot happen on the run's map, with a record that matches them, in
+  // turn: the robot stays on its start and claims every target, the exit and success (issue
+  // 11's attack: a learner that believes it learns that staying wins); real steps with one
+  // next cell moved elsewhere (a teleport); a real step that collects a target off its cell.
+  std::string Impossible(uint64_t i) {
+    const GridMap& map = setup_->map();
+    const uint32_t all = (uint32_t{1} << map.NumTargets()) - 1;
+    std::vector<Transition> ts;
+    if (i % 3 == 0 || map.NumTargets() == 0) {
+      const int start = map.Index(map.robot_start);
+      for (int k = 0; k < 8; ++k) {
+        ts.push_back(
+            {.cell = start,
+             .mask = k == 0 ? 0 : all,
+             .action = setup_->params().stay_action ? kStay : kNorth,
+             .layer = 0,
+             .events = {.collected = map.NumTargets() > 0,
+                        .entered_exit = true,
+                        .success = true,
+                        .entered_target = static_cast<int8_t>(map.NumTargets() > 0 ? 0 : -1)},
+             .next_cell = start,
+             .next_mask = all});
+      }
+    } else {
+      ts = Transitions(8);
+      Transition& t = ts[bytes_() % ts.size()];
+      if (i % 3 == 1) {
+        t.next_cell = FreeCellAway(t.cell);
+      } else {
+        t.events.entered_target = 0;
+        t.events.collected = true;
+        t.next_mask |= 1;
+      }
+    }
+    std::vector<EpisodeSummary> records;
+    for (const Transition& t : ts) {
+      if (t.events.success) {
+        records.push_back({.reward = setup_->params().exit_reward,
+                           .steps = 1,
+                           .targets = map.NumTargets(),
+                           .success = true});
+      }
+    }
+    return EncodeBatch(sender_, incarnation_, 1, ts, records);
+  }
+  // A made-up actor id and process, two processes an id: ids kFirstMadeUpId … kMaxActorId in
+  // turn (honest actors have the low ids), each batch a real first step of an episode, so that
+  // only the learner's limits on identities stop it (issue 11: 64,000 ids × 2 used to make
+  // every snapshot carry 128k acknowledgements, more than actors take).
+  Message Identity(uint64_t i) {
+    constexpr uint32_t kFirstMadeUpId = 1000;
+    if (!first_step_) first_step_ = Transitions(1)[0];
+    const uint32_t id = kFirstMadeUpId + (i / 2) % (kMaxActorId - kFirstMadeUpId + 1);
+    const uint64_t incarnation = incarnation_ + i % 2;
+    return {.payload = EncodeBatch(id, incarnation, 1, {*first_step_}, {}), .seq = 1, .sender = id};
+  }
+  // A free cell at least two steps from `cell`.
+  int FreeCellAway(int cell) const {
+    const GridMap& map = setup_->map();
+    for (int c = 0; c < map.NumCells(); ++c) {
+      const Cell a = map.CellAt(c), b = map.CellAt(cell);
+      if (!map.obstacle[c] && std::abs(a.x - b.x) + std::abs(a.y - b.y) >= 2) return c;
+    }
+    return cell;
+  }
+  // 1000 successful episodes, plausible counts, and no transition behind them: a learner that
+  // counts records as they come ends a run early on them and shows their success.
+  std::string FakeEpisodes() {
+    const EpisodeSummary fake{.reward = setup_->params().exit_reward,
+                              .steps = std::min(20, setup_->params().max_steps),
+                              .targets = setup_->map().NumTargets(),
+                              .success = true};
+    return EncodeBatch(sender_, incarnation_, 1, {}, std::vector<EpisodeSummary>(1000, fake));
+  }
+
   std::string Schema() {
     const uint32_t schema = kWireSchema + 1 + bytes_() % 100;
     switch (topic_) {
@@ -295,7 +389,7 @@ class Injector {
     const uint64_t seq = seqs[step];
     switch (topic_) {
       case Topic::kTransitions:
-        return {.payload = Batch().SerializeAsString(), .seq = seq};
+        return {.payload = Valid(), .seq = seq};
       case Topic::kTables: {
         // Version 1 again (stale) and versions far beyond what any learner reaches.
         const uint64_t version = step == 4 ? std::numeric_limits<uint64_t>::max() : 1;
@@ -320,6 +414,7 @@ class Injector {
   Topic topic_;
   uint32_t sender_;
   uint64_t incarnation_;
+  std::optional<Transition> first_step_;  // identities: one first step, made once
   std::string config_run_id_;
   std::mt19937_64 bytes_;
 };
@@ -365,6 +460,10 @@ SendPlan SendPlanFromFlagsOrExit() {
               "must be one of transitions tables config stats");
   RequireFlag(std::find(std::begin(kKinds), std::end(kKinds), FLAGS_kind) != std::end(kKinds),
               "kind", FLAGS_kind, absl::StrCat("must be one of ", absl::StrJoin(kKinds, " ")));
+  RequireFlag(topic->topic == Topic::kTransitions ||
+                  std::find(std::begin(kTransitionKinds), std::end(kTransitionKinds), FLAGS_kind) ==
+                      std::end(kTransitionKinds),
+              "kind", FLAGS_kind, "is a kind of the transitions topic only");
   RequireFlag(FLAGS_seconds > 0 && std::isfinite(FLAGS_seconds), "seconds", FLAGS_seconds,
               "must be > 0");
   RequireFlag(FLAGS_count >= 0, "count", FLAGS_count, "must be >= 0");
@@ -392,7 +491,7 @@ int SendAll(const SendPlan& plan, Injector* injector, Writer* writer,
   while (!stop.load() && absl::Now() < end &&
          (plan.count == 0 || static_cast<int64_t>(sent) < plan.count)) {
     Message m = injector->Make(FLAGS_kind, sent);
-    const Envelope e{m.run_id.empty() ? FLAGS_run_id : m.run_id, plan.sender,
+    const Envelope e{m.run_id.empty() ? FLAGS_run_id : m.run_id, m.sender.value_or(plan.sender),
                      m.seq != 0 || FLAGS_kind == "replay" ? m.seq : ++seq, std::move(m.payload)};
     // A keep-all reader that is full (transitions) makes the write wait: that is the reader
     // defending itself, so a message it did not take is counted, not retried.

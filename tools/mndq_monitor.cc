@@ -29,7 +29,7 @@ std::string DroppedHere(const DropCounts& dropped) {
   uint64_t total = 0;
   std::string out;
   for (const auto& [reason, n] : dropped) {
-    total += n;
+    if (__builtin_add_overflow(total, n, &total)) total = ~uint64_t{0};
     absl::StrAppend(&out, " ", reason, " ", n);
   }
   return absl::StrCat(total, out);
@@ -52,6 +52,17 @@ std::string Screen(const proto::Stats& s, const DropCounts& dropped_here) {
       DroppedHere(dropped_here));
   for (const auto& [reason, count] : s.dropped()) {
     absl::StrAppendFormat(&out, "  %-12s %d\n", reason, count);
+  }
+  if (s.sends_refused() > 0) {
+    absl::StrAppendFormat(&out,
+                          "not sent            %d  (snapshots and stats larger than their limit)\n",
+                          s.sends_refused());
+  }
+  if (s.episodes_unverified() > 0) {
+    absl::StrAppendFormat(&out,
+                          "unverified          %d  (episode records not counted: their start was "
+                          "not seen)\n",
+                          s.episodes_unverified());
   }
   out += "actor  alive  last seen  lag  transitions  episodes  lost  blocked  dropped\n";
   for (const proto::ActorStats& a : s.actors()) {

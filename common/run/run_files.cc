@@ -90,18 +90,23 @@ void EpisodesCsv::Append(uint64_t episode, const EpisodeSummary& s, uint32_t act
                           s.success ? 1 : 0);
 }
 
+std::string StatsCsvHeader() {
+  return "elapsed_s,table_version,transitions_total,transitions_per_s,planning_updates_per_s,"
+         "episodes_total,mean_reward,mean_steps,mean_collisions,success_rate,actors_alive,"
+         "dropped_total,lost_total\n";
+}
+
+std::string StatsCsvRow(const proto::Stats& s) {
+  return absl::StrFormat("%.3f,%d,%d,%.1f,%.1f,%d,%.4f,%.2f,%.4f,%.4f,%d,%d,%d\n", s.elapsed_s(),
+                         s.table_version(), s.transitions_total(), s.transitions_per_s(),
+                         s.planning_updates_per_s(), s.episodes_total(), s.mean_reward(),
+                         s.mean_steps(), s.mean_collisions(), s.success_rate(), s.actors_alive(),
+                         s.dropped_total(), s.lost_total());
+}
+
 std::string StatsCsv(const std::vector<proto::Stats>& stats) {
-  std::string out =
-      "elapsed_s,table_version,transitions_total,transitions_per_s,planning_updates_per_s,"
-      "episodes_total,mean_reward,mean_steps,mean_collisions,success_rate,actors_alive,"
-      "dropped_total,lost_total\n";
-  for (const proto::Stats& s : stats) {
-    absl::StrAppendFormat(&out, "%.3f,%d,%d,%.1f,%.1f,%d,%.4f,%.2f,%.4f,%.4f,%d,%d,%d\n",
-                          s.elapsed_s(), s.table_version(), s.transitions_total(),
-                          s.transitions_per_s(), s.planning_updates_per_s(), s.episodes_total(),
-                          s.mean_reward(), s.mean_steps(), s.mean_collisions(), s.success_rate(),
-                          s.actors_alive(), s.dropped_total(), s.lost_total());
-  }
+  std::string out = StatsCsvHeader();
+  for (const proto::Stats& s : stats) out += StatsCsvRow(s);
   return out;
 }
 

@@ -47,7 +47,10 @@ class EpisodesCsv {
   std::ofstream out_;
 };
 
-// stats.csv: one row per stats message (docs/distributed.md "Stats and mndq_monitor").
+// stats.csv: one row per stats message (docs/distributed.md "Stats and mndq_monitor"): the
+// header line, one message's line (mndq_learner appends each as it publishes it), and both.
+std::string StatsCsvHeader();
+std::string StatsCsvRow(const proto::Stats& stats);
 std::string StatsCsv(const std::vector<proto::Stats>& stats);
 // One JSON object on one line: the stats a monitor prints with --json.
 std::string StatsJson(const proto::Stats& stats);

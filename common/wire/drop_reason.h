@@ -15,18 +15,21 @@
 namespace mndq {
 
 // X(enumerator, name, what failed)
-#define MNDQ_DROP_REASONS(X)                                                   \
-  X(kDecode, "decode", "not a parsable payload, or too large")                 \
-  X(kSchema, "schema", "another schema than this build's")                     \
-  X(kRunId, "run_id", "another run's id")                                      \
-  X(kSender, "sender", "envelope and payload disagree, or not the learner")    \
-  X(kDims, "dims", "sizes that do not fit the run")                            \
-  X(kRange, "range", "an index or a count outside the run's ranges")           \
-  X(kNonFinite, "nonfinite", "NaN or infinity")                                \
-  X(kDuplicate, "duplicate", "a sequence number seen already")                 \
-  X(kStale, "stale", "a table older than (or the same as) the one held")       \
-  X(kSequence, "sequence", "a sequence number 0 or far ahead, an absurd jump") \
-  X(kConflict, "conflict", "a valid run configuration that is not the run's")
+#define MNDQ_DROP_REASONS(X)                                                          \
+  X(kDecode, "decode", "not a parsable payload, or too large")                        \
+  X(kSchema, "schema", "another schema than this build's")                            \
+  X(kRunId, "run_id", "another run's id")                                             \
+  X(kSender, "sender", "envelope and payload disagree, or not the learner")           \
+  X(kDims, "dims", "sizes that do not fit the run")                                   \
+  X(kRange, "range", "an index or a count outside the run's ranges")                  \
+  X(kNonFinite, "nonfinite", "NaN or infinity")                                       \
+  X(kDuplicate, "duplicate", "a sequence number seen already")                        \
+  X(kStale, "stale", "a table older than (or the same as) the one held")              \
+  X(kSequence, "sequence", "a sequence number 0 or far ahead, an absurd jump")        \
+  X(kConflict, "conflict", "a valid run configuration that is not the run's")         \
+  X(kIdentities, "identities", "a new actor id or process past the learner's limits") \
+  X(kImpossible, "impossible", "a transition the run's map and rules cannot produce") \
+  X(kEpisode, "episode", "an episode record the sender's transitions do not bear out")
 
 #define MNDQ_DROP_REASON_ENUMERATOR(enumerator, name, what) enumerator,
 enum class DropReason : uint8_t { MNDQ_DROP_REASONS(MNDQ_DROP_REASON_ENUMERATOR) };
@@ -35,6 +38,10 @@ enum class DropReason : uint8_t { MNDQ_DROP_REASONS(MNDQ_DROP_REASON_ENUMERATOR)
 #define MNDQ_DROP_REASON_VALUE(enumerator, name, what) DropReason::enumerator,
 inline constexpr DropReason kAllDropReasons[] = {MNDQ_DROP_REASONS(MNDQ_DROP_REASON_VALUE)};
 #undef MNDQ_DROP_REASON_VALUE
+
+// The key under which a receiver sums the counts an actor reports for names that are none of
+// the above (a newer build's, or made up): a report keeps at most these names and this one.
+inline constexpr absl::string_view kOtherDropReason = "other";
 
 // "decode", "run_id", ...: the name counted and shown.
 absl::string_view DropReasonName(DropReason reason);

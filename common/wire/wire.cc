@@ -126,6 +126,7 @@ bool DecodeBatch(const std::string& payload, const GridMap& map, const Params& p
   if (!std::isfinite(b.blocked_s()) || b.blocked_s() < 0) {
     return Fail(reason, DropReason::kNonFinite);
   }
+  if (b.blocked_s() > kMaxBlockedSeconds) return Fail(reason, DropReason::kRange);
   out->blocked_s = b.blocked_s();
   out->table_version = b.table_version();
   if (!ReasonsFit(b.dropped())) return Fail(reason, DropReason::kDims);
@@ -253,12 +254,12 @@ bool DecodeConfig(const std::string& payload, proto::RunConfig* config, DropReas
 
 bool DecodeStats(const std::string& payload, absl::string_view run_id, proto::Stats* stats,
                  DropReason* reason) {
-  if (payload.size() > kMaxPayloadBytes) return Fail(reason, DropReason::kDecode);
+  if (payload.size() > kMaxStatsBytes) return Fail(reason, DropReason::kDecode);
   proto::Stats s;
   if (!s.ParseFromString(payload)) return Fail(reason, DropReason::kDecode);
   if (s.schema() != kWireSchema) return Fail(reason, DropReason::kSchema);
   if (s.run_id() != run_id) return Fail(reason, DropReason::kRunId);
-  if (s.actors_size() > static_cast<int>(kMaxActorId) + 1 || !ReasonsFit(s.dropped())) {
+  if (s.actors_size() > kMaxActors || !ReasonsFit(s.dropped())) {
     return Fail(reason, DropReason::kDims);
   }
   for (const proto::ActorStats& a : s.actors()) {
@@ -283,8 +284,10 @@ bool DecodeStats(const std::string& payload, absl::string_view run_id, proto::St
   }
   uint64_t lost = 0;
   for (const proto::ActorStats& a : s.actors()) {
+    uint64_t actor_dropped = 0;
     if (a.actor_id() > kMaxActorId || a.last_seen_s() < 0 || a.blocked_s() < 0 ||
-        __builtin_add_overflow(lost, a.lost(), &lost)) {
+        a.blocked_s() > kMaxIncarnations * kMaxBlockedSeconds ||
+        !SumCounts(a.dropped(), &actor_dropped) || __builtin_add_overflow(lost, a.lost(), &lost)) {
       return Fail(reason, DropReason::kRange);
     }
   }

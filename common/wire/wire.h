@@ -46,6 +46,23 @@ inline constexpr int kMaxAcks = 1 << 16;
 inline constexpr int kMaxReasons = 32;
 inline constexpr size_t kMaxReasonLength = 32;
 
+// What a learner keeps per sender (proto/README.md "Limits"): at most kMaxActors actor ids
+// (the DDS transitions reader's max_instances, common/transport/dds_transport.cc) and
+// kMaxIncarnations processes per id; past them it refuses new ones ("identities"). So a
+// snapshot carries at most kMaxActors * kMaxIncarnations acknowledgements, well within the
+// actors' kMaxAcks, and a stats message at most kMaxActors actor rows.
+inline constexpr int kMaxActors = 256;
+inline constexpr int kMaxIncarnations = 16;
+static_assert(kMaxActors * kMaxIncarnations <= kMaxAcks);
+// A batch's blocked_s above this (about 32 years) is refused ("range"): sums of them stay
+// finite.
+inline constexpr double kMaxBlockedSeconds = 1e9;
+// The largest snapshot and stats message a learner sends (it refuses to send a larger one,
+// and says so): a snapshot within what receivers parse; a stats message of kMaxActors rows,
+// each with every drop reason, is below 128 KiB.
+inline constexpr size_t kMaxSnapshotBytes = kMaxPayloadBytes;
+inline constexpr size_t kMaxStatsBytes = 256u << 10;
+
 // Drop counts by reason name (DropReasonName), as processes keep and report them: keyed by
 // the name, since an actor's report on the wire may hold names this build does not know.
 using DropCounts = std::map<std::string, uint64_t>;
@@ -105,9 +122,11 @@ std::optional<DropReason> CheckLearnerEnvelope(const Envelope& envelope, absl::s
 // A run configuration: parsable, the schema, a map and parameters that validate (kRange).
 bool DecodeConfig(const std::string& payload, proto::RunConfig* config, DropReason* reason);
 
-// A stats message as a monitor of run `run_id` checks it: parsable, the schema and run id,
-// at most kMaxActorId + 1 actors and kMaxReasons reasons (kDims), finite numbers, rates,
-// means and counts in range and totals that add up (kRange).
+// A stats message as a monitor of run `run_id` checks it: at most kMaxStatsBytes and
+// parsable (kDecode), the schema and run id, at most kMaxActors actors and kMaxReasons
+// reasons (kDims), finite numbers (kNonFinite), rates, means and counts in range, each
+// actor's blocked_s at most kMaxIncarnations * kMaxBlockedSeconds, and totals that add up
+// without overflow (kRange).
 bool DecodeStats(const std::string& payload, absl::string_view run_id, proto::Stats* stats,
                  DropReason* reason);
 

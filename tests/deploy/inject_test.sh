@@ -49,7 +49,7 @@ for ((i = 0; i < 50; i++)); do [[ $(episodes) -gt 0 ]] 2>/dev/null && break; sle
 
 # topic receiver kind:reason[,reason] ...
 plan=(
-  "transitions learner random:decode truncated:decode huge:decode,dims nan:nonfinite dims:dims,range run_id:run_id schema:schema replay:duplicate,sequence flood:decode"
+  "transitions learner random:decode truncated:decode huge:decode,dims nan:nonfinite dims:dims,range run_id:run_id schema:schema replay:duplicate,sequence flood:decode impossible:impossible fake_episodes:episode"
   "tables actor random:decode truncated:decode huge:decode,dims nan:nonfinite dims:dims run_id:run_id schema:schema replay:stale,sequence flood:decode"
   "config actor random:decode truncated:decode huge:decode,range nan:range dims:range run_id:run_id schema:schema replay:conflict flood:decode"
   "stats monitor random:decode truncated:decode huge:decode,dims nan:nonfinite dims:range run_id:run_id schema:schema replay:duplicate,sequence flood:decode"

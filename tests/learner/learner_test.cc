@@ -72,12 +72,13 @@ class IngestTest : public testing::Test {
     learner_ = std::move(*Learner::Create(Config("scene2_10x10.txt", 10, 1), &transport_, lo));
   }
 
-  // A valid one-step batch: the robot moves S from its start.
+  // A valid step: the robot stays on its start (the patrolman out of sight), so that any
+  // number of them in a row is a possible stream (learner/transition_audit.h).
   static Transition Step() {
     Transition t;
     t.cell = 0;
-    t.next_cell = 10;
-    t.action = kSouth;
+    t.next_cell = 0;
+    t.action = kStay;
     return t;
   }
   Envelope Batch(uint32_t sender, uint64_t seq, std::vector<Transition> ts,
@@ -215,7 +216,9 @@ TEST_F(IngestTest, AFloodOfMadeUpProcessesKeepsTheStateBounded) {
   for (uint64_t incarnation = 1; incarnation <= 1000; ++incarnation) {
     learner_->Ingest(Batch(1, 1, {Step()}, {}, incarnation));
   }
-  EXPECT_EQ(learner_->transitions_total(), 1000u);
+  // All alive at once: past kMaxIncarnations the new ones are refused (learner_limits_test).
+  EXPECT_EQ(learner_->transitions_total(), 16u);
+  EXPECT_EQ(Dropped(DropReason::kIdentities), 1000u - 16);
   // Acknowledgements in the checkpoint (and every snapshot): one per process it keeps.
   EXPECT_LE(learner_->MakeCheckpoint().actors_size(), 16);
   EXPECT_EQ(learner_->MakeStats(absl::Now()).actors(0).processes(), 16u);
@@ -233,14 +236,21 @@ TEST_F(IngestTest, StatsCarryWhatEachActorReportsItDropped) {
 }
 
 TEST_F(IngestTest, EpisodesAreLoggedWithTheirActor) {
-  EpisodeSummary s;
-  s.reward = 2;
-  s.steps = 7;
-  s.targets = 1;
-  learner_->Ingest(Batch(6, 1, {Step()}, {s}));
+  // A real episode (random actions) and its record, in one batch as an actor sends it.
+  const RunSetup& setup = learner_->setup();
+  GridWorld env(setup.terrain(), setup.params(), Rng(4, 6, Stream::kEnvironment));
+  Observer observer(setup.variant().risk, setup.risk_states(), setup.map().width);
+  Rng rng(4, 6, Stream::kPolicy);
+  std::vector<Transition> ts;
+  const EpisodeSummary s = RunEpisode(env, observer, setup.policy(), AgentTables(setup.layout()),
+                                      1.0, rng, [&](const Transition& t, const GridWorld&) {
+                                        ts.push_back(t);
+                                        return true;
+                                      });
+  learner_->Ingest(Batch(6, 1, ts, {s}));
   ASSERT_EQ(learner_->episodes().size(), 1u);
   EXPECT_EQ(learner_->episodes()[0].actor, 6u);
-  EXPECT_EQ(learner_->episodes()[0].summary.steps, 7);
+  EXPECT_EQ(learner_->episodes()[0].summary.steps, s.steps);
   EXPECT_EQ(learner_->MakeStats(absl::Now()).episodes_total(), 1u);
 }
 

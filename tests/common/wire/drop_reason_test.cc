@@ -48,11 +48,15 @@ TEST(DropReasonTest, TheWireNamesAreTheOnesReceiversAlwaysCounted) {
   EXPECT_EQ(DropReasonName(DropReason::kStale), "stale");
   EXPECT_EQ(DropReasonName(DropReason::kSequence), "sequence");
   EXPECT_EQ(DropReasonName(DropReason::kConflict), "conflict");
-  EXPECT_EQ(std::size(kAllDropReasons), 11u);
+  EXPECT_EQ(DropReasonName(DropReason::kIdentities), "identities");
+  EXPECT_EQ(DropReasonName(DropReason::kImpossible), "impossible");
+  EXPECT_EQ(DropReasonName(DropReason::kEpisode), "episode");
+  EXPECT_EQ(std::size(kAllDropReasons), 14u);
 }
 
 TEST(DropReasonTest, OtherNamesAreNoReason) {
-  for (const char* name : {"", "Decode", "decode ", "lost", "nan", "x"}) {
+  // "other" sums what actors report under names that are none of these.
+  for (const char* name : {"", "Decode", "decode ", "lost", "nan", "x", "other"}) {
     EXPECT_EQ(DropReasonFromName(name), std::nullopt) << name;
   }
 }

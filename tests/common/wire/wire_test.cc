@@ -128,6 +128,18 @@ TEST(DecodeStatsTest, DropsEachKindOfBadStats) {
          for (uint32_t i = 0; i <= kMaxActorId + 1; ++i) s.add_actors();
        },
        DropReason::kDims},
+      // Issue 11: what no learner sends (it keeps kMaxActors ids, finite sums).
+      {[](proto::Stats& s) {
+         for (int i = 0; i < kMaxActors; ++i) s.add_actors();
+       },
+       DropReason::kDims},
+      {[](proto::Stats& s) { s.mutable_actors(0)->set_blocked_s(1e300); }, DropReason::kRange},
+      {[](proto::Stats& s) {  // an actor's counts that overflow
+         (*s.mutable_actors(0)->mutable_dropped())["a"] = std::numeric_limits<uint64_t>::max();
+       },
+       DropReason::kRange},
+      {[](proto::Stats& s) { s.set_run_id(std::string(kMaxStatsBytes, 'r')); },
+       DropReason::kDecode},
   };
   for (const auto& [edit, want] : cases) {
     proto::Stats s = GoodStats();
@@ -195,6 +207,25 @@ TEST(DecodeBatchTest, CarriesTheActorsDropCountsWithinLimits) {
   EXPECT_FALSE(DecodeBatch(EncodeBatch(1, 2, 3, {t}, {}, 0, many), (*setup)->map(),
                            (*setup)->params(), (*setup)->layout(), &out, &reason));
   EXPECT_EQ(reason, DropReason::kDims);
+}
+
+// Issue 11: two batches of blocked_s = 1e308 summed to infinity in the learner's stats.
+TEST(DecodeBatchTest, RefusesBlockedTimesNoProcessCouldHaveWaited) {
+  const proto::RunConfig config = Config();
+  auto setup = RunSetup::FromConfig(config);
+  ASSERT_TRUE(setup.ok());
+  Transition t;
+  t.next_cell = 10;
+  t.action = kSouth;
+  DecodedBatch out;
+  DropReason reason = DropReason::kDecode;
+  EXPECT_TRUE(DecodeBatch(EncodeBatch(1, 2, 3, {t}, {}, kMaxBlockedSeconds), (*setup)->map(),
+                          (*setup)->params(), (*setup)->layout(), &out, &reason));
+  for (double absurd : {1e308, 2 * kMaxBlockedSeconds}) {
+    EXPECT_FALSE(DecodeBatch(EncodeBatch(1, 2, 3, {t}, {}, absurd), (*setup)->map(),
+                             (*setup)->params(), (*setup)->layout(), &out, &reason));
+    EXPECT_EQ(reason, DropReason::kRange) << absurd;
+  }
 }
 
 // --max_steps near INT_MAX: the episode counts are checked in 64 bits.
