@@ -98,6 +98,14 @@ void Actor::PollConfig() {
       // A resumed learner publishes the run's configuration again; any other is not ours.
       if (config.SerializeAsString() != config_.SerializeAsString()) {
         Drop("configuration", DropReason::kConflict);
+        continue;
+      }
+      if (e.origin != learner_ && candidates_.size() < kMaxCandidates &&
+          std::find(candidates_.begin(), candidates_.end(), e.origin) == candidates_.end()) {
+        LOG(WARNING) << "actor " << options_.actor_id << ": another learner (DDS participant "
+                     << e.origin << ") publishes run " << options_.run_id
+                     << "; following participant " << learner_ << " while it is alive";
+        candidates_.push_back(e.origin);
       }
       continue;
     }
@@ -105,7 +113,24 @@ void Actor::PollConfig() {
     CHECK(setup.ok()) << "DecodeConfig accepted it: " << setup.status();
     config_ = std::move(config);
     setup_ = std::move(*setup);
+    learner_ = e.origin;
   }
+}
+
+bool Actor::FollowedLearnerAlive() {
+  if (config_reader_->OriginAlive(learner_)) return true;
+  PollConfig();  // a resumed learner's configuration may be waiting
+  while (!candidates_.empty()) {
+    const uint64_t next = candidates_.front();
+    candidates_.erase(candidates_.begin());
+    if (!config_reader_->OriginAlive(next)) continue;
+    LOG(INFO) << "actor " << options_.actor_id << ": the learner followed (DDS participant "
+              << learner_ << ") is gone; following participant " << next
+              << ", which publishes the run's configuration";
+    learner_ = next;
+    return true;
+  }
+  return false;
 }
 
 bool Actor::PollTables() {
@@ -115,6 +140,12 @@ bool Actor::PollTables() {
   for (const Envelope& e : got) {
     if (const std::optional<DropReason> why = CheckLearnerEnvelope(e, options_.run_id)) {
       Drop("table", *why);
+      continue;
+    }
+    // Only the learner followed says "done", a new epoch or a newer version; another one's
+    // tables count only once the followed one is gone and that one is followed instead.
+    if (e.origin != learner_ && !(FollowedLearnerAlive() && e.origin == learner_)) {
+      Drop("table", DropReason::kForeign);
       continue;
     }
     // Decode into a scratch copy first: a snapshot older than ours is refused after parsing.
@@ -165,23 +196,23 @@ bool Actor::PollTables() {
 }
 
 absl::Status Actor::WaitForLearner(const std::atomic<bool>& stop) {
-  if (transitions_writer_->MatchedReaders() > 0) return absl::OkStatus();
+  if (LearnerReachable()) return absl::OkStatus();
   const absl::Time since = absl::Now();
   // Right after joining, discovery of the learner's reader can take a moment: say nothing then.
   bool said = false;
-  while (transitions_writer_->MatchedReaders() == 0) {
+  while (!LearnerReachable()) {
     if (stop.load()) return absl::OkStatus();
     const absl::Duration gone = absl::Now() - since;
     if (!said && gone > absl::Seconds(1)) {
       LOG(WARNING) << "actor " << options_.actor_id << ": the learner of run " << options_.run_id
-                   << " is gone (nobody reads transitions); waiting up to "
-                   << absl::FormatDuration(options_.orphan_timeout) << " for it";
+                   << " is gone; waiting up to " << absl::FormatDuration(options_.orphan_timeout)
+                   << " for it";
       said = true;
       ++counters_.learner_gone;
     }
     if (gone > options_.orphan_timeout) {
       return absl::UnavailableError(absl::StrCat(
-          "the learner of run ", options_.run_id, " is gone: nobody read transitions for ",
+          "the learner of run ", options_.run_id, " is gone: no learner of the run for ",
           absl::FormatDuration(options_.orphan_timeout), " on ", transport_->Describe()));
     }
     absl::SleepFor(absl::Milliseconds(100));

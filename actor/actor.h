@@ -34,8 +34,8 @@ struct ActorOptions {
   // Flow control: at most this many batches beyond the learner's last acknowledgement.
   int max_in_flight = 128;
   absl::Duration wait = absl::Seconds(10);  // for the configuration and the first table
-  // When the learner is gone (no reader on the transitions topic), wait this long for one to
-  // come back, then stop with an error.
+  // When the learner followed is gone (DDS liveliness), wait this long for one that resumes
+  // the run, then stop with an error.
   absl::Duration orphan_timeout = absl::Seconds(60);
 };
 
@@ -76,8 +76,17 @@ class Actor {
   // Takes what the tables topic holds; swaps in a newer valid snapshot. Returns true if it did.
   bool PollTables();
   // Takes what the configuration topic holds: anything but the run's own configuration again
-  // is dropped and counted.
+  // is dropped and counted. The first learner whose configuration it takes is the one it
+  // follows (learner_); another that publishes the same is remembered, to follow when that
+  // one is gone (a resumed learner).
   void PollConfig();
+  // Whether the learner followed is alive (DDS liveliness of its configuration's writer). When
+  // it is not, follows a live one that published the run's configuration, if there is one.
+  bool FollowedLearnerAlive();
+  // The learner is there to take our transitions: followed, alive, and reading them.
+  bool LearnerReachable() {
+    return transitions_writer_->MatchedReaders() > 0 && FollowedLearnerAlive();
+  }
   // Counts a dropped table or configuration; the log says so at most once a second.
   void Drop(const char* topic, DropReason reason);
   absl::Status Flush(const std::atomic<bool>& stop);
@@ -97,6 +106,11 @@ class Actor {
   std::unique_ptr<Reader> config_reader_;
   std::unique_ptr<Reader> tables_reader_;
   std::unique_ptr<Writer> transitions_writer_;
+  // Envelope::origin of the learner followed: tables (and "done") from any other are dropped
+  // ("foreign"). And others that published the run's configuration (at most kMaxCandidates).
+  uint64_t learner_ = 0;
+  std::vector<uint64_t> candidates_;
+  static constexpr size_t kMaxCandidates = 16;
   uint64_t version_ = 0;
   uint64_t epoch_ = 0;    // of the learner that sent the held tables
   uint64_t applied_ = 0;  // transitions in the held tables (lock-step)

@@ -53,10 +53,12 @@ absl::StatusOr<std::unique_ptr<Learner>> Learner::Create(const proto::RunConfig&
   auto tables_writer = transport->CreateWriter(Topic::kTables);
   auto stats_writer = transport->CreateWriter(Topic::kStats);
   auto reader = transport->CreateReader(Topic::kTransitions);
-  for (const absl::Status& s :
-       {config_writer.status(), tables_writer.status(), stats_writer.status(), reader.status()}) {
+  auto watch = LearnerWatch::Create(transport, options.run_id);
+  for (const absl::Status& s : {config_writer.status(), tables_writer.status(),
+                                stats_writer.status(), reader.status(), watch.status()}) {
     if (!s.ok()) return s;
   }
+  l->watch_ = std::move(*watch);
   l->config_writer_ = std::move(*config_writer);
   l->tables_writer_ = std::move(*tables_writer);
   l->stats_writer_ = std::move(*stats_writer);
@@ -267,6 +269,11 @@ void Learner::Ingest(const Envelope& e) {
     const auto it = found->second.incarnations.find(batch.incarnation);
     if (it != found->second.incarnations.end()) known = &it->second;
   }
+  // The process's identity is its DDS writer's, not the payload's: a batch of another
+  // participant never moves this process's sequence (or anything else of it).
+  if (known != nullptr && known->origin != 0 && e.origin != known->origin) {
+    return Drop(DropReason::kImpostor, e.sender);
+  }
   const uint64_t last_seq = known == nullptr ? 0 : known->last_seq;
   if (e.seq == 0 || e.seq - std::min(e.seq, last_seq) > kMaxSeqGap) {
     return Drop(DropReason::kSequence, e.sender);
@@ -305,6 +312,7 @@ void Learner::Ingest(const Envelope& e) {
     LOG_EVERY_T(WARNING, 1) << "actor " << e.sender << ": " << e.seq - inc.last_seq - 1
                             << " batch(es) missing before seq " << e.seq;
   }
+  inc.origin = e.origin;
   inc.last_seq = e.seq;
   inc.last_seen = a.last_seen = now;
   inc.blocked_s = batch.blocked_s;
@@ -422,10 +430,19 @@ proto::Stats Learner::MakeStats(absl::Time now) {
   s.set_lost_total(lost);
   s.set_episodes_unverified(audit_.episodes_unverified());
   s.set_sends_refused(sends_refused_);
+  s.set_other_learners(other_learners_);
   return s;
 }
 
 absl::Status Learner::PublishStats(absl::Time now, bool done) {
+  const std::vector<uint64_t> others = watch_->Others();
+  other_learners_ = others.size();
+  if (!others.empty()) {
+    LOG_EVERY_T(ERROR, 10) << "another learner publishes run " << options_.run_id
+                           << " (DDS participant " << others.front() << ", " << others.size()
+                           << " in all): the actors follow only one of them; stop the one "
+                           << "started by mistake";
+  }
   proto::Stats s = MakeStats(now);
   s.set_done(done);
   last_stats_time_ = now;

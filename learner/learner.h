@@ -22,6 +22,7 @@
 #include "common/transport/transport.h"
 #include "common/wire/drop_reason.h"
 #include "common/wire/wire.h"
+#include "learner/learner_watch.h"
 #include "learner/transition_audit.h"
 #include "proto/mndq.pb.h"
 
@@ -121,6 +122,9 @@ class Learner {
  private:
   // One process of an actor id: its sequence numbers are its own.
   struct Incarnation {
+    // The DDS participant whose writer sent its first batch (Envelope::origin): only that one
+    // may send more under this identity (0: not known yet, as after a resume).
+    uint64_t origin = 0;
     uint64_t last_seq = 0;
     double blocked_s = 0;
     absl::Time last_seen;
@@ -165,6 +169,8 @@ class Learner {
   TransitionAudit audit_{*setup_};  // every batch against the map (after setup_)
   std::unique_ptr<Writer> config_writer_, tables_writer_, stats_writer_;
   std::unique_ptr<Reader> transitions_reader_;
+  std::unique_ptr<LearnerWatch> watch_;  // the run's other learners
+  uint32_t other_learners_ = 0;          // as of the last stats
 
   uint64_t version_ = 0;
   uint64_t epoch_ = 0;                  // 0 for a fresh run, +1 per resume

@@ -23,6 +23,7 @@
 #include "glog/logging.h"
 #include "learner/checkpoint.h"
 #include "learner/learner.h"
+#include "learner/learner_watch.h"
 
 DEFINE_int32(broadcast_interval_ms, 50, "table snapshot every this many ms (when changed)");
 DEFINE_int32(stats_interval_ms, 1000, "stats message every this many ms");
@@ -36,6 +37,10 @@ DEFINE_string(resume, "",
 
 namespace mndq {
 namespace {
+
+// How long a learner found at start-up may take to go: the DDS lease of deploy/cyclonedds.xml
+// (3 s) and some margin, so that a learner killed a moment ago does not block its resume.
+constexpr absl::Duration kLearnerLeaseGrace = absl::Seconds(5);
 
 // Whether `flag` was given on the command line.
 bool Given(const char* flag) { return !google::GetCommandLineFlagInfoOrDie(flag).is_default; }
@@ -72,6 +77,22 @@ void RefuseForeignCheckpointOrExit(const proto::Checkpoint& c) {
 
 // The checkpoint --resume names, or none without --resume; with one, --run_id (and --out,
 // unless given) come from it. Exits 2 on a missing, damaged or foreign checkpoint.
+// A run has one learner: while another process publishes the run's configuration (and is
+// alive by DDS liveliness), exits 2 naming it. One killed a moment ago (its DDS lease, 3 s,
+// has not run out) is waited for.
+void RefuseASecondLearnerOrExit(Transport* transport, const std::atomic<bool>& stop) {
+  absl::StatusOr<std::unique_ptr<LearnerWatch>> watch =
+      LearnerWatch::Create(transport, FLAGS_run_id);
+  ExitOnError(watch.status(), "DDS");
+  const uint64_t other = (*watch)->WaitForOther(absl::Seconds(1), kLearnerLeaseGrace, stop);
+  if (other == 0) return;
+  ExitBadInput(absl::FailedPreconditionError(absl::StrCat(
+      "run ", FLAGS_run_id, " already has a live learner on ", transport->Describe(),
+      " (DDS participant ", other, ", alive for ", absl::FormatDuration(kLearnerLeaseGrace),
+      " more); stop it first (deploy/stop.sh ", FLAGS_run_id,
+      "), or give this one another --run_id")));
+}
+
 std::optional<proto::Checkpoint> ReadResumeCheckpointOrExit() {
   if (FLAGS_resume.empty()) return std::nullopt;
   if (!std::filesystem::exists(FLAGS_resume + "/" + kCheckpointFile)) {
@@ -228,7 +249,8 @@ int Main(int argc, char** argv) {
   absl::StatusOr<std::unique_ptr<DdsTransport>> transport =
       DdsTransport::Create(FLAGS_dds_domain, FLAGS_run_id);
   ExitOnError(transport.status(), "DDS");
-  const ShutdownWatchdog watchdog;  // after the transport: it goes first
+  const ShutdownWatchdog watchdog;                     // after the transport: it goes first
+  RefuseASecondLearnerOrExit(transport->get(), stop);  // before any file of the run is touched
   LearnerOptions options = MakeLearnerOptions(checkpoint.has_value(), out, &config);
   // Episodes go to episodes.csv as they come (flushed before every checkpoint), not into
   // memory: the learner's memory does not grow with the run.

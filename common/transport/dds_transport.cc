@@ -4,6 +4,8 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <unordered_map>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "common/util/data_files.h"
@@ -136,6 +138,7 @@ class DdsReader : public Reader {
         e.sender = m->sender;
         e.seq = m->seq;
         e.payload.assign(reinterpret_cast<const char*>(m->payload._buffer), m->payload._length);
+        e.origin = Origin(infos[i].publication_handle);
         out->push_back(std::move(e));
         ++total;
       }
@@ -151,11 +154,39 @@ class DdsReader : public Reader {
     return n > 0;
   }
 
+  bool OriginAlive(uint64_t origin) override {
+    if (origin == 0) return false;
+    // Room for every writer DDS matches on the topic (its participants are bounded by the
+    // configuration's participant indices, each with a few writers).
+    std::vector<dds_instance_handle_t> writers(1024);
+    const dds_return_t n = dds_get_matched_publications(r_.get(), writers.data(), writers.size());
+    if (n < 0) return false;
+    for (int i = 0; i < std::min<int>(n, static_cast<int>(writers.size())); ++i) {
+      if (Origin(writers[i]) == origin) return true;
+    }
+    return false;
+  }
+
  private:
+  // The participant of a matched writer (the DDS instance handle this process gave it): asked
+  // of DDS once per writer, then remembered while the writer is known.
+  uint64_t Origin(dds_instance_handle_t writer) {
+    if (auto it = origins_.find(writer); it != origins_.end()) return it->second;
+    dds_builtintopic_endpoint_t* data = dds_get_matched_publication_data(r_.get(), writer);
+    if (data == nullptr) return 0;  // gone already
+    const uint64_t origin = data->participant_instance_handle;
+    dds_builtintopic_free_endpoint(data);
+    // Writers come and go: forget them all now and then (they are asked again).
+    if (origins_.size() >= 4096) origins_.clear();
+    origins_.emplace(writer, origin);
+    return origin;
+  }
+
   // Declared so that the waitset and condition go before the reader.
   Entity r_;
   Entity condition_;
   Entity waitset_;
+  std::unordered_map<dds_instance_handle_t, uint64_t> origins_;
 };
 
 }  // namespace
@@ -231,6 +262,11 @@ absl::StatusOr<std::unique_ptr<Reader>> DdsTransport::CreateReader(Topic topic) 
   const dds_entity_t r = dds_create_reader(subscriber_, *t, qos.get(), nullptr);
   if (r < 0) return DdsError(r, "dds_create_reader");
   return std::make_unique<DdsReader>(participant_, r);
+}
+
+uint64_t DdsTransport::origin() const {
+  dds_instance_handle_t handle = 0;
+  return dds_get_instance_handle(participant_, &handle) == DDS_RETCODE_OK ? handle : 0;
 }
 
 std::string DdsTransport::Describe() const {

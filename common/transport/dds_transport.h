@@ -33,6 +33,7 @@ class DdsTransport : public Transport {
   absl::StatusOr<std::unique_ptr<Writer>> CreateWriter(Topic topic) override;
   absl::StatusOr<std::unique_ptr<Reader>> CreateReader(Topic topic) override;
   std::string Describe() const override;
+  uint64_t origin() const override;
 
  private:
   DdsTransport(uint32_t domain, std::string run_id) : domain_(domain), run_id_(std::move(run_id)) {}

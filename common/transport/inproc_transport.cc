@@ -37,11 +37,17 @@ struct InprocBus::Channel {
   std::mutex mu;
   std::condition_variable changed;  // notified whenever items, readers or queues change
   std::map<uint32_t, Envelope> last ABSL_GUARDED_BY(mu);  // transient-local, per sender
+  std::map<uint64_t, int> writers ABSL_GUARDED_BY(mu);    // live writers of each origin
   std::vector<Queue*> readers ABSL_GUARDED_BY(mu);
 };
 
 InprocBus::InprocBus(size_t transitions_capacity) : capacity_(transitions_capacity) {}
 InprocBus::~InprocBus() = default;
+
+uint64_t InprocBus::NewOrigin() {
+  std::lock_guard lock(mu_);
+  return ++origins_;
+}
 
 InprocBus::Channel* InprocBus::GetChannel(const std::string& run_id, Topic topic) {
   std::lock_guard lock(mu_);
@@ -73,10 +79,25 @@ bool AwaitWithTimeout(Channel& c, std::unique_lock<std::mutex>& lock, absl::Dura
 
 class InprocWriter : public Writer {
  public:
-  explicit InprocWriter(Channel* c) : c_(c) {}
+  InprocWriter(Channel* c, uint64_t origin) : c_(c), origin_(origin) {
+    std::lock_guard lock(c_->mu);
+    ++c_->writers[origin_];
+  }
+  ~InprocWriter() override {
+    std::lock_guard lock(c_->mu);
+    if (--c_->writers[origin_] > 0) return;
+    // As in DDS, a gone process's transient-local samples go with it.
+    c_->writers.erase(origin_);
+    std::erase_if(c_->last, [this](const auto& kv) { return kv.second.origin == origin_; });
+  }
 
   absl::Status Write(const Envelope& e, absl::Duration timeout) override {
     std::unique_lock lock(c_->mu);
+    // Each copy carries the writer's origin, as DDS knows the writer, whatever the sender says.
+    auto deliver = [this, &e](std::deque<Envelope>* items) {
+      items->push_back(e);
+      items->back().origin = origin_;
+    };
     if (c_->keep_all) {
       auto has_room = [this, &e]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(c_->mu) {
         for (Channel::Queue* q : c_->readers) {
@@ -92,14 +113,15 @@ class InprocWriter : public Writer {
         if (!room) return absl::DeadlineExceededError("transitions reader full");
       }
       for (Channel::Queue* q : c_->readers) {
-        q->items.push_back(e);
+        deliver(&q->items);
         ++q->per_sender[e.sender];
       }
     } else {
-      c_->last[e.sender] = e;
+      Envelope& last = c_->last[e.sender] = e;
+      last.origin = origin_;
       for (Channel::Queue* q : c_->readers) {
         std::erase_if(q->items, [&e](const Envelope& x) { return x.sender == e.sender; });
-        q->items.push_back(e);
+        deliver(&q->items);
       }
     }
     c_->changed.notify_all();
@@ -114,6 +136,7 @@ class InprocWriter : public Writer {
 
  private:
   Channel* c_;
+  uint64_t origin_;
   uint64_t blocked_writes_ = 0;
   absl::Duration blocked_time_;
 };
@@ -152,6 +175,11 @@ class InprocReader : public Reader {
     return AwaitWithTimeout(*c_, lock, timeout, ready);
   }
 
+  bool OriginAlive(uint64_t origin) override {
+    std::lock_guard lock(c_->mu);
+    return c_->writers.contains(origin);
+  }
+
  private:
   Channel* c_;
   Channel::Queue queue_;
@@ -160,7 +188,7 @@ class InprocReader : public Reader {
 }  // namespace
 
 absl::StatusOr<std::unique_ptr<Writer>> InprocTransport::CreateWriter(Topic topic) {
-  return std::make_unique<InprocWriter>(bus_->GetChannel(run_id_, topic));
+  return std::make_unique<InprocWriter>(bus_->GetChannel(run_id_, topic), origin_);
 }
 
 absl::StatusOr<std::unique_ptr<Reader>> InprocTransport::CreateReader(Topic topic) {

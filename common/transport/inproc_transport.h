@@ -29,17 +29,24 @@ class InprocBus {
   // The channel of (run id, topic), created on first use; lives as long as the bus.
   Channel* GetChannel(const std::string& run_id, Topic topic);
   size_t capacity() const { return capacity_; }
+  // A new origin (Envelope::origin) for a transport: 1, 2, 3, …
+  uint64_t NewOrigin();
 
  private:
   size_t capacity_;
   std::mutex mu_;
+  uint64_t origins_ ABSL_GUARDED_BY(mu_) = 0;
   std::map<std::pair<std::string, Topic>, std::unique_ptr<Channel>> channels_ ABSL_GUARDED_BY(mu_);
 };
 
+// One transport is one process, as DDS sees it: the envelopes its writers send carry its
+// origin.
 class InprocTransport : public Transport {
  public:
   // The bus must outlive the transport and everything it creates.
-  InprocTransport(InprocBus* bus, std::string run_id) : bus_(bus), run_id_(std::move(run_id)) {}
+  InprocTransport(InprocBus* bus, std::string run_id)
+      : bus_(bus), run_id_(std::move(run_id)), origin_(bus->NewOrigin()) {}
+  uint64_t origin() const override { return origin_; }
 
   absl::StatusOr<std::unique_ptr<Writer>> CreateWriter(Topic topic) override;
   absl::StatusOr<std::unique_ptr<Reader>> CreateReader(Topic topic) override;
@@ -48,6 +55,7 @@ class InprocTransport : public Transport {
  private:
   InprocBus* bus_;
   std::string run_id_;
+  uint64_t origin_;
 };
 
 }  // namespace mndq

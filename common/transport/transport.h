@@ -37,6 +37,12 @@ struct Envelope {
   uint32_t sender = 0;
   uint64_t seq = 0;
   std::string payload;  // the topic's protobuf message, serialized
+  // Set by the reader, never sent: the process (DDS participant) whose writer published the
+  // envelope, as this reader's transport names it; 0 when not known (a writer gone before its
+  // sample was read). Distinct processes have distinct origins, and a sender cannot choose
+  // its own: the payload's ids can be forged, this cannot (short of forging DDS packets,
+  // which DDS Security prevents).
+  uint64_t origin = 0;
 };
 
 class Writer {
@@ -62,6 +68,9 @@ class Reader {
   virtual absl::StatusOr<int> Take(std::vector<Envelope>* out, int max) = 0;
   // Waits until something can be taken or `timeout` passes; true if something can.
   virtual bool Wait(absl::Duration timeout) = 0;
+  // Whether the process `origin` has a live writer on this topic now (DDS: a matched writer
+  // of that participant; a crashed process stops being live after its lease).
+  virtual bool OriginAlive(uint64_t origin) = 0;
 };
 
 class Transport {
@@ -71,6 +80,8 @@ class Transport {
   virtual absl::StatusOr<std::unique_ptr<Reader>> CreateReader(Topic topic) = 0;
   // For messages: "DDS domain 0, run id X" or "in-process, run id X".
   virtual std::string Describe() const = 0;
+  // The origin (Envelope::origin) this process's own writers have, as its readers see them.
+  virtual uint64_t origin() const = 0;
 };
 
 }  // namespace mndq

@@ -29,7 +29,9 @@ namespace mndq {
   X(kConflict, "conflict", "a valid run configuration that is not the run's")         \
   X(kIdentities, "identities", "a new actor id or process past the learner's limits") \
   X(kImpossible, "impossible", "a transition the run's map and rules cannot produce") \
-  X(kEpisode, "episode", "an episode record the sender's transitions do not bear out")
+  X(kEpisode, "episode", "an episode record the sender's transitions do not bear out")    \
+  X(kImpostor, "impostor", "an actor process's identity sent by another DDS participant") \
+  X(kForeign, "foreign", "a message of another learner than the one followed")
 
 #define MNDQ_DROP_REASON_ENUMERATOR(enumerator, name, what) enumerator,
 enum class DropReason : uint8_t { MNDQ_DROP_REASONS(MNDQ_DROP_REASON_ENUMERATOR) };

@@ -196,6 +196,73 @@ TEST_F(ActorTest, TakesTheTablesOfAResumedLearnerThoughTheirVersionIsLower) {
   EXPECT_EQ(a->table_version(), 40u);
 }
 
+// issue 11: a rogue learner with epoch + 1 took the actors within 1 s, and after it left every
+// real snapshot was refused as stale; one forged "done" stopped every actor. An actor follows
+// the learner whose configuration it took, while that one is alive.
+TEST_F(ActorTest, FollowsItsLearnerAndNoOtherWhileItIsAlive) {
+  PublishConfig();
+  PublishTable(1, 1.0);
+  std::unique_ptr<Reader> reader;
+  std::unique_ptr<Actor> a = ConnectReading(&reader);
+  ASSERT_NE(a, nullptr);
+  std::thread run([&] { EXPECT_TRUE(a->Run(stop_).ok()); });
+  InprocTransport rogue(&bus_, "r");
+  auto rogue_config = rogue.CreateWriter(Topic::kConfig);
+  auto rogue_tables = rogue.CreateWriter(Topic::kTables);
+  ASSERT_TRUE(rogue_config.ok() && rogue_tables.ok());
+  // The run's own configuration, then a newer epoch's tables that say "done".
+  ASSERT_TRUE((*rogue_config)
+                  ->Write({"r", kLearnerSender, 1, Config().SerializeAsString()}, absl::Seconds(1))
+                  .ok());
+  AgentTables t(setup_->layout());
+  ASSERT_TRUE((*rogue_tables)
+                  ->Write({"r", kLearnerSender, 7,
+                           EncodeSnapshot(t, {.version = 100, .done = true, .epoch = 5})},
+                          absl::Seconds(1))
+                  .ok());
+  WaitForReport(reader.get(), DropReason::kForeign);
+  PublishTable(2, 2.0);  // the real learner goes on, and is followed
+  PublishTable(3, 3.0, /*done=*/true);
+  run.join();
+  EXPECT_EQ(a->table_version(), 3u);
+  EXPECT_GE(a->counters().dropped.at(Name(DropReason::kForeign)), 1u);
+}
+
+// When the learner followed is gone, the actor follows a live one that publishes the run's
+// configuration (a resumed learner), and takes its tables.
+TEST_F(ActorTest, FollowsALearnerThatResumesTheRunWhenItsOwnIsGone) {
+  PublishConfig();
+  PublishTable(10, 1.0);
+  std::unique_ptr<Reader> reader;
+  std::unique_ptr<Actor> a = ConnectReading(&reader);
+  ASSERT_NE(a, nullptr);
+  absl::Status result;
+  std::thread run([&] { result = a->Run(stop_); });
+  config_writer_.reset();  // the learner's process goes (its reader stays: someone reads)
+  tables_writer_.reset();
+  InprocTransport resumed(&bus_, "r");
+  auto config = resumed.CreateWriter(Topic::kConfig);
+  auto tables = resumed.CreateWriter(Topic::kTables);
+  ASSERT_TRUE(config.ok() && tables.ok());
+  ASSERT_TRUE((*config)
+                  ->Write({"r", kLearnerSender, 1, Config().SerializeAsString()}, absl::Seconds(1))
+                  .ok());
+  AgentTables t(setup_->layout());
+  ASSERT_TRUE((*tables)
+                  ->Write({"r", kLearnerSender, 1,
+                           EncodeSnapshot(t, {.version = 4, .done = true, .epoch = 1})},
+                          absl::Seconds(1))
+                  .ok());
+  for (const absl::Time deadline = absl::Now() + absl::Seconds(10);
+       a->table_version() != 4 && absl::Now() < deadline;) {
+    absl::SleepFor(absl::Milliseconds(20));
+  }
+  stop_ = true;  // should it still wait: end it
+  run.join();
+  EXPECT_TRUE(result.ok()) << result;
+  EXPECT_EQ(a->table_version(), 4u);
+}
+
 TEST_F(ActorTest, WhenNobodyReadsTransitionsItWaitsThenSaysTheLearnerIsGone) {
   PublishConfig();
   PublishTable(1, 0.0);

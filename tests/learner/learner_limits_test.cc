@@ -170,6 +170,33 @@ TEST_F(LimitsTest, AFloodOfProcessesOfOneIdLeavesItsLiveProcessAlone) {
   EXPECT_EQ(learner_->MakeStats(absl::Now()).lost_total(), 0u);
 }
 
+// issue 11: a batch with actor 0's real incarnation (readable in every snapshot's acks) and
+// sequence last + 2^24 made all of actor 0's later batches `duplicate` for ~28 minutes. The
+// process's identity is bound to the DDS participant that sent its first batch.
+TEST_F(LimitsTest, AnotherParticipantCannotMoveAnActorsSequence) {
+  constexpr uint64_t kActor = 1001, kAttacker = 6666, kIncarnation = 500;
+  auto from = [](Envelope e, uint64_t origin) {
+    e.origin = origin;
+    return e;
+  };
+  learner_->Ingest(from(Next(0, 1, kIncarnation), kActor));
+  learner_->Ingest(from(Batch(0, 1 + kMaxSeqGap, kIncarnation, steps_[1]), kAttacker));
+  learner_->Ingest(from(Next(0, 2, kIncarnation), kAttacker));  // even the right next one
+  EXPECT_EQ(Dropped(DropReason::kImpostor), 2u);
+  learner_->Ingest(from(Next(0, 2, kIncarnation), kActor));
+  learner_->Ingest(from(Next(0, 3, kIncarnation), kActor));
+  EXPECT_EQ(Dropped(DropReason::kDuplicate), 0u);
+  EXPECT_EQ(learner_->transitions_total(), 3u);
+  bool acked = false;
+  for (const ActorAck& ack : learner_->Acks(absl::Now())) {
+    acked |= ack.actor_id == 0 && ack.incarnation == kIncarnation && ack.seq == 3;
+  }
+  EXPECT_TRUE(acked);
+  const proto::Stats stats = learner_->MakeStats(absl::Now());
+  ASSERT_EQ(stats.actors_size(), 1);
+  EXPECT_EQ(stats.actors(0).lost(), 0u);
+}
+
 // issue 11: blocked_s = 1e308 twice summed to infinity, and every monitor refused the stats.
 TEST_F(LimitsTest, BlockedSecondsStayFinite) {
   learner_->Ingest(First(7, 1, 1e308));

@@ -187,6 +187,51 @@ TYPED_TEST(TransportContractTest, RunsDoNotSeeEachOther) {
   EXPECT_TRUE(TakeN(**reader, 1, absl::Milliseconds(300)).empty());
 }
 
+// Envelope::origin names the sending process whatever the payload says: one origin per
+// transport on every topic, distinct ones for distinct transports, live while a writer is.
+TYPED_TEST(TransportContractTest, OriginNamesTheProcessAndLivesWithItsWriters) {
+  const std::string run = UniqueRunId("origin");
+  auto receiver = this->factory_.Make(run);
+  auto config_reader = receiver->CreateReader(Topic::kConfig);
+  auto tables_reader = receiver->CreateReader(Topic::kTables);
+  ASSERT_TRUE(config_reader.ok() && tables_reader.ok());
+  auto a = this->factory_.Make(run), b = this->factory_.Make(run);
+  auto a_config = a->CreateWriter(Topic::kConfig), a_tables = a->CreateWriter(Topic::kTables);
+  auto b_config = b->CreateWriter(Topic::kConfig);
+  ASSERT_TRUE(a_config.ok() && a_tables.ok() && b_config.ok());
+  absl::SleepFor(TypeParam::kDiscovery);
+  // The same sender id from both: only the origin tells them apart.
+  ASSERT_TRUE((*a_config)->Write(Make(run, 1, "a"), absl::Seconds(1)).ok());
+  ASSERT_TRUE((*a_tables)->Write(Make(run, 1, "a table"), absl::Seconds(1)).ok());
+  ASSERT_TRUE((*b_config)->Write(Envelope{run, 8, 1, "b"}, absl::Seconds(1)).ok());
+  const std::vector<Envelope> configs = TakeN(**config_reader, 2, absl::Seconds(2));
+  const std::vector<Envelope> tables = TakeN(**tables_reader, 1, absl::Seconds(2));
+  ASSERT_EQ(configs.size(), 2u);
+  ASSERT_EQ(tables.size(), 1u);
+  const Envelope& from_a = configs[0].payload == "a" ? configs[0] : configs[1];
+  const Envelope& from_b = configs[0].payload == "a" ? configs[1] : configs[0];
+  EXPECT_NE(from_a.origin, 0u);
+  EXPECT_NE(from_b.origin, 0u);
+  EXPECT_NE(from_a.origin, from_b.origin);
+  EXPECT_EQ(tables[0].origin, from_a.origin);  // one process, every topic
+  EXPECT_EQ(a->origin(), from_a.origin);
+  EXPECT_EQ(b->origin(), from_b.origin);
+  EXPECT_TRUE((*config_reader)->OriginAlive(from_a.origin));
+  EXPECT_TRUE((*config_reader)->OriginAlive(from_b.origin));
+  EXPECT_FALSE((*config_reader)->OriginAlive(0));
+  // b goes: its origin is no longer alive; a's is.
+  b_config->reset();
+  b.reset();
+  bool b_gone = false;
+  for (const absl::Time deadline = absl::Now() + absl::Seconds(5); absl::Now() < deadline;) {
+    if ((b_gone = !(*config_reader)->OriginAlive(from_b.origin))) break;
+    absl::SleepFor(absl::Milliseconds(20));
+  }
+  EXPECT_TRUE(b_gone);
+  EXPECT_TRUE((*config_reader)->OriginAlive(from_a.origin));
+  EXPECT_TRUE((*tables_reader)->OriginAlive(from_a.origin));
+}
+
 TYPED_TEST(TransportContractTest, WaitTimesOutWhenNothingComes) {
   auto t = this->factory_.Make(UniqueRunId("wait"));
   auto reader = t->CreateReader(Topic::kConfig);

@@ -51,7 +51,9 @@ TEST(DropReasonTest, TheWireNamesAreTheOnesReceiversAlwaysCounted) {
   EXPECT_EQ(DropReasonName(DropReason::kIdentities), "identities");
   EXPECT_EQ(DropReasonName(DropReason::kImpossible), "impossible");
   EXPECT_EQ(DropReasonName(DropReason::kEpisode), "episode");
-  EXPECT_EQ(std::size(kAllDropReasons), 14u);
+  EXPECT_EQ(DropReasonName(DropReason::kImpostor), "impostor");
+  EXPECT_EQ(DropReasonName(DropReason::kForeign), "foreign");
+  EXPECT_EQ(std::size(kAllDropReasons), 16u);
 }
 
 TEST(DropReasonTest, OtherNamesAreNoReason) {
