@@ -16,7 +16,7 @@
     </General>
     <Discovery>
       <ParticipantIndex>auto</ParticipantIndex>
-      <MaxAutoParticipantIndex>120</MaxAutoParticipantIndex>
+      <MaxAutoParticipantIndex>300</MaxAutoParticipantIndex>
       <Peers>
         <Peer address="127.0.0.1"/>
       </Peers>
@@ -27,6 +27,10 @@
         <WhcHigh>2MB</WhcHigh>
       </Watermarks>
       <SocketReceiveBufferSize min="4MB"/>
+      <!-- Larger samples are dropped as they arrive, before they are put together: the largest
+           payload is a 64 MiB snapshot (kMaxSnapshotBytes). Each topic's type bounds its own
+           payload further (proto/envelope.idl). -->
+      <MaxSampleSize>65MiB</MaxSampleSize>
     </Internal>
     <Security>
       <Authentication>

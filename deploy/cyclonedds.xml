@@ -11,9 +11,10 @@
       <MaxMessageSize>65500B</MaxMessageSize>
     </General>
     <Discovery>
-      <!-- Without multicast, every process needs its own participant index: room for 120. -->
+      <!-- Without multicast, every process needs its own participant index: room for 300 (256
+           actors, the learners, monitors and tools; proto/README.md "Limits"). -->
       <ParticipantIndex>auto</ParticipantIndex>
-      <MaxAutoParticipantIndex>120</MaxAutoParticipantIndex>
+      <MaxAutoParticipantIndex>300</MaxAutoParticipantIndex>
       <Peers>
         <Peer address="127.0.0.1"/>
       </Peers>
@@ -25,6 +26,10 @@
         <WhcHigh>2MB</WhcHigh>
       </Watermarks>
       <SocketReceiveBufferSize min="4MB"/>
+      <!-- Larger samples are dropped as they arrive, before they are put together: the largest
+           payload is a 64 MiB snapshot (kMaxSnapshotBytes). Each topic's type bounds its own
+           payload further (proto/envelope.idl). -->
+      <MaxSampleSize>65MiB</MaxSampleSize>
     </Internal>
   </Domain>
 </CycloneDDS>

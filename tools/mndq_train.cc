@@ -235,7 +235,7 @@ void PrintSummary(const proto::RunConfig& config, const TrainResult& r, double t
 int Main(int argc, char** argv) {
   FLAGS_logtostderr = true;
   FLAGS_minloglevel = 1;
-  SetFlagHelp("dds_domain", "DDS domain id, 0 to 232 (--transport=dds)");
+  SetFlagHelp("dds_domain", "DDS domain id, 0 to 230 (--transport=dds)");
   ParseFlagsOrExit(argc, argv,
                    "trains MNDQ (or a variant) on a map in one process.\n"
                    "  mndq_train --map=deploy/maps/scene2_20x20.txt [--algo=mndq] [flags]");

@@ -4,7 +4,7 @@
 #include "common/cli/run_address_flags.h"
 #include "common/transport/run_address.h"
 
-DEFINE_int32(dds_domain, 0, "DDS domain id (0 to 232)");
+DEFINE_int32(dds_domain, 0, "DDS domain id (0 to 230)");
 
 namespace mndq {
 

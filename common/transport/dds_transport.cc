@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <cstddef>
 #include <cstdlib>
 #include <filesystem>
 #include <unordered_map>
@@ -15,11 +16,15 @@
 namespace mndq {
 namespace {
 
-// Transitions: samples a reader holds per sender (the topic is keyed by sender) before that
-// sender's writes block. Per sender, so a fast actor cannot take a slow one's room.
-constexpr int32_t kTransitionsDepthPerSender = 256;
-// Senders (instances) a reader keeps apart on one topic.
+// Senders (instances) a reader keeps apart on the keyed topics (config, tables, stats).
 constexpr int32_t kMaxSenders = 256;
+
+// Both types have one C layout (their IDL differs in the key and the payload's bound), so one
+// struct serves both.
+static_assert(sizeof(mndq_Envelope) == sizeof(mndq_BatchEnvelope));
+static_assert(offsetof(mndq_Envelope, payload) == offsetof(mndq_BatchEnvelope, payload));
+static_assert(offsetof(mndq_Envelope, seq) == offsetof(mndq_BatchEnvelope, seq));
+static_assert(offsetof(mndq_Envelope, sender) == offsetof(mndq_BatchEnvelope, sender));
 
 absl::Status DdsError(dds_return_t rc, absl::string_view what) {
   return absl::UnavailableError(absl::StrCat(what, ": ", dds_strretcode(rc < 0 ? -rc : rc)));
@@ -47,8 +52,7 @@ class Qos {
     dds_qset_reliability(q_, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
     if (topic == Topic::kTransitions) {
       dds_qset_history(q_, DDS_HISTORY_KEEP_ALL, 0);
-      dds_qset_resource_limits(q_, kTransitionsDepthPerSender * kMaxSenders, kMaxSenders,
-                               kTransitionsDepthPerSender);
+      dds_qset_resource_limits(q_, kDdsTransitionsDepth, 1, kDdsTransitionsDepth);
     } else {
       dds_qset_history(q_, DDS_HISTORY_KEEP_LAST, 1);
       dds_qset_durability(q_, DDS_DURABILITY_TRANSIENT_LOCAL);
@@ -237,7 +241,9 @@ DdsTransport::~DdsTransport() {
 absl::StatusOr<int32_t> DdsTransport::GetTopic(Topic topic) {
   int32_t& t = topics_[static_cast<int>(topic)];
   if (t > 0) return t;
-  t = dds_create_topic(participant_, &mndq_Envelope_desc, TopicName(topic), nullptr, nullptr);
+  t = dds_create_topic(
+      participant_, topic == Topic::kTransitions ? &mndq_BatchEnvelope_desc : &mndq_Envelope_desc,
+      TopicName(topic), nullptr, nullptr);
   if (t < 0) {
     const dds_return_t rc = t;
     t = 0;

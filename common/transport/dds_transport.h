@@ -18,6 +18,13 @@
 
 namespace mndq {
 
+// Transitions: samples a reader holds before every writer's writes block (backpressure). The
+// topic has no key (BatchEnvelope), so that no sender can make the learner's reader keep state
+// per made-up sender: a reader full of instances refuses new ones, and that once stalled the
+// run (issue 11). Fairness among actors is the learner's: it takes everything it holds, and
+// each actor keeps at most max_in_flight batches beyond its acknowledgement.
+inline constexpr int32_t kDdsTransitionsDepth = 8192;
+
 // Points CYCLONEDDS_URI at the project's deploy/cyclonedds.xml unless it is set already.
 // Returns the configuration in use (a file URI or the user's setting).
 absl::StatusOr<std::string> UseProjectDdsConfig();

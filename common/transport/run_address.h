@@ -14,8 +14,10 @@ namespace mndq {
 // A run id names a DDS partition and a folder: 1–64 of [A-Za-z0-9._-], not starting with '.'.
 absl::Status ValidateRunId(absl::string_view run_id);
 
-// Largest domain id whose ports fit Cyclone's default port mapping (7400 + 250·domain + …).
-inline constexpr int kMaxDdsDomain = 232;
+// Largest domain id whose ports fit Cyclone's default port mapping: the unicast discovery
+// port of participant index i is 7400 + 250·domain + 10 + 2·i, and deploy/cyclonedds.xml
+// allows indices up to 300, so 7410 + 250·230 + 600 = 65510 is the last that fits.
+inline constexpr int kMaxDdsDomain = 230;
 absl::Status ValidateDdsDomain(int64_t domain);
 
 }  // namespace mndq

@@ -43,9 +43,9 @@ TEST(RunAddressFlagsDeathTest, ABadRunIdOrDomainExits2NamingTheFlag) {
   FLAGS_run_id = "r1";
   FLAGS_dds_domain = kMaxDdsDomain + 1;
   EXPECT_EXIT(ValidateRunAddressFlagsOrExit(), ExitedWithCode(kExitBadInput),
-              "^mndq: --dds_domain=233: ");
+              "^mndq: --dds_domain=231: ");
   EXPECT_EXIT(ValidateDdsDomainFlagOrExit(), ExitedWithCode(kExitBadInput),
-              "^mndq: --dds_domain=233: ");
+              "^mndq: --dds_domain=231: ");
   FLAGS_dds_domain = 0;
   ValidateRunAddressFlagsOrExit();
 }

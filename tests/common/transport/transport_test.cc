@@ -24,6 +24,8 @@ class InprocFactory {
   }
   // In-process delivery is immediate.
   static constexpr absl::Duration kDiscovery = absl::ZeroDuration();
+  // Envelopes a transitions reader holds before writers block.
+  static constexpr int kTransitionsDepth = 8;
 
  private:
   InprocBus bus_{8};
@@ -38,6 +40,7 @@ class DdsFactory {
   }
   // Time for readers and writers to discover each other.
   static constexpr absl::Duration kDiscovery = absl::Milliseconds(500);
+  static constexpr int kTransitionsDepth = kDdsTransitionsDepth;
 };
 
 template <typename Factory>
@@ -97,10 +100,10 @@ TYPED_TEST(TransportContractTest, ASlowReaderBlocksTheWriterInsteadOfLosingData)
   auto writer = a->CreateWriter(Topic::kTransitions);
   ASSERT_TRUE(reader.ok() && writer.ok());
   absl::SleepFor(TypeParam::kDiscovery);
-  constexpr int kCount = 400;
+  constexpr int kCount = TypeParam::kTransitionsDepth + 400;
   std::thread producer([&] {
     for (uint64_t i = 1; i <= kCount; ++i) {
-      ASSERT_TRUE((*writer)->Write(Make(run, i, std::string(4000, 'x')), absl::Seconds(30)).ok());
+      ASSERT_TRUE((*writer)->Write(Make(run, i, std::string(1000, 'x')), absl::Seconds(30)).ok());
     }
   });
   absl::SleepFor(absl::Milliseconds(300));  // the reader takes nothing for a while
