@@ -15,6 +15,8 @@ namespace {
 
 constexpr absl::Duration kWriteTimeout = absl::Seconds(5);
 constexpr absl::Duration kRebroadcast = absl::Milliseconds(500);
+// Batches the run loop takes from the reader at a time.
+constexpr int kTakeBatches = 64;
 // How often the run loop forgets what expired (LearnerOptions::identity_expiry).
 constexpr absl::Duration kExpiryInterval = absl::Seconds(1);
 
@@ -63,6 +65,9 @@ absl::StatusOr<std::unique_ptr<Learner>> Learner::Create(const proto::RunConfig&
   l->tables_writer_ = std::move(*tables_writer);
   l->stats_writer_ = std::move(*stats_writer);
   l->transitions_reader_ = std::move(*reader);
+  Learner* learner = l.get();
+  l->transitions_reader_->SetSkip(
+      [learner](uint64_t origin) { return learner->Quarantined(origin, absl::Now()); });
   return l;
 }
 
@@ -183,11 +188,41 @@ absl::StatusOr<std::unique_ptr<Learner>> Learner::Resume(const proto::Checkpoint
   return made;
 }
 
-void Learner::Drop(DropReason why, uint32_t sender) {
+void Learner::Drop(DropReason why, const Envelope& e) {
   const absl::string_view reason = DropReasonName(why);
   const uint64_t n = ++dropped_[std::string(reason)];
-  LOG_EVERY_T(WARNING, 1) << "dropped a transition batch from sender " << sender << ": " << reason
+  LOG_EVERY_T(WARNING, 1) << "dropped a transition batch from sender " << e.sender << ": " << reason
                           << " (" << n << " for this reason so far)";
+  if (e.origin == 0 || why == DropReason::kQuarantined) return;
+  // Refusals per process (DDS participant), in windows of kQuarantineWindow.
+  const absl::Time now = absl::Now();
+  if (origins_.size() >= kMaxOriginsWatched && !origins_.contains(e.origin)) {
+    std::erase_if(origins_, [&](const auto& o) {
+      return now - o.second.window_start > kQuarantineWindow && now >= o.second.until;
+    });
+    if (origins_.size() >= kMaxOriginsWatched) return;
+  }
+  SenderRecord& r = origins_[e.origin];
+  if (now - r.window_start > kQuarantineWindow) r = {.window_start = now, .until = r.until};
+  if (++r.refusals < kQuarantineRefusals) return;
+  r.until = now + kQuarantineTime;
+  r.refusals = 0;
+  LOG(WARNING) << "quarantined DDS participant " << e.origin << " (sender " << e.sender << ") for "
+               << absl::FormatDuration(kQuarantineTime) << ": " << kQuarantineRefusals
+               << " of its batches refused within " << absl::FormatDuration(kQuarantineWindow);
+}
+
+bool Learner::Quarantined(uint64_t origin, absl::Time now) const {
+  const auto it = origins_.find(origin);
+  return it != origins_.end() && now < it->second.until;
+}
+
+std::vector<uint64_t> Learner::QuarantinedNow(absl::Time now) const {
+  std::vector<uint64_t> out;
+  for (const auto& [origin, r] : origins_) {
+    if (now < r.until) out.push_back(origin);
+  }
+  return out;
 }
 
 size_t Learner::processes_tracked() const {
@@ -252,14 +287,19 @@ void Learner::RefuseSend(const char* what, size_t bytes, size_t max) {
 }
 
 void Learner::Ingest(const Envelope& e) {
-  if (e.run_id != options_.run_id) return Drop(DropReason::kRunId, e.sender);
-  if (e.sender > kMaxActorId) return Drop(DropReason::kSender, e.sender);
+  // Before anything is parsed: a quarantined sender costs a lookup (and the reader does not
+  // copy its payloads: the skip set in Create).
+  if (e.skipped || (e.origin != 0 && !origins_.empty() && Quarantined(e.origin, absl::Now()))) {
+    return Drop(DropReason::kQuarantined, e);
+  }
+  if (e.run_id != options_.run_id) return Drop(DropReason::kRunId, e);
+  if (e.sender > kMaxActorId) return Drop(DropReason::kSender, e);
   DecodedBatch batch;
   DropReason reason = DropReason::kDecode;
   if (!DecodeBatch(e.payload, setup_->map(), setup_->params(), setup_->layout(), &batch, &reason)) {
-    return Drop(reason, e.sender);
+    return Drop(reason, e);
   }
-  if (batch.actor_id != e.sender) return Drop(DropReason::kSender, e.sender);
+  if (batch.actor_id != e.sender) return Drop(DropReason::kSender, e);
   const absl::Time now = absl::Now();
   // Nothing is made for a sender before its batch passed every check: state only for what
   // is applied.
@@ -272,24 +312,24 @@ void Learner::Ingest(const Envelope& e) {
   // The process's identity is its DDS writer's, not the payload's: a batch of another
   // participant never moves this process's sequence (or anything else of it).
   if (known != nullptr && known->origin != 0 && e.origin != known->origin) {
-    return Drop(DropReason::kImpostor, e.sender);
+    return Drop(DropReason::kImpostor, e);
   }
   const uint64_t last_seq = known == nullptr ? 0 : known->last_seq;
   if (e.seq == 0 || e.seq - std::min(e.seq, last_seq) > kMaxSeqGap) {
-    return Drop(DropReason::kSequence, e.sender);
+    return Drop(DropReason::kSequence, e);
   }
   if (e.seq <= last_seq) {
     ++found->second.duplicates;
-    return Drop(DropReason::kDuplicate, e.sender);
+    return Drop(DropReason::kDuplicate, e);
   }
   // Possible on the map and consistent with the sender's stream (learner/transition_audit.h).
   EpisodeTrack track = known == nullptr ? EpisodeTrack{} : known->track;
   if (const std::optional<DropReason> why = audit_.Audit(e.seq, &batch, &track)) {
     LOG_EVERY_T(WARNING, 1) << "actor " << e.sender << ": " << audit_.refusal();
-    return Drop(*why, e.sender);
+    return Drop(*why, e);
   }
   if (known == nullptr && !Admit(e.sender, batch.incarnation, now)) {
-    return Drop(DropReason::kIdentities, e.sender);
+    return Drop(DropReason::kIdentities, e);
   }
   ActorState& a = actors_[e.sender];
   auto [it, first] = a.incarnations.try_emplace(batch.incarnation);
@@ -431,6 +471,7 @@ proto::Stats Learner::MakeStats(absl::Time now) {
   s.set_episodes_unverified(audit_.episodes_unverified());
   s.set_sends_refused(sends_refused_);
   s.set_other_learners(other_learners_);
+  for (uint64_t origin : QuarantinedNow(now)) s.add_quarantined(origin);
   return s;
 }
 
@@ -514,9 +555,9 @@ absl::Status Learner::Run(const std::atomic<bool>& stop) {
     const absl::Time next = std::min({next_broadcast, next_stats, end});
     transitions_reader_->Wait(std::clamp(next - now, absl::ZeroDuration(), absl::Milliseconds(20)));
     inbox.clear();
-    // Everything the reader holds: a keyed DDS take returns one sender after another, so a
-    // partial take could leave the same sender behind every time.
-    absl::StatusOr<int> n = transitions_reader_->Take(&inbox, 4096);
+    // In arrival order (the topic has no key), a few at a time: at most kTakeBatches ·
+    // kMaxBatchBytes copied at once, however large the batches a sender floods with.
+    absl::StatusOr<int> n = transitions_reader_->Take(&inbox, kTakeBatches);
     if (!n.ok()) return n.status();
     for (const Envelope& e : inbox) {
       Ingest(e);

@@ -69,6 +69,12 @@ class Learner {
   // The newest stats messages stats_log() keeps (mndq_learner streams every one to stats.csv
   // through on_stats as it is published).
   static constexpr size_t kMaxStatsLog = 64;
+  // Quarantine (see Drop): an honest actor's batches are never refused, so the threshold only
+  // has to stay above what a restart can cause (a few duplicates or a gap).
+  static constexpr uint32_t kQuarantineRefusals = 20;
+  static constexpr absl::Duration kQuarantineWindow = absl::Seconds(1);
+  static constexpr absl::Duration kQuarantineTime = absl::Seconds(30);
+  static constexpr size_t kMaxOriginsWatched = 1024;
 
   // The transport must outlive the learner.
   static absl::StatusOr<std::unique_ptr<Learner>> Create(const proto::RunConfig& config,
@@ -147,8 +153,12 @@ class Learner {
           const LearnerOptions& options);
   absl::Status Broadcast(bool done);
   absl::Status PublishStats(absl::Time now, bool done);
-  // Counts a dropped batch; the log says so at most once a second.
-  void Drop(DropReason reason, uint32_t sender);
+  // Counts a dropped batch; the log says so at most once a second. A process (DDS
+  // participant) with kQuarantineRefusals refused batches within kQuarantineWindow is
+  // quarantined for kQuarantineTime: its batches are dropped unread ("quarantined").
+  void Drop(DropReason reason, const Envelope& envelope);
+  bool Quarantined(uint64_t origin, absl::Time now) const;
+  std::vector<uint64_t> QuarantinedNow(absl::Time now) const;
   // Whether a new process `incarnation` of actor `id` fits the limits (kMaxActors,
   // kMaxIncarnations), making room by forgetting what expired or, among a full id's
   // processes, the one heard from longest ago when it is not alive.
@@ -169,6 +179,13 @@ class Learner {
   TransitionAudit audit_{*setup_};  // every batch against the map (after setup_)
   std::unique_ptr<Writer> config_writer_, tables_writer_, stats_writer_;
   std::unique_ptr<Reader> transitions_reader_;
+  // Refusals of the processes that sent refused batches (at most kMaxOriginsWatched).
+  struct SenderRecord {
+    uint32_t refusals = 0;
+    absl::Time window_start;
+    absl::Time until;  // quarantined until then
+  };
+  std::map<uint64_t, SenderRecord> origins_;
   std::unique_ptr<LearnerWatch> watch_;  // the run's other learners
   uint32_t other_learners_ = 0;          // as of the last stats
 

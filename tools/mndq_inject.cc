@@ -4,8 +4,14 @@
 // partition), reads the run's configuration first so that it can make messages that are wrong in
 // one way only, then sends. A writer DDS refuses (DDS Security: a participant not allowed to
 // publish on the topic) ends it with exit code 1 and a message saying so.
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
@@ -29,7 +35,9 @@
 DEFINE_string(topic, "", "transitions, tables, config or stats");
 DEFINE_string(kind, "",
               "random truncated huge nan dims run_id schema replay flood; transitions only: "
-              "impossible fake_episodes identities");
+              "impossible fake_episodes identities silence huge_valid; tables only: "
+              "rogue_learner; participants (any topic): --count processes that each join the "
+              "domain and stay for --seconds");
 DEFINE_double(seconds, 3, "send for at most this long");
 DEFINE_int64(count, 200, "send at most this many messages; 0: no limit (flood: none unless given)");
 DEFINE_int32(interval_ms, 5, "pause between messages (flood: none)");
@@ -41,12 +49,20 @@ DEFINE_double(wait_s, 10, "wait this long for the run's configuration");
 namespace mndq {
 namespace {
 
-constexpr const char* kKinds[] = {"random", "truncated",  "huge",          "nan",
-                                  "dims",   "run_id",     "schema",        "replay",
-                                  "flood",  "impossible", "fake_episodes", "identities"};
+constexpr const char* kKinds[] = {"random",  "truncated",  "huge",          "nan",
+                                  "dims",    "run_id",     "schema",        "replay",
+                                  "flood",   "impossible", "fake_episodes", "identities",
+                                  "silence", "huge_valid", "rogue_learner", "participants"};
 // Kinds that only the transitions topic has: well-formed batches the learner's audit of the
-// map refuses (learner/transition_audit.h), which a learner without it believed.
-constexpr const char* kTransitionKinds[] = {"impossible", "fake_episodes", "identities"};
+// map refuses (learner/transition_audit.h), which a learner without it believed; another
+// process's identity (silence); a valid batch far larger than any actor sends (huge_valid).
+constexpr const char* kTransitionKinds[] = {"impossible", "fake_episodes", "identities", "silence",
+                                            "huge_valid"};
+// A huge_valid batch: a real batch and an unknown field that make it as large as the
+// transitions topic's type lets any writer send (kMaxBatchBytes, proto/envelope.idl); a 60 MB
+// one, as issue 11's attacker sent, is refused by Cyclone's own writer now, and by every
+// reader's deserialization (and MaxSampleSize above 65 MiB) when sent with another type.
+constexpr size_t kHugeValidBytes = kMaxBatchBytes - 1024;
 constexpr struct {
   const char* name;
   Topic topic;
@@ -93,11 +109,17 @@ class Injector {
     if (kind == "impossible") return {.payload = Impossible(i)};
     if (kind == "fake_episodes") return {.payload = FakeEpisodes()};
     if (kind == "identities") return Identity(i);
+    if (kind == "silence") return Silence(i);
+    if (kind == "huge_valid") return {.payload = HugeValid()};
+    if (kind == "rogue_learner") return RogueTables(i);
     CHECK_EQ(kind, "replay");
     return Replay(i);
   }
 
   void set_run_id(const std::string& run_id) { config_run_id_ = run_id; }
+  // What the run's newest snapshot said (silence, rogue_learner).
+  void set_snapshot(const SnapshotInfo& info) { snapshot_ = info; }
+  const RunSetup& setup() const { return *setup_; }
 
  private:
   std::string RandomBytes() {
@@ -409,8 +431,44 @@ class Injector {
     return {};
   }
 
+  // Issue 11's "one packet silences an honest actor": a valid batch under the actor's real
+  // process (its incarnation, read from the snapshot's acknowledgements) with a sequence number
+  // as far ahead as the learner takes. A learner that keys the process by the payload alone
+  // takes it, and then counts all the actor's real batches as duplicates.
+  Message Silence(uint64_t i) {
+    for (const ActorAck& ack : snapshot_.acks) {
+      if (ack.actor_id != sender_) continue;
+      return {.payload = EncodeBatch(sender_, ack.incarnation, 1, Transitions(1), {}),
+              .seq = ack.seq + kMaxSeqGap - i};
+    }
+    return {.payload = Valid()};
+  }
+  // A real batch padded with an unknown field (protobuf keeps it and parses the rest) to
+  // kHugeValidBytes: a receiver that copies what DDS hands it holds it several times over.
+  std::string HugeValid() {
+    std::string payload = Valid();
+    constexpr uint32_t kTag = (1999u << 3) | 2;  // field 1999, length-delimited
+    const uint64_t pad = kHugeValidBytes - payload.size() - 8;  // 8: the tag and the length
+    for (uint64_t v : {uint64_t{kTag}, pad}) {
+      for (; v >= 0x80; v >>= 7) payload.push_back(static_cast<char>(v | 0x80));
+      payload.push_back(static_cast<char>(v));
+    }
+    payload.append(pad, 'x');
+    return payload;
+  }
+  // A rogue learner's tables: the next epoch (as a resumed learner's), a version of its own,
+  // and every other one says "done" (taken, it would stop every actor).
+  Message RogueTables(uint64_t i) {
+    AgentTables tables(setup_->layout());
+    return {.payload = EncodeSnapshot(tables, {.version = 1 + i,
+                                               .done = i % 2 == 1,
+                                               .published_unix_ns = absl::ToUnixNanos(absl::Now()),
+                                               .epoch = snapshot_.epoch + 1})};
+  }
+
   proto::RunConfig config_;
   std::unique_ptr<RunSetup> setup_;
+  SnapshotInfo snapshot_;
   Topic topic_;
   uint32_t sender_;
   uint64_t incarnation_;
@@ -454,16 +512,22 @@ struct SendPlan {
 // --count is given, no limit; the sender is the topic's usual one unless --sender is given.
 SendPlan SendPlanFromFlagsOrExit() {
   ValidateRunAddressFlagsOrExit();
+  RequireFlag(std::find(std::begin(kKinds), std::end(kKinds), FLAGS_kind) != std::end(kKinds),
+              "kind", FLAGS_kind, absl::StrCat("must be one of ", absl::StrJoin(kKinds, " ")));
+  const bool participants = FLAGS_kind == "participants";
+  if (participants && FLAGS_topic.empty()) FLAGS_topic = "stats";  // none is used
   const auto* topic = std::find_if(std::begin(kTopics), std::end(kTopics),
                                    [](const auto& t) { return FLAGS_topic == t.name; });
   RequireFlag(topic != std::end(kTopics), "topic", FLAGS_topic,
               "must be one of transitions tables config stats");
-  RequireFlag(std::find(std::begin(kKinds), std::end(kKinds), FLAGS_kind) != std::end(kKinds),
-              "kind", FLAGS_kind, absl::StrCat("must be one of ", absl::StrJoin(kKinds, " ")));
   RequireFlag(topic->topic == Topic::kTransitions ||
                   std::find(std::begin(kTransitionKinds), std::end(kTransitionKinds), FLAGS_kind) ==
                       std::end(kTransitionKinds),
               "kind", FLAGS_kind, "is a kind of the transitions topic only");
+  RequireFlag(topic->topic == Topic::kTables || FLAGS_kind != "rogue_learner", "kind", FLAGS_kind,
+              "is a kind of the tables topic only");
+  RequireFlag(!participants || (FLAGS_count >= 1 && FLAGS_count <= 1000), "count", FLAGS_count,
+              "must be in [1, 1000] for --kind=participants (processes)");
   RequireFlag(FLAGS_seconds > 0 && std::isfinite(FLAGS_seconds), "seconds", FLAGS_seconds,
               "must be > 0");
   RequireFlag(FLAGS_count >= 0, "count", FLAGS_count, "must be >= 0");
@@ -477,6 +541,7 @@ SendPlan SendPlanFromFlagsOrExit() {
           .count = flood && !count_given ? 0 : FLAGS_count,
           .interval = absl::Milliseconds(flood ? 0 : FLAGS_interval_ms),
           .sender = FLAGS_sender >= 0                     ? static_cast<uint32_t>(FLAGS_sender)
+                    : FLAGS_kind == "silence"             ? 0  // the first honest actor
                     : topic->topic == Topic::kTransitions ? kMaxActorId
                                                           : kLearnerSender};
 }
@@ -515,6 +580,81 @@ int SendAll(const SendPlan& plan, Injector* injector, Writer* writer,
   return 0;
 }
 
+// The run's newest snapshot as an actor takes it; for silence, one that acknowledges `actor`.
+absl::StatusOr<SnapshotInfo> WaitForSnapshot(Transport* transport, const RunSetup& setup,
+                                             std::optional<uint32_t> actor, absl::Duration wait,
+                                             const std::atomic<bool>& stop) {
+  absl::StatusOr<std::unique_ptr<Reader>> reader = transport->CreateReader(Topic::kTables);
+  if (!reader.ok()) return reader.status();
+  const absl::Time deadline = absl::Now() + wait;
+  std::vector<Envelope> got;
+  AgentTables tables(setup.layout());
+  while (absl::Now() < deadline && !stop.load()) {
+    (*reader)->Wait(absl::Milliseconds(50));
+    got.clear();
+    if (absl::StatusOr<int> n = (*reader)->Take(&got, 64); !n.ok()) return n.status();
+    for (const Envelope& e : got) {
+      SnapshotInfo info;
+      DropReason reason = DropReason::kDecode;
+      if (CheckLearnerEnvelope(e, FLAGS_run_id) ||
+          !DecodeSnapshot(e.payload, &tables, &info, &reason)) {
+        continue;
+      }
+      if (!actor || std::any_of(info.acks.begin(), info.acks.end(),
+                                [&](const ActorAck& a) { return a.actor_id == *actor; })) {
+        return info;
+      }
+    }
+  }
+  return absl::DeadlineExceededError(
+      absl::StrCat("no table snapshot", actor ? absl::StrCat(" acknowledging actor ", *actor) : "",
+                   " within ", absl::FormatDuration(wait), " on ", transport->Describe()));
+}
+
+// --kind=participants: --count processes that each join the domain (one DDS participant, so
+// one participant index each) and stay until --seconds pass or a signal; they die with this
+// process (PR_SET_PDEATHSIG) and are reaped before it exits.
+int HoldParticipants(const std::atomic<bool>& stop) {
+  std::vector<pid_t> children;
+  for (int64_t i = 0; i < FLAGS_count; ++i) {
+    const pid_t pid = fork();
+    if (pid < 0) break;
+    if (pid == 0) {
+      prctl(PR_SET_PDEATHSIG, SIGTERM);
+      if (getppid() == 1) _exit(0);
+      auto transport = DdsTransport::Create(FLAGS_dds_domain, "mndq-inject-participants");
+      if (!transport.ok()) {
+        std::fprintf(stderr, "mndq_inject: process %lld: %s\n", static_cast<long long>(i),
+                     std::string(transport.status().message()).c_str());
+        _exit(1);
+      }
+      for (const absl::Time end = absl::Now() + absl::Seconds(FLAGS_seconds);
+           absl::Now() < end && !stop.load();) {
+        absl::SleepFor(absl::Milliseconds(100));
+      }
+      transport->reset();
+      _exit(0);
+    }
+    children.push_back(pid);
+    // One after another, as processes are started by hand or by a script: all at once, 200
+    // participants' discovery of each other is more than 2 cores do in a minute.
+    absl::SleepFor(absl::Milliseconds(50));
+  }
+  std::printf("mndq_inject: %zu processes joined DDS domain %d\n", children.size(),
+              FLAGS_dds_domain);
+  std::fflush(stdout);
+  int failed = 0;
+  for (pid_t pid : children) {
+    int status = 0;
+    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+      if (stop.load()) kill(pid, SIGTERM);
+    }
+    failed += !(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  }
+  if (failed > 0) std::fprintf(stderr, "mndq_inject: %d processes could not join\n", failed);
+  return failed > 0 ? 1 : 0;
+}
+
 int Main(int argc, char** argv) {
   FLAGS_logtostderr = true;
   SetFlagHelp("run_id", "the run to attack (its DDS partition)");
@@ -525,6 +665,7 @@ int Main(int argc, char** argv) {
   const SendPlan plan = SendPlanFromFlagsOrExit();
 
   const std::atomic<bool>& stop = StopFlag();
+  if (FLAGS_kind == "participants") return HoldParticipants(stop);
   absl::StatusOr<std::unique_ptr<DdsTransport>> transport =
       DdsTransport::Create(FLAGS_dds_domain, FLAGS_run_id);
   if (!transport.ok()) {
@@ -551,6 +692,29 @@ int Main(int argc, char** argv) {
   CHECK(setup.ok()) << "DecodeConfig accepted it: " << setup.status();
   Injector injector(*config, std::move(*setup), plan.topic, plan.sender);
   injector.set_run_id(FLAGS_run_id);
+  std::unique_ptr<Writer> config_writer;  // rogue_learner: it poses as the run's learner
+  if (FLAGS_kind == "silence" || FLAGS_kind == "rogue_learner") {
+    absl::StatusOr<SnapshotInfo> info = WaitForSnapshot(
+        transport->get(), injector.setup(),
+        FLAGS_kind == "silence" ? std::optional<uint32_t>(plan.sender) : std::nullopt,
+        absl::Seconds(FLAGS_wait_s), stop);
+    if (!info.ok()) {
+      if (stop.load()) return 0;
+      std::fprintf(stderr, "mndq_inject: %s\n", std::string(info.status().message()).c_str());
+      return 1;
+    }
+    injector.set_snapshot(*info);
+  }
+  if (FLAGS_kind == "rogue_learner") {
+    absl::StatusOr<std::unique_ptr<Writer>> w = (*transport)->CreateWriter(Topic::kConfig);
+    if (!w.ok() || !(*w)->Write({FLAGS_run_id, kLearnerSender, 1, config->SerializeAsString()},
+                                absl::Seconds(1))
+                        .ok()) {
+      std::fprintf(stderr, "mndq_inject: DDS refused the run's configuration\n");
+      return 1;
+    }
+    config_writer = std::move(*w);
+  }
   return SendAll(plan, &injector, writer->get(), stop);
 }
 

@@ -35,7 +35,7 @@ std::string DroppedHere(const DropCounts& dropped) {
   return absl::StrCat(total, out);
 }
 
-std::string Screen(const proto::Stats& s, const DropCounts& dropped_here) {
+std::string Screen(const proto::Stats& s, const DropCounts& dropped_here, uint64_t foreign) {
   std::string out = absl::StrFormat(
       "run %s%s   %.1f s\n"
       "table version       %d\n"
@@ -64,6 +64,25 @@ std::string Screen(const proto::Stats& s, const DropCounts& dropped_here) {
                           "not seen)\n",
                           s.episodes_unverified());
   }
+  if (s.quarantined_size() > 0) {
+    absl::StrAppendFormat(&out,
+                          "quarantined         %d process(es): 20 of their batches refused "
+                          "within 1 s; their batches are dropped unread for 30 s\n",
+                          s.quarantined_size());
+  }
+  if (s.other_learners() > 0) {
+    absl::StrAppendFormat(&out,
+                          "WARNING             the learner sees %d other learner(s) of this run "
+                          "(a second one started by mistake, or a rogue): actors follow one\n",
+                          s.other_learners());
+  }
+  if (const auto it = dropped_here.find(std::string(DropReasonName(DropReason::kForeign)));
+      it != dropped_here.end()) {
+    absl::StrAppendFormat(&out,
+                          "WARNING             %d stats messages of another process (DDS "
+                          "participant %d) dropped: a second learner, or forged\n",
+                          it->second, foreign);
+  }
   out += "actor  alive  last seen  lag  transitions  episodes  lost  blocked  dropped\n";
   for (const proto::ActorStats& a : s.actors()) {
     absl::StrAppendFormat(&out, "%5d  %-5s  %7.1f s  %3d  %11d  %8d  %4d  %6.1f s  %s%s\n",
@@ -80,9 +99,13 @@ std::string Screen(const proto::Stats& s, const DropCounts& dropped_here) {
 constexpr absl::Duration kRestartAfter = absl::Seconds(3);
 
 // Takes the stats messages of the run's learner and drops, counting them by reason, those
-// that are not its, do not decode, or come out of sequence.
+// that are not its, do not decode, or come out of sequence. The learner is the process
+// (Envelope::origin) whose stats it took first; another's are dropped as "foreign" while that
+// one is alive, and followed when it is gone (a resumed learner).
 class StatsFilter {
  public:
+  explicit StatsFilter(Reader* reader) : reader_(reader) {}
+
   // The stats `e` carries, or none when it is dropped.
   std::optional<proto::Stats> Take(const Envelope& e) {
     proto::Stats s;
@@ -96,7 +119,9 @@ class StatsFilter {
       return std::nullopt;
     }
     const absl::Time now = absl::Now();
-    auto [it, first] = newest_.try_emplace(e.sender, e.seq, now);
+    // Sequence numbers per process: another's cannot move the learner's.
+    if (newest_.size() >= 64 && !newest_.contains(e.origin)) newest_.clear();
+    auto [it, first] = newest_.try_emplace(e.origin, e.seq, now);
     if (e.seq == 0 || (!first && e.seq > it->second.first + kMaxSeqGap)) {
       Drop(DropReason::kSequence);
       return std::nullopt;
@@ -106,10 +131,24 @@ class StatsFilter {
       return std::nullopt;
     }
     it->second = {e.seq, now};
+    if (e.origin != learner_ && (learner_ == 0 || !reader_->OriginAlive(learner_))) {
+      if (learner_ != 0) {
+        LOG(INFO) << "the learner followed (DDS participant " << learner_
+                  << ") is gone; following participant " << e.origin;
+      }
+      learner_ = e.origin;
+    }
+    if (e.origin != learner_) {
+      foreign_ = e.origin;
+      Drop(DropReason::kForeign);
+      return std::nullopt;
+    }
     return s;
   }
 
   const DropCounts& dropped() const { return dropped_; }
+  // The last process whose stats were dropped as foreign (0: none).
+  uint64_t foreign() const { return foreign_; }
 
  private:
   void Drop(DropReason why) {
@@ -119,18 +158,22 @@ class StatsFilter {
                             << " for this reason so far)";
   }
 
+  Reader* reader_;
+  uint64_t learner_ = 0;  // the process followed
+  uint64_t foreign_ = 0;
   DropCounts dropped_;
-  // The newest sequence number taken from each sender, and when: a replayed or older one is
+  // The newest sequence number taken from each process, and when: a replayed or older one is
   // dropped, unless nothing came for a while (a learner started again counts from 1).
-  std::map<uint32_t, std::pair<uint64_t, absl::Time>> newest_;
+  std::map<uint64_t, std::pair<uint64_t, absl::Time>> newest_;
 };
 
 // One stats message on stdout: a JSON line (--json), or the screen (cleared first on a tty).
-void PrintStats(const proto::Stats& s, const DropCounts& dropped, bool tty) {
+void PrintStats(const proto::Stats& s, const StatsFilter& filter, bool tty) {
   if (FLAGS_json) {
     std::printf("%s\n", StatsJson(s).c_str());
   } else {
-    std::printf("%s%s", tty ? "\033[H\033[2J" : "", Screen(s, dropped).c_str());
+    std::printf("%s%s", tty ? "\033[H\033[2J" : "",
+                Screen(s, filter.dropped(), filter.foreign()).c_str());
     if (!tty) std::printf("\n");
   }
   std::fflush(stdout);
@@ -159,7 +202,7 @@ int Main(int argc, char** argv) {
     return 1;
   }
   const bool tty = isatty(fileno(stdout)) && !FLAGS_json;
-  StatsFilter filter;
+  StatsFilter filter(reader->get());
   absl::Time last = absl::Now();
   std::vector<Envelope> got;
   while (!stop.load()) {
@@ -175,7 +218,7 @@ int Main(int argc, char** argv) {
       const std::optional<proto::Stats> s = filter.Take(e);
       if (!s) continue;
       last = absl::Now();
-      PrintStats(*s, filter.dropped(), tty);
+      PrintStats(*s, filter, tty);
       if (FLAGS_once) return 0;
       if (s->done()) {
         if (!FLAGS_json) std::printf("run %s is done.\n", FLAGS_run_id.c_str());

@@ -141,8 +141,11 @@ class DdsReader : public Reader {
         e.run_id = m->run_id != nullptr ? m->run_id : "";
         e.sender = m->sender;
         e.seq = m->seq;
-        e.payload.assign(reinterpret_cast<const char*>(m->payload._buffer), m->payload._length);
         e.origin = Origin(infos[i].publication_handle);
+        e.skipped = Skip(e.origin);
+        if (!e.skipped) {
+          e.payload.assign(reinterpret_cast<const char*>(m->payload._buffer), m->payload._length);
+        }
         out->push_back(std::move(e));
         ++total;
       }

@@ -22,8 +22,9 @@ namespace mndq {
 // topic has no key (BatchEnvelope), so that no sender can make the learner's reader keep state
 // per made-up sender: a reader full of instances refuses new ones, and that once stalled the
 // run (issue 11). Fairness among actors is the learner's: it takes everything it holds, and
-// each actor keeps at most max_in_flight batches beyond its acknowledgement.
-inline constexpr int32_t kDdsTransitionsDepth = 8192;
+// each actor keeps at most max_in_flight batches beyond its acknowledgement. A reader holds at
+// most kDdsTransitionsDepth · kMaxBatchBytes (512 MiB) however a sender floods it.
+inline constexpr int32_t kDdsTransitionsDepth = 512;
 
 // Points CYCLONEDDS_URI at the project's deploy/cyclonedds.xml unless it is set already.
 // Returns the configuration in use (a file URI or the user's setting).

@@ -163,6 +163,7 @@ class InprocReader : public Reader {
       if (c_->keep_all) --queue_.per_sender[queue_.items.front().sender];
       out->push_back(std::move(queue_.items.front()));
       queue_.items.pop_front();
+      if ((out->back().skipped = Skip(out->back().origin))) out->back().payload.clear();
       ++n;
     }
     if (n > 0) c_->changed.notify_all();  // room for the writers

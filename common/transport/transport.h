@@ -1,12 +1,12 @@
-// The transport between actors and the learner (DESIGN.md §8): four topics, one envelope type,
+// The transport between actors and the learner (DESIGN.md §8): four topics, one envelope,
 // behind one small interface with two implementations, Cyclone DDS
 // (common/transport/dds_transport.h) and in-process (common/transport/inproc_transport.h), which
 // the contract tests check alike.
 //
 // Topic semantics, which both implementations keep:
-//   transitions  reliable, keep-all, bounded per sender: a writer blocks while a reader holds
-//                its sender's quota (backpressure), it never drops; one sender cannot take
-//                another's room.
+//   transitions  reliable, keep-all, bounded: a writer blocks while a reader is full
+//                (backpressure), it never drops. No per-sender state in the reader (DDS: the
+//                topic has no key; in-process: a quota per sender).
 //   config, tables, stats
 //                reliable, keep-last 1 per sender, transient-local: a reader created late
 //                still gets each sender's newest sample; a slow reader sees only the newest.
@@ -15,6 +15,7 @@
 #define MNDQ_COMMON_TRANSPORT_TRANSPORT_H_
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -43,6 +44,9 @@ struct Envelope {
   // its own: the payload's ids can be forged, this cannot (short of forging DDS packets,
   // which DDS Security prevents).
   uint64_t origin = 0;
+  // Set by the reader: the payload was left unread because its origin is skipped
+  // (Reader::SetSkip); `payload` is empty.
+  bool skipped = false;
 };
 
 class Writer {
@@ -62,15 +66,22 @@ class Writer {
 class Reader {
  public:
   virtual ~Reader() = default;
-  // Appends up to `max` received envelopes to `out`; returns how many. DDS returns one
-  // sender's envelopes after another's: a reader that must serve every sender fairly takes
-  // everything it holds.
+  // Appends up to `max` received envelopes to `out`, oldest first; returns how many.
   virtual absl::StatusOr<int> Take(std::vector<Envelope>* out, int max) = 0;
   // Waits until something can be taken or `timeout` passes; true if something can.
   virtual bool Wait(absl::Duration timeout) = 0;
   // Whether the process `origin` has a live writer on this topic now (DDS: a matched writer
   // of that participant; a crashed process stops being live after its lease).
   virtual bool OriginAlive(uint64_t origin) = 0;
+  // Envelopes of the origins `skip` says true for are taken without their payload (skipped):
+  // a sender the receiver has quarantined costs no copy of what it sends.
+  void SetSkip(std::function<bool(uint64_t origin)> skip) { skip_ = std::move(skip); }
+
+ protected:
+  bool Skip(uint64_t origin) const { return skip_ && origin != 0 && skip_(origin); }
+
+ private:
+  std::function<bool(uint64_t)> skip_;
 };
 
 class Transport {

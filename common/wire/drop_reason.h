@@ -31,7 +31,8 @@ namespace mndq {
   X(kImpossible, "impossible", "a transition the run's map and rules cannot produce") \
   X(kEpisode, "episode", "an episode record the sender's transitions do not bear out")    \
   X(kImpostor, "impostor", "an actor process's identity sent by another DDS participant") \
-  X(kForeign, "foreign", "a message of another learner than the one followed")
+  X(kForeign, "foreign", "a message of another learner than the one followed")              \
+  X(kQuarantined, "quarantined", "a batch of a process quarantined for its refused batches")
 
 #define MNDQ_DROP_REASON_ENUMERATOR(enumerator, name, what) enumerator,
 enum class DropReason : uint8_t { MNDQ_DROP_REASONS(MNDQ_DROP_REASON_ENUMERATOR) };

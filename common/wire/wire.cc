@@ -106,13 +106,19 @@ std::string EncodeBatch(uint32_t actor_id, uint64_t incarnation, uint64_t table_
 
 bool DecodeBatch(const std::string& payload, const GridMap& map, const Params& params,
                  const TableLayout& layout, DecodedBatch* out, DropReason* reason) {
-  if (payload.size() > kMaxPayloadBytes) return Fail(reason, DropReason::kDecode);
+  if (payload.size() > kMaxBatchBytes) return Fail(reason, DropReason::kDecode);
   proto::TransitionBatch b;
   if (!b.ParseFromString(payload)) return Fail(reason, DropReason::kDecode);
   if (b.schema() != kWireSchema) return Fail(reason, DropReason::kSchema);
   const int n = b.cell_size();
   if (n > kMaxBatchTransitions || b.episodes_size() > kMaxBatchTransitions) {
     return Fail(reason, DropReason::kDims);
+  }
+  // No more bytes than its transitions and records can take: nothing else (an unknown field
+  // that pads a few real transitions to a megabyte) rides along.
+  if (payload.size() >
+      kMaxBatchHeaderBytes + kMaxBatchEntryBytes * (size_t{1} * n + b.episodes_size())) {
+    return Fail(reason, DropReason::kDecode);
   }
   for (int size :
        {b.mask_size(), b.risk_size(), b.action_size(), b.layer_size(), b.event_bits_size(),

@@ -28,9 +28,18 @@ namespace mndq {
 // A RunConfig is the config topic's payload: kRunConfigSchema (common/run/run_files.h, which
 // writes config.json) is this one, and wire.cc checks that they agree.
 inline constexpr uint32_t kWireSchema = 1;
-// Largest payload a receiver parses, and most transitions in one batch.
+// Largest payload a receiver parses, and most transitions in one batch (an actor's
+// --batch_size). A batch is at most kMaxBatchBytes: the largest an actor can make,
+// kMaxBatchTransitions transitions each ending an episode, is 0.55 MB (wire_test), and
+// proto/envelope.idl bounds BatchEnvelope's payload to it, so Cyclone refuses a larger sample
+// before the learner copies it.
 inline constexpr size_t kMaxPayloadBytes = 64u << 20;
-inline constexpr int kMaxBatchTransitions = 1 << 16;
+inline constexpr int kMaxBatchTransitions = 1 << 13;
+inline constexpr size_t kMaxBatchBytes = 1u << 20;
+// And at most kMaxBatchHeaderBytes plus kMaxBatchEntryBytes per transition and per episode
+// record (the largest take at most 40 and 32: wire_test), else it is padded ("decode").
+inline constexpr size_t kMaxBatchHeaderBytes = 4096;
+inline constexpr size_t kMaxBatchEntryBytes = 64;
 
 // Sanity limits (proto/README.md "Validation"). Actor ids are 0…kMaxActorId. A batch whose
 // sequence number jumps more than kMaxSeqGap past the sender's last is refused ("sequence"):

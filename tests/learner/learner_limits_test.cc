@@ -197,6 +197,25 @@ TEST_F(LimitsTest, AnotherParticipantCannotMoveAnActorsSequence) {
   EXPECT_EQ(stats.actors(0).lost(), 0u);
 }
 
+// A process whose batches are refused again and again is quarantined: its batches are then
+// dropped unread (no decode, no audit), and the stats list it; other processes go on.
+TEST_F(LimitsTest, AProcessRefusedAgainAndAgainIsQuarantined) {
+  constexpr uint64_t kHonest = 11, kAttacker = 12;
+  auto from = [](Envelope e, uint64_t origin) {
+    e.origin = origin;
+    return e;
+  };
+  learner_->Ingest(from(Next(0, 1, 500), kHonest));
+  for (int i = 0; i < 150; ++i) learner_->Ingest(from({"run", 3, 1, "not a batch"}, kAttacker));
+  EXPECT_EQ(Dropped(DropReason::kDecode), Learner::kQuarantineRefusals);
+  EXPECT_EQ(Dropped(DropReason::kQuarantined), 150 - Learner::kQuarantineRefusals);
+  learner_->Ingest(from(Next(0, 2, 500), kHonest));
+  EXPECT_EQ(learner_->transitions_total(), 2u);
+  const proto::Stats stats = learner_->MakeStats(absl::Now());
+  ASSERT_EQ(stats.quarantined_size(), 1);
+  EXPECT_EQ(stats.quarantined(0), kAttacker);
+}
+
 // issue 11: blocked_s = 1e308 twice summed to infinity, and every monitor refused the stats.
 TEST_F(LimitsTest, BlockedSecondsStayFinite) {
   learner_->Ingest(First(7, 1, 1e308));

@@ -53,7 +53,8 @@ TEST(DropReasonTest, TheWireNamesAreTheOnesReceiversAlwaysCounted) {
   EXPECT_EQ(DropReasonName(DropReason::kEpisode), "episode");
   EXPECT_EQ(DropReasonName(DropReason::kImpostor), "impostor");
   EXPECT_EQ(DropReasonName(DropReason::kForeign), "foreign");
-  EXPECT_EQ(std::size(kAllDropReasons), 16u);
+  EXPECT_EQ(DropReasonName(DropReason::kQuarantined), "quarantined");
+  EXPECT_EQ(std::size(kAllDropReasons), 17u);
 }
 
 TEST(DropReasonTest, OtherNamesAreNoReason) {

@@ -209,6 +209,68 @@ TEST(DecodeBatchTest, CarriesTheActorsDropCountsWithinLimits) {
   EXPECT_EQ(reason, DropReason::kDims);
 }
 
+// The largest batch an actor can send fits kMaxBatchBytes (the IDL bound of the transitions
+// topic): kMaxBatchTransitions transitions with the largest values the wire takes, each
+// ending an episode with a record of large counts, and every drop reason it may report.
+TEST(DecodeBatchTest, TheLargestBatchAnActorCanSendFitsTheBound) {
+  Transition t{.cell = 1 << 20,
+               .mask = ~uint32_t{0},
+               .risk = 1 << 20,
+               .action = kNumActions - 1,
+               .layer = 1 << 20,
+               .events = {.bump = true,
+                          .caught = true,
+                          .collected = true,
+                          .entered_exit = true,
+                          .success = true,
+                          .timeout = true,
+                          .entered_target = -1},
+               .next_cell = 1 << 20,
+               .next_mask = ~uint32_t{0},
+               .next_risk = 1 << 20};
+  const std::vector<Transition> transitions(kMaxBatchTransitions, t);
+  const EpisodeSummary record{.reward = -1e300,
+                              .steps = 1 << 30,
+                              .collisions = 1 << 30,
+                              .targets = 1 << 30,
+                              .success = true};
+  const std::vector<EpisodeSummary> records(kMaxBatchTransitions, record);
+  DropCounts dropped;
+  for (int i = 0; i < kMaxReasons; ++i) {
+    const std::string number = std::to_string(100 + i).substr(1);  // two digits
+    dropped[std::string(kMaxReasonLength - number.size(), 'a') + number] = ~uint64_t{0};
+  }
+  const std::string payload = EncodeBatch(kMaxActorId, ~uint64_t{0}, ~uint64_t{0}, transitions,
+                                          records, kMaxBlockedSeconds, dropped);
+  EXPECT_LE(payload.size(), kMaxBatchBytes);
+  EXPECT_LE(payload.size(), size_t{560000});  // as wire.h says
+  EXPECT_LE(payload.size(), kMaxBatchHeaderBytes + kMaxBatchEntryBytes * 2 * kMaxBatchTransitions);
+  // Each part alone within its per-entry bound, and with no records at all.
+  const std::string transitions_only = EncodeBatch(1, 2, 3, transitions, {});
+  EXPECT_LE(transitions_only.size(), kMaxBatchHeaderBytes + 40 * transitions.size());
+  const std::string records_only = EncodeBatch(1, 2, 3, {}, records);
+  EXPECT_LE(records_only.size(), kMaxBatchHeaderBytes + 32 * records.size());
+}
+
+// A real batch padded (an unknown field) beyond what its transitions take is refused.
+TEST(DecodeBatchTest, RefusesABatchPaddedBeyondItsTransitions) {
+  auto setup = RunSetup::FromConfig(Config());
+  ASSERT_TRUE(setup.ok());
+  Transition t;
+  t.next_cell = 10;
+  t.action = kSouth;
+  const std::string batch = EncodeBatch(1, 2, 3, {t}, {});
+  DecodedBatch out;
+  DropReason reason = DropReason::kDecode;
+  ASSERT_TRUE(
+      DecodeBatch(batch, (*setup)->map(), (*setup)->params(), (*setup)->layout(), &out, &reason));
+  // Field 1999, length-delimited, 100000 bytes.
+  const std::string padded = batch + "\xfa\x7c\xa0\x8d\x06" + std::string(100000, 'x');
+  EXPECT_FALSE(
+      DecodeBatch(padded, (*setup)->map(), (*setup)->params(), (*setup)->layout(), &out, &reason));
+  EXPECT_EQ(reason, DropReason::kDecode);
+}
+
 // Issue 11: two batches of blocked_s = 1e308 summed to infinity in the learner's stats.
 TEST(DecodeBatchTest, RefusesBlockedTimesNoProcessCouldHaveWaited) {
   const proto::RunConfig config = Config();

@@ -1,0 +1,140 @@
+#!/usr/bin/env bash
+# Attacks on a run's trust (issue 11), each failing on the code before it: an mndq_learner and
+# two mndq_actor processes train on scene2_10x10 (DDS domain 17) while mndq_inject attacks,
+# one kind after another:
+#   identities     made-up actor ids and processes (bounded state, honest actors go on)
+#   impossible     well-formed transitions the map cannot produce (refused, not learned)
+#   fake_episodes  episode records with no transitions behind them (not counted)
+#   silence        actor 0's real process identity with a sequence far ahead (impostor)
+#   rogue_learner  the run's configuration and next-epoch tables saying "done" (foreign)
+#   huge_valid     real batches padded to what the transitions type allows (1 MiB), 100/s
+#   participants   200 processes on the domain, then a new actor and a monitor must still join
+# After each: every process alive, the receiver counted the reason, training runs at no less
+# than half its clean rate during the attack and at 70% of it after (the clean rate is
+# measured first; a monitor streams the stats). At the end: the learner's peak RSS below
+# 300 MB, the final greedy policy succeeds in at least 90% of 50 episodes (as a clean run's
+# does), and the run's episodes are the honest actors' only.
+set -uo pipefail
+cd "$(dirname "$0")/../.."
+source tests/deploy/lib.sh
+tmp=$(mktemp -d)
+run="attacktest-$$"
+domain=17
+bin=build/bin
+fail_details() { tail -3 "$tmp"/*.log 2> /dev/null; }
+on_exit 'kill_started; rm -rf "$tmp"'
+dds=(--run_id="$run" --dds_domain=$domain)
+
+$bin/mndq_learner "${dds[@]}" --map=deploy/maps/scene2_10x10.txt --max_episodes=1000000000 \
+  --max_seconds=600 --stats_interval_ms=250 --checkpoint_interval_s=5 --out="$tmp/run" \
+  > "$tmp/learner.log" 2>&1 &
+learner=$!; started "$learner"
+actors=()
+for i in 0 1; do
+  $bin/mndq_actor "${dds[@]}" --actor_id=$i > "$tmp/actor$i.log" 2>&1 &
+  actors+=($!); started $!
+done
+$bin/mndq_monitor "${dds[@]}" --json --timeout_s=120 > "$tmp/stats.jsonl" 2> "$tmp/monitor.log" &
+monitor=$!; started "$monitor"
+
+# The newest stats line's field (python expression on `s`).
+stat() { tail -1 "$tmp/stats.jsonl" 2> /dev/null | python3 -c "
+import json, sys
+try: s = json.loads(sys.stdin.readline())
+except Exception: sys.exit()
+print($1)" 2> /dev/null; }
+# Transitions per second over the last N seconds of stats (from the totals, not one interval).
+rate() {
+  python3 - "$tmp/stats.jsonl" "$1" <<'EOF'
+import json, sys
+rows = [json.loads(l) for l in open(sys.argv[1]) if l.strip()]
+last = rows[-1]
+first = next((r for r in rows if r['elapsed_s'] >= last['elapsed_s'] - float(sys.argv[2])), rows[0])
+dt = last['elapsed_s'] - first['elapsed_s']
+print(int((int(last.get('transitions_total', 0)) - int(first.get('transitions_total', 0))) / dt) if dt > 0 else 0)
+EOF
+}
+dropped() { stat "s.get('dropped', {}).get('$1', 0)"; }
+actor_dropped() { stat "sum(int(a.get('dropped', {}).get('$1', 0)) for a in s['actors'] if a['actor_id'] in (0, 1))"; }
+alive() {
+  kill -0 "$learner" 2> /dev/null || fail "the learner died ($1)"
+  for a in "${actors[@]}"; do kill -0 "$a" 2> /dev/null || fail "an actor died ($1)"; done
+}
+
+trained() { (($(stat "int(s.get('episodes_total', 0))") > 1000)); }
+wait_until 30 trained 2> /dev/null || fail "no training within 30 s"
+sleep 3
+clean=$(rate 3)
+echo "clean: $clean transitions/s"
+((clean > 0)) || fail "no clean rate"
+
+# attack NAME WHERE:REASON INJECT-ARGS...: the attack for 4 s, the rate in its last 2 s and,
+# 3 s after it, over 2 s.
+attack() {
+  local name=$1 where=${2%%:*} reason=${2#*:}
+  shift 2
+  local before after during later
+  before=$([[ $where == learner ]] && dropped "$reason" || actor_dropped "$reason")
+  $bin/mndq_inject "${dds[@]}" --seconds=4 --wait_s=10 "$@" >> "$tmp/inject.log" 2>&1 &
+  local inject=$!; started "$inject"
+  sleep 3.5
+  during=$(rate 2)
+  wait "$inject" || fail "$name: mndq_inject failed: $(tail -2 "$tmp/inject.log")"
+  sleep 3
+  later=$(rate 2)
+  after=$([[ $where == learner ]] && dropped "$reason" || actor_dropped "$reason")
+  alive "$name"
+  echo "$name: $where '$reason' drops ${before:-0} -> ${after:-0}; transitions/s during $during, after $later (clean $clean)"
+  [[ $reason == - ]] || ((${after:-0} > ${before:-0})) || fail "$name: $where did not count '$reason'"
+  ((during * 2 >= clean)) || fail "$name: $during transitions/s during the attack, below half of $clean"
+  ((later * 10 >= clean * 7)) || fail "$name: $later transitions/s after the attack, below 70% of $clean"
+}
+
+attack identities learner:identities --topic=transitions --kind=identities --interval_ms=0 --count=40000
+attack impossible learner:impossible --topic=transitions --kind=impossible --interval_ms=2 --count=0
+attack fake_episodes learner:episode --topic=transitions --kind=fake_episodes --interval_ms=2 --count=0
+attack silence learner:impostor --topic=transitions --kind=silence --interval_ms=2 --count=0
+attack rogue_learner actor:foreign --topic=tables --kind=rogue_learner --interval_ms=2 --count=0
+attack huge_valid learner:quarantined --topic=transitions --kind=huge_valid --interval_ms=10 --count=0
+# Nothing a sender did moved an honest actor's stream.
+for id in 0 1; do
+  [[ $(stat "next(int(a.get('duplicates', 0)) for a in s['actors'] if a['actor_id'] == $id)") == 0 ]] ||
+    fail "actor $id has duplicates: its sequence was moved"
+done
+[[ $(stat "int(s.get('other_learners', 0))") == 0 ]] || fail "the rogue learner is still seen"
+
+# 200 processes on the domain: a new actor and a monitor still join.
+$bin/mndq_inject "${dds[@]}" --kind=participants --count=200 --seconds=40 > "$tmp/participants.log" 2>&1 &
+participants=$!; started "$participants"
+wait_until 60 grep -q "200 processes joined" "$tmp/participants.log" ||
+  fail "200 processes did not join: $(tail -2 "$tmp/participants.log")"
+sleep 3
+$bin/mndq_actor "${dds[@]}" --actor_id=2 > "$tmp/actor2.log" 2>&1 &
+actors+=($!); started $!
+joined() { [[ $(stat "sum(1 for a in s['actors'] if a['actor_id'] == 2 and a.get('alive'))") == 1 ]]; }
+wait_until 30 joined || fail "a new actor did not join with 200 processes on the domain"
+$bin/mndq_monitor "${dds[@]}" --once --timeout_s=20 > /dev/null 2>&1 ||
+  fail "a new monitor did not join with 200 processes on the domain"
+alive participants
+kill -TERM "$participants"; wait "$participants"
+echo "participants: 200 processes on the domain; a new actor and a monitor joined"
+
+hwm=$(awk '/VmHWM/{print $2}' "/proc/$learner/status")
+echo "learner peak RSS $hwm kB"
+((hwm < 300000)) || fail "learner peak RSS $hwm kB"
+kill -TERM "$learner"
+wait "$learner"; rc=$?
+((rc == 0)) || fail "learner exit code $rc"
+for a in "${actors[@]}"; do wait "$a"; done
+$bin/mndq_eval --checkpoint="$tmp/run/checkpoint.pb" --episodes=50 --out="$tmp/eval" \
+  > "$tmp/eval.log" 2>&1 || fail "mndq_eval: $(tail -2 "$tmp/eval.log")"
+python3 -c "
+import json, sys
+e = json.load(open('$tmp/eval/eval.json'))
+print('final greedy policy: success', e['success_rate'])
+sys.exit(0 if e['success_rate'] >= 0.9 else 1)" || fail "the final policy is worse than a clean run's"
+python3 -c "
+import csv, sys
+bad = [r for r in csv.DictReader(open('$tmp/run/episodes.csv')) if r['actor'] not in ('0', '1', '2')]
+sys.exit(1 if bad else 0)" || fail "episodes.csv holds episodes of no honest actor"
+echo "PASS"
