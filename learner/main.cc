@@ -86,11 +86,11 @@ void RefuseASecondLearnerOrExit(Transport* transport, const std::atomic<bool>& s
   ExitOnError(watch.status(), "DDS");
   const uint64_t other = (*watch)->WaitForOther(absl::Seconds(1), kLearnerLeaseGrace, stop);
   if (other == 0) return;
-  ExitBadInput(absl::FailedPreconditionError(absl::StrCat(
-      "run ", FLAGS_run_id, " already has a live learner on ", transport->Describe(),
-      " (DDS participant ", other, ", alive for ", absl::FormatDuration(kLearnerLeaseGrace),
-      " more); stop it first (deploy/stop.sh ", FLAGS_run_id,
-      "), or give this one another --run_id")));
+  ExitBadInput(absl::FailedPreconditionError(
+      absl::StrCat("run ", FLAGS_run_id, " already has a live learner (DDS participant ", other,
+                   ", still alive after ", absl::FormatDuration(kLearnerLeaseGrace), ") on ",
+                   transport->Describe(), "; stop it first (deploy/stop.sh ", FLAGS_run_id,
+                   "), or give this one another --run_id")));
 }
 
 std::optional<proto::Checkpoint> ReadResumeCheckpointOrExit() {

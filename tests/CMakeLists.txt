@@ -77,6 +77,9 @@ mndq_cc_test(NAME fuzz_regression_test SRCS fuzz/fuzz_regression_test.cc DEPS mn
 # Multi-process: mndq_inject's every kind on every topic against a learner and an actor.
 add_test(NAME inject_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy/inject_test.sh)
 set_tests_properties(inject_test PROPERTIES TIMEOUT 300 LABELS "multiprocess")
+# Multi-process: the attacks of issue 11 against a learner and two actors, with their throughput.
+add_test(NAME attack_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy/attack_test.sh)
+set_tests_properties(attack_test PROPERTIES TIMEOUT 400 LABELS "multiprocess" RUN_SERIAL TRUE)
 # The install and the .deb (issue 10): cmake --install into a temporary prefix and cpack -G DEB;
 # the installed and the packaged binaries, with the source and build trees hidden, find their
 # maps, plot.py and Cyclone configuration; a learner and an actor train over DDS. Needs the

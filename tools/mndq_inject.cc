@@ -650,6 +650,9 @@ int HoldParticipants(const std::atomic<bool>& stop) {
       if (stop.load()) kill(pid, SIGTERM);
     }
     failed += !(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+    if (WIFSIGNALED(status)) {
+      std::fprintf(stderr, "mndq_inject: process %d: signal %d\n", pid, WTERMSIG(status));
+    }
   }
   if (failed > 0) std::fprintf(stderr, "mndq_inject: %d processes could not join\n", failed);
   return failed > 0 ? 1 : 0;
