@@ -447,7 +447,7 @@ class Injector {
   // kHugeValidBytes: a receiver that copies what DDS hands it holds it several times over.
   std::string HugeValid() {
     std::string payload = Valid();
-    constexpr uint32_t kTag = (1999u << 3) | 2;  // field 1999, length-delimited
+    constexpr uint32_t kTag = (1999u << 3) | 2;                 // field 1999, length-delimited
     const uint64_t pad = kHugeValidBytes - payload.size() - 8;  // 8: the tag and the length
     for (uint64_t v : {uint64_t{kTag}, pad}) {
       for (; v >= 0x80; v >>= 7) payload.push_back(static_cast<char>(v | 0x80));

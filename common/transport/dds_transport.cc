@@ -10,6 +10,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "common/util/data_files.h"
+#include "common/util/files.h"
 #include "dds/dds.h"
 #include "envelope.h"
 
@@ -25,6 +26,13 @@ static_assert(sizeof(mndq_Envelope) == sizeof(mndq_BatchEnvelope));
 static_assert(offsetof(mndq_Envelope, payload) == offsetof(mndq_BatchEnvelope, payload));
 static_assert(offsetof(mndq_Envelope, seq) == offsetof(mndq_BatchEnvelope, seq));
 static_assert(offsetof(mndq_Envelope, sender) == offsetof(mndq_BatchEnvelope, sender));
+
+// A participant's origin (Envelope::origin): its GUID, which it keeps when DDS loses and finds it
+// again (a link down and up), folded into 64 bits.
+uint64_t OriginOf(const dds_guid_t& guid) {
+  const uint64_t h = Fnv1a64(absl::string_view(reinterpret_cast<const char*>(guid.v), 16));
+  return h != 0 ? h : 1;
+}
 
 absl::Status DdsError(dds_return_t rc, absl::string_view what) {
   return absl::UnavailableError(absl::StrCat(what, ": ", dds_strretcode(rc < 0 ? -rc : rc)));
@@ -175,13 +183,13 @@ class DdsReader : public Reader {
   }
 
  private:
-  // The participant of a matched writer (the DDS instance handle this process gave it): asked
-  // of DDS once per writer, then remembered while the writer is known.
+  // The participant of a matched writer (its GUID, OriginOf): asked of DDS once per writer,
+  // then remembered while the writer is known.
   uint64_t Origin(dds_instance_handle_t writer) {
     if (auto it = origins_.find(writer); it != origins_.end()) return it->second;
     dds_builtintopic_endpoint_t* data = dds_get_matched_publication_data(r_.get(), writer);
     if (data == nullptr) return 0;  // gone already
-    const uint64_t origin = data->participant_instance_handle;
+    const uint64_t origin = OriginOf(data->participant_key);
     dds_builtintopic_free_endpoint(data);
     // Writers come and go: forget them all now and then (they are asked again).
     if (origins_.size() >= 4096) origins_.clear();
@@ -274,8 +282,8 @@ absl::StatusOr<std::unique_ptr<Reader>> DdsTransport::CreateReader(Topic topic) 
 }
 
 uint64_t DdsTransport::origin() const {
-  dds_instance_handle_t handle = 0;
-  return dds_get_instance_handle(participant_, &handle) == DDS_RETCODE_OK ? handle : 0;
+  dds_guid_t guid;
+  return dds_get_guid(participant_, &guid) == DDS_RETCODE_OK ? OriginOf(guid) : 0;
 }
 
 std::string DdsTransport::Describe() const {

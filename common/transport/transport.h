@@ -39,10 +39,10 @@ struct Envelope {
   uint64_t seq = 0;
   std::string payload;  // the topic's protobuf message, serialized
   // Set by the reader, never sent: the process (DDS participant) whose writer published the
-  // envelope, as this reader's transport names it; 0 when not known (a writer gone before its
-  // sample was read). Distinct processes have distinct origins, and a sender cannot choose
-  // its own: the payload's ids can be forged, this cannot (short of forging DDS packets,
-  // which DDS Security prevents).
+  // envelope (DDS: its GUID folded into 64 bits, kept when a lost link comes back); 0 when not
+  // known (a writer gone before its sample was read). Distinct processes have distinct
+  // origins, and a sender cannot choose its own through DDS's API: the payload's ids can be
+  // forged, this only by crafting DDS packets, which DDS Security prevents.
   uint64_t origin = 0;
   // Set by the reader: the payload was left unread because its origin is skipped
   // (Reader::SetSkip); `payload` is empty.

@@ -15,23 +15,23 @@
 namespace mndq {
 
 // X(enumerator, name, what failed)
-#define MNDQ_DROP_REASONS(X)                                                          \
-  X(kDecode, "decode", "not a parsable payload, or too large")                        \
-  X(kSchema, "schema", "another schema than this build's")                            \
-  X(kRunId, "run_id", "another run's id")                                             \
-  X(kSender, "sender", "envelope and payload disagree, or not the learner")           \
-  X(kDims, "dims", "sizes that do not fit the run")                                   \
-  X(kRange, "range", "an index or a count outside the run's ranges")                  \
-  X(kNonFinite, "nonfinite", "NaN or infinity")                                       \
-  X(kDuplicate, "duplicate", "a sequence number seen already")                        \
-  X(kStale, "stale", "a table older than (or the same as) the one held")              \
-  X(kSequence, "sequence", "a sequence number 0 or far ahead, an absurd jump")        \
-  X(kConflict, "conflict", "a valid run configuration that is not the run's")         \
-  X(kIdentities, "identities", "a new actor id or process past the learner's limits") \
-  X(kImpossible, "impossible", "a transition the run's map and rules cannot produce") \
+#define MNDQ_DROP_REASONS(X)                                                              \
+  X(kDecode, "decode", "not a parsable payload, or too large")                            \
+  X(kSchema, "schema", "another schema than this build's")                                \
+  X(kRunId, "run_id", "another run's id")                                                 \
+  X(kSender, "sender", "envelope and payload disagree, or not the learner")               \
+  X(kDims, "dims", "sizes that do not fit the run")                                       \
+  X(kRange, "range", "an index or a count outside the run's ranges")                      \
+  X(kNonFinite, "nonfinite", "NaN or infinity")                                           \
+  X(kDuplicate, "duplicate", "a sequence number seen already")                            \
+  X(kStale, "stale", "a table older than (or the same as) the one held")                  \
+  X(kSequence, "sequence", "a sequence number 0 or far ahead, an absurd jump")            \
+  X(kConflict, "conflict", "a valid run configuration that is not the run's")             \
+  X(kIdentities, "identities", "a new actor id or process past the learner's limits")     \
+  X(kImpossible, "impossible", "a transition the run's map and rules cannot produce")     \
   X(kEpisode, "episode", "an episode record the sender's transitions do not bear out")    \
   X(kImpostor, "impostor", "an actor process's identity sent by another DDS participant") \
-  X(kForeign, "foreign", "a message of another learner than the one followed")              \
+  X(kForeign, "foreign", "a message of another learner than the one followed")            \
   X(kQuarantined, "quarantined", "a batch of a process quarantined for its refused batches")
 
 #define MNDQ_DROP_REASON_ENUMERATOR(enumerator, name, what) enumerator,

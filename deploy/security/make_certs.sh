@@ -141,9 +141,10 @@ role() {  # name "publish topics" "subscribe topics"
 }
 
 # Who may do what (proto/README.md "Topics"): only the learner writes configuration, tables and
-# stats and reads transitions; actors write transitions and read configuration and tables; the
-# monitor only reads stats.
-role learner "mndq_config mndq_tables mndq_stats" "mndq_transitions"
+# stats and reads transitions (and configuration: another learner of the run, proto/README.md
+# "Identity"); actors write transitions and read configuration and tables; the monitor only
+# reads stats.
+role learner "mndq_config mndq_tables mndq_stats" "mndq_transitions mndq_config"
 for ((i = 0; i < actors; i++)); do role "actor-$i" "mndq_transitions" "mndq_config mndq_tables"; done
 role monitor "" "mndq_stats"
 chmod 644 "$out"/*.pem "$out"/*.xml "$out"/*.p7s

@@ -3,7 +3,10 @@
 # mndq_inject publishes every kind of hostile message on every topic, one after another. After
 # each: both processes are alive, the receiver counted the drop by the kind's reason (the
 # learner for transitions, the actor for tables and configurations, as the learner's stats
-# show what it reports, a monitor for stats), training went on. At the end: both exit 0, the
+# show what it reports, a monitor for stats), training went on. An actor drops the tables of
+# any process but the learner it follows as "foreign" before it parses them (issue 11), so on
+# tables every kind but run_id counts as that; actor_test and the fuzz targets check the
+# actor's parsing of each. At the end: both exit 0, the
 # final tables are finite (mndq_eval refuses a checkpoint with NaN or inf), the learner's and
 # the actor's peak RSS stayed below 200 MB. Kills only the pids it started.
 set -uo pipefail
@@ -50,7 +53,7 @@ for ((i = 0; i < 50; i++)); do [[ $(episodes) -gt 0 ]] 2>/dev/null && break; sle
 # topic receiver kind:reason[,reason] ...
 plan=(
   "transitions learner random:decode truncated:decode huge:decode,dims nan:nonfinite dims:dims,range run_id:run_id schema:schema replay:duplicate,sequence flood:decode impossible:impossible fake_episodes:episode"
-  "tables actor random:decode truncated:decode huge:decode,dims nan:nonfinite dims:dims run_id:run_id schema:schema replay:stale,sequence flood:decode"
+  "tables actor random:foreign truncated:foreign huge:foreign nan:foreign dims:foreign run_id:run_id schema:foreign replay:foreign flood:foreign"
   "config actor random:decode truncated:decode huge:decode,range nan:range dims:range run_id:run_id schema:schema replay:conflict flood:decode"
   "stats monitor random:decode truncated:decode huge:decode,dims nan:nonfinite dims:range run_id:run_id schema:schema replay:duplicate,sequence flood:decode"
 )
