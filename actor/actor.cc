@@ -237,6 +237,22 @@ absl::Status Actor::WaitUntilApplied(const std::atomic<bool>& stop) {
   return absl::OkStatus();
 }
 
+bool Actor::UpdateForeignReaders() {
+  if (absl::Now() - foreign_checked_ < absl::Seconds(1)) return false;
+  foreign_checked_ = absl::Now();
+  const std::vector<uint64_t> readers = transitions_writer_->MatchedReaderOrigins();
+  const uint32_t foreign = static_cast<uint32_t>(
+      std::count_if(readers.begin(), readers.end(), [this](uint64_t o) { return o != learner_; }));
+  if (foreign > 0 && foreign_readers_ == 0) {
+    LOG(WARNING) << "actor " << options_.actor_id << ": " << foreign
+                 << " reader(s) of our transitions are not the learner's; without DDS Security "
+                 << "a reader that does not read holds our writes";
+  }
+  const bool changed = foreign != foreign_readers_;
+  foreign_readers_ = foreign;
+  return changed;
+}
+
 absl::Status Actor::Flush(const std::atomic<bool>& stop) {
   if (batch_.empty() && batch_episodes_.empty()) return absl::OkStatus();
   PollConfig();
@@ -256,21 +272,24 @@ absl::Status Actor::Flush(const std::atomic<bool>& stop) {
     counters_.flow_wait_time += absl::Now() - start;
     if (stop.load() && done_) return absl::OkStatus();
   }
-  const Envelope e{
-      .run_id = options_.run_id,
-      .sender = options_.actor_id,
-      .seq = ++seq_,
-      // Within what the learner takes (kMaxBlockedSeconds: it refuses more as "range").
-      .payload = EncodeBatch(
-          options_.actor_id, incarnation_, version_, batch_, batch_episodes_,
-          std::min(kMaxBlockedSeconds, absl::ToDoubleSeconds(transitions_writer_->blocked_time() +
-                                                             counters_.flow_wait_time)),
-          counters_.dropped)};
+  UpdateForeignReaders();
+  auto payload = [this] {
+    // Within what the learner takes (kMaxBlockedSeconds: it refuses more as "range").
+    return EncodeBatch(
+        options_.actor_id, incarnation_, version_, batch_, batch_episodes_,
+        std::min(kMaxBlockedSeconds, absl::ToDoubleSeconds(transitions_writer_->blocked_time() +
+                                                           counters_.flow_wait_time)),
+        counters_.dropped, foreign_readers_);
+  };
+  Envelope e{
+      .run_id = options_.run_id, .sender = options_.actor_id, .seq = ++seq_, .payload = payload()};
   while (true) {
     const absl::Status s = transitions_writer_->Write(e, absl::Milliseconds(100));
     if (s.ok()) break;
     if (!absl::IsDeadlineExceeded(s)) return s;
     ++counters_.write_retries;
+    // Held back: a stranger's reader may be why; the batch, when it goes, says so.
+    if (UpdateForeignReaders()) e.payload = payload();
     // The learner is not taking: keep the batch and try again, unless the run is over.
     PollTables();
     if (stop.load() || done_) {

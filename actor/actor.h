@@ -83,6 +83,9 @@ class Actor {
   // Whether the learner followed is alive (DDS liveliness of its configuration's writer). When
   // it is not, follows a live one that published the run's configuration, if there is one.
   bool FollowedLearnerAlive();
+  // Counts the readers of our transitions that are not the learner's (at most once a second);
+  // true when the count changed.
+  bool UpdateForeignReaders();
   // The learner is there to take our transitions: followed, alive, and reading them.
   bool LearnerReachable() {
     return transitions_writer_->MatchedReaders() > 0 && FollowedLearnerAlive();
@@ -110,6 +113,10 @@ class Actor {
   // ("foreign"). And others that published the run's configuration (at most kMaxCandidates).
   uint64_t learner_ = 0;
   std::vector<uint64_t> candidates_;
+  // Readers of our transitions that are not the learner followed, as of foreign_checked_ (once
+  // a second): reported in every batch.
+  uint32_t foreign_readers_ = 0;
+  absl::Time foreign_checked_ = absl::InfinitePast();
   static constexpr size_t kMaxCandidates = 16;
   uint64_t version_ = 0;
   uint64_t epoch_ = 0;    // of the learner that sent the held tables

@@ -356,6 +356,7 @@ void Learner::Ingest(const Envelope& e) {
   inc.last_seq = e.seq;
   inc.last_seen = a.last_seen = now;
   inc.blocked_s = batch.blocked_s;
+  a.foreign_readers = batch.foreign_readers;
   inc.dropped = batch.dropped.empty() ? DropCounts{} : KnownReasons(std::move(batch.dropped));
   a.blocked_s = 0;
   for (const auto& [number, other] : a.incarnations) a.blocked_s += other.blocked_s;
@@ -451,6 +452,7 @@ proto::Stats Learner::MakeStats(absl::Time now) {
     }
     as->set_processes(processes);
     as->set_blocked_s(a.blocked_s);
+    as->set_foreign_readers(a.foreign_readers);
     for (const auto& [number, inc] : a.incarnations) {
       for (const auto& [reason, count] : inc.dropped) {
         uint64_t& sum = (*as->mutable_dropped())[reason];

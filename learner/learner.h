@@ -145,7 +145,8 @@ class Learner {
     uint64_t duplicates = 0;
     uint64_t episodes = 0;
     uint64_t policy_lag = 0;
-    double blocked_s = 0;  // summed over its processes' newest reports
+    double blocked_s = 0;          // summed over its processes' newest reports
+    uint32_t foreign_readers = 0;  // in its newest batch
     absl::Time last_seen;
   };
 

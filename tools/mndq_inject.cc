@@ -29,6 +29,8 @@
 #include "common/util/random.h"
 #include "common/util/signals.h"
 #include "common/wire/wire.h"
+#include "dds/dds.h"
+#include "envelope.h"
 #include "gflags/gflags.h"
 #include "glog/logging.h"
 
@@ -37,7 +39,8 @@ DEFINE_string(kind, "",
               "random truncated huge nan dims run_id schema replay flood; transitions only: "
               "impossible fake_episodes identities silence huge_valid; tables only: "
               "rogue_learner; participants (any topic): --count processes that each join the "
-              "domain and stay for --seconds");
+              "domain and stay for --seconds; passive_reader (transitions): a reliable keep-all "
+              "reader with room for 1 sample that never reads, for --seconds");
 DEFINE_double(seconds, 3, "send for at most this long");
 DEFINE_int64(count, 200, "send at most this many messages; 0: no limit (flood: none unless given)");
 DEFINE_int32(interval_ms, 5, "pause between messages (flood: none)");
@@ -49,15 +52,15 @@ DEFINE_double(wait_s, 10, "wait this long for the run's configuration");
 namespace mndq {
 namespace {
 
-constexpr const char* kKinds[] = {"random",  "truncated",  "huge",          "nan",
-                                  "dims",    "run_id",     "schema",        "replay",
-                                  "flood",   "impossible", "fake_episodes", "identities",
-                                  "silence", "huge_valid", "rogue_learner", "participants"};
+constexpr const char* kKinds[] = {
+    "random",  "truncated",  "huge",          "nan",          "dims",          "run_id",
+    "schema",  "replay",     "flood",         "impossible",   "fake_episodes", "identities",
+    "silence", "huge_valid", "rogue_learner", "participants", "passive_reader"};
 // Kinds that only the transitions topic has: well-formed batches the learner's audit of the
 // map refuses (learner/transition_audit.h), which a learner without it believed; another
 // process's identity (silence); a valid batch far larger than any actor sends (huge_valid).
-constexpr const char* kTransitionKinds[] = {"impossible", "fake_episodes", "identities", "silence",
-                                            "huge_valid"};
+constexpr const char* kTransitionKinds[] = {"impossible", "fake_episodes", "identities",
+                                            "silence",    "huge_valid",    "passive_reader"};
 // A huge_valid batch: a real batch and an unknown field that make it as large as the
 // transitions topic's type lets any writer send (kMaxBatchBytes, proto/envelope.idl); a 60 MB
 // one, as issue 11's attacker sent, is refused by Cyclone's own writer now, and by every
@@ -658,6 +661,50 @@ int HoldParticipants(const std::atomic<bool>& stop) {
   return failed > 0 ? 1 : 0;
 }
 
+// --kind=passive_reader: a reader on the run's transitions topic, reliable, keep-all, with
+// room for one sample, that never takes one, for --seconds (issue 11: it held every actor's
+// writes). Made with Cyclone's own calls, since the transport's readers read.
+int PassiveReader(const std::atomic<bool>& stop) {
+  if (absl::StatusOr<std::string> config = UseProjectDdsConfig(); !config.ok()) {
+    std::fprintf(stderr, "mndq_inject: %s\n", std::string(config.status().message()).c_str());
+    return 1;
+  }
+  const dds_entity_t participant = dds_create_participant(FLAGS_dds_domain, nullptr, nullptr);
+  if (participant < 0) {
+    std::fprintf(stderr, "mndq_inject: dds_create_participant: %s\n", dds_strretcode(-participant));
+    return 1;
+  }
+  dds_qos_t* qos = dds_create_qos();
+  dds_qset_partition1(qos, FLAGS_run_id.c_str());
+  const dds_entity_t subscriber = dds_create_subscriber(participant, qos, nullptr);
+  dds_delete_qos(qos);
+  const dds_entity_t topic = dds_create_topic(participant, &mndq_BatchEnvelope_desc,
+                                              TopicName(Topic::kTransitions), nullptr, nullptr);
+  qos = dds_create_qos();
+  dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(10));
+  dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, 0);
+  dds_qset_resource_limits(qos, 1, 1, 1);
+  const dds_entity_t reader = subscriber < 0 || topic < 0
+                                  ? DDS_RETCODE_ERROR
+                                  : dds_create_reader(subscriber, topic, qos, nullptr);
+  dds_delete_qos(qos);
+  if (reader < 0) {
+    std::fprintf(stderr, "mndq_inject: DDS refused a reader on %s: %s\n",
+                 TopicName(Topic::kTransitions), dds_strretcode(-reader));
+    dds_delete(participant);
+    return 1;
+  }
+  std::printf("mndq_inject: a reader on %s of run %s that never reads, for %g s\n",
+              TopicName(Topic::kTransitions), FLAGS_run_id.c_str(), FLAGS_seconds);
+  std::fflush(stdout);
+  for (const absl::Time end = absl::Now() + absl::Seconds(FLAGS_seconds);
+       absl::Now() < end && !stop.load();) {
+    absl::SleepFor(absl::Milliseconds(50));
+  }
+  dds_delete(participant);
+  return 0;
+}
+
 int Main(int argc, char** argv) {
   FLAGS_logtostderr = true;
   SetFlagHelp("run_id", "the run to attack (its DDS partition)");
@@ -669,6 +716,7 @@ int Main(int argc, char** argv) {
 
   const std::atomic<bool>& stop = StopFlag();
   if (FLAGS_kind == "participants") return HoldParticipants(stop);
+  if (FLAGS_kind == "passive_reader") return PassiveReader(stop);
   absl::StatusOr<std::unique_ptr<DdsTransport>> transport =
       DdsTransport::Create(FLAGS_dds_domain, FLAGS_run_id);
   if (!transport.ok()) {

@@ -70,6 +70,14 @@ std::string Screen(const proto::Stats& s, const DropCounts& dropped_here, uint64
                           "within 1 s; their batches are dropped unread for 30 s\n",
                           s.quarantined_size());
   }
+  for (const proto::ActorStats& a : s.actors()) {
+    if (a.foreign_readers() == 0) continue;
+    absl::StrAppendFormat(&out,
+                          "WARNING             actor %d: %d reader(s) of its transitions are not "
+                          "the learner's (without DDS Security one that never reads holds its "
+                          "writes: see blocked)\n",
+                          a.actor_id(), a.foreign_readers());
+  }
   if (s.other_learners() > 0) {
     absl::StrAppendFormat(&out,
                           "WARNING             the learner sees %d other learner(s) of this run "

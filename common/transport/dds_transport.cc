@@ -117,9 +117,27 @@ class DdsWriter : public Writer {
     if (dds_get_publication_matched_status(w_.get(), &status) != DDS_RETCODE_OK) return 0;
     return static_cast<int>(status.current_count);
   }
+  std::vector<uint64_t> MatchedReaderOrigins() override {
+    std::vector<dds_instance_handle_t> readers(1024);
+    const dds_return_t n = dds_get_matched_subscriptions(w_.get(), readers.data(), readers.size());
+    std::vector<uint64_t> out;
+    for (int i = 0; i < std::min<int>(std::max<int>(n, 0), static_cast<int>(readers.size())); ++i) {
+      auto it = origins_.find(readers[i]);
+      if (it == origins_.end()) {
+        dds_builtintopic_endpoint_t* data = dds_get_matched_subscription_data(w_.get(), readers[i]);
+        if (data == nullptr) continue;
+        if (origins_.size() >= 4096) origins_.clear();
+        it = origins_.emplace(readers[i], OriginOf(data->participant_key)).first;
+        dds_builtintopic_free_endpoint(data);
+      }
+      out.push_back(it->second);
+    }
+    return out;
+  }
 
  private:
   Entity w_;
+  std::unordered_map<dds_instance_handle_t, uint64_t> origins_;  // of matched readers
   uint64_t blocked_writes_ = 0;
   absl::Duration blocked_time_;
 };

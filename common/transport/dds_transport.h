@@ -22,9 +22,11 @@ namespace mndq {
 // topic has no key (BatchEnvelope), so that no sender can make the learner's reader keep state
 // per made-up sender: a reader full of instances refuses new ones, and that once stalled the
 // run (issue 11). Fairness among actors is the learner's: it takes everything it holds, and
-// each actor keeps at most max_in_flight batches beyond its acknowledgement. A reader holds at
-// most kDdsTransitionsDepth · kMaxBatchBytes (512 MiB) however a sender floods it.
-inline constexpr int32_t kDdsTransitionsDepth = 512;
+// each actor keeps at most max_in_flight (128) batches beyond its acknowledgement, so 32 actors
+// never fill the reader (with 512, 8 actors of one process did, and Cyclone's local delivery
+// then reordered batches, counted as lost: loss_accounting_test). Honest batches are a few kB; a
+// sender that floods 1 MiB ones is quarantined, after which the learner takes them without copying.
+inline constexpr int32_t kDdsTransitionsDepth = 4096;
 
 // Points CYCLONEDDS_URI at the project's deploy/cyclonedds.xml unless it is set already.
 // Returns the configuration in use (a file URI or the user's setting).

@@ -29,6 +29,7 @@ const char* TopicName(Topic topic) {
 // every reader; on the other topics each sender's newest sample is kept.
 struct InprocBus::Channel {
   struct Queue {
+    uint64_t origin = 0;  // of the reader's transport
     std::deque<Envelope> items;
     std::map<uint32_t, size_t> per_sender;  // items of each sender (transitions)
   };
@@ -133,6 +134,12 @@ class InprocWriter : public Writer {
     std::lock_guard lock(c_->mu);
     return static_cast<int>(c_->readers.size());
   }
+  std::vector<uint64_t> MatchedReaderOrigins() override {
+    std::lock_guard lock(c_->mu);
+    std::vector<uint64_t> out;
+    for (const Channel::Queue* q : c_->readers) out.push_back(q->origin);
+    return out;
+  }
 
  private:
   Channel* c_;
@@ -143,7 +150,8 @@ class InprocWriter : public Writer {
 
 class InprocReader : public Reader {
  public:
-  explicit InprocReader(Channel* c) : c_(c) {
+  InprocReader(Channel* c, uint64_t origin) : c_(c) {
+    queue_.origin = origin;
     std::lock_guard lock(c_->mu);
     if (!c_->keep_all) {
       for (const auto& [sender, e] : c_->last) queue_.items.push_back(e);
@@ -193,7 +201,7 @@ absl::StatusOr<std::unique_ptr<Writer>> InprocTransport::CreateWriter(Topic topi
 }
 
 absl::StatusOr<std::unique_ptr<Reader>> InprocTransport::CreateReader(Topic topic) {
-  return std::make_unique<InprocReader>(bus_->GetChannel(run_id_, topic));
+  return std::make_unique<InprocReader>(bus_->GetChannel(run_id_, topic), origin_);
 }
 
 std::string InprocTransport::Describe() const {

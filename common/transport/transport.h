@@ -61,6 +61,8 @@ class Writer {
   // Readers of this topic (in this run) the writer is connected to; 0 when, for instance, the
   // learner is gone (DDS notices a crashed process after its lease).
   virtual int MatchedReaders() const = 0;
+  // The processes (origins) of the readers matched now, at most 1024.
+  virtual std::vector<uint64_t> MatchedReaderOrigins() = 0;
 };
 
 class Reader {

@@ -263,6 +263,37 @@ TEST_F(ActorTest, FollowsALearnerThatResumesTheRunWhenItsOwnIsGone) {
   EXPECT_EQ(a->table_version(), 4u);
 }
 
+// A reader of the transitions that is not the learner's is reported in every batch (without
+// DDS Security such a reader, if it never reads, holds the actor's writes).
+TEST_F(ActorTest, ReportsReadersOfItsTransitionsThatAreNotTheLearners) {
+  PublishConfig();
+  PublishTable(1, 0.0);
+  InprocTransport stranger(&bus_, "r");
+  std::unique_ptr<Reader> strangers_reader = std::move(*stranger.CreateReader(Topic::kTransitions));
+  std::unique_ptr<Reader> reader;
+  std::unique_ptr<Actor> a = ConnectReading(&reader);
+  ASSERT_NE(a, nullptr);
+  std::thread run([&] { EXPECT_TRUE(a->Run(stop_).ok()); });
+  DecodedBatch batch;
+  std::vector<Envelope> got;
+  for (const absl::Time deadline = absl::Now() + absl::Seconds(10);
+       batch.foreign_readers == 0 && absl::Now() < deadline;) {
+    reader->Wait(absl::Milliseconds(50));
+    got.clear();
+    ASSERT_TRUE(reader->Take(&got, 100).ok());
+    std::vector<Envelope> theirs;
+    ASSERT_TRUE(strangers_reader->Take(&theirs, 1000).ok());  // so that it never blocks
+    for (const Envelope& e : got) {
+      DropReason why = DropReason::kDecode;
+      ASSERT_TRUE(
+          DecodeBatch(e.payload, setup_->map(), setup_->params(), setup_->layout(), &batch, &why));
+    }
+  }
+  PublishTable(2, 0.0, /*done=*/true);
+  run.join();
+  EXPECT_EQ(batch.foreign_readers, 1u);
+}
+
 TEST_F(ActorTest, WhenNobodyReadsTransitionsItWaitsThenSaysTheLearnerIsGone) {
   PublishConfig();
   PublishTable(1, 0.0);

@@ -86,8 +86,9 @@ CYCLONEDDS_URI=file://$tmp/forged.xml $bin/mndq_learner --run_id="$run" --dds_do
 forger=$!
 started "$forger"
 
-# (c) An actor identity publishing tables: the learner under actor-0's credentials.
-CYCLONEDDS_URI=file://$sec/actor-0.xml timeout 20 $bin/mndq_learner --run_id="$run" \
+# (c) An actor identity publishing tables: the learner under actor-0's credentials, on a run of
+# its own (on this run it would stop earlier, as a second learner: proto/README.md "Identity").
+CYCLONEDDS_URI=file://$sec/actor-0.xml timeout 20 $bin/mndq_learner --run_id="$run-impostor" \
   --dds_domain="$domain" --out="$tmp/impostor" --max_seconds=10 > "$tmp/impostor.log" 2>&1
 rc=$?
 [[ $rc == 1 ]] || fail "mndq_learner under an actor identity: exit $rc, not 1 ($(tail -2 "$tmp/impostor.log"))"
