@@ -237,7 +237,11 @@ TEST_F(ActorTest, FollowsALearnerThatResumesTheRunWhenItsOwnIsGone) {
   std::unique_ptr<Actor> a = ConnectReading(&reader);
   ASSERT_NE(a, nullptr);
   absl::Status result;
-  std::thread run([&] { result = a->Run(stop_); });
+  std::atomic<bool> finished{false};
+  std::thread run([&] {
+    result = a->Run(stop_);
+    finished = true;
+  });
   config_writer_.reset();  // the learner's process goes (its reader stays: someone reads)
   tables_writer_.reset();
   InprocTransport resumed(&bus_, "r");
@@ -253,8 +257,9 @@ TEST_F(ActorTest, FollowsALearnerThatResumesTheRunWhenItsOwnIsGone) {
                            EncodeSnapshot(t, {.version = 4, .done = true, .epoch = 1})},
                           absl::Seconds(1))
                   .ok());
+  // Its "done" ends the run; the actor is read only after its thread is.
   for (const absl::Time deadline = absl::Now() + absl::Seconds(10);
-       a->table_version() != 4 && absl::Now() < deadline;) {
+       !finished && absl::Now() < deadline;) {
     absl::SleepFor(absl::Milliseconds(20));
   }
   stop_ = true;  // should it still wait: end it
