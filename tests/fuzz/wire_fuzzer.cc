@@ -52,8 +52,15 @@ void FuzzTransitions(const std::string& payload) {
   CHECK(learner.ok()) << learner.status();
   const Envelope e{kFuzzRunId, batch.actor_id, 1, payload};
   (*learner)->Ingest(e);
-  (*learner)->Ingest(e);  // a duplicate
-  CHECK_EQ((*learner)->transitions_total(), batch.transitions.size());
+  // Taken whole, or refused whole (the audit against the map: learner/transition_audit.h) and
+  // counted under one reason.
+  const uint64_t taken = (*learner)->transitions_total();
+  uint64_t dropped = 0;
+  for (const auto& [reason_name, n] : (*learner)->dropped()) dropped += n;
+  CHECK(taken == batch.transitions.size() || (taken == 0 && dropped == 1))
+      << taken << " of " << batch.transitions.size() << " taken, " << dropped << " dropped";
+  (*learner)->Ingest(e);  // a duplicate, or refused again: never taken twice
+  CHECK_EQ((*learner)->transitions_total(), taken);
 }
 
 }  // namespace
