@@ -54,7 +54,7 @@ absl::StatusOr<std::unique_ptr<Actor>> Actor::Connect(Transport* transport,
   }
   a->tables_ = std::make_unique<AgentTables>(a->setup_->layout());
   auto tables_reader = transport->CreateReader(Topic::kTables);
-  auto writer = transport->CreateWriter(Topic::kTransitions);
+  auto writer = transport->CreateTransitionsWriter(options.actor_id);
   if (!tables_reader.ok()) return tables_reader.status();
   if (!writer.ok()) return writer.status();
   a->tables_reader_ = std::move(*tables_reader);

@@ -294,6 +294,10 @@ void Learner::Ingest(const Envelope& e) {
   }
   if (e.run_id != options_.run_id) return Drop(DropReason::kRunId, e);
   if (e.sender > kMaxActorId) return Drop(DropReason::kSender, e);
+  // The actor DDS says the writer is for (its partition; with Security, its identity's only).
+  if (e.bound_sender.has_value() && *e.bound_sender != e.sender) {
+    return Drop(DropReason::kImpostor, e);
+  }
   DecodedBatch batch;
   DropReason reason = DropReason::kDecode;
   if (!DecodeBatch(e.payload, setup_->map(), setup_->params(), setup_->layout(), &batch, &reason)) {

@@ -34,6 +34,7 @@ add_test(NAME plot_labels_test COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_D
 set_tests_properties(plot_labels_test PROPERTIES ENVIRONMENT PYTHONDONTWRITEBYTECODE=1)
 
 mndq_cc_test(NAME transport_test SRCS common/transport/transport_test.cc DEPS mndq_transport)
+mndq_cc_test(NAME run_address_test SRCS common/transport/run_address_test.cc DEPS mndq_transport)
 mndq_cc_test(NAME learner_test SRCS learner/learner_test.cc
   DEPS mndq_learner_lib mndq_actor_lib)
 # Issue 11, item 1: what a sender can make the learner keep is bounded; stats.csv end to end.

@@ -16,6 +16,8 @@
 #include <cstdlib>
 #include <functional>
 #include <limits>
+#include <map>
+#include <memory>
 #include <optional>
 #include <random>
 
@@ -347,14 +349,16 @@ class Injector {
     }
     return EncodeBatch(sender_, incarnation_, 1, ts, records);
   }
-  // A made-up actor id and process, two processes an id: ids kFirstMadeUpId … kMaxActorId in
-  // turn (honest actors have the low ids), each batch a real first step of an episode, so that
+  // A made-up actor id and process, two processes an id: ids from kFirstMadeUpId in turn
+  // (honest actors have the low ids), each batch a real first step of an episode, so that
   // only the learner's limits on identities stop it (issue 11: 64,000 ids × 2 used to make
   // every snapshot carry 128k acknowledgements, more than actors take).
+  // Each made-up id needs a writer of its own (DDS binds a transitions writer to one actor by
+  // its partition), so the ids cycle through kMadeUpIds, twice the learner's limit on actors.
   Message Identity(uint64_t i) {
-    constexpr uint32_t kFirstMadeUpId = 1000;
+    constexpr uint32_t kFirstMadeUpId = 1000, kMadeUpIds = 512;
     if (!first_step_) first_step_ = Transitions(1)[0];
-    const uint32_t id = kFirstMadeUpId + (i / 2) % (kMaxActorId - kFirstMadeUpId + 1);
+    const uint32_t id = kFirstMadeUpId + (i / 2) % kMadeUpIds;
     const uint64_t incarnation = incarnation_ + i % 2;
     return {.payload = EncodeBatch(id, incarnation, 1, {*first_step_}, {}), .seq = 1, .sender = id};
   }
@@ -549,9 +553,38 @@ SendPlan SendPlanFromFlagsOrExit() {
                                                           : kLearnerSender};
 }
 
+// The writers an attack sends with: one for the config, tables or stats topic; on the
+// transitions topic one per sender it claims, since DDS binds a transitions writer to one actor
+// (its partition): the attacker without DDS Security makes a writer for each id it speaks for.
+class Writers {
+ public:
+  Writers(Transport* transport, Topic topic) : transport_(transport), topic_(topic) {}
+
+  absl::StatusOr<Writer*> For(uint32_t sender, const std::atomic<bool>& stop) {
+    const uint32_t key = topic_ == Topic::kTransitions ? sender : kLearnerSender;
+    if (auto it = writers_.find(key); it != writers_.end()) return it->second.get();
+    absl::StatusOr<std::unique_ptr<Writer>> w = topic_ == Topic::kTransitions
+                                                    ? transport_->CreateTransitionsWriter(sender)
+                                                    : transport_->CreateWriter(topic_);
+    if (!w.ok()) return w.status();
+    // A new transitions writer's samples reach only readers already matched: wait for one.
+    for (const absl::Time end = absl::Now() + absl::Seconds(1);
+         topic_ == Topic::kTransitions && (*w)->MatchedReaders() == 0 && absl::Now() < end &&
+         !stop.load();) {
+      absl::SleepFor(absl::Milliseconds(2));
+    }
+    return (writers_[key] = std::move(*w)).get();
+  }
+
+ private:
+  Transport* transport_;
+  Topic topic_;
+  std::map<uint32_t, std::unique_ptr<Writer>> writers_;
+};
+
 // Sends --kind messages until --seconds, the plan's count or a signal, then says how many;
 // the exit code (1: a write failed otherwise than by a full reader's timeout).
-int SendAll(const SendPlan& plan, Injector* injector, Writer* writer,
+int SendAll(const SendPlan& plan, Injector* injector, Writers* writers,
             const std::atomic<bool>& stop) {
   const absl::Time start = absl::Now();
   const absl::Time end = start + absl::Seconds(FLAGS_seconds);
@@ -563,7 +596,13 @@ int SendAll(const SendPlan& plan, Injector* injector, Writer* writer,
                      m.seq != 0 || FLAGS_kind == "replay" ? m.seq : ++seq, std::move(m.payload)};
     // A keep-all reader that is full (transitions) makes the write wait: that is the reader
     // defending itself, so a message it did not take is counted, not retried.
-    const absl::Status s = writer->Write(e, absl::Milliseconds(100));
+    absl::StatusOr<Writer*> writer = writers->For(e.sender, stop);
+    if (!writer.ok()) {
+      std::fprintf(stderr, "mndq_inject: DDS refused a writer on %s as sender %u: %s\n",
+                   TopicName(plan.topic), e.sender, std::string(writer.status().message()).c_str());
+      return 1;
+    }
+    const absl::Status s = (*writer)->Write(e, absl::Milliseconds(100));
     if (!s.ok() && !absl::IsDeadlineExceeded(s)) {
       std::fprintf(stderr, "mndq_inject: %s\n", std::string(s.message()).c_str());
       return 1;
@@ -675,7 +714,7 @@ int PassiveReader(const std::atomic<bool>& stop) {
     return 1;
   }
   dds_qos_t* qos = dds_create_qos();
-  dds_qset_partition1(qos, FLAGS_run_id.c_str());
+  dds_qset_partition1(qos, AnyActorPartition(FLAGS_run_id).c_str());  // where actors write
   const dds_entity_t subscriber = dds_create_subscriber(participant, qos, nullptr);
   dds_delete_qos(qos);
   const dds_entity_t topic = dds_create_topic(participant, &mndq_BatchEnvelope_desc,
@@ -725,8 +764,8 @@ int Main(int argc, char** argv) {
   }
   const ShutdownWatchdog watchdog;  // after the transport: it goes first
   // The writer first: a participant that may not publish here hears so before anything else.
-  absl::StatusOr<std::unique_ptr<Writer>> writer = (*transport)->CreateWriter(plan.topic);
-  if (!writer.ok()) {
+  Writers writers(transport->get(), plan.topic);
+  if (absl::StatusOr<Writer*> writer = writers.For(plan.sender, stop); !writer.ok()) {
     std::fprintf(stderr, "mndq_inject: DDS refused a writer on %s as sender %u: %s\n",
                  TopicName(plan.topic), plan.sender,
                  std::string(writer.status().message()).c_str());
@@ -766,7 +805,7 @@ int Main(int argc, char** argv) {
     }
     config_writer = std::move(*w);
   }
-  return SendAll(plan, &injector, writer->get(), stop);
+  return SendAll(plan, &injector, &writers, stop);
 }
 
 }  // namespace

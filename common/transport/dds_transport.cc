@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdlib>
 #include <filesystem>
+#include <optional>
 #include <unordered_map>
 #include <vector>
 
@@ -78,7 +79,9 @@ class Qos {
 
 class DdsWriter : public Writer {
  public:
-  explicit DdsWriter(dds_entity_t w) : w_(w) {}
+  // `publisher`: one of the writer's own (transitions: the actor's partition), deleted with it;
+  // 0 when the writer uses the transport's.
+  DdsWriter(dds_entity_t w, dds_entity_t publisher) : publisher_(publisher), w_(w) {}
 
   absl::Status Write(const Envelope& e, absl::Duration timeout) override {
     mndq_Envelope m;
@@ -136,6 +139,7 @@ class DdsWriter : public Writer {
   }
 
  private:
+  Entity publisher_;  // declared first: it goes last
   Entity w_;
   std::unordered_map<dds_instance_handle_t, uint64_t> origins_;  // of matched readers
   uint64_t blocked_writes_ = 0;
@@ -144,8 +148,11 @@ class DdsWriter : public Writer {
 
 class DdsReader : public Reader {
  public:
-  DdsReader(dds_entity_t participant, dds_entity_t r)
-      : r_(r),
+  // `run_id`: set for a reader of every actor's transitions, whose writers' partitions name the
+  // actor they are for (Envelope::bound_sender).
+  DdsReader(dds_entity_t participant, dds_entity_t r, std::optional<std::string> run_id)
+      : run_id_(std::move(run_id)),
+        r_(r),
         condition_(dds_create_readcondition(r, DDS_ANY_STATE)),
         waitset_(dds_create_waitset(participant)) {
     dds_waitset_attach(waitset_.get(), condition_.get(), 0);
@@ -167,7 +174,9 @@ class DdsReader : public Reader {
         e.run_id = m->run_id != nullptr ? m->run_id : "";
         e.sender = m->sender;
         e.seq = m->seq;
-        e.origin = Origin(infos[i].publication_handle);
+        const MatchedWriter& w = WriterOf(infos[i].publication_handle);
+        e.origin = w.origin;
+        e.bound_sender = w.bound_sender;
         e.skipped = Skip(e.origin);
         if (!e.skipped) {
           e.payload.assign(reinterpret_cast<const char*>(m->payload._buffer), m->payload._length);
@@ -195,32 +204,69 @@ class DdsReader : public Reader {
     const dds_return_t n = dds_get_matched_publications(r_.get(), writers.data(), writers.size());
     if (n < 0) return false;
     for (int i = 0; i < std::min<int>(n, static_cast<int>(writers.size())); ++i) {
-      if (Origin(writers[i]) == origin) return true;
+      if (WriterOf(writers[i]).origin == origin) return true;
     }
     return false;
   }
 
  private:
-  // The participant of a matched writer (its GUID, OriginOf): asked of DDS once per writer,
-  // then remembered while the writer is known.
-  uint64_t Origin(dds_instance_handle_t writer) {
-    if (auto it = origins_.find(writer); it != origins_.end()) return it->second;
-    dds_builtintopic_endpoint_t* data = dds_get_matched_publication_data(r_.get(), writer);
-    if (data == nullptr) return 0;  // gone already
-    const uint64_t origin = OriginOf(data->participant_key);
+  struct MatchedWriter {
+    uint64_t origin = 0;  // 0: gone before it was asked
+    std::optional<uint32_t> bound_sender = std::nullopt;
+  };
+
+  // What DDS says of a matched writer: its participant (its GUID, OriginOf) and, on the
+  // transitions topic, the actor its partitions name. Asked once per writer, then remembered
+  // while the writer is known.
+  const MatchedWriter& WriterOf(dds_instance_handle_t handle) {
+    if (auto it = writers_.find(handle); it != writers_.end()) return it->second;
+    static const MatchedWriter kGone;
+    dds_builtintopic_endpoint_t* data = dds_get_matched_publication_data(r_.get(), handle);
+    if (data == nullptr) return kGone;
+    MatchedWriter w{.origin = OriginOf(data->participant_key)};
+    if (run_id_.has_value()) w.bound_sender = BoundSender(data->qos);
     dds_builtintopic_free_endpoint(data);
     // Writers come and go: forget them all now and then (they are asked again).
-    if (origins_.size() >= 4096) origins_.clear();
-    origins_.emplace(writer, origin);
-    return origin;
+    if (writers_.size() >= 4096) writers_.clear();
+    return writers_.emplace(handle, w).first->second;
   }
 
+  // The one actor whose partition (ActorPartition) the writer's partitions name, else
+  // kLearnerSender (none, several, or a wildcard that matched ours).
+  uint32_t BoundSender(const dds_qos_t* qos) const {
+    uint32_t n = 0;
+    char** names = nullptr;
+    if (qos == nullptr || !dds_qget_partition(qos, &n, &names)) return kLearnerSender;
+    std::optional<uint32_t> actor;
+    bool one = true;
+    for (uint32_t i = 0; i < n; ++i) {
+      const std::optional<uint32_t> a = ActorOfPartition(*run_id_, names[i]);
+      one &= a.has_value() && (!actor.has_value() || *actor == *a);
+      if (a.has_value()) actor = a;
+      dds_free(names[i]);
+    }
+    dds_free(names);
+    return one && actor.has_value() ? *actor : kLearnerSender;
+  }
+
+  const std::optional<std::string> run_id_;
   // Declared so that the waitset and condition go before the reader.
   Entity r_;
   Entity condition_;
   Entity waitset_;
-  std::unordered_map<dds_instance_handle_t, uint64_t> origins_;
+  std::unordered_map<dds_instance_handle_t, MatchedWriter> writers_;
 };
+
+// A publisher or subscriber of `participant` in the one partition `partition`.
+dds_entity_t CreateInPartition(dds_entity_t participant, const std::string& partition,
+                               bool publisher) {
+  dds_qos_t* qos = dds_create_qos();
+  dds_qset_partition1(qos, partition.c_str());
+  const dds_entity_t e = publisher ? dds_create_publisher(participant, qos, nullptr)
+                                   : dds_create_subscriber(participant, qos, nullptr);
+  dds_delete_qos(qos);
+  return e;
+}
 
 }  // namespace
 
@@ -253,12 +299,9 @@ absl::StatusOr<std::unique_ptr<DdsTransport>> DdsTransport::Create(uint32_t doma
     return DdsError(rc, absl::StrCat("dds_create_participant on domain ", domain,
                                      " (configuration: ", std::getenv("CYCLONEDDS_URI"), ")"));
   }
-  dds_qos_t* qos = dds_create_qos();
-  dds_qset_partition1(qos, run_id.c_str());
-  t->publisher_ = dds_create_publisher(t->participant_, qos, nullptr);
-  t->subscriber_ = dds_create_subscriber(t->participant_, qos, nullptr);
-  dds_delete_qos(qos);
+  t->publisher_ = CreateInPartition(t->participant_, run_id, true);
   if (t->publisher_ < 0) return DdsError(t->publisher_, "dds_create_publisher");
+  t->subscriber_ = CreateInPartition(t->participant_, run_id, false);
   if (t->subscriber_ < 0) return DdsError(t->subscriber_, "dds_create_subscriber");
   return t;
 }
@@ -282,21 +325,50 @@ absl::StatusOr<int32_t> DdsTransport::GetTopic(Topic topic) {
 }
 
 absl::StatusOr<std::unique_ptr<Writer>> DdsTransport::CreateWriter(Topic topic) {
+  if (topic == Topic::kTransitions) {
+    return absl::InvalidArgumentError(
+        "a transitions writer is an actor's: CreateTransitionsWriter");
+  }
   absl::StatusOr<int32_t> t = GetTopic(topic);
   if (!t.ok()) return t.status();
   const Qos qos(topic);
   const dds_entity_t w = dds_create_writer(publisher_, *t, qos.get(), nullptr);
   if (w < 0) return DdsError(w, "dds_create_writer");
-  return std::make_unique<DdsWriter>(w);
+  return std::make_unique<DdsWriter>(w, 0);
+}
+
+absl::StatusOr<std::unique_ptr<Writer>> DdsTransport::CreateTransitionsWriter(uint32_t actor_id) {
+  absl::StatusOr<int32_t> t = GetTopic(Topic::kTransitions);
+  if (!t.ok()) return t.status();
+  const std::string partition = ActorPartition(run_id_, actor_id);
+  const dds_entity_t publisher = CreateInPartition(participant_, partition, true);
+  if (publisher < 0) return DdsError(publisher, "dds_create_publisher " + partition);
+  const Qos qos(Topic::kTransitions);
+  const dds_entity_t w = dds_create_writer(publisher, *t, qos.get(), nullptr);
+  if (w < 0) {
+    dds_delete(publisher);
+    return DdsError(w, absl::StrCat("dds_create_writer ", TopicName(Topic::kTransitions),
+                                    " in partition ", partition));
+  }
+  return std::make_unique<DdsWriter>(w, publisher);
 }
 
 absl::StatusOr<std::unique_ptr<Reader>> DdsTransport::CreateReader(Topic topic) {
   absl::StatusOr<int32_t> t = GetTopic(topic);
   if (!t.ok()) return t.status();
+  const bool transitions = topic == Topic::kTransitions;
+  if (transitions && actors_subscriber_ == 0) {
+    // Every actor's partition of the run; a writer's own wildcard never matches it.
+    const dds_entity_t s = CreateInPartition(participant_, AnyActorPartition(run_id_), false);
+    if (s < 0) return DdsError(s, "dds_create_subscriber " + AnyActorPartition(run_id_));
+    actors_subscriber_ = s;
+  }
   const Qos qos(topic);
-  const dds_entity_t r = dds_create_reader(subscriber_, *t, qos.get(), nullptr);
+  const dds_entity_t r =
+      dds_create_reader(transitions ? actors_subscriber_ : subscriber_, *t, qos.get(), nullptr);
   if (r < 0) return DdsError(r, "dds_create_reader");
-  return std::make_unique<DdsReader>(participant_, r);
+  return std::make_unique<DdsReader>(participant_, r,
+                                     transitions ? std::optional(run_id_) : std::nullopt);
 }
 
 uint64_t DdsTransport::origin() const {

@@ -1,5 +1,7 @@
 // Cyclone DDS transport (DESIGN.md §8). One participant per DdsTransport; one publisher and one
-// subscriber, both in the partition named by the run id; one topic per Topic, all of the
+// subscriber, both in the partition named by the run id, for config, tables and stats; a
+// transitions writer has a publisher of its own in its actor's partition (ActorPartition), and
+// transitions readers a subscriber of every actor's partition; one topic per Topic, all of the
 // Envelope type of proto/envelope.idl. Every handle has one owner that deletes it; deleting the
 // participant deletes its children, so a transport must outlive its readers and writers.
 //
@@ -41,6 +43,7 @@ class DdsTransport : public Transport {
   DdsTransport& operator=(const DdsTransport&) = delete;
 
   absl::StatusOr<std::unique_ptr<Writer>> CreateWriter(Topic topic) override;
+  absl::StatusOr<std::unique_ptr<Writer>> CreateTransitionsWriter(uint32_t actor_id) override;
   absl::StatusOr<std::unique_ptr<Reader>> CreateReader(Topic topic) override;
   std::string Describe() const override;
   uint64_t origin() const override;
@@ -54,6 +57,7 @@ class DdsTransport : public Transport {
   int32_t participant_ = 0;  // dds_entity_t; owns everything below
   int32_t publisher_ = 0;
   int32_t subscriber_ = 0;
+  int32_t actors_subscriber_ = 0;  // of transitions: every actor's partition, made on first use
   int32_t topics_[4] = {0, 0, 0, 0};
 };
 

@@ -80,7 +80,9 @@ bool AwaitWithTimeout(Channel& c, std::unique_lock<std::mutex>& lock, absl::Dura
 
 class InprocWriter : public Writer {
  public:
-  InprocWriter(Channel* c, uint64_t origin) : c_(c), origin_(origin) {
+  // `bound_sender`: what the envelopes' bound_sender says (transitions: the writer's actor).
+  InprocWriter(Channel* c, uint64_t origin, std::optional<uint32_t> bound_sender)
+      : c_(c), origin_(origin), bound_sender_(bound_sender) {
     std::lock_guard lock(c_->mu);
     ++c_->writers[origin_];
   }
@@ -98,6 +100,7 @@ class InprocWriter : public Writer {
     auto deliver = [this, &e](std::deque<Envelope>* items) {
       items->push_back(e);
       items->back().origin = origin_;
+      items->back().bound_sender = bound_sender_;
     };
     if (c_->keep_all) {
       auto has_room = [this, &e]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(c_->mu) {
@@ -120,6 +123,7 @@ class InprocWriter : public Writer {
     } else {
       Envelope& last = c_->last[e.sender] = e;
       last.origin = origin_;
+      last.bound_sender = bound_sender_;
       for (Channel::Queue* q : c_->readers) {
         std::erase_if(q->items, [&e](const Envelope& x) { return x.sender == e.sender; });
         deliver(&q->items);
@@ -144,6 +148,7 @@ class InprocWriter : public Writer {
  private:
   Channel* c_;
   uint64_t origin_;
+  std::optional<uint32_t> bound_sender_;
   uint64_t blocked_writes_ = 0;
   absl::Duration blocked_time_;
 };
@@ -197,7 +202,17 @@ class InprocReader : public Reader {
 }  // namespace
 
 absl::StatusOr<std::unique_ptr<Writer>> InprocTransport::CreateWriter(Topic topic) {
-  return std::make_unique<InprocWriter>(bus_->GetChannel(run_id_, topic), origin_);
+  if (topic == Topic::kTransitions) {
+    return absl::InvalidArgumentError(
+        "a transitions writer is an actor's: CreateTransitionsWriter");
+  }
+  return std::make_unique<InprocWriter>(bus_->GetChannel(run_id_, topic), origin_, std::nullopt);
+}
+
+absl::StatusOr<std::unique_ptr<Writer>> InprocTransport::CreateTransitionsWriter(
+    uint32_t actor_id) {
+  return std::make_unique<InprocWriter>(bus_->GetChannel(run_id_, Topic::kTransitions), origin_,
+                                        actor_id);
 }
 
 absl::StatusOr<std::unique_ptr<Reader>> InprocTransport::CreateReader(Topic topic) {

@@ -49,6 +49,7 @@ class InprocTransport : public Transport {
   uint64_t origin() const override { return origin_; }
 
   absl::StatusOr<std::unique_ptr<Writer>> CreateWriter(Topic topic) override;
+  absl::StatusOr<std::unique_ptr<Writer>> CreateTransitionsWriter(uint32_t actor_id) override;
   absl::StatusOr<std::unique_ptr<Reader>> CreateReader(Topic topic) override;
   std::string Describe() const override;
 

@@ -10,13 +10,15 @@
 //   config, tables, stats
 //                reliable, keep-last 1 per sender, transient-local: a reader created late
 //                still gets each sender's newest sample; a slow reader sees only the newest.
-// Every topic is partitioned by the run id the transport was made for.
+// Every topic is partitioned by the run id the transport was made for; each actor's
+// transitions by its own partition of the run (ActorPartition).
 #ifndef MNDQ_COMMON_TRANSPORT_TRANSPORT_H_
 #define MNDQ_COMMON_TRANSPORT_TRANSPORT_H_
 
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -47,6 +49,12 @@ struct Envelope {
   // Set by the reader: the payload was left unread because its origin is skipped
   // (Reader::SetSkip); `payload` is empty.
   bool skipped = false;
+  // Set by the reader on the transitions topic: the actor the writer was created for
+  // (Transport::CreateTransitionsWriter), as DDS names it, not the payload: the writer's
+  // partition (ActorPartition), which with DDS Security only that actor's identity may publish
+  // in. kLearnerSender when the writer's partitions name no single actor; unset when the
+  // envelope was not read from a transport.
+  std::optional<uint32_t> bound_sender = std::nullopt;
 };
 
 class Writer {
@@ -89,7 +97,11 @@ class Reader {
 class Transport {
  public:
   virtual ~Transport() = default;
+  // A writer of the config, tables or stats topic (transitions: CreateTransitionsWriter).
   virtual absl::StatusOr<std::unique_ptr<Writer>> CreateWriter(Topic topic) = 0;
+  // A writer of the transitions topic for actor `actor_id`: its envelopes reach readers with
+  // bound_sender = actor_id (DDS: the writer's partition is ActorPartition(run, actor_id)).
+  virtual absl::StatusOr<std::unique_ptr<Writer>> CreateTransitionsWriter(uint32_t actor_id) = 0;
   virtual absl::StatusOr<std::unique_ptr<Reader>> CreateReader(Topic topic) = 0;
   // For messages: "DDS domain 0, run id X" or "in-process, run id X".
   virtual std::string Describe() const = 0;

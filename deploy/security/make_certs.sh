@@ -92,19 +92,19 @@ cat > "$out/governance.xml" <<XML
 XML
 sign "$out/governance.xml" "$out/governance.p7s"
 
-topics_xml() {  # publish|subscribe topic...: one <publish>/<subscribe> element, in the partitions
-  local kind=$1; shift
+topics_xml() {  # publish|subscribe partition topic...: one <publish>/<subscribe> element
+  local kind=$1 where=$2; shift 2
   echo "        <$kind>"
   echo "          <topics>"
   for t in "$@"; do echo "            <topic>$t</topic>"; done
   echo "          </topics>"
-  echo "          <partitions><partition>$partition</partition></partitions>"
+  echo "          <partitions><partition>$where</partition></partitions>"
   echo "        </$kind>"
 }
 
 not_before=$(date -u -d '-1 day' +%Y-%m-%dT%H:%M:%S)
 not_after=$(date -u -d "+$days days" +%Y-%m-%dT%H:%M:%S)
-role() {  # name "publish topics" "subscribe topics"
+role() {  # name grant...: each grant "publish|subscribe partition topic..." (topics_xml)
   local name=$1 subject="CN=mndq-$1,O=MNDQ"
   new_key "$out/$name.key"
   if [[ ! -s $out/$name.pem ]]; then
@@ -123,10 +123,11 @@ role() {  # name "publish topics" "subscribe topics"
     echo "      <validity><not_before>$not_before</not_before><not_after>$not_after</not_after></validity>"
     echo '      <allow_rule>'
     echo '        <domains><id_range><min>0</min><max>230</max></id_range></domains>'
-    # shellcheck disable=SC2086
-    [[ -n $2 ]] && topics_xml publish $2
-    # shellcheck disable=SC2086
-    [[ -n $3 ]] && topics_xml subscribe $3
+    local grant words
+    for grant in "${@:2}"; do
+      read -r -a words <<< "$grant"  # split, not globbed (partitions hold *)
+      topics_xml "${words[@]}"
+    done
     echo '      </allow_rule>'
     echo '      <default>DENY</default>'
     echo '    </grant>'
@@ -140,12 +141,17 @@ role() {  # name "publish topics" "subscribe topics"
     "$src/deploy/cyclonedds-secure.xml" > "$out/$name.xml"
 }
 
-# Who may do what (proto/README.md "Topics"): only the learner writes configuration, tables and
-# stats and reads transitions (and configuration: another learner of the run, proto/README.md
-# "Identity"); actors write transitions and read configuration and tables; the monitor only
-# reads stats.
-role learner "mndq_config mndq_tables mndq_stats" "mndq_transitions mndq_config"
-for ((i = 0; i < actors; i++)); do role "actor-$i" "mndq_transitions" "mndq_config mndq_tables"; done
-role monitor "" "mndq_stats"
+# Who may do what (proto/README.md "Topics" and "Identity"): only the learner writes
+# configuration, tables and stats and reads transitions (and configuration: another learner of
+# the run); actor i writes transitions in its own partition of the run only (<run>.actor-<i>,
+# so that the learner knows from DDS which actor a writer speaks for) and reads configuration
+# and tables; the monitor only reads stats.
+role learner "publish $partition mndq_config mndq_tables mndq_stats" \
+  "subscribe $partition mndq_config" "subscribe $partition.actor-* mndq_transitions"
+for ((i = 0; i < actors; i++)); do
+  role "actor-$i" "publish $partition.actor-$i mndq_transitions" \
+    "subscribe $partition mndq_config mndq_tables"
+done
+role monitor "subscribe $partition mndq_stats"
 chmod 644 "$out"/*.pem "$out"/*.xml "$out"/*.p7s
 echo "make_certs.sh: $out: CAs, governance, learner, $actors actor(s), monitor (partition $partition)"

@@ -7,7 +7,9 @@
 #   (c) an actor identity trying to publish tables: mndq_learner under actor-0's identity (it
 #       must fail to create its writers); the same with actor-0's key and permissions forged to
 #       allow it, signed by another permissions CA (its writers exist, nobody matches them); and
-#       build/bin/mndq_inject --topic=tables under actor-0's identity when it is built.
+#       build/bin/mndq_inject --topic=tables under actor-0's identity when it is built;
+#   (d) an actor identity speaking for another actor: mndq_actor --actor_id=1 and mndq_inject
+#       as actor 1 under actor-0's identity (DDS refuses them a writer in actor 1's partition).
 # None of them gets anything in: none joins, the learner's stats never list their actor ids,
 # nothing is dropped or lost, every transition counted comes from the two real actors, and the
 # actors only hold tables the learner published. On the wire (strace of one more actor's sends,
@@ -38,7 +40,8 @@ deploy/security/make_certs.sh > /dev/null 2>&1; [[ $? == 2 ]] || fail "make_cert
 deploy/security/make_certs.sh "$tmp/x" --actors=many > /dev/null 2>&1
 [[ $? == 2 ]] || fail "make_certs.sh --actors=many: not exit 2"
 
-# The authorised run.
+# The authorised run; identities for 4 actors (the traced actor below is actor 3).
+deploy/security/make_certs.sh "$sec" --actors=4 > /dev/null || fail "make_certs.sh --actors=4"
 ACTOR_FLAGS="--dds_domain=$domain" deploy/launch.sh --secure --run_id="$run" --actors=2 \
   --dds_domain="$domain" --max_episodes=1000000000 --max_seconds=90 --stats_interval_ms=200 \
   > /dev/null || fail "launch.sh --secure"
@@ -107,6 +110,26 @@ else
   echo "(c) $bin/mndq_inject not built: only the impostor learner"
 fi
 
+# (d) An actor identity speaking for another actor: actor-0's credentials may write
+# transitions only in actor 0's partition, so an actor 1 under them (or mndq_inject claiming
+# actor 1) gets no writer; the learner's stats below list only the two real actors.
+CYCLONEDDS_URI=file://$sec/actor-0.xml timeout 20 $bin/mndq_actor --run_id="$run" --actor_id=1 \
+  --dds_domain="$domain" --wait_s=10 > "$tmp/as_other.log" 2>&1
+rc=$?
+[[ $rc == 1 ]] || fail "actor 1 under actor-0's identity: exit $rc, not 1: $(tail -2 "$tmp/as_other.log")"
+grep -q "Not Allowed By Security" "$tmp/as_other.log" ||
+  fail "actor 1 under actor-0's identity: no security denial: $(tail -2 "$tmp/as_other.log")"
+echo "(d) actor 1 under actor-0's identity: exit 1, $(grep -o 'dds_create_writer[^:]*: Not Allowed By Security' "$tmp/as_other.log" | head -1)"
+if [[ -x $bin/mndq_inject ]]; then
+  CYCLONEDDS_URI=file://$sec/actor-0.xml timeout 20 $bin/mndq_inject --run_id="$run" \
+    --dds_domain="$domain" --topic=transitions --kind=silence --sender=1 > "$tmp/inject_as_1.log" 2>&1
+  rc=$?
+  [[ $rc == 1 ]] || fail "mndq_inject as actor 1 under actor-0's identity: exit $rc: $(tail -2 "$tmp/inject_as_1.log")"
+  grep -q "Not Allowed By Security" "$tmp/inject_as_1.log" ||
+    fail "mndq_inject as actor 1 under actor-0's identity: $(tail -2 "$tmp/inject_as_1.log")"
+  echo "(d) mndq_inject as actor 1 under actor-0's identity: exit 1: $(grep -o "DDS refused.*" "$tmp/inject_as_1.log" | head -1)"
+fi
+
 wait "$forger"
 rc=$?
 summary=$(grep "^run $run:" "$tmp/forger.log")
@@ -145,7 +168,7 @@ echo "learner: actors '$ids', transitions $t1 -> $t2 all from them, nothing drop
 # Encryption: what one more authorised actor sends, until the run's end stops it.
 wire=""
 if command -v strace > /dev/null && strace -qq -o /dev/null true 2> /dev/null; then
-  CYCLONEDDS_URI=file://$sec/actor-1.xml strace -f -qq -e trace=sendmsg,sendto -e signal=none \
+  CYCLONEDDS_URI=file://$sec/actor-3.xml strace -f -qq -e trace=sendmsg,sendto -e signal=none \
     -s 65536 -x -o "$tmp/wire.txt" $bin/mndq_actor --run_id="$run" --actor_id=3 \
     --dds_domain="$domain" > "$tmp/traced_actor.log" 2>&1 &
   wire=$!

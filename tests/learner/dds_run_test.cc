@@ -57,7 +57,11 @@ TEST(DdsRunTest, TrainsThroughGarbageOnEveryTopicAndCountsIt) {
   std::thread rogue([&] {
     while (!actor_joined && !stop) absl::SleepFor(absl::Milliseconds(10));
     std::vector<std::unique_ptr<Writer>> writers;
-    for (Topic t : kAllTopics) writers.push_back(std::move(*rogue_side->CreateWriter(t)));
+    for (Topic t : kAllTopics) {
+      writers.push_back(
+          std::move(*(t == Topic::kTransitions ? rogue_side->CreateTransitionsWriter(1)
+                                               : rogue_side->CreateWriter(t))));
+    }
     std::mt19937_64 bytes(7);
     for (int i = 0; i < 100 && !stop; ++i) {
       std::string garbage(1 + bytes() % 2000, '\0');

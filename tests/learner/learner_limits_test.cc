@@ -197,6 +197,22 @@ TEST_F(LimitsTest, AnotherParticipantCannotMoveAnActorsSequence) {
   EXPECT_EQ(stats.actors(0).lost(), 0u);
 }
 
+// A writer DDS knows as actor 5's (its partition; with Security, actor-5's identity alone may
+// write there) cannot speak for actor 0, even with actor 0's next sequence, nor for none.
+TEST_F(LimitsTest, AWriterBoundToOneActorCannotSpeakForAnother) {
+  auto bound = [](Envelope e, uint32_t actor) {
+    e.origin = 77;
+    e.bound_sender = actor;
+    return e;
+  };
+  learner_->Ingest(bound(Next(0, 1, 500), 0));
+  learner_->Ingest(bound(Next(0, 2, 500), 5));
+  learner_->Ingest(bound(Next(0, 2, 500), kLearnerSender));
+  EXPECT_EQ(Dropped(DropReason::kImpostor), 2u);
+  learner_->Ingest(bound(Next(0, 2, 500), 0));
+  EXPECT_EQ(learner_->transitions_total(), 2u);
+}
+
 // A process whose batches are refused again and again is quarantined: its batches are then
 // dropped unread (no decode, no audit), and the stats list it; other processes go on.
 TEST_F(LimitsTest, AProcessRefusedAgainAndAgainIsQuarantined) {
@@ -357,9 +373,10 @@ TEST(LearnerFloodRunTest, AnHonestActorKeepsTrainingThroughAFlood) {
     absl::SleepFor(absl::Milliseconds(20));
   }
   ASSERT_GT(honest_transitions.load(), 0u) << "the actor never trained";
-  auto writer = *attacker_side.CreateWriter(Topic::kTransitions);
   const Transition first = RealSteps((*learner)->setup(), 1)[0];
   for (uint32_t id = 1; id <= 64000; ++id) {
+    // One writer per made-up actor, as DDS would need (each speaks for one actor only).
+    auto writer = *attacker_side.CreateTransitionsWriter(id);
     for (uint64_t incarnation : {1, 2}) {
       ASSERT_TRUE(writer->Write(Batch(id, 1, incarnation, first), absl::Seconds(5)).ok());
     }

@@ -619,7 +619,7 @@ TEST(AuditedLearnerTest, FakeEpisodesDoNotEndARunEarly) {
     actor_episodes = (*actor)->counters().episodes;
   });
   std::thread attacker([&] {
-    auto writer = attacker_side.CreateWriter(Topic::kTransitions);
+    auto writer = attacker_side.CreateTransitionsWriter(7);
     ASSERT_TRUE(writer.ok());
     const RunSetup& setup = (*learner)->setup();
     // 160 batches, each with 1000 successful episodes and no transitions (and every other

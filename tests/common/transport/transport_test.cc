@@ -7,6 +7,9 @@
 #include "absl/strings/str_cat.h"
 #include "common/transport/dds_transport.h"
 #include "common/transport/inproc_transport.h"
+#include "common/transport/run_address.h"
+#include "dds/dds.h"
+#include "envelope.h"
 #include "gtest/gtest.h"
 
 namespace mndq {
@@ -71,7 +74,7 @@ TYPED_TEST(TransportContractTest, TransitionsArriveInOrderAndComplete) {
   const std::string run = UniqueRunId("order");
   auto a = this->factory_.Make(run), b = this->factory_.Make(run);
   auto reader = b->CreateReader(Topic::kTransitions);
-  auto writer = a->CreateWriter(Topic::kTransitions);
+  auto writer = a->CreateTransitionsWriter(7);
   ASSERT_TRUE(reader.ok() && writer.ok());
   absl::SleepFor(TypeParam::kDiscovery);
   std::atomic<bool> done{false};
@@ -97,7 +100,7 @@ TYPED_TEST(TransportContractTest, ASlowReaderBlocksTheWriterInsteadOfLosingData)
   const std::string run = UniqueRunId("backpressure");
   auto a = this->factory_.Make(run), b = this->factory_.Make(run);
   auto reader = b->CreateReader(Topic::kTransitions);
-  auto writer = a->CreateWriter(Topic::kTransitions);
+  auto writer = a->CreateTransitionsWriter(7);
   ASSERT_TRUE(reader.ok() && writer.ok());
   absl::SleepFor(TypeParam::kDiscovery);
   constexpr int kCount = TypeParam::kTransitionsDepth + 400;
@@ -124,7 +127,7 @@ TYPED_TEST(TransportContractTest, ASaturatedReaderServesEverySender) {
   std::vector<std::unique_ptr<Writer>> writers;
   for (int i = 0; i < kSenders; ++i) {
     sides.push_back(this->factory_.Make(run));
-    writers.push_back(std::move(*sides.back()->CreateWriter(Topic::kTransitions)));
+    writers.push_back(std::move(*sides.back()->CreateTransitionsWriter(i)));
   }
   absl::SleepFor(TypeParam::kDiscovery);
   std::atomic<bool> stop{false};
@@ -235,6 +238,32 @@ TYPED_TEST(TransportContractTest, OriginNamesTheProcessAndLivesWithItsWriters) {
   EXPECT_TRUE((*tables_reader)->OriginAlive(from_a.origin));
 }
 
+// A transitions writer is one actor's: its envelopes arrive bound to that actor whatever their
+// sender field says (DDS: by the writer's partition), and only a transitions writer has one.
+TYPED_TEST(TransportContractTest, TransitionsArriveBoundToTheWritersActor) {
+  const std::string run = UniqueRunId("bound");
+  auto receiver = this->factory_.Make(run), sender = this->factory_.Make(run);
+  auto reader = receiver->CreateReader(Topic::kTransitions);
+  auto config_reader = receiver->CreateReader(Topic::kConfig);
+  auto as_3 = sender->CreateTransitionsWriter(3), as_9 = sender->CreateTransitionsWriter(9);
+  auto config = sender->CreateWriter(Topic::kConfig);
+  ASSERT_TRUE(reader.ok() && config_reader.ok() && as_3.ok() && as_9.ok() && config.ok());
+  EXPECT_TRUE(absl::IsInvalidArgument(sender->CreateWriter(Topic::kTransitions).status()));
+  absl::SleepFor(TypeParam::kDiscovery);
+  ASSERT_TRUE((*as_3)->Write(Envelope{run, 3, 1, "3"}, absl::Seconds(1)).ok());
+  ASSERT_TRUE((*as_9)->Write(Envelope{run, 3, 2, "9 claims 3"}, absl::Seconds(1)).ok());
+  ASSERT_TRUE((*config)->Write(Envelope{run, 3, 1, "config"}, absl::Seconds(1)).ok());
+  std::vector<Envelope> got = TakeN(**reader, 2, absl::Seconds(2));
+  ASSERT_EQ(got.size(), 2u);
+  if (got[0].payload != "3") std::swap(got[0], got[1]);
+  EXPECT_EQ(got[0].bound_sender, std::optional<uint32_t>(3));
+  EXPECT_EQ(got[1].sender, 3u);
+  EXPECT_EQ(got[1].bound_sender, std::optional<uint32_t>(9));
+  const std::vector<Envelope> configs = TakeN(**config_reader, 1, absl::Seconds(2));
+  ASSERT_EQ(configs.size(), 1u);
+  EXPECT_EQ(configs[0].bound_sender, std::nullopt);
+}
+
 TYPED_TEST(TransportContractTest, WaitTimesOutWhenNothingComes) {
   auto t = this->factory_.Make(UniqueRunId("wait"));
   auto reader = t->CreateReader(Topic::kConfig);
@@ -252,6 +281,49 @@ TEST(DdsConfigTest, UsesTheProjectConfigurationUnlessTheUserSetsOne) {
   setenv("CYCLONEDDS_URI", "file:///somewhere/else.xml", 1);
   EXPECT_EQ(*UseProjectDdsConfig(), "file:///somewhere/else.xml");
   unsetenv("CYCLONEDDS_URI");
+}
+
+// A hand-made Cyclone writer whose partitions name several actors, or an actor in another form
+// than ActorPartition's, speaks for no actor: its envelopes arrive bound to kLearnerSender.
+TEST(DdsTransportTest, AWriterOfSeveralOrMalformedActorPartitionsIsBoundToNone) {
+  const std::string run = UniqueRunId("partitions");
+  auto receiver = DdsTransport::Create(0, run);
+  ASSERT_TRUE(receiver.ok()) << receiver.status();
+  auto reader = (*receiver)->CreateReader(Topic::kTransitions);
+  ASSERT_TRUE(reader.ok());
+  const dds_entity_t participant = dds_create_participant(0, nullptr, nullptr);
+  ASSERT_GT(participant, 0);
+  const dds_entity_t topic =
+      dds_create_topic(participant, &mndq_BatchEnvelope_desc, "mndq_transitions", nullptr, nullptr);
+  ASSERT_GT(topic, 0);
+  const std::string one = ActorPartition(run, 1), two = ActorPartition(run, 2);
+  const std::string zero_padded = run + ".actor-01";
+  const std::vector<std::vector<const char*>> partitions = {{one.c_str(), two.c_str()},
+                                                            {zero_padded.c_str()}};
+  std::vector<dds_entity_t> writers;
+  for (const auto& names : partitions) {
+    dds_qos_t* qos = dds_create_qos();
+    dds_qset_partition(qos, static_cast<uint32_t>(names.size()),
+                       const_cast<const char**>(names.data()));
+    dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
+    dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, 0);
+    const dds_entity_t publisher = dds_create_publisher(participant, qos, nullptr);
+    writers.push_back(dds_create_writer(publisher, topic, qos, nullptr));
+    dds_delete_qos(qos);
+    ASSERT_GT(writers.back(), 0);
+  }
+  absl::SleepFor(absl::Milliseconds(500));
+  for (size_t i = 0; i < writers.size(); ++i) {
+    mndq_BatchEnvelope m{};
+    m.run_id = const_cast<char*>(run.c_str());
+    m.sender = 1;
+    m.seq = i + 1;
+    ASSERT_EQ(dds_write(writers[i], &m), DDS_RETCODE_OK);
+  }
+  const std::vector<Envelope> got = TakeN(**reader, writers.size(), absl::Seconds(2));
+  ASSERT_EQ(got.size(), writers.size());
+  for (const Envelope& e : got) EXPECT_EQ(e.bound_sender, std::optional(kLearnerSender)) << e.seq;
+  dds_delete(participant);
 }
 
 }  // namespace
