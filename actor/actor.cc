@@ -96,7 +96,7 @@ void Actor::PollConfig() {
     }
     if (setup_ != nullptr) {
       // A resumed learner publishes the run's configuration again; any other is not ours.
-      if (config.SerializeAsString() != config_.SerializeAsString()) {
+      if (!SameRun(config, config_)) {
         Drop("configuration", DropReason::kConflict);
         continue;
       }

@@ -7,7 +7,9 @@
 #   deploy/launch.sh --secure --run_id=X --actors=N [--follow] [learner flags...]
 #
 # --resume goes on with the run whose checkpoint.pb is in that folder (the run id is the
-# folder's name; the learner needs no other flag). The learner's run folder is runs/X/ (its
+# folder's name; the learner needs no other flag: the run's DDS domain, limits and intervals are
+# in its checkpoint): it starts what of the run is not alive, the learner if it is gone and each
+# of actors 0 … N-1 that is not running (--actors=0: the learner only). The learner's run folder is runs/X/ (its
 # --out); logs go to runs/X/logs/, pids to
 # runs/X/pids (MNDQ_RUNS_DIR replaces runs/). --follow shows the live monitor until the run ends, then the learner's summary.
 # ACTOR_FLAGS (environment) adds flags to every actor, e.g. ACTOR_FLAGS="--batch_size=512"; a
@@ -19,6 +21,7 @@
 # Stop a run with deploy/stop.sh X.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+source deploy/run_processes.sh
 runs=${MNDQ_RUNS_DIR:-runs}  # where run folders go
 
 run_id="" actors="" follow=0 resume="" secure=0 learner_flags=()
@@ -78,14 +81,24 @@ if ((secure)); then
 fi
 
 dir=$runs/$run_id
-if [[ -f $dir/pids ]]; then
-  while read -r _ pid; do
-    if kill -0 "$pid" 2>/dev/null && grep -q mndq_ "/proc/$pid/cmdline" 2>/dev/null; then
-      echo "launch.sh: run $run_id is running (pid $pid); stop it with deploy/stop.sh $run_id" >&2
-      exit 2
-    fi
-  done < "$dir/pids"
+# The learner's --dds_domain goes to the actors and the monitor too (ACTOR_FLAGS comes after it);
+# on resume the run's own (config.json's settings), unless given.
+domain_flag=()
+for f in "${learner_flags[@]}"; do [[ $f == --dds_domain=* ]] && domain_flag=("$f"); done
+if [[ -n "$resume" && ${#domain_flag[@]} == 0 ]]; then
+  stored=$(grep -o '"dds_domain": *[0-9]*' "$dir/config.json" 2>/dev/null | grep -o '[0-9]*$')
+  [[ -n $stored ]] && domain_flag=("--dds_domain=$stored")
 fi
+domain=${domain_flag[0]:-=0}
+domain=${domain#*=}
+
+# What of the run is alive now (found by command line, deploy/run_processes.sh).
+alive=$(run_processes "$run_id" "$domain")
+if [[ -z "$resume" && -n $alive ]]; then
+  echo "launch.sh: run $run_id is running ($(awk '{printf "%s%s pid %s", (NR > 1 ? ", " : ""), $1, $2}' <<< "$alive")); stop it with deploy/stop.sh $run_id, or resume what is missing with --resume=$dir" >&2
+  exit 2
+fi
+alive_pid() { awk -v n="$1" '$1 == n {print $2; exit}' <<< "$alive"; }
 if [[ -z "$resume" ]] && [[ -e $dir/episodes.csv || -e $dir/stats.csv || -e $dir/logs ]]; then
   # An earlier run of this id: keep it, under another name.
   old="$dir.$(date +%Y%m%d-%H%M%S)"
@@ -93,33 +106,43 @@ if [[ -z "$resume" ]] && [[ -e $dir/episodes.csv || -e $dir/stats.csv || -e $dir
   echo "launch.sh: $dir held an earlier run; moved it to $old"
 fi
 mkdir -p "$dir/logs"
-: > "$dir/pids"
-# The learner's --dds_domain goes to the actors and the monitor too (ACTOR_FLAGS comes after it).
-domain_flag=()
-for f in "${learner_flags[@]}"; do [[ $f == --dds_domain=* ]] && domain_flag=("$f"); done
+# The pids file: what of the run is alive now, and what this starts.
+echo -n "$alive${alive:+$'\n'}" > "$dir/pids"
+started=()
 
 # Each process in its own session: a Ctrl-C in this terminal does not reach it; stop.sh does.
-if [[ -n "$resume" ]]; then
-  learner_flags+=("--resume=$dir")
-  echo "--- resumed $(date)" >> "$dir/logs/learner.log"
+if [[ -n $(alive_pid learner) ]]; then
+  echo "learner (pid $(alive_pid learner)) is alive: not started"
 else
-  learner_flags+=("--run_id=$run_id" "--out=$dir")
-fi
-setsid "${uri_learner[@]}" "$bin/mndq_learner" "${learner_flags[@]}" >> "$dir/logs/learner.log" 2>&1 < /dev/null &
-echo "learner $!" >> "$dir/pids"
-sleep 0.3
-if ! kill -0 "$(awk '$1=="learner"{print $2}' "$dir/pids")" 2>/dev/null; then
-  echo "launch.sh: the learner exited at once:" >&2
-  cat "$dir/logs/learner.log" >&2
-  exit 2
+  if [[ -n "$resume" ]]; then
+    learner_flags+=("--resume=$dir")
+    echo "--- resumed $(date)" >> "$dir/logs/learner.log"
+  else
+    learner_flags+=("--run_id=$run_id" "--out=$dir")
+  fi
+  setsid "${uri_learner[@]}" "$bin/mndq_learner" "${learner_flags[@]}" >> "$dir/logs/learner.log" 2>&1 < /dev/null &
+  learner_pid=$!
+  echo "learner $learner_pid" >> "$dir/pids"
+  started+=(learner)
+  sleep 0.3
+  if ! kill -0 "$learner_pid" 2>/dev/null; then
+    echo "launch.sh: the learner exited at once:" >&2
+    tail -20 "$dir/logs/learner.log" >&2
+    exit 2
+  fi
 fi
 for ((i = 0; i < actors; i++)); do
+  if [[ -n $(alive_pid "actor_$i") ]]; then
+    echo "actor_$i (pid $(alive_pid "actor_$i")) is alive: not started"
+    continue
+  fi
   uri_actor=()
   [[ -n $sec ]] && uri_actor=(env "CYCLONEDDS_URI=file://$sec/actor-$i.xml")
   # shellcheck disable=SC2086
   setsid "${uri_actor[@]}" "$bin/mndq_actor" --run_id="$run_id" --actor_id="$i" "${domain_flag[@]}" ${ACTOR_FLAGS:-} \
     >> "$dir/logs/actor_$i.log" 2>&1 < /dev/null &
   echo "actor_$i $!" >> "$dir/pids"
+  started+=("actor_$i")
 done
 
 # A bad flag in ACTOR_FLAGS shows at once: the actors exit with code 2.
@@ -129,12 +152,16 @@ while read -r name pid; do
   if ! kill -0 "$pid" 2>/dev/null; then
     echo "launch.sh: $name exited at once:" >&2
     cat "$dir/logs/$name.log" >&2
-    while read -r _ other; do kill -TERM "$other" 2>/dev/null; done < "$dir/pids"
+    while read -r _ other; do kill -TERM "$other" 2>/dev/null || true; done < "$dir/pids"
     exit 2
   fi
 done < "$dir/pids"
 
-echo "run $run_id: learner and $actors actor(s) started; logs in $dir/logs/, pids in $dir/pids"
+if ((${#started[@]} == 0)); then
+  echo "run $run_id: everything asked for is alive; nothing started"
+else
+  echo "run $run_id: started ${started[*]}; logs in $dir/logs/, pids in $dir/pids"
+fi
 # The commands to watch and stop this run, as given: its DDS domain, its runs folder.
 runs_env=""
 [[ $runs != runs ]] && runs_env="MNDQ_RUNS_DIR=$runs "

@@ -169,7 +169,9 @@ absl::StatusOr<std::unique_ptr<Learner>> Learner::Resume(const proto::Checkpoint
     ActorState& a = l.actors_[ack.actor_id()];
     // Not seen since the checkpoint: not alive until it sends again.
     a.incarnations[ack.incarnation()] = {
-        .last_seq = ack.seq(), .last_seen = now - options.actor_timeout - absl::Seconds(1)};
+        .last_seq = ack.seq(),
+        .blocked_base = std::nullopt,
+        .last_seen = now - options.actor_timeout - absl::Seconds(1)};
     a.last_seen = now - options.actor_timeout - absl::Seconds(1);
   }
   if (skipped > 0) {
@@ -359,11 +361,13 @@ void Learner::Ingest(const Envelope& e) {
   inc.origin = e.origin;
   inc.last_seq = e.seq;
   inc.last_seen = a.last_seen = now;
-  inc.blocked_s = batch.blocked_s;
+  if (!inc.blocked_base.has_value()) inc.blocked_base = batch.blocked_s;
+  inc.blocked_s = std::max(0.0, batch.blocked_s - *inc.blocked_base);
   a.foreign_readers = batch.foreign_readers;
   inc.dropped = batch.dropped.empty() ? DropCounts{} : KnownReasons(std::move(batch.dropped));
   a.blocked_s = 0;
   for (const auto& [number, other] : a.incarnations) a.blocked_s += other.blocked_s;
+  a.heard = true;
   ++a.batches;
   a.transitions += batch.transitions.size();
   a.policy_lag = version_ > batch.table_version ? version_ - batch.table_version : 0;
@@ -440,6 +444,7 @@ proto::Stats Learner::MakeStats(absl::Time now) {
   uint32_t alive = 0;
   uint64_t lost = 0;
   for (const auto& [id, a] : actors_) {
+    if (!a.heard) continue;  // restored from the checkpoint, not heard from since
     proto::ActorStats* as = s.add_actors();
     as->set_actor_id(id);
     as->set_alive(now - a.last_seen <= options_.actor_timeout);

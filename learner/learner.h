@@ -12,6 +12,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -132,7 +133,11 @@ class Learner {
     // may send more under this identity (0: not known yet, as after a resume).
     uint64_t origin = 0;
     uint64_t last_seq = 0;
-    double blocked_s = 0;
+    double blocked_s = 0;  // since this learner first heard of it (the process reports its own)
+    // What the process reported when this learner first heard from it: 0 for a new process; its
+    // report then for one restored from a checkpoint (unset until it is heard from), so that its
+    // counters start again at the resume.
+    std::optional<double> blocked_base = 0.0;
     absl::Time last_seen;
     std::map<std::string, uint64_t> dropped = {};  // what the process says it dropped
     EpisodeTrack track = {};                       // its stream, as the audit follows it
@@ -147,6 +152,8 @@ class Learner {
     uint64_t policy_lag = 0;
     double blocked_s = 0;          // summed over its processes' newest reports
     uint32_t foreign_readers = 0;  // in its newest batch
+    // Sent a batch to this learner: one only restored from a checkpoint is not in the stats.
+    bool heard = false;
     absl::Time last_seen;
   };
 

@@ -21,6 +21,11 @@ std::vector<uint64_t> LearnerWatch::Others() {
       if (e.origin == 0 || e.origin == transport_->origin()) continue;
       if (CheckLearnerEnvelope(e, run_id_).has_value()) continue;
       if (std::find(seen_.begin(), seen_.end(), e.origin) != seen_.end()) continue;
+      // A learner publishes a configuration a learner could run; garbage on the config topic
+      // is nobody's, and must not keep a learner from starting.
+      proto::RunConfig config;
+      DropReason reason = DropReason::kDecode;
+      if (!DecodeConfig(e.payload, &config, &reason)) continue;
       if (seen_.size() >= kMaxOthers)
         std::erase_if(seen_, [&](uint64_t o) { return !reader_->OriginAlive(o); });
       if (seen_.size() < kMaxOthers) seen_.push_back(e.origin);

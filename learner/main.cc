@@ -107,6 +107,25 @@ std::optional<proto::Checkpoint> ReadResumeCheckpointOrExit() {
   return *c;
 }
 
+// On resume, the run's own settings (RunSettings: its DDS domain and intervals) are the
+// checkpoint's, unless given again; a checkpoint older than them leaves the flags as they are.
+void TakeStoredSettings(const proto::Checkpoint& c) {
+  if (!c.config().has_settings()) {
+    LOG(WARNING) << FLAGS_resume << ": the checkpoint holds no run settings (it predates them): "
+                 << "DDS domain " << FLAGS_dds_domain << " and the intervals are the flags'";
+    return;
+  }
+  const proto::RunSettings& s = c.config().settings();
+  if (!Given("dds_domain")) FLAGS_dds_domain = static_cast<int32_t>(s.dds_domain());
+  if (!Given("broadcast_interval_ms")) {
+    FLAGS_broadcast_interval_ms = static_cast<int32_t>(s.broadcast_interval_ms());
+  }
+  if (!Given("stats_interval_ms")) {
+    FLAGS_stats_interval_ms = static_cast<int32_t>(s.stats_interval_ms());
+  }
+  if (!Given("checkpoint_interval_s")) FLAGS_checkpoint_interval_s = s.checkpoint_interval_s();
+}
+
 // The run's address, intervals and limits; exits 2 on bad input.
 void CheckRunFlagsOrExit() {
   ValidateRunAddressFlagsOrExit();
@@ -116,6 +135,8 @@ void CheckRunFlagsOrExit() {
               "must be > 0");
   RequireFlag(FLAGS_max_episodes > 0, "max_episodes", FLAGS_max_episodes, "must be > 0");
   RequireFlag(FLAGS_max_seconds >= 0, "max_seconds", FLAGS_max_seconds, "must be >= 0");
+  RequireFlag(FLAGS_checkpoint_interval_s > 0, "checkpoint_interval_s", FLAGS_checkpoint_interval_s,
+              "must be > 0");
 }
 
 // The checkpoint's configuration, or one made from the algorithm flags; exits 2 on bad flags
@@ -154,6 +175,12 @@ LearnerOptions MakeLearnerOptions(bool resumed, const std::string& out, proto::R
   if (max_seconds > 0) options.max_time = absl::Seconds(max_seconds);
   options.checkpoint_path = out + "/" + kCheckpointFile;
   options.checkpoint_interval = absl::Seconds(FLAGS_checkpoint_interval_s);
+  proto::RunSettings& settings = *config->mutable_settings();
+  settings.set_run_id(FLAGS_run_id);
+  settings.set_dds_domain(static_cast<uint32_t>(FLAGS_dds_domain));
+  settings.set_broadcast_interval_ms(FLAGS_broadcast_interval_ms);
+  settings.set_stats_interval_ms(FLAGS_stats_interval_ms);
+  settings.set_checkpoint_interval_s(FLAGS_checkpoint_interval_s);
   return options;
 }
 
@@ -237,9 +264,8 @@ int Main(int argc, char** argv) {
                    "the learner of a distributed MNDQ run.\n"
                    "  mndq_learner --run_id=X --map=deploy/maps/scene2_20x20.txt [flags]");
   google::InitGoogleLogging(argv[0]);
-  RequireFlag(FLAGS_checkpoint_interval_s > 0, "checkpoint_interval_s", FLAGS_checkpoint_interval_s,
-              "must be > 0");
-  const std::optional<proto::Checkpoint> checkpoint = ReadResumeCheckpointOrExit();
+  std::optional<proto::Checkpoint> checkpoint = ReadResumeCheckpointOrExit();
+  if (checkpoint) TakeStoredSettings(*checkpoint);
   CheckRunFlagsOrExit();
   proto::RunConfig config = RunConfigOrExit(checkpoint);
   const std::string out = FLAGS_out.empty() ? "runs/" + FLAGS_run_id : FLAGS_out;
@@ -270,6 +296,8 @@ int Main(int argc, char** argv) {
       LOG_EVERY_T(ERROR, 10) << out << "/stats.csv: a row not written";
     }
   };
+  // The limits and settings given with --resume hold from now on, and go into its checkpoints.
+  if (checkpoint) *checkpoint->mutable_config() = config;
   absl::StatusOr<std::unique_ptr<Learner>> learner =
       checkpoint ? Learner::Resume(*checkpoint, transport->get(), options)
                  : Learner::Create(config, transport->get(), options);

@@ -41,6 +41,7 @@ mndq_cc_test(NAME learner_test SRCS learner/learner_test.cc
 mndq_cc_test(NAME learner_limits_test SRCS learner/learner_limits_test.cc
   DEPS mndq_learner_lib mndq_actor_lib)
 add_dependencies(learner_limits_test mndq_learner)
+mndq_cc_test(NAME learner_watch_test SRCS learner/learner_watch_test.cc DEPS mndq_learner_lib)
 mndq_cc_test(NAME actor_test SRCS actor/actor_test.cc DEPS mndq_actor_lib)
 # Transitions and episode records checked against the learner's own map (issue 11, item 2).
 mndq_cc_test(NAME transition_audit_test SRCS learner/transition_audit_test.cc
@@ -62,6 +63,8 @@ add_dependencies(checkpoint_tools_test mndq_learner mndq_eval)
 # Multi-process: kill -9 of an actor and of the learner, resume from the checkpoint.
 add_test(NAME crash_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy/crash_test.sh)
 set_tests_properties(crash_test PROPERTIES TIMEOUT 180 LABELS "multiprocess" RUN_SERIAL TRUE)
+add_test(NAME resume_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy/resume_test.sh)
+set_tests_properties(resume_test PROPERTIES TIMEOUT 180 LABELS "multiprocess" RUN_SERIAL TRUE)
 mndq_cc_test(NAME loss_accounting_test SRCS learner/loss_accounting_test.cc
   DEPS mndq_learner_lib mndq_actor_lib SERIAL)
 # DDS Security: launch.sh --secure trains; no credentials, a foreign CA, an actor identity

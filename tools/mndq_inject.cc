@@ -20,6 +20,7 @@
 #include <memory>
 #include <optional>
 #include <random>
+#include <thread>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
@@ -740,7 +741,19 @@ int PassiveReader(const std::atomic<bool>& stop) {
        absl::Now() < end && !stop.load();) {
     absl::SleepFor(absl::Milliseconds(50));
   }
-  dds_delete(participant);
+  // Deleting the participant can wait as long as the actors resend what this reader refuses
+  // (seen for a minute): give it 2 s, then leave without it (peers see it gone after the lease).
+  std::atomic<bool> deleted{false};
+  std::thread([participant, &deleted] {
+    dds_delete(participant);
+    deleted = true;
+  }).detach();
+  for (int i = 0; i < 40 && !deleted.load(); ++i) absl::SleepFor(absl::Milliseconds(50));
+  if (!deleted.load()) {
+    std::printf("mndq_inject: DDS did not delete the reader within 2 s; leaving without it\n");
+    std::fflush(stdout);
+    _exit(0);
+  }
   return 0;
 }
 

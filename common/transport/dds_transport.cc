@@ -198,13 +198,21 @@ class DdsReader : public Reader {
 
   bool OriginAlive(uint64_t origin) override {
     if (origin == 0) return false;
+    // Asked for the same live origin over and over (an actor, before each batch): DDS's answer
+    // holds for a while, as liveliness is only known to its lease (3 s) anyway.
+    const absl::Time now = absl::Now();
+    if (origin == alive_origin_ && now - alive_at_ < kAliveFor) return true;
     // Room for every writer DDS matches on the topic (its participants are bounded by the
     // configuration's participant indices, each with a few writers).
-    std::vector<dds_instance_handle_t> writers(1024);
-    const dds_return_t n = dds_get_matched_publications(r_.get(), writers.data(), writers.size());
+    matched_.resize(1024);
+    const dds_return_t n = dds_get_matched_publications(r_.get(), matched_.data(), matched_.size());
     if (n < 0) return false;
-    for (int i = 0; i < std::min<int>(n, static_cast<int>(writers.size())); ++i) {
-      if (WriterOf(writers[i]).origin == origin) return true;
+    for (int i = 0; i < std::min<int>(n, static_cast<int>(matched_.size())); ++i) {
+      if (WriterOf(matched_[i]).origin == origin) {
+        alive_origin_ = origin;
+        alive_at_ = now;
+        return true;
+      }
     }
     return false;
   }
@@ -255,6 +263,10 @@ class DdsReader : public Reader {
   Entity condition_;
   Entity waitset_;
   std::unordered_map<dds_instance_handle_t, MatchedWriter> writers_;
+  static constexpr absl::Duration kAliveFor = absl::Milliseconds(100);
+  std::vector<dds_instance_handle_t> matched_;  // scratch of OriginAlive
+  uint64_t alive_origin_ = 0;                   // found alive at alive_at_
+  absl::Time alive_at_;
 };
 
 // A publisher or subscriber of `participant` in the one partition `partition`.

@@ -81,7 +81,8 @@ class Reader {
   // Waits until something can be taken or `timeout` passes; true if something can.
   virtual bool Wait(absl::Duration timeout) = 0;
   // Whether the process `origin` has a live writer on this topic now (DDS: a matched writer
-  // of that participant; a crashed process stops being live after its lease).
+  // of that participant; a crashed process stops being live after its lease, and a "yes" may
+  // be up to 100 ms old).
   virtual bool OriginAlive(uint64_t origin) = 0;
   // Envelopes of the origins `skip` says true for are taken without their payload (skipped):
   // a sender the receiver has quarantined costs no copy of what it sends.

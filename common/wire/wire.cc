@@ -250,6 +250,20 @@ std::optional<DropReason> CheckLearnerEnvelope(const Envelope& e, absl::string_v
   return std::nullopt;
 }
 
+bool SameRun(const proto::RunConfig& a, const proto::RunConfig& b) {
+  auto acted = [](proto::RunConfig c) {
+    c.clear_episodes();
+    c.clear_eval_episodes();
+    c.clear_actors();
+    c.clear_transport();
+    c.clear_lockstep();
+    c.clear_max_seconds();
+    c.clear_settings();
+    return c.SerializeAsString();
+  };
+  return acted(a) == acted(b);
+}
+
 bool DecodeConfig(const std::string& payload, proto::RunConfig* config, DropReason* reason) {
   if (payload.size() > kMaxPayloadBytes) return Fail(reason, DropReason::kDecode);
   proto::RunConfig c;

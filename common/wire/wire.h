@@ -132,6 +132,11 @@ std::optional<DropReason> CheckLearnerEnvelope(const Envelope& envelope, absl::s
 // A run configuration: parsable, the schema, a map and parameters that validate (kRange).
 bool DecodeConfig(const std::string& payload, proto::RunConfig* config, DropReason* reason);
 
+// Whether two configurations are of one run as an actor acts in it: the same algorithm, seed,
+// map and parameters; the limits and settings a resumed learner may be given anew (episodes,
+// max_seconds, RunSettings, and how the run was made) do not count.
+bool SameRun(const proto::RunConfig& a, const proto::RunConfig& b);
+
 // A stats message as a monitor of run `run_id` checks it: at most kMaxStatsBytes and
 // parsable (kDecode), the schema and run id, at most kMaxActors actors and kMaxReasons
 // reasons (kDims), finite numbers (kNonFinite), rates, means and counts in range, each

@@ -8,8 +8,9 @@
 #   silence        actor 0's real process identity with a sequence far ahead (impostor)
 #   rogue_learner  the run's configuration and next-epoch tables saying "done" (foreign)
 #   huge_valid     real batches padded to what the transitions type allows (1 MiB), 100/s
-#   participants   150 processes on the domain (the old limit was 120): each gets a participant
-#                  index, and the run goes on (docs/security.md says what 200 do to 2 cores)
+#   passive_reader a reader of the actors' transitions that never reads (actors report it)
+#   participants   200 processes on the domain (the old limit was 120): each gets a participant
+#                  index, and the run goes on
 # After each: every process alive, the receiver counted the reason, training runs at no less
 # than half its clean rate during the attack and at 65% of it after (the clean rate is
 # measured first; a monitor streams the stats; the margin is this shared 2-core machine's
@@ -98,6 +99,25 @@ attack fake_episodes learner:episode --topic=transitions --kind=fake_episodes --
 attack silence learner:impostor --topic=transitions --kind=silence --interval_ms=2 --count=0
 attack rogue_learner actor:foreign --topic=tables --kind=rogue_learner --interval_ms=2 --count=0
 attack huge_valid learner:quarantined --topic=transitions --kind=huge_valid --interval_ms=10 --count=0
+# passive_reader: what cannot be prevented without DDS Security (docs/security.md): a reliable
+# reader that never reads holds the actors' writes (Cyclone 0.10 never gives up on a reader that
+# does not acknowledge). Checked: the actors see it and say so, and once it is
+# gone the run trains at its rate again. (The rate during it is printed, not checked.)
+$bin/mndq_inject "${dds[@]}" --topic=transitions --kind=passive_reader --seconds=3 >> "$tmp/inject.log" 2>&1 &
+inject=$!; started "$inject"
+sleep 2.5
+during=$(rate 2)
+wait "$inject" || fail "passive_reader: mndq_inject failed: $(tail -2 "$tmp/inject.log")"
+sleep 5  # its participant's DDS lease (3 s) when it left without deleting it
+later=$(rate 3)
+alive passive_reader
+# (Its batches held, an actor says so in its log at once; its stats carry it once batches flow.)
+for i in 0 1; do
+  grep -q "reader(s) of our transitions are not the learner's" "$tmp/actor$i.log" ||
+    fail "passive_reader: actor $i did not report the foreign reader"
+done
+echo "passive_reader: actors reported a foreign reader; transitions/s during $during (not prevented without Security), after $later (clean $clean)"
+((later * 100 >= clean * 65)) || fail "passive_reader: $later transitions/s after the attack, below 65% of $clean"
 # Nothing a sender did moved an honest actor's stream.
 for id in 0 1; do
   [[ $(stat "next(int(a.get('duplicates', 0)) for a in s['actors'] if a['actor_id'] == $id)") == 0 ]] ||
@@ -116,16 +136,16 @@ grep -q "already has a live learner" "$tmp/second.log" || fail "the second learn
 echo "second learner: $(tail -1 "$tmp/second.log")"
 alive "the second learner"
 
-# 150 processes on the domain (the old limit was 120): every one gets a participant index (a
+# 200 processes on the domain (the old limit was 120): every one gets a participant index (a
 # process that cannot exits 1, and so does mndq_inject), and the run trains on after them.
-$bin/mndq_inject "${dds[@]}" --kind=participants --count=150 --seconds=15 > "$tmp/participants.log" 2>&1 ||
-  fail "150 processes could not all join the domain: $(tail -2 "$tmp/participants.log")"
+$bin/mndq_inject "${dds[@]}" --kind=participants --count=200 --seconds=15 > "$tmp/participants.log" 2>&1 ||
+  fail "200 processes could not all join the domain: $(tail -2 "$tmp/participants.log")"
 alive participants
 e1=$(stat "int(s.get('episodes_total', 0))")
 sleep 3
 e2=$(stat "int(s.get('episodes_total', 0))")
-((e2 > e1)) || fail "training stopped after 150 processes joined (episodes $e1 -> $e2)"
-echo "participants: 150 processes joined the domain; training went on (episodes $e1 -> $e2)"
+((e2 > e1)) || fail "training stopped after 200 processes joined (episodes $e1 -> $e2)"
+echo "participants: 200 processes joined the domain; training went on (episodes $e1 -> $e2)"
 
 hwm=$(awk '/VmHWM/{print $2}' "/proc/$learner/status")
 echo "learner peak RSS $hwm kB"

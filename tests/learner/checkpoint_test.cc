@@ -14,16 +14,12 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "learner/learner.h"
+#include "tests/common/test_config.h"
 
 namespace mndq {
 namespace {
 
-proto::RunConfig Config(int episodes) {
-  const std::string path = MNDQ_SOURCE_DIR "/deploy/maps/scene2_10x10.txt";
-  const std::string text = *ReadFile(path);
-  return MakeRunConfig("mndq", 3, episodes, 10, path, text,
-                       ResolveParams(Params{}, *ParseMap(text, path)));
-}
+proto::RunConfig Config(int episodes) { return TestConfig("scene2_10x10.txt", 3, episodes); }
 
 // Trains `episodes` episodes with one in-process actor.
 void Train(Learner& learner, InprocBus& bus, const std::string& run) {

@@ -24,18 +24,12 @@
 #include "gtest/gtest.h"
 #include "learner/learner.h"
 #include "tests/tools/run_command.h"
+#include "tests/common/test_config.h"
 
 namespace mndq {
 namespace {
 
-proto::RunConfig Config(int episodes) {
-  const std::string path = MNDQ_SOURCE_DIR "/deploy/maps/scene2_10x10.txt";
-  absl::StatusOr<std::string> text = ReadFile(path);
-  EXPECT_TRUE(text.ok());
-  absl::StatusOr<GridMap> map = ParseMap(*text, path);
-  EXPECT_TRUE(map.ok());
-  return MakeRunConfig("mndq", 1, episodes, 10, path, *text, ResolveParams(Params{}, *map));
-}
+proto::RunConfig Config(int episodes) { return TestConfig("scene2_10x10.txt", 1, episodes); }
 
 // The first `n` steps of an episode of the run's environment that lasts longer (a random
 // policy on zero tables): a stream any check of the learner takes, one step a batch.
@@ -313,6 +307,30 @@ TEST_F(LimitsTest, AResumeTakesNoMoreThanTheLimits) {
   EXPECT_EQ((*resumed)->actors_tracked(), static_cast<size_t>(kMaxActors));
   EXPECT_EQ((*resumed)->processes_tracked(), static_cast<size_t>(kMaxActors * kMaxIncarnations));
   EXPECT_LE((*resumed)->Acks(absl::Now()).size(), static_cast<size_t>(kMaxAcks));
+}
+
+// issue 12: after a resume an actor's counters start again (blocked_s counted from its first
+// batch to the resumed learner), and an actor of the checkpoint that is not heard from again
+// has no row in the stats.
+TEST_F(LimitsTest, AfterAResumeCountersStartAgainAndSilentActorsHaveNoRow) {
+  learner_->Ingest(Batch(0, 1, 500, steps_[0], /*blocked_s=*/40));
+  learner_->Ingest(Batch(1, 1, 600, steps_[0], /*blocked_s=*/7));
+  ASSERT_EQ(learner_->MakeStats(absl::Now()).actors_size(), 2);
+  InprocBus bus;
+  InprocTransport transport(&bus, "run");
+  LearnerOptions lo;
+  lo.run_id = "run";
+  auto resumed = Learner::Resume(learner_->MakeCheckpoint(), &transport, lo);
+  ASSERT_TRUE(resumed.ok()) << resumed.status();
+  EXPECT_EQ((*resumed)->MakeStats(absl::Now()).actors_size(), 0);
+  (*resumed)->Ingest(Batch(0, 2, 500, steps_[1], /*blocked_s=*/41.5));
+  (*resumed)->Ingest(Batch(0, 3, 500, steps_[2], /*blocked_s=*/43));
+  const proto::Stats stats = (*resumed)->MakeStats(absl::Now());
+  ASSERT_EQ(stats.actors_size(), 1);
+  EXPECT_EQ(stats.actors(0).actor_id(), 0u);
+  EXPECT_DOUBLE_EQ(stats.actors(0).blocked_s(), 1.5);
+  EXPECT_EQ(stats.actors(0).transitions(), 2u);
+  EXPECT_EQ(stats.actors(0).lost(), 0u);
 }
 
 // issue 11: the stats log kept every message (the learner grew without end).

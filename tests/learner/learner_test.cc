@@ -12,17 +12,13 @@
 #include "common/transport/inproc_transport.h"
 #include "common/wire/wire.h"
 #include "gtest/gtest.h"
+#include "tests/common/test_config.h"
 
 namespace mndq {
 namespace {
 
 proto::RunConfig Config(const char* map_name, int episodes, uint64_t seed) {
-  const std::string path = std::string(MNDQ_SOURCE_DIR "/deploy/maps/") + map_name;
-  absl::StatusOr<std::string> text = ReadFile(path);
-  EXPECT_TRUE(text.ok());
-  absl::StatusOr<GridMap> map = ParseMap(*text, path);
-  EXPECT_TRUE(map.ok());
-  return MakeRunConfig("mndq", seed, episodes, 10, path, *text, ResolveParams(Params{}, *map));
+  return TestConfig(map_name, seed, episodes);
 }
 
 TEST(LearnerTest, LockstepWithOneActorReproducesTheDirectRun) {

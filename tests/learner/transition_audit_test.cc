@@ -19,6 +19,7 @@
 #include "glog/logging.h"
 #include "gtest/gtest.h"
 #include "learner/learner.h"
+#include "tests/common/test_config.h"
 
 namespace mndq {
 namespace {
@@ -522,12 +523,7 @@ TEST_F(TamperTest, AfterAGapOrAResumeRecordsAreCountedUnverifiedUntilAnEpisodeSt
 // ---- The learner: honest traffic with forged batches mixed in.
 
 proto::RunConfig Config(const char* map_name, uint64_t seed) {
-  const std::string path = std::string(MNDQ_SOURCE_DIR "/deploy/maps/") + map_name;
-  absl::StatusOr<std::string> text = ReadFile(path);
-  CHECK(text.ok());
-  absl::StatusOr<GridMap> map = ParseMap(*text, path);
-  CHECK(map.ok());
-  return MakeRunConfig("mndq", seed, 100, 10, path, *text, ResolveParams(Params{}, *map));
+  return TestConfig(map_name, seed, 100);
 }
 
 // A batch of "stay, and collect every target and succeed" steps at the start, and its record.

@@ -32,6 +32,27 @@ TEST(DecodeConfigTest, AcceptsTheRunsConfiguration) {
   EXPECT_EQ(out.map_hash(), Config().map_hash());
 }
 
+// A resumed learner given new limits or settings publishes the same run; another seed, map or
+// parameter is another run.
+TEST(SameRunTest, IgnoresLimitsAndSettingsOnly) {
+  const proto::RunConfig c = Config();
+  proto::RunConfig resumed = c;
+  resumed.set_episodes(c.episodes() + 5);
+  resumed.set_max_seconds(60);
+  resumed.mutable_settings()->set_dds_domain(7);
+  resumed.mutable_settings()->set_run_id("r");
+  EXPECT_TRUE(SameRun(c, resumed));
+  proto::RunConfig other = c;
+  other.set_seed(c.seed() + 1);
+  EXPECT_FALSE(SameRun(c, other));
+  other = c;
+  other.mutable_params()->set_alpha(c.params().alpha() / 2);
+  EXPECT_FALSE(SameRun(c, other));
+  other = c;
+  other.set_map_hash("0");
+  EXPECT_FALSE(SameRun(c, other));
+}
+
 TEST(DecodeConfigTest, DropsEachKindOfBadConfiguration) {
   proto::RunConfig out;
   DropReason reason = DropReason::kDecode;

@@ -1,0 +1,47 @@
+# The processes of a run, found by their command lines (sourced by launch.sh and stop.sh):
+#
+#   run_processes RUN_ID [DOMAIN]
+#
+# prints "name pid" for every live mndq_learner ("learner"), mndq_actor ("actor_<id>") and
+# mndq_monitor ("monitor") of run RUN_ID: started by deploy/launch.sh or by hand, whatever
+# pids file there is. A process names its run with --run_id (a learner resumed with --resume=DIR:
+# DIR's folder name) and its domain with --dds_domain (default 0; a resumed learner without one
+# takes the checkpoint's, so it matches any DOMAIN). Without DOMAIN, any domain matches.
+
+# One flag's value in a NUL-separated command line on stdin: --name=V, -name=V or --name V.
+mndq_flag_value() {
+  local name=$1 prev="" arg
+  while IFS= read -r -d '' arg; do
+    case "$arg" in
+      --"$name"=* | -"$name"=*) echo "${arg#*=}"; return ;;
+    esac
+    if [[ $prev == "--$name" || $prev == "-$name" ]]; then echo "$arg"; return; fi
+    prev=$arg
+  done
+}
+
+run_processes() {
+  local run_id=$1 domain=${2:-} cmdline pid exe name id resume d
+  for cmdline in /proc/[0-9]*/cmdline; do
+    pid=${cmdline#/proc/}
+    pid=${pid%/cmdline}
+    exe=$({ tr '\0' '\n' < "$cmdline" | head -1; } 2> /dev/null) || continue
+    case "${exe##*/}" in
+      mndq_learner) name=learner ;;
+      mndq_actor) name=actor ;;
+      mndq_monitor) name=monitor ;;
+      *) continue ;;
+    esac
+    id=$({ mndq_flag_value run_id < "$cmdline"; } 2> /dev/null)
+    resume=$({ mndq_flag_value resume < "$cmdline"; } 2> /dev/null)
+    [[ -z $id && -n $resume ]] && id=$(basename "$resume")
+    [[ $id == "$run_id" ]] || continue
+    if [[ -n $domain ]]; then
+      d=$({ mndq_flag_value dds_domain < "$cmdline"; } 2> /dev/null)
+      [[ -z $d && -n $resume ]] && d=$domain  # the checkpoint's
+      [[ ${d:-0} == "$domain" ]] || continue
+    fi
+    [[ $name == actor ]] && name=actor_$({ mndq_flag_value actor_id < "$cmdline"; } 2> /dev/null)
+    kill -0 "$pid" 2> /dev/null && echo "$name $pid"
+  done
+}
