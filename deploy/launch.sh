@@ -5,6 +5,7 @@
 #   deploy/launch.sh --run_id=X --actors=N [--follow] [learner flags...]
 #   deploy/launch.sh --resume=runs/X --actors=N [--follow]
 #   deploy/launch.sh --secure --run_id=X --actors=N [--follow] [learner flags...]
+#   deploy/launch.sh --supervise --run_id=X --actors=N ...   (also with --resume)
 #
 # --resume goes on with the run whose checkpoint.pb is in that folder (the run id is the
 # folder's name; the learner needs no other flag: the run's DDS domain, limits and intervals are
@@ -18,19 +19,23 @@
 # identities and permissions in MNDQ_SECURITY_DIR (runs/security/; reused when there) and each
 # process gets CYCLONEDDS_URI pointing at its role's configuration there (learner.xml,
 # actor-<i>.xml); the monitor command printed carries monitor.xml.
+# --supervise starts the learner under deploy/supervise.sh, which starts it again from its
+# checkpoint when it fails (with backoff; it gives up after 5 failures in 10 minutes, saying why
+# in runs/X/logs/supervisor.log).
 # Stop a run with deploy/stop.sh X.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source deploy/run_processes.sh
 runs=${MNDQ_RUNS_DIR:-runs}  # where run folders go
 
-run_id="" actors="" follow=0 resume="" secure=0 learner_flags=()
+run_id="" actors="" follow=0 resume="" secure=0 supervise=0 learner_flags=()
 for arg in "$@"; do
   case "$arg" in
     --run_id=*) run_id="${arg#*=}" ;;
     --actors=*) actors="${arg#*=}" ;;
     --follow) follow=1 ;;
     --secure) secure=1 ;;
+    --supervise) supervise=1 ;;
     --resume=*) resume="${arg#*=}" ;;
     --out=*) echo "launch.sh: --out is runs/<run_id>; do not pass it" >&2; exit 2 ;;
     -h|--help) sed -n '2,/^set -euo/p' "$0" | sed '$d' | sed 's/^# \{0,1\}//'; exit 0 ;;
@@ -111,7 +116,9 @@ echo -n "$alive${alive:+$'\n'}" > "$dir/pids"
 started=()
 
 # Each process in its own session: a Ctrl-C in this terminal does not reach it; stop.sh does.
-if [[ -n $(alive_pid learner) ]]; then
+if [[ -n $(alive_pid supervisor) ]]; then
+  echo "supervisor (pid $(alive_pid supervisor)) is alive: it starts the learner; not started"
+elif [[ -n $(alive_pid learner) ]]; then
   echo "learner (pid $(alive_pid learner)) is alive: not started"
 else
   if [[ -n "$resume" ]]; then
@@ -120,10 +127,20 @@ else
   else
     learner_flags+=("--run_id=$run_id" "--out=$dir")
   fi
-  setsid "${uri_learner[@]}" "$bin/mndq_learner" "${learner_flags[@]}" >> "$dir/logs/learner.log" 2>&1 < /dev/null &
-  learner_pid=$!
-  echo "learner $learner_pid" >> "$dir/pids"
-  started+=(learner)
+  learner_cmd=("${uri_learner[@]}" "$bin/mndq_learner" "${learner_flags[@]}")
+  if ((supervise)); then
+    # It restarts the learner when it fails (deploy/supervise.sh); stop.sh stops it first.
+    setsid deploy/supervise.sh --run_id="$run_id" --dir="$dir" --log="$dir/logs/learner.log" \
+      -- "${learner_cmd[@]}" >> "$dir/logs/supervisor.log" 2>&1 < /dev/null &
+    learner_pid=$!
+    echo "supervisor $learner_pid" >> "$dir/pids"
+    started+=(supervisor)
+  else
+    setsid "${learner_cmd[@]}" >> "$dir/logs/learner.log" 2>&1 < /dev/null &
+    learner_pid=$!
+    echo "learner $learner_pid" >> "$dir/pids"
+    started+=(learner)
+  fi
   sleep 0.3
   if ! kill -0 "$learner_pid" 2>/dev/null; then
     echo "launch.sh: the learner exited at once:" >&2
@@ -169,7 +186,7 @@ echo "  watch:  ${sec:+CYCLONEDDS_URI=file://$sec/monitor.xml }$bin/mndq_monitor
 echo "  stop:   ${runs_env}deploy/stop.sh $run_id"
 if ((follow)); then
   "${uri_monitor[@]}" "$bin/mndq_monitor" --run_id="$run_id" "${domain_flag[@]}" --timeout_s=30 || true
-  learner_pid=$(awk '$1=="learner"{print $2}' "$dir/pids")
+  learner_pid=$(awk '$1=="supervisor" || $1=="learner" {print $2; exit}' "$dir/pids")
   while kill -0 "$learner_pid" 2>/dev/null; do sleep 0.2; done
   grep -v '^[IWEF][0-9]' "$dir/logs/learner.log" || true
 fi

@@ -2,8 +2,8 @@
 #
 #   run_processes RUN_ID [DOMAIN]
 #
-# prints "name pid" for every live mndq_learner ("learner"), mndq_actor ("actor_<id>") and
-# mndq_monitor ("monitor") of run RUN_ID: started by deploy/launch.sh or by hand, whatever
+# prints "name pid" for every live mndq_learner ("learner"), mndq_actor ("actor_<id>"),
+# mndq_monitor ("monitor") and deploy/supervise.sh ("supervisor") of run RUN_ID: started by deploy/launch.sh or by hand, whatever
 # pids file there is. A process names its run with --run_id (a learner resumed with --resume=DIR:
 # DIR's folder name) and its domain with --dds_domain (default 0; a resumed learner without one
 # takes the checkpoint's, so it matches any DOMAIN). Without DOMAIN, any domain matches.
@@ -26,7 +26,10 @@ run_processes() {
     pid=${cmdline#/proc/}
     pid=${pid%/cmdline}
     exe=$({ tr '\0' '\n' < "$cmdline" | head -1; } 2> /dev/null) || continue
+    # The supervisor is a script: bash's first argument.
+    [[ ${exe##*/} == bash ]] && exe=$({ tr '\0' '\n' < "$cmdline" | sed -n 2p; } 2> /dev/null)
     case "${exe##*/}" in
+      supervise.sh) name=supervisor ;;
       mndq_learner) name=learner ;;
       mndq_actor) name=actor ;;
       mndq_monitor) name=monitor ;;

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# Stops a run: every mndq_learner, mndq_actor and mndq_monitor process of the run, found by
-# its command line (deploy/run_processes.sh: started by deploy/launch.sh or by hand) and in
-# runs/<run_id>/pids. SIGTERM to the learners first (a learner broadcasts "done", which stops
+# Stops a run: every mndq_learner, mndq_actor, mndq_monitor and deploy/supervise.sh process of
+# the run, found by its command line (deploy/run_processes.sh: started by deploy/launch.sh or by hand) and in
+# runs/<run_id>/pids. SIGTERM to a supervisor first (it stops its learner), to the learners next (a learner broadcasts "done", which stops
 # the actors, and writes its files), then to every actor and monitor still running; waits up to
 # 10 s for each, then SIGKILL. Says what became of each. Only this project's processes are touched.
 #
@@ -50,8 +50,10 @@ stop_one() {  # name pid
   echo "$name (pid $pid): did not stop within 10 s, killed"
 }
 
+# A supervisor first (it would start the learner again), then the learners, then the rest.
+while read -r name pid; do [[ $name == supervisor ]] && stop_one "$name" "$pid"; done <<< "$procs"
 while read -r name pid; do [[ $name == learner ]] && stop_one "$name" "$pid"; done <<< "$procs"
-while read -r name pid; do [[ $name != learner ]] && stop_one "$name" "$pid"; done <<< "$procs"
+while read -r name pid; do [[ $name != learner && $name != supervisor ]] && stop_one "$name" "$pid"; done <<< "$procs"
 left=$(run_processes "$run_id")
 if [[ -n $left ]]; then
   echo "stop.sh: still running of run $run_id: $(tr '\n' ' ' <<< "$left")" >&2

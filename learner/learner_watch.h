@@ -1,8 +1,8 @@
 // The other learners of a run (issue 11, item 4): every process that publishes a configuration
 // of the run as the learner (on the config topic, in the run's partition, one DecodeConfig
-// accepts), alive by DDS liveliness, other than this one. mndq_learner refuses to start while there is one, and a
-// running learner reports them in its stats (Stats.other_learners) and its log, so that two
-// learners of one run never train on the same traffic silently.
+// accepts), alive by DDS liveliness, other than this one. mndq_learner refuses to start while there
+// is one, and a running learner reports them in its stats (Stats.other_learners) and its log, so
+// that two learners of one run never train on the same traffic silently.
 #ifndef MNDQ_LEARNER_LEARNER_WATCH_H_
 #define MNDQ_LEARNER_LEARNER_WATCH_H_
 

@@ -23,8 +23,8 @@
 #include "common/wire/wire.h"
 #include "gtest/gtest.h"
 #include "learner/learner.h"
-#include "tests/tools/run_command.h"
 #include "tests/common/test_config.h"
+#include "tests/tools/run_command.h"
 
 namespace mndq {
 namespace {
