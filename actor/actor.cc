@@ -84,7 +84,11 @@ void Actor::PollConfig() {
   // Everything it holds: one sample per sender (keep-last 1, keyed by sender).
   if (!config_reader_->Take(&got, 1 << 16).ok()) return;
   for (const Envelope& e : got) {
-    if (const std::optional<DropReason> why = CheckLearnerEnvelope(e, options_.run_id)) {
+    // A standby learner's announcement (learner/standby.cc): a reader of our transitions that
+    // is the run's, not a stranger's; followed only once it publishes as the learner.
+    const bool standby = e.sender == kStandbySender && e.run_id == options_.run_id;
+    if (const std::optional<DropReason> why = CheckLearnerEnvelope(e, options_.run_id);
+        why && !standby) {
       Drop("configuration", *why);
       continue;
     }
@@ -92,6 +96,15 @@ void Actor::PollConfig() {
     DropReason reason = DropReason::kDecode;
     if (!DecodeConfig(e.payload, &config, &reason)) {
       Drop("configuration", reason);
+      continue;
+    }
+    if (standby) {
+      if (setup_ != nullptr && !SameRun(config, config_)) {
+        Drop("configuration", DropReason::kConflict);
+      } else if (standbys_.size() < kMaxCandidates &&
+                 std::find(standbys_.begin(), standbys_.end(), e.origin) == standbys_.end()) {
+        standbys_.push_back(e.origin);
+      }
       continue;
     }
     if (setup_ != nullptr) {
@@ -242,7 +255,12 @@ bool Actor::UpdateForeignReaders() {
   foreign_checked_ = absl::Now();
   const std::vector<uint64_t> readers = transitions_writer_->MatchedReaderOrigins();
   const uint32_t foreign = static_cast<uint32_t>(
-      std::count_if(readers.begin(), readers.end(), [this](uint64_t o) { return o != learner_; }));
+      std::count_if(readers.begin(), readers.end(), [this](uint64_t o) {
+        auto in = [o](const std::vector<uint64_t>& v) {
+          return std::find(v.begin(), v.end(), o) != v.end();
+        };
+        return o != learner_ && !in(candidates_) && !in(standbys_);  // the run's learners
+      }));
   if (foreign > 0 && foreign_readers_ == 0) {
     LOG(WARNING) << "actor " << options_.actor_id << ": " << foreign
                  << " reader(s) of our transitions are not the learner's; without DDS Security "

@@ -113,6 +113,9 @@ class Actor {
   // ("foreign"). And others that published the run's configuration (at most kMaxCandidates).
   uint64_t learner_ = 0;
   std::vector<uint64_t> candidates_;
+  // Standby learners of the run (their announcements, at most kMaxCandidates): their readers of
+  // our transitions are not foreign.
+  std::vector<uint64_t> standbys_;
   // Readers of our transitions that are not the learner followed, as of foreign_checked_ (once
   // a second): reported in every batch.
   uint32_t foreign_readers_ = 0;

@@ -6,6 +6,7 @@
 #   deploy/launch.sh --resume=runs/X --actors=N [--follow]
 #   deploy/launch.sh --secure --run_id=X --actors=N [--follow] [learner flags...]
 #   deploy/launch.sh --supervise --run_id=X --actors=N ...   (also with --resume)
+#   deploy/launch.sh --learners=2 --run_id=X --actors=N ...  (a standby learner too)
 #
 # --resume goes on with the run whose checkpoint.pb is in that folder (the run id is the
 # folder's name; the learner needs no other flag: the run's DDS domain, limits and intervals are
@@ -19,6 +20,8 @@
 # identities and permissions in MNDQ_SECURITY_DIR (runs/security/; reused when there) and each
 # process gets CYCLONEDDS_URI pointing at its role's configuration there (learner.xml,
 # actor-<i>.xml); the monitor command printed carries monitor.xml.
+# --learners=2 adds a standby learner (mndq_learner --standby, run folder runs/X/standby/, log
+# runs/X/logs/standby.log) that takes over when the learner dies (README "Fault tolerance").
 # --supervise starts the learner under deploy/supervise.sh, which starts it again from its
 # checkpoint when it fails (with backoff; it gives up after 5 failures in 10 minutes, saying why
 # in runs/X/logs/supervisor.log).
@@ -28,7 +31,7 @@ cd "$(dirname "$0")/.."
 source deploy/run_processes.sh
 runs=${MNDQ_RUNS_DIR:-runs}  # where run folders go
 
-run_id="" actors="" follow=0 resume="" secure=0 supervise=0 learner_flags=()
+run_id="" actors="" follow=0 resume="" secure=0 supervise=0 learners=1 learner_flags=()
 for arg in "$@"; do
   case "$arg" in
     --run_id=*) run_id="${arg#*=}" ;;
@@ -36,6 +39,7 @@ for arg in "$@"; do
     --follow) follow=1 ;;
     --secure) secure=1 ;;
     --supervise) supervise=1 ;;
+    --learners=*) learners="${arg#*=}" ;;
     --resume=*) resume="${arg#*=}" ;;
     --out=*) echo "launch.sh: --out is runs/<run_id>; do not pass it" >&2; exit 2 ;;
     -h|--help) sed -n '2,/^set -euo/p' "$0" | sed '$d' | sed 's/^# \{0,1\}//'; exit 0 ;;
@@ -60,6 +64,10 @@ if [[ -z "$actors" ]]; then
 fi
 if [[ ! "$actors" =~ ^[0-9]+$ ]] || ((actors > 64)); then
   echo "launch.sh: --actors=$actors: give a number of actors from 0 to 64" >&2; exit 2
+fi
+
+if [[ ! "$learners" =~ ^[12]$ ]]; then
+  echo "launch.sh: --learners=$learners: give 1, or 2 for a standby learner" >&2; exit 2
 fi
 
 bin=build/bin
@@ -148,6 +156,23 @@ else
     exit 2
   fi
 fi
+# --learners=2: a standby learner (mndq_learner --standby), ready before the actors send, so
+# that it has every batch the active one has.
+if ((learners == 2)) && [[ -z $(alive_pid standby) ]]; then
+  : >> "$dir/logs/standby.log"
+  setsid "${uri_learner[@]}" "$bin/mndq_learner" --standby --run_id="$run_id" "${domain_flag[@]}" \
+    --out="$dir/standby" >> "$dir/logs/standby.log" 2>&1 < /dev/null &
+  standby_pid=$!
+  echo "standby $standby_pid" >> "$dir/pids"
+  started+=(standby)
+  for ((t = 0; t < 100; t++)); do
+    tail -c 2000 "$dir/logs/standby.log" | grep -q "took the tables" && break
+    kill -0 "$standby_pid" 2>/dev/null || { echo "launch.sh: the standby learner exited:" >&2; tail -5 "$dir/logs/standby.log" >&2; exit 2; }
+    sleep 0.1
+  done
+elif ((learners == 2)); then
+  echo "standby (pid $(alive_pid standby)) is alive: not started"
+fi
 for ((i = 0; i < actors; i++)); do
   if [[ -n $(alive_pid "actor_$i") ]]; then
     echo "actor_$i (pid $(alive_pid "actor_$i")) is alive: not started"
@@ -165,7 +190,7 @@ done
 # A bad flag in ACTOR_FLAGS shows at once: the actors exit with code 2.
 sleep 0.3
 while read -r name pid; do
-  [[ $name == learner ]] && continue
+  [[ $name == learner || $name == supervisor || $name == standby ]] && continue
   if ! kill -0 "$pid" 2>/dev/null; then
     echo "launch.sh: $name exited at once:" >&2
     cat "$dir/logs/$name.log" >&2

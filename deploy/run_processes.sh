@@ -2,7 +2,7 @@
 #
 #   run_processes RUN_ID [DOMAIN]
 #
-# prints "name pid" for every live mndq_learner ("learner"), mndq_actor ("actor_<id>"),
+# prints "name pid" for every live mndq_learner ("learner"; "standby" with --standby), mndq_actor ("actor_<id>"),
 # mndq_monitor ("monitor") and deploy/supervise.sh ("supervisor") of run RUN_ID: started by deploy/launch.sh or by hand, whatever
 # pids file there is. A process names its run with --run_id (a learner resumed with --resume=DIR:
 # DIR's folder name) and its domain with --dds_domain (default 0; a resumed learner without one
@@ -45,6 +45,7 @@ run_processes() {
       [[ ${d:-0} == "$domain" ]] || continue
     fi
     [[ $name == actor ]] && name=actor_$({ mndq_flag_value actor_id < "$cmdline"; } 2> /dev/null)
+    [[ $name == learner ]] && tr '\0' '\n' < "$cmdline" 2> /dev/null | grep -qx -- '--standby\(=true\)\?' && name=standby
     kill -0 "$pid" 2> /dev/null && echo "$name $pid"
   done
 }

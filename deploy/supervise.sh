@@ -6,7 +6,9 @@
 # from MNDQ_SUPERVISE_BACKOFF_S (1) up to 30 s (back to the start after a learner that lived
 # 60 s). It gives up, saying why, after MNDQ_SUPERVISE_FAILURES (5) failures within
 # MNDQ_SUPERVISE_WINDOW_S (600) s. A learner that ends with 0 (the run is over, or it was
-# stopped) or 2 (bad input: starting it again would fail the same way) is not started again.
+# stopped) or 2 (bad input: starting it again would fail the same way) is not started again;
+# one that ends with 3 (superseded by a standby that took over while it was taken for dead) is
+# started again at once as a standby (--standby, run folder <run folder>/standby).
 # SIGTERM/SIGINT go to the learner, and the supervisor ends with it.
 #
 #   deploy/supervise.sh --run_id=X --dir=RUN_FOLDER [--log=FILE] -- LEARNER_COMMAND...
@@ -60,6 +62,12 @@ while true; do
   if ((stopping)); then say "stopped (the learner exited $rc)"; exit 0; fi
   if ((rc == 0)); then say "the learner finished (exit 0)"; exit 0; fi
   if ((rc == 2)); then say "the learner refused its input (exit 2): not starting it again"; exit 2; fi
+  if ((rc == 3)); then
+    # Superseded: another learner took over while this one was taken for dead. Back it up.
+    cmd=("${command[@]}" --standby --out="$dir/standby")
+    say "the learner was superseded by one that took over (exit 3): starting it again as a standby"
+    continue
+  fi
   how="exit $rc"
   ((rc > 128)) && how="killed by signal $((rc - 128))"
   now=$(date +%s)

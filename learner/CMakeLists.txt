@@ -2,7 +2,7 @@
 # the Dyna model and planning, table broadcasts, stats and checkpoints. May use every folder
 # of common/.
 mndq_cc_library(NAME mndq_learner_lib
-  SRCS learner.cc checkpoint.cc learner_watch.cc transition_audit.cc
+  SRCS learner.cc checkpoint.cc learner_watch.cc standby.cc transition_audit.cc
   DEPS mndq_wire mndq_run mndq_transport glog::glog absl::time)
 
 mndq_cc_binary(NAME mndq_learner INSTALL SRCS main.cc

@@ -56,10 +56,16 @@ absl::StatusOr<std::unique_ptr<Learner>> Learner::Create(const proto::RunConfig&
   auto stats_writer = transport->CreateWriter(Topic::kStats);
   auto reader = transport->CreateReader(Topic::kTransitions);
   auto watch = LearnerWatch::Create(transport, options.run_id);
-  for (const absl::Status& s : {config_writer.status(), tables_writer.status(),
-                                stats_writer.status(), reader.status(), watch.status()}) {
+  auto tables_reader = transport->CreateReader(Topic::kTables);
+  for (const absl::Status& s :
+       {config_writer.status(), tables_writer.status(), stats_writer.status(), reader.status(),
+        watch.status(), tables_reader.status()}) {
     if (!s.ok()) return s;
   }
+  l->reader_created_ = absl::Now();
+  l->tables_reader_ = std::move(*tables_reader);
+  l->origin_ = transport->origin();
+  l->active_ = !options.standby;
   l->watch_ = std::move(*watch);
   l->config_writer_ = std::move(*config_writer);
   l->tables_writer_ = std::move(*tables_writer);
@@ -325,6 +331,7 @@ void Learner::Ingest(const Envelope& e) {
     return Drop(DropReason::kSequence, e);
   }
   if (e.seq <= last_seq) {
+    if (known->from_snapshot) return;  // in the tables a standby took (standby.cc)
     ++found->second.duplicates;
     return Drop(DropReason::kDuplicate, e);
   }
@@ -359,6 +366,7 @@ void Learner::Ingest(const Envelope& e) {
                             << " batch(es) missing before seq " << e.seq;
   }
   inc.origin = e.origin;
+  inc.from_snapshot = false;
   inc.last_seq = e.seq;
   inc.last_seen = a.last_seen = now;
   if (!inc.blocked_base.has_value()) inc.blocked_base = batch.blocked_s;
@@ -518,15 +526,16 @@ absl::Status Learner::PublishStats(absl::Time now, bool done) {
 
 absl::Status Learner::Run(const std::atomic<bool>& stop) {
   start_ = last_stats_time_ = absl::Now();
-  if (absl::Status s = config_writer_->Write({.run_id = options_.run_id,
-                                              .sender = kLearnerSender,
-                                              .seq = 1,
-                                              .payload = config_.SerializeAsString()},
-                                             kWriteTimeout);
-      !s.ok()) {
-    return s;
+  if (!active_) {
+    if (absl::Status s = AnnounceStandby(); !s.ok()) return s;
+    if (!TakeActiveState(absl::Seconds(10), stop) && !stop.load()) {
+      LOG(WARNING) << "standby of run " << options_.run_id
+                   << ": no snapshot of the active learner within 10 s; starting from what it has";
+    }
+  } else {
+    if (absl::Status s = PublishConfig(); !s.ok()) return s;
+    if (absl::Status s = Broadcast(false); !s.ok()) return s;
   }
-  if (absl::Status s = Broadcast(false); !s.ok()) return s;
   absl::Time next_broadcast = start_ + options_.broadcast_interval;
   absl::Time next_stats = start_ + options_.stats_interval;
   absl::Time next_checkpoint = start_ + options_.checkpoint_interval;
@@ -537,7 +546,14 @@ absl::Status Learner::Run(const std::atomic<bool>& stop) {
   auto tick = [&]() -> absl::Status {
     const absl::Time now = absl::Now();
     if (now - last_expiry_ >= kExpiryInterval) ExpireIdle(now);
-    if (now >= next_broadcast) {
+    if (now >= next_role_check_) {
+      if (absl::Status s = CheckRole(now); !s.ok()) return s;
+      next_role_check_ = now + kRoleCheck;
+    }
+    if (!active_ || superseded_) {
+      // A standby publishes nothing; its checkpoints are its own (below).
+      next_broadcast = next_stats = now + options_.broadcast_interval;
+    } else if (now >= next_broadcast) {
       // Unchanged tables go out again now and then: a snapshot an actor never got (its reader
       // keeps one per sender, and anyone can write under the learner's key) would otherwise
       // leave it waiting for an acknowledgement for ever.
@@ -547,7 +563,7 @@ absl::Status Learner::Run(const std::atomic<bool>& stop) {
       }
       next_broadcast = now + options_.broadcast_interval;
     }
-    if (now >= next_stats) {
+    if (active_ && !superseded_ && now >= next_stats) {
       if (absl::Status s = PublishStats(now, false); !s.ok()) return s;
       next_stats = now + options_.stats_interval;
     }
@@ -560,9 +576,10 @@ absl::Status Learner::Run(const std::atomic<bool>& stop) {
     return absl::OkStatus();
   };
   std::vector<Envelope> inbox;
-  while (!stop.load() && static_cast<int64_t>(episodes_total_) < options_.max_episodes) {
+  while (!stop.load() && !superseded_ && !run_over_ &&
+         (!active_ || static_cast<int64_t>(episodes_total_) < options_.max_episodes)) {
     const absl::Time now = absl::Now();
-    if (now >= end) break;
+    if (active_ && now >= end) break;
     const absl::Time next = std::min({next_broadcast, next_stats, end});
     transitions_reader_->Wait(std::clamp(next - now, absl::ZeroDuration(), absl::Milliseconds(20)));
     inbox.clear();
@@ -572,13 +589,24 @@ absl::Status Learner::Run(const std::atomic<bool>& stop) {
     if (!n.ok()) return n.status();
     for (const Envelope& e : inbox) {
       Ingest(e);
-      if (static_cast<int64_t>(episodes_total_) >= options_.max_episodes) break;
+      if (active_ && static_cast<int64_t>(episodes_total_) >= options_.max_episodes) break;
       if (options_.lockstep && transitions_total_ != broadcast_transitions_) {
         if (absl::Status s = Broadcast(false); !s.ok()) return s;
       }
       if (absl::Status s = tick(); !s.ok()) return s;
     }
     if (absl::Status s = tick(); !s.ok()) return s;
+  }
+  if (superseded_) {
+    return absl::AbortedError(absl::StrCat(
+        "superseded: another learner of run ", options_.run_id,
+        " took over with a higher epoch while this one was taken for dead; it publishes nothing "
+        "more (start it again with --standby to back the active one up)"));
+  }
+  if (!active_) {
+    // A standby ends without a word on the run's topics: the run is the active learner's.
+    if (absl::Status s = WriteCheckpoint(); !s.ok()) LOG(ERROR) << "checkpoint not written: " << s;
+    return absl::OkStatus();
   }
   if (absl::Status s = Broadcast(true); !s.ok()) return s;
   // After the last broadcast, so that the checkpoint holds the final version.

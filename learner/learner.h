@@ -58,6 +58,8 @@ struct LearnerOptions {
   // it streams them to episodes.csv through on_episode, and its checkpoints hold the count and
   // the stats window only, so its memory does not grow with the run.
   bool keep_episode_log = true;
+  // Start as a standby (learner/standby.cc; mndq_learner --standby).
+  bool standby = false;
 };
 
 struct EpisodeLogRow {
@@ -95,7 +97,15 @@ class Learner {
 
   // Publishes the configuration and a first table, then learns until the run ends (episodes,
   // time) or `stop` becomes true; always ends with a "done" snapshot and final stats.
+  // As a standby (options.standby) it first takes the active learner's newest tables, then
+  // applies every batch as the active one does and publishes nothing but its announcement,
+  // until no active learner of the run is alive: then it takes over with a higher epoch and
+  // goes on as above. A standby stopped, or whose active learner ended the run, ends without
+  // publishing. Returns Aborted when another active learner supersedes this one (a higher
+  // epoch: one that took over while this one was taken for dead); it then publishes nothing more.
   absl::Status Run(const std::atomic<bool>& stop);
+  bool active() const { return active_; }
+  uint64_t epoch() const { return epoch_; }
 
   // One envelope of the transitions topic: checked, then applied or dropped and counted.
   void Ingest(const Envelope& envelope);
@@ -139,6 +149,9 @@ class Learner {
     // counters start again at the resume.
     std::optional<double> blocked_base = 0.0;
     absl::Time last_seen;
+    // Known from the active learner's acknowledgements (a standby's start): what this learner
+    // then receives up to last_seq is in the tables it took, so it is skipped, not counted.
+    bool from_snapshot = false;
     std::map<std::string, uint64_t> dropped = {};  // what the process says it dropped
     EpisodeTrack track = {};                       // its stream, as the audit follows it
   };
@@ -180,6 +193,18 @@ class Learner {
   // Counts and logs (at most once a second) a message not sent for its size.
   void RefuseSend(const char* what, size_t bytes, size_t max);
 
+  // The roles (learner/standby.cc). Reads the other learners' snapshots: their epochs and, for a
+  // standby, the active one's tables and acknowledgements (taken once, TakeActiveState).
+  void WatchOtherLearners(absl::Time now);
+  // A standby: waits up to `wait` for a snapshot of the active learner published after this
+  // learner's reader matched, and starts from it. False when none came.
+  bool TakeActiveState(absl::Duration wait, const std::atomic<bool>& stop);
+  // Every kRoleCheck: a standby takes over when no active learner is alive; an active one is
+  // superseded by another of a higher epoch (or the same epoch and a higher origin).
+  absl::Status CheckRole(absl::Time now);
+  absl::Status PublishConfig();
+  absl::Status AnnounceStandby();
+
   proto::RunConfig config_;
   std::unique_ptr<RunSetup> setup_;
   LearnerOptions options_;
@@ -196,6 +221,25 @@ class Learner {
   std::map<uint64_t, SenderRecord> origins_;
   std::unique_ptr<LearnerWatch> watch_;  // the run's other learners
   uint32_t other_learners_ = 0;          // as of the last stats
+  static constexpr absl::Duration kRoleCheck = absl::Milliseconds(100);
+  static constexpr size_t kMaxOtherLearners = 16;
+  uint64_t origin_ = 0;                        // this process's, as readers see it
+  bool active_ = true;                         // false while a standby
+  bool superseded_ = false;                    // another active learner has a higher epoch
+  bool run_over_ = false;                      // a standby saw the active learner's "done"
+  std::unique_ptr<Reader> tables_reader_;      // the other learners' snapshots
+  std::map<uint64_t, uint64_t> other_epochs_;  // origin -> newest epoch (at most 16)
+  bool took_state_ = false;                    // a standby's, from the active one
+  bool seen_active_ = false;                   // a standby saw an active learner alive
+  // TakeActiveState: per actor, the unbroken stretch of sequence numbers received last.
+  struct Stretch {
+    uint64_t first = 0, last = 0;
+    absl::Time since;
+  };
+  std::map<uint32_t, Stretch> stretch_;
+  bool transfer_any_ = false;  // TakeActiveState: any snapshot will do
+  absl::Time reader_created_;  // when transitions_reader_ matched
+  absl::Time next_role_check_;
 
   uint64_t version_ = 0;
   uint64_t epoch_ = 0;                  // 0 for a fresh run, +1 per resume

@@ -34,6 +34,10 @@ DEFINE_double(checkpoint_interval_s, 30,
               "write <run folder>/checkpoint.pb this often (and at the end)");
 DEFINE_string(resume, "",
               "go on with the run whose checkpoint.pb is in this folder; no other flag is needed");
+DEFINE_bool(standby, false,
+            "back up the run's active learner: take its configuration and tables over DDS, apply "
+            "what the actors send, publish nothing, and take over when it is gone (needs "
+            "--run_id and the run's --dds_domain; run folder default runs/<run_id>/standby)");
 
 namespace mndq {
 namespace {
@@ -124,6 +128,35 @@ void TakeStoredSettings(const proto::Checkpoint& c) {
     FLAGS_stats_interval_ms = static_cast<int32_t>(s.stats_interval_ms());
   }
   if (!Given("checkpoint_interval_s")) FLAGS_checkpoint_interval_s = s.checkpoint_interval_s();
+}
+
+// A standby's configuration: the active learner's, as it publishes it (and its settings, unless
+// given). Exits 1 when no active learner of the run answers within `wait`.
+proto::RunConfig ActiveLearnersConfigOrExit(Transport* transport, absl::Duration wait,
+                                            const std::atomic<bool>& stop) {
+  absl::StatusOr<std::unique_ptr<Reader>> reader = transport->CreateReader(Topic::kConfig);
+  ExitOnError(reader.status(), "DDS");
+  std::vector<Envelope> got;
+  for (const absl::Time end = absl::Now() + wait; absl::Now() < end && !stop.load();) {
+    (*reader)->Wait(absl::Milliseconds(50));
+    got.clear();
+    if (!(*reader)->Take(&got, 64).ok()) continue;
+    for (const Envelope& e : got) {
+      proto::RunConfig config;
+      DropReason reason = DropReason::kDecode;
+      if (CheckLearnerEnvelope(e, FLAGS_run_id) || e.origin == transport->origin() ||
+          !DecodeConfig(e.payload, &config, &reason)) {
+        continue;
+      }
+      return config;
+    }
+  }
+  if (stop.load()) std::exit(0);
+  ExitOnError(absl::UnavailableError(absl::StrCat(
+                  "--standby: no active learner of run ", FLAGS_run_id, " answered within ",
+                  absl::FormatDuration(wait), " on ", transport->Describe())),
+              "standby");
+  return {};
 }
 
 // The run's address, intervals and limits; exits 2 on bad input.
@@ -264,20 +297,38 @@ int Main(int argc, char** argv) {
                    "the learner of a distributed MNDQ run.\n"
                    "  mndq_learner --run_id=X --map=deploy/maps/scene2_20x20.txt [flags]");
   google::InitGoogleLogging(argv[0]);
+  if (FLAGS_standby && !FLAGS_resume.empty()) {
+    ExitBadInput(absl::InvalidArgumentError(
+        "--standby takes its state from the active learner over DDS; --resume is for a learner "
+        "that goes on from a checkpoint alone: give one of them"));
+  }
   std::optional<proto::Checkpoint> checkpoint = ReadResumeCheckpointOrExit();
   if (checkpoint) TakeStoredSettings(*checkpoint);
   CheckRunFlagsOrExit();
-  proto::RunConfig config = RunConfigOrExit(checkpoint);
-  const std::string out = FLAGS_out.empty() ? "runs/" + FLAGS_run_id : FLAGS_out;
-  CreateFolderOrExit("out", out);
   const std::atomic<bool>& stop = StopFlag();
-
   absl::StatusOr<std::unique_ptr<DdsTransport>> transport =
       DdsTransport::Create(FLAGS_dds_domain, FLAGS_run_id);
   ExitOnError(transport.status(), "DDS");
-  const ShutdownWatchdog watchdog;                     // after the transport: it goes first
-  RefuseASecondLearnerOrExit(transport->get(), stop);  // before any file of the run is touched
-  LearnerOptions options = MakeLearnerOptions(checkpoint.has_value(), out, &config);
+  const ShutdownWatchdog watchdog;  // after the transport: it goes first
+  proto::RunConfig config;
+  if (FLAGS_standby) {
+    config = ActiveLearnersConfigOrExit(transport->get(), absl::Seconds(30), stop);
+    proto::Checkpoint settings;  // the active learner's intervals, unless given
+    *settings.mutable_config() = config;
+    TakeStoredSettings(settings);
+    CheckRunFlagsOrExit();
+  } else {
+    config = RunConfigOrExit(checkpoint);
+  }
+  const std::string out = !FLAGS_out.empty() ? FLAGS_out
+                          : FLAGS_standby    ? "runs/" + FLAGS_run_id + "/standby"
+                                             : "runs/" + FLAGS_run_id;
+  CreateFolderOrExit("out", out);
+  // Before any file of the run is touched (a standby wants the live learner there).
+  if (!FLAGS_standby) RefuseASecondLearnerOrExit(transport->get(), stop);
+  LearnerOptions options =
+      MakeLearnerOptions(checkpoint.has_value() || FLAGS_standby, out, &config);
+  options.standby = FLAGS_standby;
   // Episodes go to episodes.csv as they come (flushed before every checkpoint), not into
   // memory: the learner's memory does not grow with the run.
   EpisodesCsv episodes_csv;
@@ -310,7 +361,15 @@ int Main(int argc, char** argv) {
             << "; run folder " << out;
   ExitOnError(WriteConfigJson(out, config), "config.json");
   OpenStatsCsvOrExit(checkpoint.has_value(), out + "/stats.csv", &stats_csv);
-  ExitOnError((*learner)->Run(stop), "run");
+  if (absl::Status s = (*learner)->Run(stop); absl::IsAborted(s)) {
+    // Superseded by a learner that took over (learner/standby.cc): exit 3, publishing nothing.
+    (void)episodes_csv.Close();
+    std::fprintf(stderr, "mndq_learner: %s\n", std::string(s.message()).c_str());
+    transport->reset();
+    return 3;
+  } else {
+    ExitOnError(s, "run");
+  }
   ExitOnError(episodes_csv.Close(), "episodes.csv");
   stats_csv.close();
   if (!stats_csv) ExitOnError(absl::DataLossError("rows not written"), "stats.csv");

@@ -67,6 +67,8 @@ add_test(NAME resume_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy/resume
 set_tests_properties(resume_test PROPERTIES TIMEOUT 180 LABELS "multiprocess" RUN_SERIAL TRUE)
 add_test(NAME supervise_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy/supervise_test.sh)
 set_tests_properties(supervise_test PROPERTIES TIMEOUT 180 LABELS "multiprocess" RUN_SERIAL TRUE)
+add_test(NAME standby_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy/standby_test.sh)
+set_tests_properties(standby_test PROPERTIES TIMEOUT 180 LABELS "multiprocess" RUN_SERIAL TRUE)
 mndq_cc_test(NAME loss_accounting_test SRCS learner/loss_accounting_test.cc
   DEPS mndq_learner_lib mndq_actor_lib SERIAL)
 # DDS Security: launch.sh --secure trains; no credentials, a foreign CA, an actor identity

@@ -34,6 +34,10 @@ const char* TopicName(Topic topic);  // "mndq_config", "mndq_transitions", …
 
 // Sender id of the learner; actors use their actor id.
 inline constexpr uint32_t kLearnerSender = 0xFFFFFFFFu;
+// Sender id of a standby learner's announcement on the config topic (mndq_learner --standby):
+// the run's configuration under a key of its own, so that it never replaces the active
+// learner's.
+inline constexpr uint32_t kStandbySender = 0xFFFFFFFEu;
 
 struct Envelope {
   std::string run_id;

@@ -1,0 +1,153 @@
+// The learner's roles (issue 12): one active learner publishes the run's configuration, tables
+// and stats; a standby (mndq_learner --standby) announces itself under kStandbySender, starts
+// from the active learner's newest snapshot (its tables, version, epoch and acknowledgements:
+// a state transfer over DDS, since the snapshots carry them anyway and a standby on another
+// host has no access to the active one's checkpoint), applies every batch DDS delivers to it as
+// the active one does, and takes over when no active learner of the run is alive (DDS
+// liveliness: its lease), with an epoch above every one it saw, so that the actors follow it.
+// An active learner that sees another active one with a higher epoch (or the same and a higher
+// origin: two standbys that took over at once) is superseded and stops publishing.
+#include <algorithm>
+
+#include "absl/strings/str_cat.h"
+#include "glog/logging.h"
+#include "learner/learner.h"
+
+namespace mndq {
+
+absl::Status Learner::PublishConfig() {
+  return config_writer_->Write({.run_id = options_.run_id,
+                                .sender = kLearnerSender,
+                                .seq = 1,
+                                .payload = config_.SerializeAsString()},
+                               absl::Seconds(1));
+}
+
+absl::Status Learner::AnnounceStandby() {
+  LOG(INFO)
+      << "standby of run " << options_.run_id << " (DDS participant " << origin_
+      << "): applies what the actors send, publishes nothing until the active learner is gone";
+  return config_writer_->Write({.run_id = options_.run_id,
+                                .sender = kStandbySender,
+                                .seq = 1,
+                                .payload = config_.SerializeAsString()},
+                               absl::Seconds(1));
+}
+
+void Learner::WatchOtherLearners(absl::Time now) {
+  std::vector<Envelope> got;
+  if (!tables_reader_->Take(&got, 16).ok()) return;
+  for (const Envelope& e : got) {
+    if (e.origin == 0 || e.origin == origin_ || CheckLearnerEnvelope(e, options_.run_id)) continue;
+    AgentTables tables(setup_->layout());
+    SnapshotInfo info;
+    DropReason reason = DropReason::kDecode;
+    if (!DecodeSnapshot(e.payload, &tables, &info, &reason)) continue;
+    if (other_epochs_.size() >= kMaxOtherLearners && !other_epochs_.contains(e.origin)) {
+      std::erase_if(other_epochs_,
+                    [&](const auto& o) { return !tables_reader_->OriginAlive(o.first); });
+      if (other_epochs_.size() >= kMaxOtherLearners) continue;
+    }
+    uint64_t& epoch = other_epochs_[e.origin];
+    epoch = std::max(epoch, info.epoch);
+    if (active_) continue;
+    if (info.done) run_over_ = true;
+    // Its versions go on where the active learner's are (what the standby has equals them).
+    if (took_state_ && info.epoch == epoch_) version_ = std::max(version_, info.version);
+    // The state transfer: a snapshot whose acknowledgements reach the start of the unbroken
+    // stretch of every actor's batches this learner has received for a while (what it does
+    // not cover reached this learner, so none is missed; the first batches a reader that just
+    // matched gets can be older ones followed by a jump), or, after a while, any (the gap is
+    // then counted lost).
+    if (took_state_ || absl::FromUnixNanos(info.published_unix_ns) < reader_created_) continue;
+    if (!transfer_any_ && !std::all_of(info.acks.begin(), info.acks.end(), [&](const ActorAck& a) {
+          const auto it = stretch_.find(a.actor_id);
+          return it != stretch_.end() && it->second.first <= a.seq + 1 &&
+                 now - it->second.since >= absl::Milliseconds(300);
+        })) {
+      continue;
+    }
+    dyna_.mutable_tables() = std::move(tables);
+    version_ = info.version;
+    epoch_ = info.epoch;
+    for (const ActorAck& ack : info.acks) {
+      if (actors_.size() >= kMaxActors && !actors_.contains(ack.actor_id)) continue;
+      ActorState& a = actors_[ack.actor_id];
+      if (a.incarnations.size() >= kMaxIncarnations) continue;
+      a.incarnations[ack.incarnation] = {.last_seq = ack.seq,
+                                         .blocked_base = std::nullopt,
+                                         .last_seen = now - options_.actor_timeout,
+                                         .from_snapshot = true};
+      a.last_seen = now - options_.actor_timeout;
+    }
+    took_state_ = true;
+    LOG(INFO) << "standby of run " << options_.run_id << ": took the tables of learner " << e.origin
+              << " (epoch " << info.epoch << ", version " << info.version << ", "
+              << info.acks.size() << " actor processes)";
+  }
+}
+
+bool Learner::TakeActiveState(absl::Duration wait, const std::atomic<bool>& stop) {
+  // Batches that come meanwhile are kept, then applied after the tables are taken (those the
+  // tables hold already are skipped: Incarnation::from_snapshot).
+  constexpr size_t kMaxKept = 1 << 16;
+  constexpr absl::Duration kExact = absl::Seconds(3);  // then any snapshot will do
+  std::vector<Envelope> kept;
+  const absl::Time start = absl::Now();
+  for (const absl::Time end = start + wait; !took_state_ && !stop.load() && absl::Now() < end;) {
+    tables_reader_->Wait(absl::Milliseconds(5));
+    const size_t before = kept.size();
+    if (!transitions_reader_->Take(&kept, 64).ok()) break;
+    for (size_t i = before; i < kept.size(); ++i) {
+      const Envelope& e = kept[i];
+      auto [it, fresh] = stretch_.try_emplace(e.sender);
+      Stretch& st = it->second;
+      if (fresh || (e.seq != st.last + 1 && e.seq > st.last)) {
+        st.first = e.seq;
+        st.since = absl::Now();
+      }
+      st.last = std::max(st.last, e.seq);
+    }
+    transfer_any_ = absl::Now() - start >= kExact || kept.size() >= kMaxKept;
+    WatchOtherLearners(absl::Now());
+  }
+  stretch_.clear();
+  for (const Envelope& e : kept) Ingest(e);
+  return took_state_;
+}
+
+absl::Status Learner::CheckRole(absl::Time now) {
+  WatchOtherLearners(now);
+  const std::vector<uint64_t> others = watch_->Others();  // active learners alive
+  if (!active_) {
+    seen_active_ |= !others.empty();
+    // Not before it has seen the active learner alive (its configuration comes a moment after
+    // the reader is made), or 10 s have passed.
+    if (!others.empty() || run_over_ || (!seen_active_ && now - start_ < absl::Seconds(10))) {
+      return absl::OkStatus();
+    }
+    uint64_t highest = epoch_;
+    for (const auto& [origin, epoch] : other_epochs_) highest = std::max(highest, epoch);
+    epoch_ = highest + 1;
+    active_ = true;
+    LOG(WARNING) << "standby of run " << options_.run_id
+                 << ": no active learner is alive; taking over as the active learner (epoch "
+                 << epoch_ << ", version " << version_ << ")";
+    if (absl::Status s = PublishConfig(); !s.ok()) return s;
+    return Broadcast(false);
+  }
+  for (uint64_t other : others) {
+    const auto it = other_epochs_.find(other);
+    if (it == other_epochs_.end()) continue;
+    if (it->second > epoch_ || (it->second == epoch_ && other > origin_)) {
+      superseded_ = true;
+      LOG(ERROR) << "learner of run " << options_.run_id << " (epoch " << epoch_
+                 << "): superseded by learner " << other << " (epoch " << it->second
+                 << "), which took over while this one was taken for dead; publishing nothing more";
+      return absl::OkStatus();
+    }
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace mndq

@@ -1,0 +1,97 @@
+#!/usr/bin/env bash
+# A standby learner (issue 12, item 2), on a DDS domain of its own:
+#  - launch.sh --learners=2 starts a learner, a standby (which takes the learner's tables over
+#    DDS) and 2 actors; the standby publishes nothing: the monitor sees one learner;
+#  - kill -9 of the active learner: the standby takes over within the lease (3 s) plus 1 s, the
+#    actors follow it, training goes on, the table version goes on, and nothing is lost (the
+#    standby had every batch);
+#  - a new standby started by hand; SIGSTOP of the active one: the standby takes over; SIGCONT:
+#    the old one sees a higher epoch and exits 3 without taking the actors back; training goes
+#    on, nothing lost.
+# Kills only what it started or what launch.sh wrote.
+set -uo pipefail
+cd "$(dirname "$0")/../.."
+source tests/deploy/lib.sh
+source deploy/run_processes.sh
+export MNDQ_RUNS_DIR=$(mktemp -d)
+run="standbytest-$$"
+domain=$((100 + $$ % 20))
+dir=$MNDQ_RUNS_DIR/$run
+bin=build/bin
+
+fail_details() { tail -5 "$dir"/logs/*.log 2> /dev/null; }
+on_exit 'kill -CONT $(run_processes "$run" | awk "{print \$2}") 2> /dev/null; kill_pids_file "$dir/pids"; kill_started; kill_ours $(run_processes "$run" | awk "{print \$2}"); rm -rf "$MNDQ_RUNS_DIR"'
+json() { $bin/mndq_monitor --run_id="$run" --dds_domain="$domain" --json --once --timeout_s=10; }
+stat() { json | grep -o "\"$1\": [0-9.]*" | head -1 | awk '{print $2}'; }
+of() { awk -v n="$1" '$1 == n {print $2}' "$dir/pids" | tail -1; }
+progress() {
+  local t1 t2
+  t1=$(stat transitions_total); sleep 2; t2=$(stat transitions_total)
+  awk "BEGIN{exit !(${t2:-0} > ${t1:-0})}" || fail "$1: no training (transitions $t1 -> $t2)"
+  echo "$1: transitions $t1 -> $t2"
+}
+# Seconds from a date in the shell's clock to the first log line matching PATTERN in FILE.
+took() {
+  python3 - "$1" "$2" "$3" << 'EOF'
+import re, sys, datetime
+since, pattern, path = float(sys.argv[1]), sys.argv[2], sys.argv[3]
+for line in open(path, errors="replace"):
+    m = re.match(r"[IWEF](\d{8}) (\d\d:\d\d:\d\d\.\d+)", line)
+    if m and re.search(pattern, line):
+        t = datetime.datetime.strptime(m.group(1) + " " + m.group(2), "%Y%m%d %H:%M:%S.%f")
+        print(round(t.replace(tzinfo=datetime.timezone.utc).timestamp() - since, 2)); break
+EOF
+}
+
+deploy/launch.sh --learners=2 --run_id="$run" --actors=2 --dds_domain="$domain" \
+  --max_episodes=1000000000 --max_seconds=300 --checkpoint_interval_s=2 --stats_interval_ms=200 \
+  > "$MNDQ_RUNS_DIR/launch.log" 2>&1 || fail "launch.sh --learners=2: $(cat "$MNDQ_RUNS_DIR/launch.log")"
+grep -q "took the tables of learner" "$dir/logs/standby.log" || fail "the standby took no tables"
+wait_for actors_alive == 2 15 > /dev/null
+progress "learner and standby"
+ol=$(stat other_learners)
+[[ ${ol:-0} == 0 ]] || fail "the standby is seen as another learner ($ol)"
+for a in 0 1; do
+  grep -q "are not the learner's" "$dir/logs/actor_$a.log" && fail "actor $a took the standby for a stranger's reader"
+done
+v1=$(stat table_version)
+
+# kill -9 of the active learner: the standby takes over.
+active=$(of learner) standby=$(of standby)
+t0=$(date +%s.%N)
+kill -KILL "$active"
+wait_until 10 grep -q "taking over as the active learner" "$dir/logs/standby.log" || fail "the standby did not take over"
+takeover=$(took "$t0" "taking over" "$dir/logs/standby.log")
+awk "BEGIN{exit !($takeover <= 4)}" || fail "the standby took over after $takeover s (lease 3 s + 1 s)"
+wait_for actors_alive == 2 15 > /dev/null
+progress "kill -9 of learner $active: standby $standby took over after $takeover s"
+v2=$(stat table_version)
+((v2 > v1)) || fail "the table version went back ($v1 -> $v2)"
+lost=$(stat lost_total); lost=${lost:-0}
+[[ $lost == 0 ]] || fail "$lost batches lost across the takeover"
+echo "version $v1 -> $v2, lost $lost"
+
+# A new standby; SIGSTOP of the active one (the first standby), then SIGCONT.
+$bin/mndq_learner --standby --run_id="$run" --dds_domain="$domain" --out="$dir/standby2" \
+  > "$dir/logs/standby2.log" 2>&1 &
+second=$!
+started "$second"
+wait_until 10 grep -q "took the tables of learner $(grep -o 'DDS participant [0-9]*' "$dir/logs/standby.log" | head -1 | awk '{print $3}')" "$dir/logs/standby2.log" ||
+  fail "the second standby took no tables of the active one: $(tail -2 "$dir/logs/standby2.log")"
+sleep 1
+t0=$(date +%s.%N)
+kill -STOP "$standby"
+wait_until 10 grep -q "taking over as the active learner" "$dir/logs/standby2.log" || fail "the second standby did not take over"
+takeover=$(took "$t0" "taking over" "$dir/logs/standby2.log")
+sleep 1
+kill -CONT "$standby"
+wait_gone 15 "$standby" || fail "the paused learner did not step down after SIGCONT"
+wait "$standby" 2> /dev/null
+grep -q "superseded by learner" "$dir/logs/standby.log" || fail "the paused learner did not say it was superseded"
+wait_for actors_alive == 2 15 > /dev/null
+progress "SIGSTOP of $standby: $second took over after $takeover s; after SIGCONT the paused one stepped down"
+lost=$(stat lost_total); lost=${lost:-0}
+[[ $lost == 0 ]] || fail "$lost batches lost across the pause"
+for a in 0 1; do kill -0 "$(of "actor_$a")" || fail "actor $a died"; done
+deploy/stop.sh "$run" > "$MNDQ_RUNS_DIR/stop.log" 2>&1 || fail "stop.sh: $(cat "$MNDQ_RUNS_DIR/stop.log")"
+echo "PASS"
