@@ -254,8 +254,8 @@ bool Actor::UpdateForeignReaders() {
   if (absl::Now() - foreign_checked_ < absl::Seconds(1)) return false;
   foreign_checked_ = absl::Now();
   const std::vector<uint64_t> readers = transitions_writer_->MatchedReaderOrigins();
-  const uint32_t foreign = static_cast<uint32_t>(
-      std::count_if(readers.begin(), readers.end(), [this](uint64_t o) {
+  const uint32_t foreign =
+      static_cast<uint32_t>(std::count_if(readers.begin(), readers.end(), [this](uint64_t o) {
         auto in = [o](const std::vector<uint64_t>& v) {
           return std::find(v.begin(), v.end(), o) != v.end();
         };
