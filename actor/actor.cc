@@ -297,7 +297,7 @@ absl::Status Actor::Flush(const std::atomic<bool>& stop) {
         options_.actor_id, incarnation_, version_, batch_, batch_episodes_,
         std::min(kMaxBlockedSeconds, absl::ToDoubleSeconds(transitions_writer_->blocked_time() +
                                                            counters_.flow_wait_time)),
-        counters_.dropped, foreign_readers_);
+        counters_.dropped, foreign_readers_, learner_);
   };
   Envelope e{
       .run_id = options_.run_id, .sender = options_.actor_id, .seq = ++seq_, .payload = payload()};

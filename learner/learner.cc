@@ -367,6 +367,7 @@ void Learner::Ingest(const Envelope& e) {
   }
   inc.origin = e.origin;
   inc.from_snapshot = false;
+  inc.following = batch.following;
   inc.last_seq = e.seq;
   inc.last_seen = a.last_seen = now;
   if (!inc.blocked_base.has_value()) inc.blocked_base = batch.blocked_s;

@@ -152,6 +152,7 @@ class Learner {
     // Known from the active learner's acknowledgements (a standby's start): what this learner
     // then receives up to last_seq is in the tables it took, so it is skipped, not counted.
     bool from_snapshot = false;
+    uint64_t following = 0;                        // the learner its newest batch says it follows
     std::map<std::string, uint64_t> dropped = {};  // what the process says it dropped
     EpisodeTrack track = {};                       // its stream, as the audit follows it
   };
@@ -200,8 +201,11 @@ class Learner {
   // learner's reader matched, and starts from it. False when none came.
   bool TakeActiveState(absl::Duration wait, const std::atomic<bool>& stop);
   // Every kRoleCheck: a standby takes over when no active learner is alive; an active one is
-  // superseded by another of a higher epoch (or the same epoch and a higher origin).
+  // superseded when the actors have left it for another live one.
   absl::Status CheckRole(absl::Time now);
+  // The learner the actors follow instead of this one: when every actor process heard from in
+  // the last second says (in its batches) it follows another, that one (the last seen); else 0.
+  uint64_t FollowedInstead(absl::Time now) const;
   absl::Status PublishConfig();
   absl::Status AnnounceStandby();
 

@@ -5,8 +5,8 @@
 // host has no access to the active one's checkpoint), applies every batch DDS delivers to it as
 // the active one does, and takes over when no active learner of the run is alive (DDS
 // liveliness: its lease), with an epoch above every one it saw, so that the actors follow it.
-// An active learner that sees another active one with a higher epoch (or the same and a higher
-// origin: two standbys that took over at once) is superseded and stops publishing.
+// An active learner that the actors have left for another active one (their batches say whom
+// they follow) is superseded and stops publishing; one that only claims a higher epoch is not.
 #include <algorithm>
 
 #include "absl/strings/str_cat.h"
@@ -87,6 +87,18 @@ void Learner::WatchOtherLearners(absl::Time now) {
   }
 }
 
+uint64_t Learner::FollowedInstead(absl::Time now) const {
+  uint64_t followed = 0;
+  for (const auto& [id, a] : actors_) {
+    for (const auto& [number, inc] : a.incarnations) {
+      if (now - inc.last_seen > absl::Seconds(1)) continue;
+      if (inc.following == 0 || inc.following == origin_) return 0;
+      followed = inc.following;
+    }
+  }
+  return followed;
+}
+
 bool Learner::TakeActiveState(absl::Duration wait, const std::atomic<bool>& stop) {
   // Batches that come meanwhile are kept, then applied after the tables are taken (those the
   // tables hold already are skipped: Incarnation::from_snapshot).
@@ -136,17 +148,20 @@ absl::Status Learner::CheckRole(absl::Time now) {
     if (absl::Status s = PublishConfig(); !s.ok()) return s;
     return Broadcast(false);
   }
-  for (uint64_t other : others) {
-    const auto it = other_epochs_.find(other);
-    if (it == other_epochs_.end()) continue;
-    if (it->second > epoch_ || (it->second == epoch_ && other > origin_)) {
-      superseded_ = true;
-      LOG(ERROR) << "learner of run " << options_.run_id << " (epoch " << epoch_
-                 << "): superseded by learner " << other << " (epoch " << it->second
-                 << "), which took over while this one was taken for dead; publishing nothing more";
-      return absl::OkStatus();
-    }
+  // Another active learner supersedes this one once the actors have left this one for it
+  // (their batches say whom they follow): one that merely claims a higher epoch (a rogue,
+  // without DDS Security) changes nothing while the actors stay with this one.
+  const uint64_t followed = FollowedInstead(now);
+  if (followed == 0 || std::find(others.begin(), others.end(), followed) == others.end()) {
+    return absl::OkStatus();
   }
+  superseded_ = true;
+  const auto it = other_epochs_.find(followed);
+  LOG(ERROR) << "learner of run " << options_.run_id << " (epoch " << epoch_
+             << "): superseded by learner " << followed << " (epoch "
+             << (it == other_epochs_.end() ? 0 : it->second)
+             << "), which the actors follow now (it took over while this one was taken for "
+                "dead); publishing nothing more";
   return absl::OkStatus();
 }
 

@@ -75,13 +75,14 @@ StepEvents UnpackEvents(uint32_t bits, int entered_target) {
 std::string EncodeBatch(uint32_t actor_id, uint64_t incarnation, uint64_t table_version,
                         const std::vector<Transition>& transitions,
                         const std::vector<EpisodeSummary>& episodes, double blocked_s,
-                        const DropCounts& dropped, uint32_t foreign_readers) {
+                        const DropCounts& dropped, uint32_t foreign_readers, uint64_t following) {
   proto::TransitionBatch b;
   b.set_schema(kWireSchema);
   b.set_actor_id(actor_id);
   b.set_incarnation(incarnation);
   b.set_blocked_s(blocked_s);
   b.set_foreign_readers(foreign_readers);
+  b.set_following(following);
   b.set_table_version(table_version);
   const int n = static_cast<int>(transitions.size());
   for (auto* field : {b.mutable_cell(), b.mutable_risk(), b.mutable_action(), b.mutable_layer(),
@@ -139,6 +140,7 @@ bool DecodeBatch(const std::string& payload, const GridMap& map, const Params& p
   if (!ReasonsFit(b.dropped())) return Fail(reason, DropReason::kDims);
   out->dropped = DropCounts(b.dropped().begin(), b.dropped().end());
   out->foreign_readers = b.foreign_readers();
+  out->following = b.following();
   out->transitions.clear();
   out->transitions.reserve(n);
   for (int i = 0; i < n; ++i) {

@@ -90,12 +90,14 @@ struct DecodedBatch {
   std::vector<EpisodeSummary> episodes;
   DropCounts dropped;  // what the actor dropped, as it reports it
   uint32_t foreign_readers = 0;
+  uint64_t following = 0;  // the learner it follows (its origin)
 };
 
 std::string EncodeBatch(uint32_t actor_id, uint64_t incarnation, uint64_t table_version,
                         const std::vector<Transition>& transitions,
                         const std::vector<EpisodeSummary>& episodes, double blocked_s = 0,
-                        const DropCounts& dropped = {}, uint32_t foreign_readers = 0);
+                        const DropCounts& dropped = {}, uint32_t foreign_readers = 0,
+                        uint64_t following = 0);
 // False, with `reason` set, when the payload must be dropped. So are the other checks below:
 // `reason` is written only when they return false.
 bool DecodeBatch(const std::string& payload, const GridMap& map, const Params& params,
