@@ -99,7 +99,8 @@ dir=$runs/$run_id
 domain_flag=()
 for f in "${learner_flags[@]}"; do [[ $f == --dds_domain=* ]] && domain_flag=("$f"); done
 if [[ -n "$resume" && ${#domain_flag[@]} == 0 ]]; then
-  stored=$(grep -o '"dds_domain": *[0-9]*' "$dir/config.json" 2>/dev/null | grep -o '[0-9]*$')
+  # (A run folder older than the stored settings has none: then the flags' domain, 0.)
+  stored=$(grep -o '"dds_domain": *[0-9]*' "$dir/config.json" 2>/dev/null | grep -o '[0-9]*$' || true)
   [[ -n $stored ]] && domain_flag=("--dds_domain=$stored")
 fi
 domain=${domain_flag[0]:-=0}

@@ -48,4 +48,5 @@ run_processes() {
     [[ $name == learner ]] && tr '\0' '\n' < "$cmdline" 2> /dev/null | grep -qx -- '--standby\(=true\)\?' && name=standby
     kill -0 "$pid" 2> /dev/null && echo "$name $pid"
   done
+  return 0  # (launch.sh runs under set -e)
 }
