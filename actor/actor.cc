@@ -51,14 +51,17 @@ absl::StatusOr<std::unique_ptr<Actor>> Actor::Connect(Transport* transport,
     }
     a->config_reader_->Wait(kPoll);
     a->PollConfig();
+    // Only a standby answers: its active learner is gone, and it waits for an actor's call.
+    if (a->setup_ == nullptr && !a->standbys_.empty()) {
+      if (absl::Status s = a->CreateTransitionsWriter(); !s.ok()) return s;
+      a->CallForLearner();
+    }
   }
   a->tables_ = std::make_unique<AgentTables>(a->setup_->layout());
   auto tables_reader = transport->CreateReader(Topic::kTables);
-  auto writer = transport->CreateTransitionsWriter(options.actor_id);
   if (!tables_reader.ok()) return tables_reader.status();
-  if (!writer.ok()) return writer.status();
+  if (absl::Status s = a->CreateTransitionsWriter(); !s.ok()) return s;
   a->tables_reader_ = std::move(*tables_reader);
-  a->transitions_writer_ = std::move(*writer);
   while (!a->have_table_) {
     if (stop.load()) return absl::CancelledError("stopped while waiting for the first table");
     if (absl::Now() >= deadline) {
@@ -70,6 +73,26 @@ absl::StatusOr<std::unique_ptr<Actor>> Actor::Connect(Transport* transport,
     a->PollTables();
   }
   return a;
+}
+
+absl::Status Actor::CreateTransitionsWriter() {
+  if (transitions_writer_ != nullptr) return absl::OkStatus();
+  auto writer = transport_->CreateTransitionsWriter(options_.actor_id);
+  if (!writer.ok()) return writer.status();
+  transitions_writer_ = std::move(*writer);
+  return absl::OkStatus();
+}
+
+void Actor::CallForLearner() {
+  if (absl::Now() - last_call_ < kCallInterval) return;
+  last_call_ = absl::Now();
+  // Never sequenced: a call that no learner hears is not a lost batch.
+  const Envelope e{.run_id = options_.run_id,
+                   .sender = options_.actor_id,
+                   .seq = 0,
+                   .payload = EncodeBatch(options_.actor_id, incarnation_, version_, {}, {}, 0,
+                                          counters_.dropped, foreign_readers_, 0)};
+  if (transitions_writer_->Write(e, absl::Milliseconds(20)).ok()) ++counters_.learner_calls;
 }
 
 void Actor::Drop(const char* topic, DropReason why) {
@@ -223,6 +246,7 @@ absl::Status Actor::WaitForLearner(const std::atomic<bool>& stop) {
       said = true;
       ++counters_.learner_gone;
     }
+    CallForLearner();
     if (gone > options_.orphan_timeout) {
       return absl::UnavailableError(absl::StrCat(
           "the learner of run ", options_.run_id, " is gone: no learner of the run for ",
@@ -253,6 +277,7 @@ absl::Status Actor::WaitUntilApplied(const std::atomic<bool>& stop) {
 bool Actor::UpdateForeignReaders() {
   if (absl::Now() - foreign_checked_ < absl::Seconds(1)) return false;
   foreign_checked_ = absl::Now();
+  PollConfig();  // a standby's announcement may be waiting
   const std::vector<uint64_t> readers = transitions_writer_->MatchedReaderOrigins();
   const uint32_t foreign =
       static_cast<uint32_t>(std::count_if(readers.begin(), readers.end(), [this](uint64_t o) {
@@ -261,7 +286,10 @@ bool Actor::UpdateForeignReaders() {
         };
         return o != learner_ && !in(candidates_) && !in(standbys_);  // the run's learners
       }));
-  if (foreign > 0 && foreign_readers_ == 0) {
+  // Said when it lasts two checks: a standby's reader can match a moment before its
+  // announcement arrives.
+  foreign_checks_ = foreign > 0 ? foreign_checks_ + 1 : 0;
+  if (foreign_checks_ == 2) {
     LOG(WARNING) << "actor " << options_.actor_id << ": " << foreign
                  << " reader(s) of our transitions are not the learner's; without DDS Security "
                  << "a reader that does not read holds our writes";

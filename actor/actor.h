@@ -48,6 +48,7 @@ struct ActorCounters {
   uint64_t flow_waits = 0;          // times it waited for the learner's acknowledgement
   uint64_t learner_gone = 0;        // times it found no learner and waited for one
   uint64_t unsent_transitions = 0;  // held when it stopped and the learner did not take them
+  uint64_t learner_calls = 0;       // calls for a learner sent (CallForLearner)
   absl::Duration flow_wait_time;
   std::map<std::string, uint64_t> dropped;  // received snapshots and configs that failed
   // From the learner sending a snapshot to this actor swapping it in, in ms (the newest
@@ -86,6 +87,12 @@ class Actor {
   // Counts the readers of our transitions that are not the learner's (at most once a second);
   // true when the count changed.
   bool UpdateForeignReaders();
+  // While no learner of the run is followed and alive: a call for one (a batch with sequence
+  // number 0 and nothing in it, at most every kCallInterval). A standby takes over only while
+  // actors call (learner/standby.cc): it is how a standby tells "the active learner is gone"
+  // from "this standby is cut off from the run".
+  void CallForLearner();
+  absl::Status CreateTransitionsWriter();
   // The learner is there to take our transitions: followed, alive, and reading them.
   bool LearnerReachable() {
     return transitions_writer_->MatchedReaders() > 0 && FollowedLearnerAlive();
@@ -120,6 +127,9 @@ class Actor {
   // a second): reported in every batch.
   uint32_t foreign_readers_ = 0;
   absl::Time foreign_checked_ = absl::InfinitePast();
+  int foreign_checks_ = 0;  // checks in a row that found a foreign reader
+  static constexpr absl::Duration kCallInterval = absl::Milliseconds(200);
+  absl::Time last_call_ = absl::InfinitePast();
   static constexpr size_t kMaxCandidates = 16;
   uint64_t version_ = 0;
   uint64_t epoch_ = 0;    // of the learner that sent the held tables

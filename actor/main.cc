@@ -83,9 +83,10 @@ int Main(int argc, char** argv) {
             << c.batches_published << " batches, " << c.table_swaps << " table swaps, "
             << c.write_retries << " blocked writes, " << c.unsent_transitions
             << " transitions not sent at the end, " << c.flow_waits << " flow-control waits ("
-            << absl::FormatDuration(c.flow_wait_time) << "); table latency p50 "
-            << c.SwapLatencyQuantile(0.5) << " ms, p99 " << c.SwapLatencyQuantile(0.99)
-            << " ms; dropped " << DropSummary(c.dropped);
+            << absl::FormatDuration(c.flow_wait_time) << "), " << c.learner_gone
+            << " times without a learner (" << c.learner_calls
+            << " calls for one); table latency p50 " << c.SwapLatencyQuantile(0.5) << " ms, p99 "
+            << c.SwapLatencyQuantile(0.99) << " ms; dropped " << DropSummary(c.dropped);
   if (!s.ok()) {
     std::fprintf(stderr, "mndq_actor %d: %s\n", FLAGS_actor_id, std::string(s.message()).c_str());
     return 1;

@@ -313,6 +313,7 @@ void Learner::Ingest(const Envelope& e) {
   }
   if (batch.actor_id != e.sender) return Drop(DropReason::kSender, e);
   const absl::Time now = absl::Now();
+  if (e.seq == 0) return HeardCall(e, batch, now);
   // Nothing is made for a sender before its batch passed every check: state only for what
   // is applied.
   const auto found = actors_.find(e.sender);
@@ -327,7 +328,7 @@ void Learner::Ingest(const Envelope& e) {
     return Drop(DropReason::kImpostor, e);
   }
   const uint64_t last_seq = known == nullptr ? 0 : known->last_seq;
-  if (e.seq == 0 || e.seq - std::min(e.seq, last_seq) > kMaxSeqGap) {
+  if (e.seq - std::min(e.seq, last_seq) > kMaxSeqGap) {
     return Drop(DropReason::kSequence, e);
   }
   if (e.seq <= last_seq) {
@@ -362,6 +363,11 @@ void Learner::Ingest(const Envelope& e) {
   }
   if (e.seq > inc.last_seq + 1) {
     a.lost += e.seq - inc.last_seq - 1;
+    // A standby that missed batches (cut off, paused) takes the active learner's state again.
+    if (!active_ && took_state_ && !applying_kept_) {
+      resync_ = true;
+      gap_lost_[e.sender] += e.seq - inc.last_seq - 1;
+    }
     LOG_EVERY_T(WARNING, 1) << "actor " << e.sender << ": " << e.seq - inc.last_seq - 1
                             << " batch(es) missing before seq " << e.seq;
   }
@@ -596,6 +602,7 @@ absl::Status Learner::Run(const std::atomic<bool>& stop) {
       }
       if (absl::Status s = tick(); !s.ok()) return s;
     }
+    if (resync_ && !active_) Resync(stop);  // after the inbox: what it keeps comes after
     if (absl::Status s = tick(); !s.ok()) return s;
   }
   if (superseded_) {

@@ -199,10 +199,19 @@ class Learner {
   void WatchOtherLearners(absl::Time now);
   // A standby: waits up to `wait` for a snapshot of the active learner published after this
   // learner's reader matched, and starts from it. False when none came.
-  bool TakeActiveState(absl::Duration wait, const std::atomic<bool>& stop);
+  // Gives up early when `resync` and no active learner is alive.
+  bool TakeActiveState(absl::Duration wait, const std::atomic<bool>& stop, bool resync = false);
+  // A standby that missed batches since it took the state: takes the newest state again (what
+  // it missed is in it, so it is not lost); if none comes, goes on with what it has and the
+  // missed batches stay counted lost.
+  void Resync(const std::atomic<bool>& stop);
   // Every kRoleCheck: a standby takes over when no active learner is alive; an active one is
   // superseded when the actors have left it for another live one.
   absl::Status CheckRole(absl::Time now);
+  // An actor's call for a learner (sequence number 0): remembered, never applied or sequenced.
+  void HeardCall(const Envelope& e, const DecodedBatch& batch, absl::Time now);
+  // Whether an actor called for a learner within the last second.
+  bool Called(absl::Time now) const;
   // The learner the actors follow instead of this one: when every actor process heard from in
   // the last second says (in its batches) it follows another, that one (the last seen); else 0.
   uint64_t FollowedInstead(absl::Time now) const;
@@ -235,14 +244,21 @@ class Learner {
   std::map<uint64_t, uint64_t> other_epochs_;  // origin -> newest epoch (at most 16)
   bool took_state_ = false;                    // a standby's, from the active one
   bool seen_active_ = false;                   // a standby saw an active learner alive
+  // Actors that called for a learner (a batch with sequence number 0 and nothing in it: their
+  // learner is gone), when last heard: a standby takes over only while some do, so that one cut
+  // off from the run (a network partition) never becomes a second active learner.
+  std::map<uint32_t, absl::Time> calls_;
   // TakeActiveState: per actor, the unbroken stretch of sequence numbers received last.
   struct Stretch {
     uint64_t first = 0, last = 0;
     absl::Time since;
   };
   std::map<uint32_t, Stretch> stretch_;
-  bool transfer_any_ = false;  // TakeActiveState: any snapshot will do
-  absl::Time reader_created_;  // when transitions_reader_ matched
+  bool transfer_any_ = false;              // TakeActiveState: any snapshot will do
+  bool applying_kept_ = false;             // TakeActiveState: applying the batches kept meanwhile
+  bool resync_ = false;                    // a standby missed batches: Resync
+  std::map<uint32_t, uint64_t> gap_lost_;  // per actor, the batches it missed meanwhile
+  absl::Time reader_created_;              // when transitions_reader_ matched
   absl::Time next_role_check_;
 
   uint64_t version_ = 0;

@@ -4,7 +4,9 @@
 // a state transfer over DDS, since the snapshots carry them anyway and a standby on another
 // host has no access to the active one's checkpoint), applies every batch DDS delivers to it as
 // the active one does, and takes over when no active learner of the run is alive (DDS
-// liveliness: its lease), with an epoch above every one it saw, so that the actors follow it.
+// liveliness: its lease) and the actors call for a learner (their learner is gone for them too),
+// with an epoch above every one it saw, so that the actors follow it. A standby that missed
+// batches (cut off, paused) takes the active learner's state again.
 // An active learner that the actors have left for another active one (their batches say whom
 // they follow) is superseded and stops publishing; one that only claims a higher epoch is not.
 #include <algorithm>
@@ -87,6 +89,23 @@ void Learner::WatchOtherLearners(absl::Time now) {
   }
 }
 
+void Learner::HeardCall(const Envelope& e, const DecodedBatch& batch, absl::Time now) {
+  // A call carries nothing to apply; one that does is not a call.
+  if (!batch.transitions.empty() || !batch.episodes.empty()) {
+    return Drop(DropReason::kSequence, e);
+  }
+  if (calls_.size() >= kMaxActors && !calls_.contains(e.sender)) {
+    std::erase_if(calls_, [&](const auto& c) { return now - c.second > absl::Seconds(1); });
+    if (calls_.size() >= kMaxActors) return;
+  }
+  calls_[e.sender] = now;
+}
+
+bool Learner::Called(absl::Time now) const {
+  return std::any_of(calls_.begin(), calls_.end(),
+                     [&](const auto& c) { return now - c.second <= absl::Seconds(1); });
+}
+
 uint64_t Learner::FollowedInstead(absl::Time now) const {
   uint64_t followed = 0;
   for (const auto& [id, a] : actors_) {
@@ -99,7 +118,7 @@ uint64_t Learner::FollowedInstead(absl::Time now) const {
   return followed;
 }
 
-bool Learner::TakeActiveState(absl::Duration wait, const std::atomic<bool>& stop) {
+bool Learner::TakeActiveState(absl::Duration wait, const std::atomic<bool>& stop, bool resync) {
   // Batches that come meanwhile are kept, then applied after the tables are taken (those the
   // tables hold already are skipped: Incarnation::from_snapshot).
   constexpr size_t kMaxKept = 1 << 16;
@@ -122,10 +141,38 @@ bool Learner::TakeActiveState(absl::Duration wait, const std::atomic<bool>& stop
     }
     transfer_any_ = absl::Now() - start >= kExact || kept.size() >= kMaxKept;
     WatchOtherLearners(absl::Now());
+    // None to take it from (after a partition it is seen again a moment after the actors):
+    // CheckRole's turn.
+    if (resync && transfer_any_ && watch_->Others().empty()) break;
   }
   stretch_.clear();
+  applying_kept_ = true;
   for (const Envelope& e : kept) Ingest(e);
+  applying_kept_ = false;
   return took_state_;
+}
+
+void Learner::Resync(const std::atomic<bool>& stop) {
+  resync_ = false;
+  uint64_t missed = 0;
+  for (const auto& [id, n] : gap_lost_) missed += n;
+  LOG(WARNING) << "standby of run " << options_.run_id << ": missed " << missed
+               << " batch(es) (cut off or paused); taking the active learner's state again";
+  took_state_ = transfer_any_ = false;
+  reader_created_ = absl::Now();  // a snapshot published from now on
+  if (TakeActiveState(absl::Seconds(10), stop, /*resync=*/true)) {
+    // What it missed is in the tables it took.
+    for (const auto& [id, n] : gap_lost_) {
+      if (auto it = actors_.find(id); it != actors_.end()) {
+        it->second.lost -= std::min(n, it->second.lost);
+      }
+    }
+  } else {
+    LOG(WARNING) << "standby of run " << options_.run_id
+                 << ": no snapshot of an active learner; the missed batches stay counted lost";
+    took_state_ = true;  // goes on from what it has
+  }
+  gap_lost_.clear();
 }
 
 absl::Status Learner::CheckRole(absl::Time now) {
@@ -134,8 +181,11 @@ absl::Status Learner::CheckRole(absl::Time now) {
   if (!active_) {
     seen_active_ |= !others.empty();
     // Not before it has seen the active learner alive (its configuration comes a moment after
-    // the reader is made), or 10 s have passed.
-    if (!others.empty() || run_over_ || (!seen_active_ && now - start_ < absl::Seconds(10))) {
+    // the reader is made), or 10 s have passed; and only while an actor calls for a learner:
+    // the actors are the witnesses that the active one is gone, not just out of this one's
+    // reach (a standby cut off from the run hears no actor, and stays a standby).
+    if (!others.empty() || run_over_ || (!seen_active_ && now - start_ < absl::Seconds(10)) ||
+        !Called(now)) {
       return absl::OkStatus();
     }
     uint64_t highest = epoch_;

@@ -80,6 +80,10 @@ set_tests_properties(security_test PROPERTIES TIMEOUT 120 LABELS "multiprocess"
 add_test(NAME netns_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy/netns_test.sh)
 set_tests_properties(netns_test PROPERTIES TIMEOUT 180 LABELS "multiprocess" RUN_SERIAL TRUE
   SKIP_RETURN_CODE 77)
+# Two learners never both active across network partitions (issue 12): namespaces as hosts.
+add_test(NAME standby_netns_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy/standby_netns_test.sh)
+set_tests_properties(standby_netns_test PROPERTIES TIMEOUT 180 LABELS "multiprocess" RUN_SERIAL TRUE
+  SKIP_RETURN_CODE 77)
 # The inputs the fuzz targets of tests/fuzz crashed on, refused now (docs/testing.md "Fuzzing and sanitizers").
 mndq_cc_test(NAME fuzz_regression_test SRCS fuzz/fuzz_regression_test.cc DEPS mndq_wire)
 # Multi-process: mndq_inject's every kind on every topic against a learner and an actor.

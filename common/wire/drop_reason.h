@@ -25,7 +25,7 @@ namespace mndq {
   X(kNonFinite, "nonfinite", "NaN or infinity")                                           \
   X(kDuplicate, "duplicate", "a sequence number seen already")                            \
   X(kStale, "stale", "a table older than (or the same as) the one held")                  \
-  X(kSequence, "sequence", "a sequence number 0 or far ahead, an absurd jump")            \
+  X(kSequence, "sequence", "far ahead (an absurd jump), or a call with transitions")      \
   X(kConflict, "conflict", "a valid run configuration that is not the run's")             \
   X(kIdentities, "identities", "a new actor id or process past the learner's limits")     \
   X(kImpossible, "impossible", "a transition the run's map and rules cannot produce")     \
