@@ -442,6 +442,7 @@ proto::Stats Learner::MakeStats(absl::Time now) {
   s.set_schema(kWireSchema);
   s.set_run_id(options_.run_id);
   s.set_elapsed_s(absl::ToDoubleSeconds(now - start_));
+  s.set_epoch(epoch_);
   s.set_table_version(version_);
   s.set_transitions_total(transitions_total_);
   const double dt = std::max(1e-9, absl::ToDoubleSeconds(now - last_stats_time_));

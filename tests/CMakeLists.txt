@@ -84,6 +84,10 @@ set_tests_properties(netns_test PROPERTIES TIMEOUT 180 LABELS "multiprocess" RUN
 add_test(NAME standby_netns_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy/standby_netns_test.sh)
 set_tests_properties(standby_netns_test PROPERTIES TIMEOUT 180 LABELS "multiprocess" RUN_SERIAL TRUE
   SKIP_RETURN_CODE 77)
+# The soak with a standby, 60 s (issue 12, item 5): actor kills, the active learner killed every
+# 20 s and restarted as the standby; nothing lost, no stall above the lease plus 1 s.
+add_test(NAME soak_test COMMAND bash ${CMAKE_SOURCE_DIR}/tools/soak.sh --seconds=60 --learner_kill_s=20 --check)
+set_tests_properties(soak_test PROPERTIES TIMEOUT 150 LABELS "multiprocess" RUN_SERIAL TRUE)
 # The inputs the fuzz targets of tests/fuzz crashed on, refused now (docs/testing.md "Fuzzing and sanitizers").
 mndq_cc_test(NAME fuzz_regression_test SRCS fuzz/fuzz_regression_test.cc DEPS mndq_wire)
 # Multi-process: mndq_inject's every kind on every topic against a learner and an actor.

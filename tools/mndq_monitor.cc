@@ -38,14 +38,14 @@ std::string DroppedHere(const DropCounts& dropped) {
 std::string Screen(const proto::Stats& s, const DropCounts& dropped_here, uint64_t foreign) {
   std::string out = absl::StrFormat(
       "run %s%s   %.1f s\n"
-      "table version       %d\n"
+      "table version       %d  (learner epoch %d)\n"
       "transitions         %d  (%.0f/s)\n"
       "planning updates    %.0f/s\n"
       "episodes            %d\n"
       "last %3d episodes   reward %.2f  steps %.1f  collisions %.3f  success %.1f%%\n"
       "actors alive        %d\n"
       "dropped             %d  lost %d  (stats messages dropped here: %s)\n",
-      s.run_id(), s.done() ? "  (done)" : "", s.elapsed_s(), s.table_version(),
+      s.run_id(), s.done() ? "  (done)" : "", s.elapsed_s(), s.table_version(), s.epoch(),
       s.transitions_total(), s.transitions_per_s(), s.planning_updates_per_s(), s.episodes_total(),
       s.window_episodes(), s.mean_reward(), s.mean_steps(), s.mean_collisions(),
       100 * s.success_rate(), s.actors_alive(), s.dropped_total(), s.lost_total(),

@@ -112,16 +112,16 @@ std::string StatsCsv(const std::vector<proto::Stats>& stats) {
 
 std::string StatsJson(const proto::Stats& s) {
   std::string out = absl::StrFormat(
-      "{\"run_id\": \"%s\", \"elapsed_s\": %.3f, \"table_version\": %d, "
+      "{\"run_id\": \"%s\", \"elapsed_s\": %.3f, \"epoch\": %d, \"table_version\": %d, "
       "\"transitions_total\": %d, \"transitions_per_s\": %.1f, "
       "\"planning_updates_per_s\": %.1f, \"episodes_total\": %d, \"actors_alive\": %d, "
       "\"dropped_total\": %d, \"lost_total\": %d, \"mean_reward\": %.4f, "
       "\"mean_steps\": %.2f, \"mean_collisions\": %.4f, \"success_rate\": %.4f, "
       "\"done\": %s, \"dropped\": ",
-      absl::CHexEscape(s.run_id()), s.elapsed_s(), s.table_version(), s.transitions_total(),
-      s.transitions_per_s(), s.planning_updates_per_s(), s.episodes_total(), s.actors_alive(),
-      s.dropped_total(), s.lost_total(), s.mean_reward(), s.mean_steps(), s.mean_collisions(),
-      s.success_rate(), s.done() ? "true" : "false");
+      absl::CHexEscape(s.run_id()), s.elapsed_s(), s.epoch(), s.table_version(),
+      s.transitions_total(), s.transitions_per_s(), s.planning_updates_per_s(), s.episodes_total(),
+      s.actors_alive(), s.dropped_total(), s.lost_total(), s.mean_reward(), s.mean_steps(),
+      s.mean_collisions(), s.success_rate(), s.done() ? "true" : "false");
   // Drop counts by reason, sorted: {"decode": 3, …}.
   auto append_counts = [&out](const google::protobuf::Map<std::string, uint64_t>& counts) {
     std::vector<std::pair<std::string, uint64_t>> sorted(counts.begin(), counts.end());

@@ -148,6 +148,25 @@ TEST_F(LimitsTest, AFloodOfMadeUpIdentitiesStaysWithinTheLimits) {
   EXPECT_TRUE(DecodeSnapshot(EncodeSnapshot(tables, info), &tables, &info, &reason)) << reason;
 }
 
+// An actor whose learner is gone calls for one (actor.cc CallForLearner): a batch with sequence
+// number 0 and nothing in it. It keeps no state of a process, is never sequenced (a call no
+// learner heard is not a lost batch) and never applied; one that carries a step is refused.
+TEST_F(LimitsTest, ACallForALearnerIsNeitherAppliedNorSequenced) {
+  for (uint32_t id = 0; id < 3 * kMaxActors; ++id) {
+    learner_->Ingest({"run", id, 0, EncodeBatch(id, 7, 1, {}, {}, 0, {}, 0, 0)});
+  }
+  EXPECT_EQ(learner_->actors_tracked(), 0u);
+  EXPECT_TRUE(learner_->dropped().empty());
+  learner_->Ingest(Batch(1, 0, 7, steps_[0]));
+  EXPECT_EQ(Dropped(DropReason::kSequence), 1u);
+  EXPECT_EQ(learner_->transitions_total(), 0u);
+  // The process's first batch after its calls is its first: nothing missing before it.
+  learner_->Ingest(First(1, 7));
+  const proto::Stats stats = learner_->MakeStats(absl::Now());
+  EXPECT_EQ(stats.lost_total(), 0u);
+  EXPECT_EQ(learner_->transitions_total(), 1u);
+}
+
 TEST_F(LimitsTest, AFloodOfProcessesOfOneIdLeavesItsLiveProcessAlone) {
   learner_->Ingest(Next(1, 1, 500));  // the real process
   for (uint64_t incarnation = 1001; incarnation <= 2000; ++incarnation) {
