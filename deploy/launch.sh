@@ -124,11 +124,35 @@ mkdir -p "$dir/logs"
 echo -n "$alive${alive:+$'\n'}" > "$dir/pids"
 started=()
 
+# start_standby OUT LOG: a standby learner (mndq_learner --standby) into run folder OUT, its
+# output appended to LOG; returns once it took the active learner's tables (up to 10 s).
+start_standby() {
+  : >> "$2"
+  setsid "${uri_learner[@]}" "$bin/mndq_learner" --standby --run_id="$run_id" "${domain_flag[@]}" \
+    --out="$1" >> "$2" 2>&1 < /dev/null &
+  local pid=$! t
+  echo "standby $pid" >> "$dir/pids"
+  started+=(standby)
+  for ((t = 0; t < 100; t++)); do
+    tail -c 2000 "$2" | grep -q "took the tables" && return 0
+    kill -0 "$pid" 2>/dev/null || { echo "launch.sh: the standby learner exited:" >&2; tail -5 "$2" >&2; exit 2; }
+    sleep 0.1
+  done
+}
+
 # Each process in its own session: a Ctrl-C in this terminal does not reach it; stop.sh does.
 if [[ -n $(alive_pid supervisor) ]]; then
   echo "supervisor (pid $(alive_pid supervisor)) is alive: it starts the learner; not started"
 elif [[ -n $(alive_pid learner) ]]; then
   echo "learner (pid $(alive_pid learner)) is alive: not started"
+elif [[ -n "$resume" ]] && (($(grep -c '^standby ' <<< "$alive") >= 2)); then
+  echo "standbys (pids $(awk '$1 == "standby" {printf "%s%s", (n++ ? ", " : ""), $2}' <<< "$alive")) are alive, one of them active: the learner not started"
+elif [[ -n "$resume" && -n $(alive_pid standby) ]]; then
+  # The learner is gone and a standby is alive: that one takes over (or took over); the learner
+  # comes back as its standby, from its state over DDS (the checkpoint here is older).
+  out=$(free_standby_dir "$dir")
+  echo "standby (pid $(alive_pid standby)) is alive and takes over from the learner that is gone; starting the learner again as its standby ($out, log $dir/logs/${out##*/}.log)"
+  start_standby "$out" "$dir/logs/${out##*/}.log"
 else
   if [[ -n "$resume" ]]; then
     learner_flags+=("--resume=$dir")
@@ -160,17 +184,7 @@ fi
 # --learners=2: a standby learner (mndq_learner --standby), ready before the actors send, so
 # that it has every batch the active one has.
 if ((learners == 2)) && [[ -z $(alive_pid standby) ]]; then
-  : >> "$dir/logs/standby.log"
-  setsid "${uri_learner[@]}" "$bin/mndq_learner" --standby --run_id="$run_id" "${domain_flag[@]}" \
-    --out="$dir/standby" >> "$dir/logs/standby.log" 2>&1 < /dev/null &
-  standby_pid=$!
-  echo "standby $standby_pid" >> "$dir/pids"
-  started+=(standby)
-  for ((t = 0; t < 100; t++)); do
-    tail -c 2000 "$dir/logs/standby.log" | grep -q "took the tables" && break
-    kill -0 "$standby_pid" 2>/dev/null || { echo "launch.sh: the standby learner exited:" >&2; tail -5 "$dir/logs/standby.log" >&2; exit 2; }
-    sleep 0.1
-  done
+  start_standby "$(free_standby_dir "$dir")" "$dir/logs/standby.log"
 elif ((learners == 2)); then
   echo "standby (pid $(alive_pid standby)) is alive: not started"
 fi

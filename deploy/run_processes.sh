@@ -50,3 +50,24 @@ run_processes() {
   done
   return 0  # (launch.sh runs under set -e)
 }
+
+# free_standby_dir RUN_FOLDER: a run folder for one more standby learner: RUN_FOLDER/standby,
+# or RUN_FOLDER/standby-2, -3 … when that one is taken (by a standby that may be active now).
+free_standby_dir() {
+  local d=$1/standby n=2
+  while [[ -e $d ]]; do d=$1/standby-$n; n=$((n + 1)); done
+  echo "$d"
+}
+
+# standby_command RUN_ID DOMAIN OUT LEARNER_COMMAND...: the command of a standby learner of the
+# run made from a learner's (what comes before its mndq_learner, as an env prefix, is kept; its
+# flags are not: a standby takes the run's from the active learner).
+standby_command() {
+  local run_id=$1 domain=$2 out=$3 arg
+  shift 3
+  for arg in "$@"; do
+    echo -n "$arg"; echo -ne '\0'
+    [[ ${arg##*/} == mndq_learner ]] && break
+  done
+  printf '%s\0' --standby --run_id="$run_id" --dds_domain="$domain" --out="$out"
+}

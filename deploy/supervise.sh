@@ -7,8 +7,10 @@
 # 60 s). It gives up, saying why, after MNDQ_SUPERVISE_FAILURES (5) failures within
 # MNDQ_SUPERVISE_WINDOW_S (600) s. A learner that ends with 0 (the run is over, or it was
 # stopped) or 2 (bad input: starting it again would fail the same way) is not started again;
-# one that ends with 3 (superseded by a standby that took over while it was taken for dead) is
-# started again at once as a standby (--standby, run folder <run folder>/standby).
+# one that ends with 3 (superseded by a standby that took over while it was taken for dead, or
+# refused because another learner of the run is active) is started again at once as a standby
+# (--standby, run folder <run folder>/standby, or standby-2 … when taken), and so is one that
+# fails while a standby of the run is alive (that standby takes over; this one backs it up).
 # SIGTERM/SIGINT go to the learner, and the supervisor ends with it.
 #
 #   deploy/supervise.sh --run_id=X --dir=RUN_FOLDER [--log=FILE] -- LEARNER_COMMAND...
@@ -17,6 +19,7 @@
 # Exit code: the learner's last (0, 2), or 1 when it gave up. It says what it does on stdout
 # (launch.sh sends it to <run folder>/logs/supervisor.log).
 set -uo pipefail
+source "$(dirname "$0")/run_processes.sh"
 run_id="" dir="" log=/dev/stdout
 while (($#)); do
   case "$1" in
@@ -32,6 +35,11 @@ if [[ -z $run_id || -z $dir || $# == 0 ]]; then
   echo "supervise.sh: give --run_id, --dir and -- the learner command" >&2; exit 2
 fi
 command=("$@")
+# The run's DDS domain: the command's, else the run folder's stored settings, else 0.
+domain=""
+for a in "${command[@]}"; do [[ $a == --dds_domain=* ]] && domain=${a#*=}; done
+[[ -z $domain ]] && domain=$(grep -o '"dds_domain": *[0-9]*' "$dir/config.json" 2> /dev/null | grep -o '[0-9]*$')
+domain=${domain:-0}
 max_failures=${MNDQ_SUPERVISE_FAILURES:-5}
 window_s=${MNDQ_SUPERVISE_WINDOW_S:-600}
 backoff0=${MNDQ_SUPERVISE_BACKOFF_S:-1}
@@ -63,9 +71,9 @@ while true; do
   if ((rc == 0)); then say "the learner finished (exit 0)"; exit 0; fi
   if ((rc == 2)); then say "the learner refused its input (exit 2): not starting it again"; exit 2; fi
   if ((rc == 3)); then
-    # Superseded: another learner took over while this one was taken for dead. Back it up.
-    cmd=("${command[@]}" --standby --out="$dir/standby")
-    say "the learner was superseded by one that took over (exit 3): starting it again as a standby"
+    # Another learner is the active one: back it up, from its state over DDS.
+    mapfile -d '' cmd < <(standby_command "$run_id" "$domain" "$(free_standby_dir "$dir")" "${command[@]}")
+    say "another learner of the run is active (exit 3): starting this one again as a standby"
     continue
   fi
   how="exit $rc"
@@ -79,10 +87,19 @@ while true; do
     say "giving up: the learner failed ${#failures[@]} times within ${window_s} s (last: $how); resume it with deploy/launch.sh --resume=$dir"
     exit 1
   fi
+  standby=$(run_processes "$run_id" | awk '$1 == "standby" {print $2; exit}')
+  # The newest checkpoint of the run's learners (a standby that took over writes its own).
+  newest=$(ls -t "$dir/checkpoint.pb" "$dir"/standby*/checkpoint.pb 2> /dev/null | head -1)
   cmd=("${command[@]}")
-  if [[ -s $dir/checkpoint.pb ]]; then
-    cmd+=("--resume=$dir")
-    from="from $dir/checkpoint.pb"
+  if [[ -n $standby ]]; then
+    # A standby is alive: it takes over (or took over); this one backs it up.
+    mapfile -d '' cmd < <(standby_command "$run_id" "$domain" "$(free_standby_dir "$dir")" "${command[@]}")
+    from="as a standby (standby pid $standby takes over)"
+  elif [[ -n $newest ]]; then
+    # --resume replaces the command's own run address (and a resumed learner's).
+    mapfile -d '' cmd < <(printf '%s\0' "${command[@]}" | grep -zv -e '^--resume=' -e '^--run_id=' -e '^--out=')
+    cmd+=("--resume=$(dirname "$newest")")
+    from="from $newest"
   else
     from="afresh (no checkpoint yet)"
   fi

@@ -393,7 +393,7 @@ void Learner::Ingest(const Envelope& e) {
     if (static_cast<int64_t>(episodes_total_) >= options_.max_episodes) break;
     ++a.episodes;
     ++episodes_total_;
-    const EpisodeLogRow row{.actor = e.sender, .summary = s};
+    const EpisodeLogRow row{.actor = e.sender, .number = episodes_total_, .summary = s};
     if (options_.keep_episode_log) episodes_.push_back(row);
     if (options_.on_episode) options_.on_episode(row);
     window_.push_back(row);
@@ -422,7 +422,8 @@ absl::Status Learner::Broadcast(bool done) {
                     .transitions_applied = transitions_total_,
                     .done = done,
                     .published_unix_ns = absl::ToUnixNanos(now),
-                    .epoch = epoch_};
+                    .epoch = epoch_,
+                    .episodes_total = episodes_total_};
   info.acks = Acks(now);
   const std::string payload = EncodeSnapshot(dyna_.tables(), info);
   if (payload.size() > kMaxSnapshotBytes || info.acks.size() > static_cast<size_t>(kMaxAcks)) {

@@ -64,6 +64,7 @@ struct LearnerOptions {
 
 struct EpisodeLogRow {
   uint32_t actor = 0;
+  uint64_t number = 0;  // the run's episode number (1, 2, …; a standby goes on from its state's)
   EpisodeSummary summary;
 };
 
@@ -248,6 +249,10 @@ class Learner {
   // learner is gone), when last heard: a standby takes over only while some do, so that one cut
   // off from the run (a network partition) never becomes a second active learner.
   std::map<uint32_t, absl::Time> calls_;
+  // When this standby takes over once it may (CheckRole): at once for the standby of the lowest
+  // DDS participant id, kStandbyDefer later for the others; InfiniteFuture while it may not.
+  absl::Time takeover_due_ = absl::InfiniteFuture();
+  static constexpr absl::Duration kStandbyDefer = absl::Seconds(2);
   // TakeActiveState: per actor, the unbroken stretch of sequence numbers received last.
   struct Stretch {
     uint64_t first = 0, last = 0;

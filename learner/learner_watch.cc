@@ -19,19 +19,26 @@ std::vector<uint64_t> LearnerWatch::Others() {
   if (reader_->Take(&got, 1 << 10).ok()) {
     for (const Envelope& e : got) {
       if (e.origin == 0 || e.origin == transport_->origin()) continue;
-      if (CheckLearnerEnvelope(e, run_id_).has_value()) continue;
-      if (std::find(seen_.begin(), seen_.end(), e.origin) != seen_.end()) continue;
+      // A standby's announcement (learner/standby.cc) counts among the standbys only.
+      const bool standby = e.sender == kStandbySender && e.run_id == run_id_;
+      if (!standby && CheckLearnerEnvelope(e, run_id_).has_value()) continue;
+      std::vector<uint64_t>& seen = standby ? standbys_ : seen_;
+      if (std::find(seen.begin(), seen.end(), e.origin) != seen.end()) continue;
       // A learner publishes a configuration a learner could run; garbage on the config topic
       // is nobody's, and must not keep a learner from starting.
       proto::RunConfig config;
       DropReason reason = DropReason::kDecode;
       if (!DecodeConfig(e.payload, &config, &reason)) continue;
-      if (seen_.size() >= kMaxOthers)
-        std::erase_if(seen_, [&](uint64_t o) { return !reader_->OriginAlive(o); });
-      if (seen_.size() < kMaxOthers) seen_.push_back(e.origin);
+      if (seen.size() >= kMaxOthers)
+        std::erase_if(seen, [&](uint64_t o) { return !reader_->OriginAlive(o); });
+      if (seen.size() < kMaxOthers) seen.push_back(e.origin);
     }
   }
   std::erase_if(seen_, [&](uint64_t o) { return !reader_->OriginAlive(o); });
+  // One that took over publishes as the learner: it is no standby any more.
+  std::erase_if(standbys_, [&](uint64_t o) {
+    return !reader_->OriginAlive(o) || std::find(seen_.begin(), seen_.end(), o) != seen_.end();
+  });
   return seen_;
 }
 

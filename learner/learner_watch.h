@@ -26,6 +26,8 @@ class LearnerWatch {
 
   // Takes what the config topic holds; the other learners alive now (at most kMaxOthers).
   std::vector<uint64_t> Others();
+  // The other standby learners alive (their announcements) as of the last Others().
+  const std::vector<uint64_t>& Standbys() const { return standbys_; }
   // Waits up to `wait` for another learner to show; then, while one is alive, up to `grace`
   // for it to go (a learner killed a moment ago is alive until its DDS lease runs out).
   // Returns one still alive after that, or 0 when there is none (or `stop`).
@@ -40,7 +42,8 @@ class LearnerWatch {
   Transport* transport_;
   std::string run_id_;
   std::unique_ptr<Reader> reader_;
-  std::vector<uint64_t> seen_;  // origins that published the run's configuration
+  std::vector<uint64_t> seen_;      // origins that published the run's configuration
+  std::vector<uint64_t> standbys_;  // origins that announced a standby of the run
 };
 
 }  // namespace mndq

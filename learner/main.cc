@@ -90,6 +90,17 @@ void RefuseASecondLearnerOrExit(Transport* transport, const std::atomic<bool>& s
   ExitOnError(watch.status(), "DDS");
   const uint64_t other = (*watch)->WaitForOther(absl::Seconds(1), kLearnerLeaseGrace, stop);
   if (other == 0) return;
+  if (!FLAGS_resume.empty()) {
+    // Resuming a run another learner carries on (a standby that took over): not bad input, and
+    // deploy/supervise.sh starts this one again as its standby.
+    std::fprintf(stderr,
+                 "mndq_learner: run %s is carried on by another active learner (DDS participant "
+                 "%llu) on %s: not resumed; back it up with mndq_learner --standby --run_id=%s "
+                 "--dds_domain=%d (exit 3)\n",
+                 FLAGS_run_id.c_str(), static_cast<unsigned long long>(other),
+                 transport->Describe().c_str(), FLAGS_run_id.c_str(), FLAGS_dds_domain);
+    std::exit(3);
+  }
   ExitBadInput(absl::FailedPreconditionError(
       absl::StrCat("run ", FLAGS_run_id, " already has a live learner (DDS participant ", other,
                    ", still alive after ", absl::FormatDuration(kLearnerLeaseGrace), ") on ",
@@ -332,10 +343,10 @@ int Main(int argc, char** argv) {
   // Episodes go to episodes.csv as they come (flushed before every checkpoint), not into
   // memory: the learner's memory does not grow with the run.
   EpisodesCsv episodes_csv;
-  uint64_t episode_number = OpenEpisodesCsvOrExit(checkpoint, out + "/episodes.csv", &episodes_csv);
+  OpenEpisodesCsvOrExit(checkpoint, out + "/episodes.csv", &episodes_csv);
   options.keep_episode_log = false;
   options.on_episode = [&](const EpisodeLogRow& row) {
-    episodes_csv.Append(++episode_number, row.summary, row.actor);
+    episodes_csv.Append(row.number, row.summary, row.actor);
   };
   options.before_checkpoint = [&] {
     if (absl::Status s = episodes_csv.Flush(); !s.ok()) LOG(ERROR) << s.message();

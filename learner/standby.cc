@@ -72,6 +72,9 @@ void Learner::WatchOtherLearners(absl::Time now) {
     dyna_.mutable_tables() = std::move(tables);
     version_ = info.version;
     epoch_ = info.epoch;
+    // The run's counts go on (what it receives from here on adds to them).
+    transitions_total_ = info.transitions_applied;
+    episodes_total_ = info.episodes_total;
     for (const ActorAck& ack : info.acks) {
       if (actors_.size() >= kMaxActors && !actors_.contains(ack.actor_id)) continue;
       ActorState& a = actors_[ack.actor_id];
@@ -186,8 +189,20 @@ absl::Status Learner::CheckRole(absl::Time now) {
     // reach (a standby cut off from the run hears no actor, and stays a standby).
     if (!others.empty() || run_over_ || (!seen_active_ && now - start_ < absl::Seconds(10)) ||
         !Called(now)) {
+      takeover_due_ = absl::InfiniteFuture();
       return absl::OkStatus();
     }
+    // Several standbys: the one with the lowest DDS participant id takes over, the others wait
+    // (and then see it active); after kStandbyDefer they go ahead (that one may not hear the
+    // actors), and the actors' choice settles it (FollowedInstead).
+    const std::vector<uint64_t>& standbys = watch_->Standbys();
+    if (!took_state_ && !standbys.empty()) return absl::OkStatus();  // one with the state will
+    if (takeover_due_ == absl::InfiniteFuture()) {
+      const bool lowest =
+          std::all_of(standbys.begin(), standbys.end(), [&](uint64_t o) { return o > origin_; });
+      takeover_due_ = lowest ? now : now + kStandbyDefer;
+    }
+    if (now < takeover_due_) return absl::OkStatus();
     uint64_t highest = epoch_;
     for (const auto& [origin, epoch] : other_epochs_) highest = std::max(highest, epoch);
     epoch_ = highest + 1;

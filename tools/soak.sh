@@ -86,6 +86,7 @@ while (($(date +%s) < end)); do
     setsid $bin/mndq_learner --standby --run_id="$run" --dds_domain="$domain" \
       --out="$dir/standby-$learner_kills" >> "$standby_log" 2>&1 < /dev/null &
     standby=$!
+    disown
     echo "standby $standby" >> "$dir/pids"
     next_learner=$((now + kill_every))
   elif ((learners == 1 && learner_kills == 0 && now >= half)); then
@@ -93,6 +94,7 @@ while (($(date +%s) < end)); do
     sleep 5
     setsid $bin/mndq_learner --resume="$dir" >> "$active_log" 2>&1 < /dev/null &
     active=$!
+    disown
     echo "learner $active" >> "$dir/pids"
     learner_kills=1
   fi

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include "absl/strings/escaping.h"
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "common/util/files.h"
@@ -55,15 +56,27 @@ absl::Status EpisodesCsv::Open(const std::string& path, bool with_actor) {
 absl::Status EpisodesCsv::Reopen(const std::string& path, bool with_actor, uint64_t keep) {
   absl::StatusOr<std::string> text = ReadFile(path);
   if (!text.ok()) return text.status();
-  // The header and `keep` rows: keep + 1 newlines.
-  size_t end = 0;
-  for (uint64_t lines = 0; lines < keep + 1; ++lines) {
+  // The header, then the rows up to episode `keep`.
+  size_t end = text->find('\n');
+  if (end == std::string::npos) return absl::DataLossError(absl::StrCat(path, ": no header"));
+  ++end;
+  uint64_t last = 0, rows = 0;
+  while (end < text->size()) {
     const size_t nl = text->find('\n', end);
-    if (nl == std::string::npos) {
-      return absl::DataLossError(absl::StrCat(path, ": holds ", lines == 0 ? 0 : lines - 1,
-                                              " episodes, the checkpoint counts ", keep));
+    uint64_t number = 0;
+    if (nl == std::string::npos ||
+        !absl::SimpleAtoi(absl::string_view(*text).substr(end, text->find(',', end) - end),
+                          &number)) {
+      break;  // a row cut short (the crash of the writer): dropped
     }
+    if (number > keep) break;
+    last = number;
+    ++rows;
     end = nl + 1;
+  }
+  if (last < keep) {
+    return absl::DataLossError(absl::StrCat(path, ": holds ", rows, " episodes (up to episode ",
+                                            last, "), the checkpoint counts ", keep));
   }
   path_ = path;
   with_actor_ = with_actor;

@@ -34,8 +34,10 @@ absl::Status WriteJson(const std::string& path, const google::protobuf::Message&
 class EpisodesCsv {
  public:
   absl::Status Open(const std::string& path, bool with_actor = false);
-  // Goes on with an existing file: keeps its header and first `keep` rows, drops any after
-  // them (episodes a resumed run does again). The error says when it has fewer.
+  // Goes on with an existing file: keeps its header and its rows of episodes 1 … `keep` (by
+  // the number in their first column), drops any after them (episodes a resumed run does
+  // again). The error says when the rows stop short of `keep`. (A standby's file begins at the
+  // episode after those of the state it took.)
   absl::Status Reopen(const std::string& path, bool with_actor, uint64_t keep);
   void Append(uint64_t episode, const EpisodeSummary& s, uint32_t actor = 0);
   absl::Status Flush();

@@ -182,6 +182,7 @@ std::string EncodeSnapshot(const AgentTables& tables, const SnapshotInfo& info) 
   s.set_schema(kWireSchema);
   s.set_version(info.version);
   s.set_transitions_applied(info.transitions_applied);
+  s.set_episodes_total(info.episodes_total);
   s.set_done(info.done);
   s.set_published_unix_ns(info.published_unix_ns);
   s.set_epoch(info.epoch);
@@ -223,6 +224,7 @@ bool DecodeSnapshot(const std::string& payload, AgentTables* tables, SnapshotInf
   std::copy(s.risk().begin(), s.risk().end(), tables->risk.values().begin());
   info->version = s.version();
   info->transitions_applied = s.transitions_applied();
+  info->episodes_total = s.episodes_total();
   info->done = s.done();
   info->published_unix_ns = s.published_unix_ns();
   info->epoch = s.epoch();

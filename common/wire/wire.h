@@ -115,7 +115,8 @@ struct SnapshotInfo {
   bool done = false;
   int64_t published_unix_ns = 0;
   std::vector<ActorAck> acks = {};
-  uint64_t epoch = 0;  // which learner (a resumed one has a higher epoch)
+  uint64_t epoch = 0;           // which learner (a resumed one has a higher epoch)
+  uint64_t episodes_total = 0;  // episodes the run has counted
 };
 
 std::string EncodeSnapshot(const AgentTables& tables, const SnapshotInfo& info);

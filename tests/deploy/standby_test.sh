@@ -5,9 +5,10 @@
 #  - kill -9 of the active learner: the standby takes over within the lease (3 s) plus 1 s, the
 #    actors follow it, training goes on, the table version goes on, and nothing is lost (the
 #    standby had every batch);
-#  - a new standby started by hand; SIGSTOP of the active one: the standby takes over; SIGCONT:
-#    the old one sees a higher epoch and exits 3 without taking the actors back; training goes
-#    on, nothing lost.
+#  - launch.sh --resume: the learner comes back as the new standby (the standby, active now, is
+#    alive), and a second --resume starts nothing; SIGSTOP of the active one: the new standby
+#    takes over; SIGCONT: the paused one sees the actors follow the new one and exits 3 without
+#    taking them back; training goes on, nothing lost.
 # Kills only what it started or what launch.sh wrote.
 set -uo pipefail
 cd "$(dirname "$0")/../.."
@@ -54,7 +55,7 @@ ol=$(stat other_learners)
 for a in 0 1; do
   grep -q "are not the learner's" "$dir/logs/actor_$a.log" && fail "actor $a took the standby for a stranger's reader"
 done
-v1=$(stat table_version)
+v1=$(stat table_version) e1=$(stat episodes_total)
 
 # kill -9 of the active learner: the standby takes over.
 active=$(of learner) standby=$(of standby)
@@ -67,22 +68,30 @@ wait_for actors_alive == 2 15 > /dev/null
 progress "kill -9 of learner $active: standby $standby took over after $takeover s"
 v2=$(stat table_version)
 ((v2 > v1)) || fail "the table version went back ($v1 -> $v2)"
+e2=$(stat episodes_total)
+((e2 > e1)) || fail "the run's episode count went back ($e1 -> $e2): the standby did not go on from it"
 lost=$(stat lost_total); lost=${lost:-0}
 [[ $lost == 0 ]] || fail "$lost batches lost across the takeover"
-echo "version $v1 -> $v2, lost $lost"
+echo "version $v1 -> $v2, episodes $e1 -> $e2, lost $lost"
 
-# A new standby; SIGSTOP of the active one (the first standby), then SIGCONT.
-$bin/mndq_learner --standby --run_id="$run" --dds_domain="$domain" --out="$dir/standby2" \
-  > "$dir/logs/standby2.log" 2>&1 &
-second=$!
-started "$second"
-wait_until 10 grep -q "took the tables of learner $(grep -o 'DDS participant [0-9]*' "$dir/logs/standby.log" | head -1 | awk '{print $3}')" "$dir/logs/standby2.log" ||
-  fail "the second standby took no tables of the active one: $(tail -2 "$dir/logs/standby2.log")"
+# launch.sh --resume: the learner is gone, the standby took over: the learner comes back as the
+# new standby (it takes the active one's state), and again nothing more is started.
+deploy/launch.sh --resume="$dir" --actors=2 > "$MNDQ_RUNS_DIR/resume.log" 2>&1 || fail "launch.sh --resume: $(cat "$MNDQ_RUNS_DIR/resume.log")"
+grep -q "starting the learner again as its standby" "$MNDQ_RUNS_DIR/resume.log" ||
+  fail "launch.sh --resume did not start the learner as a standby: $(cat "$MNDQ_RUNS_DIR/resume.log")"
+second=$(of standby)
+[[ $second != "$standby" ]] || fail "no new standby in the pids file"
+wait_until 10 grep -q "took the tables of learner $(grep -o 'DDS participant [0-9]*' "$dir/logs/standby.log" | head -1 | awk '{print $3}')" "$dir/logs/standby-2.log" ||
+  fail "the second standby took no tables of the active one: $(tail -2 "$dir/logs/standby-2.log")"
+deploy/launch.sh --resume="$dir" --actors=2 > "$MNDQ_RUNS_DIR/resume2.log" 2>&1 || fail "launch.sh --resume again: $(cat "$MNDQ_RUNS_DIR/resume2.log")"
+grep -q "one of them active: the learner not started" "$MNDQ_RUNS_DIR/resume2.log" ||
+  fail "launch.sh --resume with both learners alive: $(cat "$MNDQ_RUNS_DIR/resume2.log")"
+echo "launch.sh --resume: the learner came back as the new standby ($second)"
 sleep 1
 t0=$(date +%s.%N)
 kill -STOP "$standby"
-wait_until 10 grep -q "taking over as the active learner" "$dir/logs/standby2.log" || fail "the second standby did not take over"
-takeover=$(took "$t0" "taking over" "$dir/logs/standby2.log")
+wait_until 10 grep -q "taking over as the active learner" "$dir/logs/standby-2.log" || fail "the second standby did not take over"
+takeover=$(took "$t0" "taking over" "$dir/logs/standby-2.log")
 sleep 1
 kill -CONT "$standby"
 wait_gone 15 "$standby" || fail "the paused learner did not step down after SIGCONT"
@@ -93,5 +102,22 @@ progress "SIGSTOP of $standby: $second took over after $takeover s; after SIGCON
 lost=$(stat lost_total); lost=${lost:-0}
 [[ $lost == 0 ]] || fail "$lost batches lost across the pause"
 for a in 0 1; do kill -0 "$(of "actor_$a")" || fail "actor $a died"; done
+
+# Two standbys (one by launch.sh --resume, one by hand); kill -9 of the active: one takes over.
+deploy/launch.sh --resume="$dir" --actors=2 > "$MNDQ_RUNS_DIR/resume3.log" 2>&1 || fail "launch.sh --resume: $(cat "$MNDQ_RUNS_DIR/resume3.log")"
+$bin/mndq_learner --standby --run_id="$run" --dds_domain="$domain" --out="$dir/standby-by-hand" \
+  > "$dir/logs/standby-by-hand.log" 2>&1 &
+started $!
+wait_until 15 grep -q "took the tables" "$dir/logs/standby-3.log" || fail "standby-3 took no tables"
+wait_until 15 grep -q "took the tables" "$dir/logs/standby-by-hand.log" || fail "the standby by hand took no tables"
+kill -KILL "$second"
+wait_until 10 grep -q "taking over" "$dir/logs/standby-3.log" "$dir/logs/standby-by-hand.log" || fail "neither standby took over"
+sleep 4
+n=$(cat "$dir/logs/standby-3.log" "$dir/logs/standby-by-hand.log" | grep -c "taking over")
+[[ $n == 1 ]] || fail "$n of two standbys took over"
+wait_for actors_alive == 2 15 > /dev/null
+progress "two standbys, kill -9 of the active one: one took over, the other stays a standby"
+lost=$(stat lost_total); lost=${lost:-0}
+[[ $lost == 0 ]] || fail "$lost batches lost across the takeover"
 deploy/stop.sh "$run" > "$MNDQ_RUNS_DIR/stop.log" 2>&1 || fail "stop.sh: $(cat "$MNDQ_RUNS_DIR/stop.log")"
 echo "PASS"

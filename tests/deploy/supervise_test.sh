@@ -5,7 +5,9 @@
 #  - stop.sh stops the supervisor first, so the learner is not started again: nothing is left;
 #  - resumed under a supervisor that gives up after 3 failures in 60 s: three kills in a row
 #    and it gives up, saying why, with exit 1; a learner that refuses its input (exit 2) is
-#    not started again.
+#    not started again;
+#  - with a standby (--learners=2): kill -9 of the learner, the standby takes over, and the
+#    supervisor starts the learner again as the new standby, which takes over when that one dies.
 # Kills only what it started or what launch.sh wrote.
 set -uo pipefail
 cd "$(dirname "$0")/../.."
@@ -78,5 +80,28 @@ rc=$?
 ((rc == 2)) || fail "supervise.sh of a learner with a bad flag: exit $rc, not 2"
 (($(grep -c "learner started" "$MNDQ_RUNS_DIR/bad.log") == 1)) || fail "a bad flag was retried: $(cat "$MNDQ_RUNS_DIR/bad.log")"
 echo "bad input: started once, exit 2"
+deploy/stop.sh "$run" > /dev/null || fail "stop.sh at the end"
+
+# With a standby: kill -9 of the supervised learner; the standby takes over and the supervisor
+# starts the learner again as the new standby, which takes over in turn when the first dies.
+run="supervisestandby-$$" dir=$MNDQ_RUNS_DIR/supervisestandby-$$
+on_exit 'kill_pids_file "$dir/pids"; kill_ours $(run_processes "$run" | awk "{print \$2}")'
+deploy/launch.sh --supervise --learners=2 --run_id="$run" --actors=1 --dds_domain="$domain" \
+  --max_episodes=1000000000 --max_seconds=300 --checkpoint_interval_s=1 --stats_interval_ms=200 \
+  > "$MNDQ_RUNS_DIR/launch2.log" 2>&1 || fail "launch.sh --supervise --learners=2: $(cat "$MNDQ_RUNS_DIR/launch2.log")"
+wait_for actors_alive == 1 15 > /dev/null
+first=$(of learner) standby=$(of standby)
+kill -KILL "$first"
+standbys() { (($(run_processes "$run" | grep -c '^standby ') == 2)); }
+wait_until 20 standbys || fail "the supervisor did not start the learner again as a standby: $(tail -2 "$dir/logs/supervisor.log")"
+grep -q "killed by signal 9.*as a standby (standby pid $standby takes over)" "$dir/logs/supervisor.log" ||
+  fail "supervisor.log: $(tail -2 "$dir/logs/supervisor.log")"
+wait_until 20 grep -q "taking over" "$dir/logs/standby.log" || fail "the standby did not take over"
+wait_until 20 grep -q "took the tables" "$dir/logs/learner.log" || fail "the learner started again as a standby took no tables"
+progress "learner $first killed: standby $standby took over, the supervisor started the learner again as a standby"
+kill -KILL "$standby"
+wait_until 10 grep -q "taking over" "$dir/logs/learner.log" || fail "the supervised standby did not take over"
+wait_for actors_alive == 1 15 > /dev/null
+progress "standby $standby killed: the supervised learner took over again"
 deploy/stop.sh "$run" > /dev/null || fail "stop.sh at the end"
 echo "PASS"

@@ -203,5 +203,30 @@ TEST(EpisodeStreamTest, CheckpointHoldsTheCountAndTheWindowOnly) {
   EXPECT_FALSE(again.Reopen(dir + "/episodes.csv", true, 99).ok());  // fewer rows than counted
 }
 
+// A standby's episodes.csv begins after the episodes of the state it took (episode 501 here):
+// reopened by the episode numbers, not by counting rows; a row cut short by a crash is dropped.
+TEST(EpisodesCsvTest, AStandbysFileIsReopenedByEpisodeNumber) {
+  const std::string dir = testing::TempDir() + "/standby_csv";
+  std::filesystem::create_directories(dir);
+  EpisodesCsv csv;
+  ASSERT_TRUE(csv.Open(dir + "/episodes.csv", true).ok());
+  for (uint64_t n = 501; n <= 510; ++n) csv.Append(n, EpisodeSummary{}, 1);
+  ASSERT_TRUE(csv.Close().ok());
+  ASSERT_TRUE(
+      WriteFileAtomically(dir + "/cut.csv", *ReadFile(dir + "/episodes.csv") + "511,1,-3").ok());
+  EpisodesCsv again;
+  ASSERT_TRUE(again.Reopen(dir + "/episodes.csv", true, 505).ok());
+  ASSERT_TRUE(again.Close().ok());
+  std::string text = *ReadFile(dir + "/episodes.csv");
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 6);  // header + 501 … 505
+  EXPECT_NE(text.find("\n505,"), std::string::npos);
+  EXPECT_EQ(text.find("\n506,"), std::string::npos);
+  EXPECT_FALSE(again.Reopen(dir + "/episodes.csv", true, 520).ok());  // stops short at 505
+  ASSERT_TRUE(again.Reopen(dir + "/cut.csv", true, 510).ok());
+  ASSERT_TRUE(again.Close().ok());
+  text = *ReadFile(dir + "/cut.csv");
+  EXPECT_EQ(text.find("511,"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace mndq
