@@ -386,7 +386,11 @@ void Learner::Ingest(const Envelope& e) {
   ++a.batches;
   a.transitions += batch.transitions.size();
   a.policy_lag = version_ > batch.table_version ? version_ - batch.table_version : 0;
-  for (const Transition& t : batch.transitions) dyna_.Learn(t);
+  if (!active_ && took_state_) {
+    Defer(e.sender, batch.incarnation, e.seq, batch.transitions, now);
+  } else {
+    for (const Transition& t : batch.transitions) dyna_.Learn(t);
+  }
   transitions_total_ += batch.transitions.size();
   for (const EpisodeSummary& s : batch.episodes) {
     // A batch can finish several episodes; the run's log stops at max_episodes exactly.
@@ -577,6 +581,7 @@ absl::Status Learner::Run(const std::atomic<bool>& stop) {
       next_stats = now + options_.stats_interval;
     }
     if (!options_.checkpoint_path.empty() && now >= next_checkpoint) {
+      ApplyPending();  // a standby's checkpoint holds what it acknowledges
       if (absl::Status s = WriteCheckpoint(); !s.ok()) {
         LOG(ERROR) << "checkpoint not written (the previous one stays): " << s;
       }
@@ -615,6 +620,7 @@ absl::Status Learner::Run(const std::atomic<bool>& stop) {
   }
   if (!active_) {
     // A standby ends without a word on the run's topics: the run is the active learner's.
+    ApplyPending();
     if (absl::Status s = WriteCheckpoint(); !s.ok()) LOG(ERROR) << "checkpoint not written: " << s;
     return absl::OkStatus();
   }

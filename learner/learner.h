@@ -209,6 +209,15 @@ class Learner {
   // Every kRoleCheck: a standby takes over when no active learner is alive; an active one is
   // superseded when the actors have left it for another live one.
   absl::Status CheckRole(absl::Time now);
+  // A standby that took the state: a batch's transitions go into the model at once and wait in
+  // pending_ for the active learner's next snapshot, which holds their updates and planning
+  // (then they are dropped); at a takeover (or a checkpoint) what still waits is applied.
+  void Defer(uint32_t actor, uint64_t incarnation, uint64_t seq,
+             const std::vector<Transition>& transitions, absl::Time now);
+  // The active learner's snapshot, newer than the tables held: taken, and what it holds dropped
+  // from pending_.
+  void Follow(AgentTables&& tables, const SnapshotInfo& info, absl::Time now);
+  void ApplyPending();
   // An actor's call for a learner (sequence number 0): remembered, never applied or sequenced.
   void HeardCall(const Envelope& e, const DecodedBatch& batch, absl::Time now);
   // Whether an actor called for a learner within the last second.
@@ -249,6 +258,20 @@ class Learner {
   // learner is gone), when last heard: a standby takes over only while some do, so that one cut
   // off from the run (a network partition) never becomes a second active learner.
   std::map<uint32_t, absl::Time> calls_;
+  // A standby's batches that the tables it holds do not include yet (Defer).
+  struct Pending {
+    uint32_t actor = 0;
+    uint64_t incarnation = 0, seq = 0;
+    absl::Time received;
+    std::vector<Transition> transitions;
+  };
+  std::deque<Pending> pending_;
+  size_t pending_transitions_ = 0;
+  // Beyond it the oldest are applied (snapshots that do not come); kPendingExpiry: one that no
+  // snapshot's acknowledgement names (the active learner never had it) is dropped after it.
+  static constexpr size_t kMaxPendingTransitions = size_t{1} << 20;
+  static constexpr absl::Duration kPendingExpiry = absl::Seconds(5);
+  uint64_t followed_ = 0;  // the active learner whose snapshots a standby takes
   // When this standby takes over once it may (CheckRole): at once for the standby of the lowest
   // DDS participant id, kStandbyDefer later for the others; InfiniteFuture while it may not.
   absl::Time takeover_due_ = absl::InfiniteFuture();

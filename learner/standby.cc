@@ -54,8 +54,19 @@ void Learner::WatchOtherLearners(absl::Time now) {
     epoch = std::max(epoch, info.epoch);
     if (active_) continue;
     if (info.done) run_over_ = true;
-    // Its versions go on where the active learner's are (what the standby has equals them).
-    if (took_state_ && info.epoch == epoch_) version_ = std::max(version_, info.version);
+    if (took_state_) {
+      // The active learner's newer tables replace this one's. Another learner's only once the
+      // actors follow it (one that took over: not a rogue's that claims a higher epoch).
+      if (e.origin != followed_ &&
+          (info.epoch <= epoch_ || FollowedInstead(now) != e.origin || resync_)) {
+        continue;
+      }
+      followed_ = e.origin;
+      if (std::pair(info.epoch, info.version) > std::pair(epoch_, version_)) {
+        Follow(std::move(tables), info, now);
+      }
+      continue;
+    }
     // The state transfer: a snapshot whose acknowledgements reach the start of the unbroken
     // stretch of every actor's batches this learner has received for a while (what it does
     // not cover reached this learner, so none is missed; the first batches a reader that just
@@ -69,9 +80,8 @@ void Learner::WatchOtherLearners(absl::Time now) {
         })) {
       continue;
     }
-    dyna_.mutable_tables() = std::move(tables);
-    version_ = info.version;
-    epoch_ = info.epoch;
+    Follow(std::move(tables), info, now);
+    followed_ = e.origin;
     // The run's counts go on (what it receives from here on adds to them).
     transitions_total_ = info.transitions_applied;
     episodes_total_ = info.episodes_total;
@@ -90,6 +100,45 @@ void Learner::WatchOtherLearners(absl::Time now) {
               << " (epoch " << info.epoch << ", version " << info.version << ", "
               << info.acks.size() << " actor processes)";
   }
+}
+
+void Learner::Defer(uint32_t actor, uint64_t incarnation, uint64_t seq,
+                    const std::vector<Transition>& transitions, absl::Time now) {
+  if (transitions.empty()) return;
+  for (const Transition& t : transitions) dyna_.Remember(t);
+  pending_.push_back({.actor = actor,
+                      .incarnation = incarnation,
+                      .seq = seq,
+                      .received = now,
+                      .transitions = transitions});
+  pending_transitions_ += transitions.size();
+  while (pending_transitions_ > kMaxPendingTransitions) {
+    for (const Transition& t : pending_.front().transitions) dyna_.LearnInserted(t);
+    pending_transitions_ -= pending_.front().transitions.size();
+    pending_.pop_front();
+  }
+}
+
+void Learner::Follow(AgentTables&& tables, const SnapshotInfo& info, absl::Time now) {
+  dyna_.mutable_tables() = std::move(tables);
+  version_ = info.version;
+  epoch_ = info.epoch;
+  std::map<std::pair<uint32_t, uint64_t>, uint64_t> acked;
+  for (const ActorAck& a : info.acks) acked[{a.actor_id, a.incarnation}] = a.seq;
+  std::erase_if(pending_, [&](const Pending& p) {
+    const auto it = acked.find({p.actor, p.incarnation});
+    const bool held = it != acked.end() ? p.seq <= it->second : now - p.received > kPendingExpiry;
+    if (held) pending_transitions_ -= p.transitions.size();
+    return held;
+  });
+}
+
+void Learner::ApplyPending() {
+  for (const Pending& p : pending_) {
+    for (const Transition& t : p.transitions) dyna_.LearnInserted(t);
+  }
+  pending_.clear();
+  pending_transitions_ = 0;
 }
 
 void Learner::HeardCall(const Envelope& e, const DecodedBatch& batch, absl::Time now) {
@@ -206,6 +255,7 @@ absl::Status Learner::CheckRole(absl::Time now) {
     uint64_t highest = epoch_;
     for (const auto& [origin, epoch] : other_epochs_) highest = std::max(highest, epoch);
     epoch_ = highest + 1;
+    ApplyPending();  // what the active learner's last snapshot did not hold
     active_ = true;
     LOG(WARNING) << "standby of run " << options_.run_id
                  << ": no active learner is alive; taking over as the active learner (epoch "

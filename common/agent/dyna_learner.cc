@@ -24,6 +24,11 @@ void DynaLearner::Learn(const Transition& real) {
   for (int n = 0; n < planning_steps_; ++n) PlanStep();
 }
 
+void DynaLearner::LearnInserted(const Transition& real) {
+  Update(real);
+  for (int n = 0; n < planning_steps_; ++n) PlanStep();
+}
+
 void DynaLearner::Update(const Transition& t) {
   const TableLayout& l = tables_.layout;
   const StepRewards r = RewardsFor(t.events, params_, l.num_targets);

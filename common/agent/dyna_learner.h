@@ -27,6 +27,13 @@ class DynaLearner {
 
   // Direct update, then (with planning) model insert and n_p planning steps.
   void Learn(const Transition& real);
+  // Learn of a transition the model holds already (a standby inserted it on arrival): the
+  // direct update and n_p planning steps.
+  void LearnInserted(const Transition& real);
+  // The model insert alone (what a standby does on arrival; learner/standby.cc).
+  void Remember(const Transition& real) {
+    if (planning_steps_ > 0) model_.Insert(real);
+  }
   // One Q-learning update of all k tables and Q_e (eq. 5, eq. 10).
   void Update(const Transition& t);
   // One simulated transition from the model, applied with Update. The model must not be empty.
