@@ -538,14 +538,17 @@ absl::Status Learner::PublishStats(absl::Time now, bool done) {
 }
 
 absl::Status Learner::Run(const std::atomic<bool>& stop) {
-  start_ = last_stats_time_ = absl::Now();
+  // The second Run of a standby that took over (return_at_takeover) goes on where it was.
+  const bool going_on = took_over_;
+  took_over_ = false;
+  if (!going_on) start_ = last_stats_time_ = absl::Now();
   if (!active_) {
     if (absl::Status s = AnnounceStandby(); !s.ok()) return s;
     if (!TakeActiveState(absl::Seconds(10), stop) && !stop.load()) {
       LOG(WARNING) << "standby of run " << options_.run_id
                    << ": no snapshot of the active learner within 10 s; starting from what it has";
     }
-  } else {
+  } else if (!going_on) {
     if (absl::Status s = PublishConfig(); !s.ok()) return s;
     if (absl::Status s = Broadcast(false); !s.ok()) return s;
   }
@@ -611,6 +614,7 @@ absl::Status Learner::Run(const std::atomic<bool>& stop) {
     }
     if (resync_ && !active_) Resync(stop);  // after the inbox: what it keeps comes after
     if (absl::Status s = tick(); !s.ok()) return s;
+    if (took_over_ && options_.return_at_takeover) return absl::OkStatus();
   }
   if (superseded_) {
     return absl::AbortedError(absl::StrCat(

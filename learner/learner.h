@@ -60,6 +60,9 @@ struct LearnerOptions {
   bool keep_episode_log = true;
   // Start as a standby (learner/standby.cc; mndq_learner --standby).
   bool standby = false;
+  // A standby's Run returns (OK) right after it took over, so that the caller goes on with Run
+  // at another CPU priority (mndq_learner: a standby's thread runs at a lower one).
+  bool return_at_takeover = false;
 };
 
 struct EpisodeLogRow {
@@ -246,11 +249,12 @@ class Learner {
   uint32_t other_learners_ = 0;          // as of the last stats
   static constexpr absl::Duration kRoleCheck = absl::Milliseconds(100);
   static constexpr size_t kMaxOtherLearners = 16;
-  uint64_t origin_ = 0;                        // this process's, as readers see it
-  bool active_ = true;                         // false while a standby
-  bool superseded_ = false;                    // another active learner has a higher epoch
-  bool run_over_ = false;                      // a standby saw the active learner's "done"
-  std::unique_ptr<Reader> tables_reader_;      // the other learners' snapshots
+  uint64_t origin_ = 0;                    // this process's, as readers see it
+  bool active_ = true;                     // false while a standby
+  bool superseded_ = false;                // another active learner has a higher epoch
+  bool took_over_ = false;                 // a standby took over in this Run (return_at_takeover)
+  bool run_over_ = false;                  // a standby saw the active learner's "done"
+  std::unique_ptr<Reader> tables_reader_;  // the other learners' snapshots
   std::map<uint64_t, uint64_t> other_epochs_;  // origin -> newest epoch (at most 16)
   bool took_state_ = false;                    // a standby's, from the active one
   bool seen_active_ = false;                   // a standby saw an active learner alive
@@ -272,9 +276,10 @@ class Learner {
   static constexpr size_t kMaxPendingTransitions = size_t{1} << 20;
   static constexpr absl::Duration kPendingExpiry = absl::Seconds(5);
   uint64_t followed_ = 0;  // the active learner whose snapshots a standby takes
-  // When this standby takes over once it may (CheckRole): at once for the standby of the lowest
-  // DDS participant id, kStandbyDefer later for the others; InfiniteFuture while it may not.
-  absl::Time takeover_due_ = absl::InfiniteFuture();
+  // Since when this standby may take over (CheckRole; InfiniteFuture while it may not): the
+  // standby of the lowest DDS participant id does at once, the others kStandbyDefer later.
+  absl::Time may_take_over_since_ = absl::InfiniteFuture();
+  absl::Time last_announcement_ = absl::InfinitePast();
   static constexpr absl::Duration kStandbyDefer = absl::Seconds(2);
   // TakeActiveState: per actor, the unbroken stretch of sequence numbers received last.
   struct Stretch {

@@ -1,6 +1,9 @@
 // mndq_learner: the central learner process of a distributed run (docs/distributed.md).
 #include <sys/resource.h>
+#include <unistd.h>
 
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <optional>
@@ -9,6 +12,7 @@
 #include "common/util/files.h"
 #include "google/protobuf/util/json_util.h"
 
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "common/cli/cli.h"
@@ -251,6 +255,42 @@ uint64_t OpenEpisodesCsvOrExit(const std::optional<proto::Checkpoint>& checkpoin
   return episodes;
 }
 
+// Every thread of this process (DDS's too) at CPU priority `nice`; false (errno set) when one
+// could not be (raising it again needs privileges: CAP_SYS_NICE or RLIMIT_NICE).
+bool SetProcessNice(int nice) {
+  std::error_code ec;
+  bool ok = true;
+  for (const auto& task : std::filesystem::directory_iterator("/proc/self/task", ec)) {
+    id_t tid = 0;
+    if (!absl::SimpleAtoi(task.path().filename().string(), &tid)) continue;
+    ok &= setpriority(PRIO_PROCESS, tid, nice) == 0;
+  }
+  return ok && !ec;
+}
+
+// A standby runs at a lower CPU priority (nice +10) until it takes over, so that on a host it
+// shares with the active learner it takes only what the active one leaves: the active learner
+// lost 2-10% of its throughput to a standby at the same priority, about 2% to one at +10
+// (docs/fault_tolerance.md). At the takeover it goes back to the priority it had, where it
+// may (as root, or with CAP_SYS_NICE or RLIMIT_NICE); else it says so and runs on at +10.
+absl::Status RunLearner(Learner& learner, const std::atomic<bool>& stop) {
+  if (learner.active()) return learner.Run(stop);
+  errno = 0;
+  const int nice = getpriority(PRIO_PROCESS, 0);
+  const bool known = errno == 0;
+  if (known && !SetProcessNice(std::min(nice + 10, 19))) {
+    LOG(WARNING) << "standby: could not lower its CPU priority: " << std::strerror(errno);
+  }
+  absl::Status s = learner.Run(stop);  // returns at the takeover (return_at_takeover)
+  if (!s.ok() || !learner.active() || stop.load()) return s;
+  if (known && !SetProcessNice(nice)) {
+    LOG(WARNING) << "the learner that took over runs at the standby's lower CPU priority (nice "
+                 << std::min(nice + 10, 19) << "): raising it needs privileges ("
+                 << std::strerror(errno) << "); as root: renice -n " << nice << " -p " << getpid();
+  }
+  return learner.Run(stop);
+}
+
 void LogStats(const proto::Stats& s) {
   LOG(INFO) << absl::StrFormat(
       "v%d  %d transitions (%.0f/s)  %.0f planning/s  %d episodes  reward %.2f  success "
@@ -340,6 +380,7 @@ int Main(int argc, char** argv) {
   LearnerOptions options =
       MakeLearnerOptions(checkpoint.has_value() || FLAGS_standby, out, &config);
   options.standby = FLAGS_standby;
+  options.return_at_takeover = FLAGS_standby;  // RunLearner
   // Episodes go to episodes.csv as they come (flushed before every checkpoint), not into
   // memory: the learner's memory does not grow with the run.
   EpisodesCsv episodes_csv;
@@ -372,7 +413,7 @@ int Main(int argc, char** argv) {
             << "; run folder " << out;
   ExitOnError(WriteConfigJson(out, config), "config.json");
   OpenStatsCsvOrExit(checkpoint.has_value(), out + "/stats.csv", &stats_csv);
-  if (absl::Status s = (*learner)->Run(stop); absl::IsAborted(s)) {
+  if (absl::Status s = RunLearner(**learner, stop); absl::IsAborted(s)) {
     // Superseded by a learner that took over (learner/standby.cc): exit 3, publishing nothing.
     (void)episodes_csv.Close();
     std::fprintf(stderr, "mndq_learner: %s\n", std::string(s.message()).c_str());

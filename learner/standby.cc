@@ -26,9 +26,14 @@ absl::Status Learner::PublishConfig() {
 }
 
 absl::Status Learner::AnnounceStandby() {
-  LOG(INFO)
-      << "standby of run " << options_.run_id << " (DDS participant " << origin_
-      << "): applies what the actors send, publishes nothing until the active learner is gone";
+  if (last_announcement_ == absl::InfinitePast()) {
+    LOG(INFO)
+        << "standby of run " << options_.run_id << " (DDS participant " << origin_
+        << "): applies what the actors send, publishes nothing until the active learner is gone";
+  }
+  // Again every second: the announcements of all standbys share one key, and a reader keeps
+  // the newest sample of a key only, so one that joins later may see only one of them at first.
+  last_announcement_ = absl::Now();
   return config_writer_->Write({.run_id = options_.run_id,
                                 .sender = kStandbySender,
                                 .seq = 1,
@@ -238,7 +243,8 @@ absl::Status Learner::CheckRole(absl::Time now) {
     // reach (a standby cut off from the run hears no actor, and stays a standby).
     if (!others.empty() || run_over_ || (!seen_active_ && now - start_ < absl::Seconds(10)) ||
         !Called(now)) {
-      takeover_due_ = absl::InfiniteFuture();
+      may_take_over_since_ = absl::InfiniteFuture();
+      if (now - last_announcement_ >= absl::Seconds(1)) return AnnounceStandby();
       return absl::OkStatus();
     }
     // Several standbys: the one with the lowest DDS participant id takes over, the others wait
@@ -246,17 +252,16 @@ absl::Status Learner::CheckRole(absl::Time now) {
     // actors), and the actors' choice settles it (FollowedInstead).
     const std::vector<uint64_t>& standbys = watch_->Standbys();
     if (!took_state_ && !standbys.empty()) return absl::OkStatus();  // one with the state will
-    if (takeover_due_ == absl::InfiniteFuture()) {
-      const bool lowest =
-          std::all_of(standbys.begin(), standbys.end(), [&](uint64_t o) { return o > origin_; });
-      takeover_due_ = lowest ? now : now + kStandbyDefer;
-    }
-    if (now < takeover_due_) return absl::OkStatus();
+    if (may_take_over_since_ == absl::InfiniteFuture()) may_take_over_since_ = now;
+    const bool lowest =
+        std::all_of(standbys.begin(), standbys.end(), [&](uint64_t o) { return o > origin_; });
+    if (!lowest && now - may_take_over_since_ < kStandbyDefer) return absl::OkStatus();
     uint64_t highest = epoch_;
     for (const auto& [origin, epoch] : other_epochs_) highest = std::max(highest, epoch);
     epoch_ = highest + 1;
     ApplyPending();  // what the active learner's last snapshot did not hold
     active_ = true;
+    took_over_ = true;
     LOG(WARNING) << "standby of run " << options_.run_id
                  << ": no active learner is alive; taking over as the active learner (epoch "
                  << epoch_ << ", version " << version_ << ")";

@@ -56,6 +56,8 @@ for a in 0 1; do
   grep -q "are not the learner's" "$dir/logs/actor_$a.log" && fail "actor $a took the standby for a stranger's reader"
 done
 v1=$(stat table_version) e1=$(stat episodes_total)
+nice_of() { ps -L -o ni= -p "$1" | tr -d ' ' | sort -u | tr '\n' ' ' | sed 's/ $//'; }
+[[ $(nice_of "$(of standby)") == 10 ]] || fail "the standby's threads run at nice $(nice_of "$(of standby)"), not 10"
 
 # kill -9 of the active learner: the standby takes over.
 active=$(of learner) standby=$(of standby)
@@ -69,6 +71,9 @@ progress "kill -9 of learner $active: standby $standby took over after $takeover
 v2=$(stat table_version)
 ((v2 > v1)) || fail "the table version went back ($v1 -> $v2)"
 e2=$(stat episodes_total)
+if (($(id -u) == 0)); then  # (without privileges it stays at 10, and says so)
+  [[ $(nice_of "$standby") == 0 ]] || fail "the standby that took over runs at nice $(nice_of "$standby"), not 0"
+fi
 ((e2 > e1)) || fail "the run's episode count went back ($e1 -> $e2): the standby did not go on from it"
 lost=$(stat lost_total); lost=${lost:-0}
 [[ $lost == 0 ]] || fail "$lost batches lost across the takeover"
