@@ -165,20 +165,11 @@ absl::StatusOr<std::unique_ptr<Learner>> Learner::Resume(const proto::Checkpoint
   // Within the limits (an older learner's checkpoint may hold more): the lowest ids first.
   int skipped = 0;
   for (const proto::ActorAck& ack : c.actors()) {
-    const auto found = l.actors_.find(ack.actor_id());
-    if (found == l.actors_.end() ? l.actors_.size() >= kMaxActors
-                                 : found->second.incarnations.size() >= kMaxIncarnations &&
-                                       !found->second.incarnations.contains(ack.incarnation())) {
-      ++skipped;
-      continue;
-    }
-    ActorState& a = l.actors_[ack.actor_id()];
     // Not seen since the checkpoint: not alive until it sends again.
-    a.incarnations[ack.incarnation()] = {
-        .last_seq = ack.seq(),
-        .blocked_base = std::nullopt,
-        .last_seen = now - options.actor_timeout - absl::Seconds(1)};
-    a.last_seen = now - options.actor_timeout - absl::Seconds(1);
+    skipped += !l.RestoreProcess(
+        {.actor_id = ack.actor_id(), .incarnation = ack.incarnation(), .seq = ack.seq()},
+        now - options.actor_timeout - absl::Seconds(1),
+        /*from_snapshot=*/false);
   }
   if (skipped > 0) {
     LOG(WARNING) << "checkpoint: " << skipped << " of " << c.actors_size()
@@ -286,6 +277,22 @@ void Learner::ExpireIdle(absl::Time now) {
     }
     ++a;
   }
+}
+
+bool Learner::RestoreProcess(const ActorAck& ack, absl::Time last_seen, bool from_snapshot) {
+  const auto found = actors_.find(ack.actor_id);
+  if (found == actors_.end() ? actors_.size() >= kMaxActors
+                             : found->second.incarnations.size() >= kMaxIncarnations &&
+                                   !found->second.incarnations.contains(ack.incarnation)) {
+    return false;
+  }
+  ActorState& a = actors_[ack.actor_id];
+  a.incarnations[ack.incarnation] = {.last_seq = ack.seq,
+                                     .blocked_base = std::nullopt,
+                                     .last_seen = last_seen,
+                                     .from_snapshot = from_snapshot};
+  a.last_seen = last_seen;
+  return true;
 }
 
 void Learner::RefuseSend(const char* what, size_t bytes, size_t max) {

@@ -189,6 +189,9 @@ class Learner {
   // kMaxIncarnations), making room by forgetting what expired or, among a full id's
   // processes, the one heard from longest ago when it is not alive.
   bool Admit(uint32_t id, uint64_t incarnation, absl::Time now);
+  // A process known from a checkpoint or the active learner's snapshot (its acknowledgement),
+  // not heard from itself since `last_seen`; false when it does not fit the limits.
+  bool RestoreProcess(const ActorAck& ack, absl::Time last_seen, bool from_snapshot);
   // Forgets the processes, and the actor ids, not heard from for options_.identity_expiry.
   void ExpireIdle(absl::Time now);
   // Whether a process heard from at `last_seen` is still remembered at `now`.

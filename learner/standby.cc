@@ -91,14 +91,7 @@ void Learner::WatchOtherLearners(absl::Time now) {
     transitions_total_ = info.transitions_applied;
     episodes_total_ = info.episodes_total;
     for (const ActorAck& ack : info.acks) {
-      if (actors_.size() >= kMaxActors && !actors_.contains(ack.actor_id)) continue;
-      ActorState& a = actors_[ack.actor_id];
-      if (a.incarnations.size() >= kMaxIncarnations) continue;
-      a.incarnations[ack.incarnation] = {.last_seq = ack.seq,
-                                         .blocked_base = std::nullopt,
-                                         .last_seen = now - options_.actor_timeout,
-                                         .from_snapshot = true};
-      a.last_seen = now - options_.actor_timeout;
+      RestoreProcess(ack, now - options_.actor_timeout, /*from_snapshot=*/true);
     }
     took_state_ = true;
     LOG(INFO) << "standby of run " << options_.run_id << ": took the tables of learner " << e.origin

@@ -5,17 +5,18 @@
 #                killed with kill -9 every --learner_kill_s (120) s and started again as the new
 #                standby (mndq_learner --standby, which takes the new active one's state);
 #   --learners=1: no standby; the learner killed once, halfway, and resumed from its checkpoint
-#                (written every 5 s) 5 s later.
+#                (written every 5 s) 5 s later;
+#   --clean:     nothing killed (the same run otherwise: what the others are compared with).
 # Prints what it saw: kills, transitions in, lost (the final active learner's count, and every
 # "missing" its learners logged), dropped, the longest stall (the longest time between two stats
 # messages that show training: a takeover's cost as a user sees it), and the final greedy
 # evaluation. --check (the 60-second version in ctest, soak_test) exits 1 when a goal is missed:
 # with a standby nothing lost and no stall above the lease plus 1 s; 3 actors alive at the end.
-#   tools/soak.sh [--minutes=10 | --seconds=N] [--learners=1|2] [--learner_kill_s=120] [--check]
+#   tools/soak.sh [--minutes=10 | --seconds=N] [--learners=1|2] [--learner_kill_s=120] [--clean] [--check]
 set -uo pipefail
 cd "$(dirname "$0")/.."
-seconds=600 learners=2 kill_every=120 check=0
-usage="usage: [--minutes=10 | --seconds=N] [--learners=1|2] [--learner_kill_s=120] [--check]"
+seconds=600 learners=2 kill_every=120 check=0 clean=0
+usage="usage: [--minutes=10 | --seconds=N] [--learners=1|2] [--learner_kill_s=120] [--clean] [--check]"
 for arg in "$@"; do
   case "$arg" in
     --minutes=*) seconds=$((${arg#*=} * 60)) ;;
@@ -23,6 +24,7 @@ for arg in "$@"; do
     --learners=*) learners="${arg#*=}" ;;
     --learner_kill_s=*) kill_every="${arg#*=}" ;;
     --check) check=1 ;;
+    --clean) clean=1 ;;
     *) echo "soak.sh: unknown argument $arg ($usage)" >&2; exit 2 ;;
   esac
 done
@@ -62,6 +64,7 @@ RANDOM=$$
 while (($(date +%s) < end)); do
   sleep 1
   now=$(date +%s)
+  ((clean)) && continue
   if ((now >= next_actor)); then
     id=$((RANDOM % 3))
     kill -KILL "$(pid_of actor_$id)" 2> /dev/null

@@ -12,6 +12,8 @@
 #   wait_for KEY OP VALUE SECONDS [POLL_S]   until `stat KEY` (the test's own function: one
 #                          value of the run's newest stats) OP VALUE holds (awk: == > >= ...),
 #                          polled every POLL_S (0.2) s; prints the value, or fails naming the last
+#   progress WHAT [SECONDS]   `stat transitions_total` grows over SECONDS (2), or fails naming
+#                          WHAT; prints "WHAT: transitions A -> B"
 #
 # A test sources it after `set -uo pipefail`; the EXIT trap is this file's, so a test registers
 # its cleanup with on_exit instead of its own trap.
@@ -78,4 +80,10 @@ wait_for() {
     sleep "$poll"
   done
   fail "$1 $2 $3 not reached within $4 s (last: ${v:-none})"
+}
+progress() {
+  local t1 t2
+  t1=$(stat transitions_total); sleep "${2:-2}"; t2=$(stat transitions_total)
+  awk "BEGIN{exit !(${t2:-0} > ${t1:-0})}" || fail "$1: no training (transitions $t1 -> $t2)"
+  echo "$1: transitions $t1 -> $t2"
 }

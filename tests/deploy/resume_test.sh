@@ -25,12 +25,6 @@ stat() {  # key: the value of one key in the newest stats message (for wait_for)
     grep -o "\"$1\": [0-9.]*" | head -1 | awk '{print $2}'
 }
 pid_of() { awk -v n="$1" '$1==n{print $2}' "$dir/pids" | tail -1; }
-progress() {  # what: transitions grow over 2 s
-  local t1 t2
-  t1=$(stat transitions_total); sleep 2; t2=$(stat transitions_total)
-  awk "BEGIN{exit !(${t2:-0} > ${t1:-0})}" || fail "$1: no training (transitions $t1 -> $t2)"
-  echo "$1: transitions $t1 -> $t2"
-}
 
 deploy/launch.sh --run_id="$run" --actors=2 --dds_domain="$domain" --max_episodes=1000000000 \
   --max_seconds=300 --checkpoint_interval_s=1 --stats_interval_ms=200 > "$MNDQ_RUNS_DIR/launch.log" 2>&1 ||

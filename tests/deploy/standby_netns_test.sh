@@ -29,11 +29,6 @@ stat() {  # from the actors' host: what the learner they reach publishes
   (in_ns 3 $bin/mndq_monitor --run_id="$run" --json --once --timeout_s=10) |
     grep -o "\"$1\": [0-9.]*" | head -1 | awk '{print $2}'
 }
-progress() {
-  local t1 t2
-  t1=$(stat transitions_total); sleep 1; t2=$(stat transitions_total)
-  awk "BEGIN{exit !(${t2:-0} > ${t1:-0})}" || fail "$1: no training (transitions $t1 -> $t2)"
-}
 never() {  # never PATTERN FILE WHAT
   if grep -q "$1" "$2"; then fail "$3: $(grep -m1 "$1" "$2")"; fi
 }
@@ -53,13 +48,13 @@ for a in 1 2; do
 done
 wait_until 20 grep -q "took the tables of learner" "$work/standby.log" || fail "the standby took no tables"
 wait_for actors_alive == 2 20 0.5 > /dev/null
-progress "start"
+progress "start" 1 > /dev/null
 echo "active learner on host 1, standby on host 2, 2 actors on host 3"
 
 # a. The standby cut off.
 netns_port 2 down
 sleep 6
-progress "standby cut off"
+progress "standby cut off" 1 > /dev/null
 never "taking over" "$work/standby.log" "the standby cut off took over"
 netns_port 2 up
 wait_until 30 grep -q "taking the active learner's state again" "$work/standby.log" ||
@@ -73,7 +68,7 @@ echo "a. standby cut off for 6 s: stayed a standby; back, it took the state agai
 # b. The learners cut off from each other, the actors reaching both.
 netns_block 1 2 || fail "blackhole routes"
 sleep 6
-progress "learners apart"
+progress "learners apart" 1 > /dev/null
 never "taking over" "$work/standby.log" "the standby took over while the actors had their learner"
 netns_unblock 1 2
 sleep 2
@@ -87,7 +82,7 @@ wait_until 10 grep -q "taking over as the active learner" "$work/standby.log" ||
 took=$(($(date +%s) - t0))
 ((took <= 5)) || fail "the standby took over after $took s (lease 3 s + 1 s, in whole seconds)"
 wait_for actors_alive == 2 20 0.5 > /dev/null
-progress "after the takeover"
+progress "after the takeover" 1 > /dev/null
 lost=$(stat lost_total)
 [[ ${lost:-0} == 0 ]] || fail "$lost batches lost across the partitions and the takeover"
 netns_port 1 up
@@ -96,7 +91,7 @@ wait "$learner"
 rc=$?
 [[ $rc == 3 ]] || fail "the old learner exited $rc, not 3 (superseded)"
 grep -q "superseded by learner" "$work/learner.log" || fail "the old learner did not say why"
-progress "after the old learner stepped down"
+progress "after the old learner stepped down" 1 > /dev/null
 for a in 1 2; do never "is gone: no learner" "$work/actor$a.log" "actor $a gave up"; done
 echo "c. active cut off: the standby took over in ${took} s (lost ${lost:-0}); back, the old one stepped down (exit 3)"
 echo "PASS"

@@ -25,12 +25,6 @@ on_exit 'kill -CONT $(run_processes "$run" | awk "{print \$2}") 2> /dev/null; ki
 json() { $bin/mndq_monitor --run_id="$run" --dds_domain="$domain" --json --once --timeout_s=10; }
 stat() { json | grep -o "\"$1\": [0-9.]*" | head -1 | awk '{print $2}'; }
 of() { awk -v n="$1" '$1 == n {print $2}' "$dir/pids" | tail -1; }
-progress() {
-  local t1 t2
-  t1=$(stat transitions_total); sleep 2; t2=$(stat transitions_total)
-  awk "BEGIN{exit !(${t2:-0} > ${t1:-0})}" || fail "$1: no training (transitions $t1 -> $t2)"
-  echo "$1: transitions $t1 -> $t2"
-}
 # Seconds from a date in the shell's clock to the first log line matching PATTERN in FILE.
 took() {
   python3 - "$1" "$2" "$3" << 'EOF'

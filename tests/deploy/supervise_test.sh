@@ -28,12 +28,6 @@ stat() {
 }
 of() { run_processes "$run" | awk -v n="$1" '$1 == n {print $2; exit}'; }
 new_learner() { local p; p=$(of learner); [[ -n $p && $p != "$1" ]]; }
-progress() {
-  local t1 t2
-  t1=$(stat transitions_total); sleep 2; t2=$(stat transitions_total)
-  awk "BEGIN{exit !(${t2:-0} > ${t1:-0})}" || fail "$1: no training (transitions $t1 -> $t2)"
-  echo "$1: transitions $t1 -> $t2"
-}
 
 deploy/launch.sh --supervise --run_id="$run" --actors=1 --dds_domain="$domain" \
   --max_episodes=1000000000 --max_seconds=300 --checkpoint_interval_s=1 --stats_interval_ms=200 \
