@@ -240,15 +240,17 @@ absl::Status Learner::CheckRole(absl::Time now) {
       if (now - last_announcement_ >= absl::Seconds(1)) return AnnounceStandby();
       return absl::OkStatus();
     }
-    // Several standbys: the one with the lowest DDS participant id takes over, the others wait
-    // (and then see it active); after kStandbyDefer they go ahead (that one may not hear the
-    // actors), and the actors' choice settles it (FollowedInstead).
+    // Several standbys: the one with the lowest DDS participant id takes over, the others (and
+    // one that never took the active learner's state) wait (and then see it active); after
+    // kStandbyDefer they go ahead (that one may not hear the actors), and the actors' choice
+    // settles it (FollowedInstead).
     const std::vector<uint64_t>& standbys = watch_->Standbys();
-    if (!took_state_ && !standbys.empty()) return absl::OkStatus();  // one with the state will
     if (may_take_over_since_ == absl::InfiniteFuture()) may_take_over_since_ = now;
-    const bool lowest =
-        std::all_of(standbys.begin(), standbys.end(), [&](uint64_t o) { return o > origin_; });
-    if (!lowest && now - may_take_over_since_ < kStandbyDefer) return absl::OkStatus();
+    const bool first = took_state_ && std::all_of(standbys.begin(), standbys.end(),
+                                                  [&](uint64_t o) { return o > origin_; });
+    if (!first && !standbys.empty() && now - may_take_over_since_ < kStandbyDefer) {
+      return absl::OkStatus();
+    }
     uint64_t highest = epoch_;
     for (const auto& [origin, epoch] : other_epochs_) highest = std::max(highest, epoch);
     epoch_ = highest + 1;
