@@ -208,8 +208,7 @@ bool Actor::PollTables() {
       acked_seq_ = seq_;  // the new learner acknowledges from its checkpoint on
     }
     epoch_ = info.epoch;
-    tables_->main.values().swap(incoming.main.values());
-    tables_->risk.values().swap(incoming.risk.values());
+    tables_->SwapValues(incoming);
     const double latency_ms = (absl::ToUnixNanos(absl::Now()) - info.published_unix_ns) / 1e6;
     // A clock that is off (or a made-up time) says nothing about latency.
     if (info.published_unix_ns > 0 && latency_ms >= 0 && latency_ms < 3.6e6 &&
@@ -356,7 +355,7 @@ absl::Status Actor::Run(const std::atomic<bool>& stop) {
   const uint64_t seed = options_.seed != 0 ? options_.seed : config_.seed();
   GridWorld env(setup_->terrain(), setup_->params(),
                 Rng(seed, options_.actor_id, Stream::kEnvironment));
-  Observer observer(setup_->variant().risk, setup_->risk_states(), setup_->map().width);
+  Observer observer(setup_->variant().risk, setup_->risk_states());
   Rng rng(seed, options_.actor_id, Stream::kPolicy);
   batch_started_ = absl::Now();
   absl::Status error;

@@ -54,7 +54,7 @@ TransitionAudit::TransitionAudit(const RunSetup& setup)
   for (int t = 0; t < map_.NumTargets(); ++t) target_at_[map_.Index(map_.targets[t])] = t;
   // The observation at an episode's start, as the actor's Observer makes it.
   GridWorld env(setup.terrain(), setup.params(), Rng(0, 0, Stream::kEnvironment));
-  Observer observer(setup.variant().risk, setup.risk_states(), map_.width);
+  Observer observer(setup.variant().risk, setup.risk_states());
   start_risk_ = observer.Observe(env).risk;
   // For each cell and risk state: how near the patrolman's start the nearest patrolman cell
   // that state stands for is (the patrolman is there no sooner than after that many steps).
@@ -102,6 +102,7 @@ bool TransitionAudit::PlainStep(const Transition& t, int step) const {
   if (e.bump | e.caught | e.collected | e.entered_exit | e.success | (e.entered_target != -1)) {
     return false;
   }
+  if (e.approached && (t.risk == 0 || t.next_risk == 0)) return false;
   if (step > 0 ? step > max_steps_ || e.timeout != (step == max_steps_) : e.timeout) return false;
   if (!layout_.layered) {
     if (t.layer != 0) return false;
@@ -158,6 +159,9 @@ absl::string_view TransitionAudit::Impossible(const Transition& t, int step) con
     return "a layer the mask rules out";
   }
   // Risk states and caught.
+  if (e.approached && (t.risk == 0 || t.next_risk == 0)) {
+    return "the patrolman seen to come nearer while unseen";
+  }
   if (!risk_observed_) {
     if (t.risk != 0 || t.next_risk != 0) return "a risk state where nothing can be seen";
   } else {

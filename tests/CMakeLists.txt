@@ -3,6 +3,7 @@
 # longer than the unit tests; "multiprocess" the scripts that start processes.
 mndq_cc_test(NAME files_test SRCS common/util/files_test.cc DEPS mndq_util)
 mndq_cc_test(NAME map_test SRCS common/env/map_test.cc DEPS mndq_env)
+mndq_cc_test(NAME map_generator_test SRCS common/env/map_generator_test.cc DEPS mndq_env)
 mndq_cc_test(NAME terrain_test SRCS common/env/terrain_test.cc DEPS mndq_env)
 # One definition per parameter: proto, flags, validation and docs agree with params.h.
 mndq_cc_test(NAME params_test SRCS common/env/params_test.cc DEPS mndq_cli)
@@ -24,6 +25,8 @@ mndq_cc_test(NAME mndq_train_test SRCS tools/mndq_train_test.cc DEPS mndq_run)
 add_dependencies(mndq_train_test mndq_train)
 mndq_cc_test(NAME mndq_experiment_test SRCS tools/mndq_experiment_test.cc DEPS mndq_run absl::strings)
 add_dependencies(mndq_experiment_test mndq_experiment)
+mndq_cc_test(NAME mndq_mapgen_test SRCS tools/mndq_mapgen_test.cc DEPS mndq_env)
+add_dependencies(mndq_mapgen_test mndq_mapgen)
 # Every .h and .cc formatted as .clang-format says.
 add_test(NAME format_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/format_test.sh)
 # tools/check_layering.py passes on the tree and fails on a broken include.

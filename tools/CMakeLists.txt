@@ -12,6 +12,9 @@ mndq_cc_binary(NAME mndq_monitor INSTALL SRCS mndq_monitor.cc
 mndq_cc_binary(NAME mndq_eval INSTALL SRCS mndq_eval.cc
   DEPS mndq_learner_lib mndq_cli mndq_run gflags glog::glog)
 
+mndq_cc_binary(NAME mndq_mapgen INSTALL SRCS mndq_mapgen.cc
+  DEPS mndq_cli mndq_env gflags glog::glog)
+
 mndq_cc_binary(NAME mndq_inject INSTALL SRCS mndq_inject.cc
   DEPS mndq_cli mndq_wire mndq_transport gflags glog::glog)
 

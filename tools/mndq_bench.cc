@@ -58,7 +58,7 @@ void BM_MndqRealStep(benchmark::State& state) {
   const TableLayout layout = *MakeLayout(variant, map, params, risk);
   DynaLearner learner(variant, params, risk, layout, Rng(1, Rng::kLearnerOwner, Stream::kPlanning));
   GridWorld env(MakeTerrain(map, params), params, Rng(1, 0, Stream::kEnvironment));
-  Observer observer(true, risk, map.width);
+  Observer observer(true, risk);
   Policy policy(variant, params, risk);
   Rng rng(1, 0, Stream::kPolicy);
   // Warm up the tables and the model with some training first.
@@ -70,22 +70,19 @@ void BM_MndqRealStep(benchmark::State& state) {
                });
   }
   env.Reset();
-  observer.Reset();
   Observation obs = observer.Observe(env);
   int layer = policy.ChooseLayer(learner.tables(), obs.cell, obs.mask, rng);
   for (auto _ : state) {
     if (env.Done()) {
+      env.SetPatrolValues(learner.tables().patrol.values());
       env.Reset();
-      observer.Reset();
       obs = observer.Observe(env);
       layer = policy.ChooseLayer(learner.tables(), obs.cell, obs.mask, rng);
     }
     const int action = policy.Act(learner.tables(), obs, layer, params.epsilon, rng);
     const StepEvents events = env.Step(action);
     const Observation next = observer.Observe(env);
-    Transition t{obs.cell, obs.mask,  obs.risk,  action,   layer,
-                 events,   next.cell, next.mask, next.risk};
-    learner.Learn(t);
+    learner.Learn(MakeTransition(obs, action, layer, events, next, env));
     obs = next;
     if (Policy::LayerCompleted(layout, layer, events) && !events.Done()) {
       layer = policy.ChooseLayer(learner.tables(), obs.cell, obs.mask, rng);
@@ -143,7 +140,7 @@ void BM_LearnerIngest(benchmark::State& state) {
   std::vector<Transition> recorded;
   std::vector<std::pair<size_t, EpisodeSummary>> ends;  // index of each last transition
   GridWorld env(setup->terrain(), setup->params(), Rng(2, 0, Stream::kEnvironment));
-  Observer observer(true, setup->risk_states(), map.width);
+  Observer observer(true, setup->risk_states());
   Rng rng(2, 0, Stream::kPolicy);
   while (recorded.size() < 256 * 64) {
     const EpisodeSummary summary =

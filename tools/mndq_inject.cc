@@ -139,7 +139,7 @@ class Injector {
     std::vector<Transition> out;
     const AgentTables tables(setup_->layout());
     GridWorld env(setup_->terrain(), setup_->params(), Rng(bytes_(), 0, Stream::kEnvironment));
-    Observer observer(setup_->variant().risk, setup_->risk_states(), setup_->map().width);
+    Observer observer(setup_->variant().risk, setup_->risk_states());
     Rng rng(bytes_(), 0, Stream::kPolicy);
     while (out.size() < n) {
       RunEpisode(env, observer, setup_->policy(), tables, 1.0, rng,

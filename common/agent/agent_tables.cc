@@ -13,6 +13,7 @@ absl::StatusOr<TableLayout> MakeLayout(const Variant& variant, const GridMap& ma
   l.num_targets = map.NumTargets();
   l.num_actions = resolved.NumActions();
   l.num_risk_states = variant.risk ? risk_states.count() : 1;
+  l.num_patrol_states = PatrolStates(resolved.observation_radius).count();
   const int64_t states = l.layered ? l.num_cells : (int64_t{l.num_cells} << l.num_targets);
   const int64_t values = states * l.NumTables() * l.num_actions;
   if ((!l.layered && l.num_targets > 24) || values > kMaxTableValues) {

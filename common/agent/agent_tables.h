@@ -1,7 +1,8 @@
 // The agent's value tables and how states index them (DESIGN.md §2–3).
 // Layered variants: k = targets + 1 tables Q_i(S, A) over the robot cell S (eq. 5), the last
 // one for the exit. Flat variants: one table over (S, collected-target mask). Risk variants
-// add Q_e(S_e, A) over the risk states (eq. 10).
+// add Q_e(S_e, A) over the risk states (eq. 10) and Q_e^j conditioned on the patrolman's
+// observed behaviour. Every layout holds the learned patrolman's table Q_p.
 #ifndef MNDQ_COMMON_AGENT_AGENT_TABLES_H_
 #define MNDQ_COMMON_AGENT_AGENT_TABLES_H_
 
@@ -14,6 +15,7 @@
 #include "common/env/events.h"
 #include "common/env/map.h"
 #include "common/env/params.h"
+#include "common/env/patrolman.h"
 
 namespace mndq {
 
@@ -26,7 +28,8 @@ struct TableLayout {
   int num_cells = 0;
   int num_targets = 0;
   int num_actions = kNumActions;
-  int num_risk_states = 1;  // 1 when the variant has no risk table
+  int num_risk_states = 1;    // 1 when the variant has no risk table
+  int num_patrol_states = 1;  // the learned patrolman's states (common/env/patrolman.h)
 
   int NumTables() const { return layered ? num_targets + 1 : 1; }
   int NumStates() const { return layered ? num_cells : num_cells << num_targets; }
@@ -48,11 +51,28 @@ struct AgentTables {
   explicit AgentTables(const TableLayout& l)
       : layout(l),
         main(l.NumStates(), l.NumTables(), l.num_actions),
-        risk(l.num_risk_states, 1, l.num_actions) {}
+        risk(l.num_risk_states, 1, l.num_actions),
+        risk_by_behaviour(l.num_risk_states, kNumPatrolBehaviours, l.num_actions),
+        patrol(l.num_patrol_states, 1, kNumPatrolBehaviours) {}
+
+  // Every table's values exchanged with `other`'s (of the same layout): an actor swaps in a
+  // snapshot this way.
+  void SwapValues(AgentTables& other) {
+    main.values().swap(other.main.values());
+    risk.values().swap(other.risk.values());
+    risk_by_behaviour.values().swap(other.risk_by_behaviour.values());
+    patrol.values().swap(other.patrol.values());
+  }
 
   TableLayout layout;
   QTable main;  // Q_1 … Q_k (or the flat table)
   QTable risk;  // Q_e
+  // Q_e^j, j = the patrolman's behaviour as the robot observed it after the step (patrol,
+  // track: StepEvents::approached); the MNE game's payoff (DESIGN.md §4). Rows of S_e = 0 unused.
+  QTable risk_by_behaviour;
+  // The learned patrolman's Q_p(s_p, b): not the robot's, but the learner holds and broadcasts
+  // it with the robot's tables, and every environment acts with it (common/env/patrolman.h).
+  QTable patrol;
 };
 
 }  // namespace mndq

@@ -19,6 +19,8 @@ DynaLearner::DynaLearner(const Variant& variant, const Params& params,
 
 void DynaLearner::Learn(const Transition& real) {
   Update(real);
+  LearnPatrol(tables_.patrol.values(), real.patrol, real.events.caught, real.events.Done(),
+              params_);
   if (planning_steps_ == 0) return;
   model_.Insert(real);
   for (int n = 0; n < planning_steps_; ++n) PlanStep();
@@ -26,6 +28,8 @@ void DynaLearner::Learn(const Transition& real) {
 
 void DynaLearner::LearnInserted(const Transition& real) {
   Update(real);
+  LearnPatrol(tables_.patrol.values(), real.patrol, real.events.caught, real.events.Done(),
+              params_);
   for (int n = 0; n < planning_steps_; ++n) PlanStep();
 }
 
@@ -49,9 +53,17 @@ void DynaLearner::Update(const Transition& t) {
     q += alpha * (r.task + bootstrap - q);
   }
   if (l.risk) {
+    // Q_e and, where the patrolman was seen, Q_e^j of the behaviour observed; both bootstrap
+    // on Q_e (what follows does not depend on this step's behaviour).
+    const double target =
+        r.risk + (t.events.success ? 0 : gamma * tables_.risk.Max(t.next_risk, 0));
     double& q = tables_.risk.Row(t.risk, 0)[t.action];
-    const double bootstrap = t.events.success ? 0 : gamma * tables_.risk.Max(t.next_risk, 0);
-    q += alpha * (r.risk + bootstrap - q);
+    q += alpha * (target - q);
+    if (t.risk != 0) {
+      double& qj =
+          tables_.risk_by_behaviour.Row(t.risk, t.events.approached ? kTrack : kPatrol)[t.action];
+      qj += alpha * (target - qj);
+    }
   }
 }
 

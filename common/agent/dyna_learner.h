@@ -25,7 +25,8 @@ class DynaLearner {
   DynaLearner(const Variant& variant, const Params& params, const RiskStates& risk_states,
               const TableLayout& layout, Rng planning_rng);
 
-  // Direct update, then (with planning) model insert and n_p planning steps.
+  // Direct update (with the patrolman's Q_p), then (with planning) model insert and n_p
+  // planning steps.
   void Learn(const Transition& real);
   // Learn of a transition the model holds already (a standby inserted it on arrival): the
   // direct update and n_p planning steps.
@@ -34,7 +35,7 @@ class DynaLearner {
   void Remember(const Transition& real) {
     if (planning_steps_ > 0) model_.Insert(real);
   }
-  // One Q-learning update of all k tables and Q_e (eq. 5, eq. 10).
+  // One Q-learning update of all k tables, Q_e (eq. 5, eq. 10) and Q_e^j.
   void Update(const Transition& t);
   // One simulated transition from the model, applied with Update. The model must not be empty.
   void PlanStep();

@@ -19,6 +19,7 @@ struct EpisodeSummary {
   int targets = 0;     // targets collected
   bool success = false;
   bool completed = true;  // false when on_step stopped the episode early
+  GameTally game = {};    // the MNE policy's decisions (mndq, qlearning_mne)
 };
 
 // Adds one step's events and task reward to `summary`; Finish sets steps and targets.
@@ -52,10 +53,15 @@ EpisodeMeans Average(const Range& summaries) {
   return m;
 }
 
-// Resets `env` and `observer`, then steps until the episode ends or `on_step` returns false.
-// `tables` may change inside `on_step` (the direct learner updates them in place; an actor
-// swaps in a newer snapshot).
-EpisodeSummary RunEpisode(GridWorld& env, Observer& observer, const Policy& policy,
+// The transition of one step: what the robot observed before (`obs`) and after (`next`) it,
+// with the patrolman's observed behaviour (StepEvents::approached) and its decision.
+Transition MakeTransition(const Observation& obs, int action, int layer, const StepEvents& events,
+                          const Observation& next, const GridWorld& env);
+
+// Gives `env` the patrolman's table of `tables` (it acts on it for the whole episode), resets
+// it, then steps until the episode ends or `on_step` returns false. `tables` may change inside
+// `on_step` (the direct learner updates them in place; an actor swaps in a newer snapshot).
+EpisodeSummary RunEpisode(GridWorld& env, const Observer& observer, const Policy& policy,
                           const AgentTables& tables, double epsilon, Rng& rng,
                           absl::FunctionRef<bool(const Transition&, const GridWorld&)> on_step);
 

@@ -3,34 +3,26 @@
 #include <cstdlib>
 
 namespace mndq {
-namespace {
 
-int Sign(int v) { return (v > 0) - (v < 0); }
-
-}  // namespace
-
-Observation Observer::Observe(const GridWorld& env) {
+Observation Observer::Observe(const GridWorld& env) const {
   Observation o;
   o.cell = env.robot();
   o.mask = env.collected();
   if (!risk_enabled_) return o;
   int dx = 0, dy = 0;
   o.seen = env.SensePatrol(&dx, &dy);
-  if (!o.seen) {
-    prev_seen_ = false;
-    return o;
-  }
+  if (!o.seen) return o;
   o.offset = {dx, dy};
   o.risk = risk_states_.Encode(dx, dy);
-  const int px = o.cell % width_ + dx, py = o.cell / width_ + dy;
-  if (prev_seen_) {
-    o.has_motion = true;
-    o.motion = {px - prev_patrol_x_, py - prev_patrol_y_};
-  }
-  prev_seen_ = true;
-  prev_patrol_x_ = px;
-  prev_patrol_y_ = py;
   return o;
+}
+
+bool Observer::Approached(const Observation& before, const Observation& after, int map_width) {
+  if (!before.seen || !after.seen) return false;
+  // The patrolman's new position relative to the robot's old cell.
+  const int dx = after.cell % map_width + after.offset.dx - before.cell % map_width;
+  const int dy = after.cell / map_width + after.offset.dy - before.cell / map_width;
+  return std::abs(dx) + std::abs(dy) < std::abs(before.offset.dx) + std::abs(before.offset.dy);
 }
 
 Policy::Policy(const Variant& variant, const Params& params, const RiskStates& risk_states)
@@ -87,35 +79,17 @@ RiskGame Policy::BuildGame(const AgentTables& tables, const Observation& obs, in
   }
   game.avoid_action = QTable::ArgMaxOf(avoid, n, rng);
   game.explore_action = QTable::ArgMaxOf(q_m, n, rng);
-  const Offset delta = obs.offset;
   const int actions[2] = {game.avoid_action, game.explore_action};
   for (int i = 0; i < 2; ++i) {
-    const Offset robot{kActionDx[actions[i]], kActionDy[actions[i]]};
-    for (int j = 0; j < 2; ++j) {
-      Offset patrol;  // the patrolman's predicted displacement
-      if (j == 0) {   // patrol: repeats its last observed displacement
-        if (obs.has_motion) patrol = obs.motion;
-      } else {  // track: the step that most reduces the distance to the robot's new cell
-        const int vx = robot.dx - delta.dx, vy = robot.dy - delta.dy;
-        if (std::abs(vx) >= std::abs(vy)) {
-          patrol = {Sign(vx), 0};
-        } else {
-          patrol = {0, Sign(vy)};
-        }
-      }
-      const Offset next{delta.dx + patrol.dx - robot.dx, delta.dy + patrol.dy - robot.dy};
-      const bool swapped = robot == delta && delta.dx + patrol.dx == 0 && delta.dy + patrol.dy == 0;
-      const bool caught = (next.dx == 0 && next.dy == 0) || swapped;
-      const int next_risk = risk_states_.Encode(next.dx, next.dy);
-      game.payoff.r[i][j] = q_m[actions[i]] + (caught ? params_.collision_reward : 0) +
-                            params_.gamma * tables.risk.Max(next_risk, 0);
+    for (int j = 0; j < kNumPatrolBehaviours; ++j) {
+      game.payoff.r[i][j] = q_m[actions[i]] + tables.risk_by_behaviour.Row(obs.risk, j)[actions[i]];
     }
   }
   return game;
 }
 
 int Policy::Act(const AgentTables& tables, const Observation& obs, int layer, double epsilon,
-                Rng& rng) const {
+                Rng& rng, GameTally* tally) const {
   const TableLayout& l = tables.layout;
   const int n = l.num_actions;
   const double* q_m = tables.main.Row(l.State(obs.cell, obs.mask), layer);
@@ -126,7 +100,14 @@ int Policy::Act(const AgentTables& tables, const Observation& obs, int layer, do
       const RiskGame game = BuildGame(tables, obs, layer, rng, avoid);
       const MixedEquilibrium eq = SolveZeroSum2x2(game.payoff);
       // Avoid with probability p_1, else explore; each ε-greedy around the game's action.
-      const int greedy = rng.Uniform() < eq.p[0] ? game.avoid_action : game.explore_action;
+      const bool avoid_row = rng.Uniform() < eq.p[0];
+      const int greedy = avoid_row ? game.avoid_action : game.explore_action;
+      if (tally != nullptr) {
+        ++tally->games;
+        tally->mixed += !eq.pure;
+        tally->same_action += game.avoid_action == game.explore_action;
+        tally->avoid += avoid_row;
+      }
       if (epsilon > 0 && rng.Uniform() < epsilon) return static_cast<int>(rng.UniformInt(n));
       return greedy;
     }

@@ -22,26 +22,39 @@ struct Observation {
   int risk = 0;  // S_e; 0 when not seen or the variant has no risk monitoring
   bool seen = false;
   Offset offset;  // patrol − robot, when seen
-  bool has_motion = false;
-  Offset motion;  // the patrolman's last observed displacement
 };
 
-// Builds observations from the robot's sensor, remembering the last one for the patrolman's
-// displacement (seen on two steps in a row).
+// Builds observations from the robot's sensor.
 class Observer {
  public:
-  Observer(bool risk_enabled, const RiskStates& risk_states, int map_width)
-      : risk_enabled_(risk_enabled), risk_states_(risk_states), width_(map_width) {}
-  void Reset() { prev_seen_ = false; }
-  Observation Observe(const GridWorld& env);
+  Observer(bool risk_enabled, const RiskStates& risk_states)
+      : risk_enabled_(risk_enabled), risk_states_(risk_states) {}
+  Observation Observe(const GridWorld& env) const;
+  // The patrolman's behaviour as the robot sees it (StepEvents::approached): seen before and
+  // after the step, it ended nearer the robot's cell before the step (which is where a tracking
+  // patrolman heads: both move at once).
+  static bool Approached(const Observation& before, const Observation& after, int map_width);
 
  private:
   bool risk_enabled_;
   const RiskStates& risk_states_;
-  int width_;
-  bool prev_seen_ = false;
-  int prev_patrol_x_ = 0;
-  int prev_patrol_y_ = 0;
+};
+
+// How the MNE policy decided, counted over episodes (the eval output, docs/algorithm.md): the
+// games played (patrolman within r_o), those whose equilibrium was mixed, those whose two rows
+// were one action (the game decides nothing), and the row chosen.
+struct GameTally {
+  int64_t games = 0;
+  int64_t mixed = 0;
+  int64_t same_action = 0;
+  int64_t avoid = 0;  // row a_1 chosen; explore = games − avoid
+  GameTally& operator+=(const GameTally& o) {
+    games += o.games;
+    mixed += o.mixed;
+    same_action += o.same_action;
+    avoid += o.avoid;
+    return *this;
+  }
 };
 
 // The 2×2 game of one decision and the two pure strategies behind its rows.
@@ -65,16 +78,19 @@ class Policy {
     return layer == layout.ExitLayer() ? events.entered_exit : events.entered_target == layer;
   }
 
-  // The action for one step with exploration rate `epsilon`.
-  int Act(const AgentTables& tables, const Observation& obs, int layer, double epsilon,
-          Rng& rng) const;
+  // The action for one step with exploration rate `epsilon`; `tally`, if given, counts the
+  // MNE game's decision.
+  int Act(const AgentTables& tables, const Observation& obs, int layer, double epsilon, Rng& rng,
+          GameTally* tally = nullptr) const;
   // The patrolman is seen within r_o: the MNE policy (or exp1's sum) decides.
   bool ThreatActive(const Observation& obs) const;
   // Q_m(S, a) + Q_e(S_e, a) for every a: the avoid strategy's values. Q_e alone knows where
   // the patrolman is but not where the walls are; Q_m knows the walls (docs/algorithm.md, departure
   // 2).
   void AvoidValues(const AgentTables& tables, const Observation& obs, int layer, double* out) const;
-  // Payoffs r_ij = Q_m(S, a_i) + R̂_e(i, j) + γ max_a Q_e(Ŝ_e(i, j), a) (DESIGN.md §4).
+  // Payoffs r_ij = Q_m(S, a_i) + Q_e^j(S_e, a_i), every entry learned: rows the avoid and
+  // explore actions, columns the patrolman's patrol and track as the robot observed them
+  // (DESIGN.md §4).
   // `avoid`: AvoidValues already computed by the caller, or null.
   RiskGame BuildGame(const AgentTables& tables, const Observation& obs, int layer, Rng& rng,
                      const double* avoid = nullptr) const;

@@ -7,6 +7,7 @@
 #include <cstdint>
 
 #include "common/env/events.h"
+#include "common/env/patrolman.h"
 
 namespace mndq {
 
@@ -20,6 +21,9 @@ struct Transition {
   int32_t next_cell = 0;  // S'
   uint32_t next_mask = 0;
   int32_t next_risk = 0;  // S'_e
+  // The environment's patrolman in this step, for its table Q_p (real transitions only; the
+  // model does not keep it).
+  PatrolDecision patrol = {};
 };
 
 }  // namespace mndq

@@ -12,6 +12,9 @@ DEFINE_string(map, "deploy/maps/scene2_20x20.txt", "map file (format: docs/train
 DEFINE_string(algo, "mndq", "mndq, exp1, exp2, exp3, qlearning, dynaq, qlearning_mne or ddpg");
 DEFINE_uint64(seed, 1, "seed of every random stream of the run");
 DEFINE_int32(eval_episodes, 100, "greedy (ε = 0) evaluation episodes after training");
+DEFINE_string(patrolman, "learned",
+              "learned (the paper's: greedy per episode on its own table Q_p) or scripted "
+              "(tracks a robot it sees with probability --p_track)");
 // Every parameter of common/env/params.h as a flag of the same name (--ddpg_<name> for the
 // DDPG ones, docs/algorithm.md "The DDPG baseline"), with its default and help.
 #define MNDQ_DEFINE_TASK_FLAG(type, name, default_value, help, ...) \
@@ -33,6 +36,7 @@ Params ParamsFromFlags() {
   MNDQ_DDPG_PARAMS(MNDQ_DDPG_FROM_FLAG)
 #undef MNDQ_TASK_FROM_FLAG
 #undef MNDQ_DDPG_FROM_FLAG
+  if (absl::Status s = ParsePatrolMode(FLAGS_patrolman, &p.patrolman); !s.ok()) ExitBadInput(s);
   return p;
 }
 

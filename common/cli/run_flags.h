@@ -11,9 +11,11 @@ DECLARE_string(map);
 DECLARE_string(algo);
 DECLARE_uint64(seed);
 DECLARE_int32(eval_episodes);
+DECLARE_string(patrolman);
 
 namespace mndq {
 
+// Exits with code 2 on a --patrolman that is neither learned nor scripted.
 Params ParamsFromFlags();
 
 // Reads --map and checks every algorithm flag; on bad input prints a message naming the flag

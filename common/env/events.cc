@@ -17,6 +17,7 @@ std::string DescribeEvents(const StepEvents& e, const char* letters) {
     add("exit");
   }
   if (e.timeout) add("timeout");
+  if (e.approached) add("approached");
   return out.empty() ? "-" : out;
 }
 

@@ -20,12 +20,16 @@ inline constexpr int kActionDy[kNumActions] = {-1, 1, 0, 0, 0};
 inline constexpr char kActionNames[kNumActions] = {'N', 'S', 'E', 'W', 'O'};
 
 struct StepEvents {
-  bool bump = false;           // move into an obstacle or off the map: the robot stayed
-  bool caught = false;         // robot and patrolman on one cell after the step, or swapped
-  bool collected = false;      // entered_target was not collected before this step
-  bool entered_exit = false;   // the robot moved onto the exit cell
-  bool success = false;        // entered the exit with every target collected: episode ends
-  bool timeout = false;        // max_steps reached without success: episode ends
+  bool bump : 1 = false;          // move into an obstacle or off the map: the robot stayed
+  bool caught : 1 = false;        // robot and patrolman on one cell after the step, or swapped
+  bool collected : 1 = false;     // entered_target was not collected before this step
+  bool entered_exit : 1 = false;  // the robot moved onto the exit cell
+  bool success : 1 = false;       // entered the exit with every target collected: episode ends
+  bool timeout : 1 = false;       // max_steps reached without success: episode ends
+  // What the robot observed of the patrolman (not the environment's doing: the observer sets
+  // it, common/agent/policy.h): seen before and after the step, it ended nearer the robot's old
+  // cell. The behaviour j of the conditioned risk table Q_e^j (DESIGN.md §4): track, else patrol.
+  bool approached : 1 = false;
   int8_t entered_target = -1;  // index of the target whose cell the robot moved onto, or -1
 
   int Collisions() const { return int{bump} + int{caught}; }

@@ -19,7 +19,9 @@ GridWorld::GridWorld(std::shared_ptr<const Terrain> terrain, const Params& param
       rng_(rng),
       r_o_squared_(params.observation_radius * params.observation_radius),
       exit_cell_(terrain_->map().Index(terrain_->map().exit)),
-      all_targets_((uint32_t{1} << terrain_->map().NumTargets()) - 1) {
+      all_targets_((uint32_t{1} << terrain_->map().NumTargets()) - 1),
+      patrol_states_(params.observation_radius),
+      patrol_values_(static_cast<size_t>(patrol_states_.count()) * kNumPatrolBehaviours, 0.0) {
   CHECK_GE(terrain_->sight_radius(),
            std::min(params.sensing_range, std::max(map().width, map().height)));
   CHECK_GT(params.max_steps, 0) << "params not resolved";
@@ -31,9 +33,15 @@ void GridWorld::Reset() {
   robot_ = map().Index(map().robot_start);
   patrol_ = map().Index(map().patrol_start);
   patrol_target_ = 0;
+  patrol_decision_ = {};
   collected_ = 0;
   steps_ = 0;
   done_ = false;
+}
+
+void GridWorld::SetPatrolValues(const std::vector<double>& q) {
+  CHECK_EQ(q.size(), patrol_values_.size()) << "Q_p of another r_o";
+  patrol_values_ = q;
 }
 
 bool GridWorld::PatrolSeesRobot(int robot) const {
@@ -73,8 +81,23 @@ StepEvents GridWorld::Step(int action) {
 
   if (m.has_patrolman) {
     const int old_patrol = patrol_;
+    patrol_decision_ = {};
     // Both move at once: the patrolman acts on where the robot was.
-    if (PatrolSeesRobot(old_robot) && rng_.Bernoulli(params_.p_track)) {
+    bool track = false;
+    if (PatrolSeesRobot(old_robot)) {
+      const int w = m.width;
+      patrol_decision_.state = static_cast<int32_t>(
+          patrol_states_.Encode(old_robot % w - patrol_ % w, old_robot / w - patrol_ / w));
+      if (params_.patrolman == PatrolMode::kScripted) {
+        track = rng_.Bernoulli(params_.p_track);
+      } else {
+        const double* q =
+            &patrol_values_[static_cast<size_t>(patrol_decision_.state) * kNumPatrolBehaviours];
+        track = q[kTrack] > q[kPatrol] || (q[kTrack] == q[kPatrol] && rng_.Bernoulli(0.5));
+      }
+      patrol_decision_.behaviour = track ? kTrack : kPatrol;
+    }
+    if (track) {
       patrol_ = terrain_->StepToward(patrol_, old_robot);
     } else if (!target_cells_.empty()) {
       if (patrol_ == target_cells_[patrol_target_]) {
@@ -83,6 +106,11 @@ StepEvents GridWorld::Step(int action) {
       patrol_ = terrain_->StepToward(patrol_, target_cells_[patrol_target_]);
     }
     e.caught = robot_ == patrol_ || (robot_ == old_patrol && patrol_ == old_robot);
+    if (patrol_decision_.state != 0 && PatrolSeesRobot(robot_)) {
+      const int w = m.width;
+      patrol_decision_.next_state = static_cast<int32_t>(
+          patrol_states_.Encode(robot_ % w - patrol_ % w, robot_ / w - patrol_ / w));
+    }
   }
 
   if (robot_ != old_robot) {

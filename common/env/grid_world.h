@@ -3,9 +3,11 @@
 //
 // A step: robot and patrolman move at once. The robot moves (into an obstacle or off the map:
 // a bump, it stays). The patrolman, if it saw the robot at the start of the step (Euclidean
-// distance <= r_o, line of sight), tracks it with probability p_track: one step along a
-// shortest path to the robot's cell; otherwise it patrols: one step along a shortest path to
-// its current target, the targets taken in alphabetical order, over and over.
+// distance <= r_o, line of sight), chooses to track it (one step along a shortest path to the
+// robot's cell) or to patrol: one step along a shortest path to its current target, the targets
+// taken in alphabetical order, over and over. Learned (the default): greedy on its table Q_p as
+// given to SetPatrolValues before the episode (common/env/patrolman.h); scripted: track with
+// probability p_track.
 // Caught: on one cell after the step, or swapped cells.
 // Entering an uncollected target collects it; entering the exit with all collected is success.
 #ifndef MNDQ_COMMON_ENV_GRID_WORLD_H_
@@ -13,9 +15,11 @@
 
 #include <cstdint>
 #include <memory>
+#include <vector>
 
 #include "common/env/events.h"
 #include "common/env/params.h"
+#include "common/env/patrolman.h"
 #include "common/env/terrain.h"
 #include "common/util/random.h"
 
@@ -29,6 +33,13 @@ class GridWorld {
 
   void Reset();
   StepEvents Step(int action);
+  // The learned patrolman's table Q_p ([s_p][b], patrol_states().count() · 2 values), copied:
+  // the patrolman acts on it until the next call ("the behavior with the highest rewards for
+  // every episode": callers give it before each episode's Reset). Zeros until then.
+  void SetPatrolValues(const std::vector<double>& q);
+  // What the patrolman chose in the last step (state 0: it did not see the robot).
+  const PatrolDecision& patrol_decision() const { return patrol_decision_; }
+  const PatrolStates& patrol_states() const { return patrol_states_; }
   bool Done() const { return done_; }
 
   const GridMap& map() const { return terrain_->map(); }
@@ -53,6 +64,10 @@ class GridWorld {
   std::vector<int> target_cells_;
   int exit_cell_;
   uint32_t all_targets_;
+
+  PatrolStates patrol_states_;
+  std::vector<double> patrol_values_;
+  PatrolDecision patrol_decision_;
 
   int robot_ = 0;
   int patrol_ = 0;

@@ -61,6 +61,22 @@ absl::Status ValidateDdpgParams(const DdpgParams& p) {
 #undef MNDQ_DDPG_CHECK
 #undef MNDQ_PARAM_CHECK
 
+const char* PatrolModeName(PatrolMode mode) {
+  return mode == PatrolMode::kScripted ? "scripted" : "learned";
+}
+
+absl::Status ParsePatrolMode(absl::string_view text, PatrolMode* mode, absl::string_view flag) {
+  if (text == "learned") {
+    *mode = PatrolMode::kLearned;
+  } else if (text == "scripted") {
+    *mode = PatrolMode::kScripted;
+  } else {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--", flag, "=", text, ": must be learned or scripted"));
+  }
+  return absl::OkStatus();
+}
+
 Params ResolveParams(Params params, const GridMap& map) {
   if (params.sensing_range < 0) {
     params.sensing_range = static_cast<int>(std::floor(params.observation_radius));

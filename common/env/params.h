@@ -17,11 +17,13 @@
 #define MNDQ_COMMON_ENV_PARAMS_H_
 
 #include <cmath>
+#include <cstdint>
 #include <string>
 #include <vector>
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/string_view.h"
 #include "common/env/events.h"
 #include "common/env/map.h"
 
@@ -98,8 +100,19 @@ struct DdpgParams {
   MNDQ_DDPG_PARAMS(MNDQ_PARAM_MEMBER)
 };
 
+// How the patrolman chooses between patrol and track when it sees the robot (DESIGN.md §1):
+// learned (the paper's: greedy per episode on its table Q_p, common/env/patrolman.h) or
+// scripted (track with probability p_track). The flag --patrolman; not in the lists above
+// since it is a word, not a number.
+enum class PatrolMode : uint8_t { kLearned = 0, kScripted = 1 };
+const char* PatrolModeName(PatrolMode mode);  // "learned", "scripted"
+// "learned" or "scripted"; InvalidArgument naming `flag` otherwise.
+absl::Status ParsePatrolMode(absl::string_view text, PatrolMode* mode,
+                             absl::string_view flag = "patrolman");
+
 struct Params {
   MNDQ_TASK_PARAMS(MNDQ_PARAM_MEMBER)
+  PatrolMode patrolman = PatrolMode::kLearned;
   DdpgParams ddpg;
   int NumActions() const { return stay_action ? kNumActions : kNumMoveActions; }
 };

@@ -34,12 +34,15 @@ DdpgTrainer::DdpgTrainer(std::unique_ptr<RunSetup> setup, uint64_t seed)
       env_(setup_->terrain(), setup_->params(), Rng(seed, 0, Stream::kEnvironment)),
       rng_(seed, 0, Stream::kPolicy),
       agent_(5 + setup_->map().NumTargets(), setup_->params().ddpg, setup_->params().gamma,
-             Rng(seed, Rng::kLearnerOwner, Stream::kNetworkInit)) {}
+             Rng(seed, Rng::kLearnerOwner, Stream::kNetworkInit)),
+      patrol_(setup_->layout().num_patrol_states * size_t{kNumPatrolBehaviours}, 0.0) {}
 
 EpisodeSummary DdpgTrainer::Episode(GridWorld& env, Ddpg* learning, Rng* rng,
+                                    std::vector<double>* patrol,
                                     RunSetup::StepRecord record) const {
   const Params& p = setup_->params();
   const int k = setup_->map().NumTargets();
+  env.SetPatrolValues(patrol_);
   env.Reset();
   EpisodeSummary summary;
   Eigen::VectorXf s = DdpgFeatures(env, p.sensing_range);
@@ -52,6 +55,7 @@ EpisodeSummary DdpgTrainer::Episode(GridWorld& env, Ddpg* learning, Rng* rng,
     if (learning != nullptr) {
       learning->Remember(s, a, static_cast<float>(reward), next, events.success);
       learning->Step(*rng);
+      LearnPatrol(*patrol, env.patrol_decision(), events.caught, events.Done(), p);
     }
     record(action, events);
     AddStep(events, reward, summary);
@@ -62,7 +66,7 @@ EpisodeSummary DdpgTrainer::Episode(GridWorld& env, Ddpg* learning, Rng* rng,
 }
 
 EpisodeSummary DdpgTrainer::TrainEpisode() {
-  const EpisodeSummary s = Episode(env_, &agent_, &rng_, [](int, const StepEvents&) {});
+  const EpisodeSummary s = Episode(env_, &agent_, &rng_, &patrol_, [](int, const StepEvents&) {});
   env_steps_ += s.steps;
   return s;
 }
@@ -70,7 +74,7 @@ EpisodeSummary DdpgTrainer::TrainEpisode() {
 EvalResult DdpgTrainer::Evaluate(int episodes, std::vector<TrajectoryStep>* trajectory) const {
   return setup_->EvaluateWith(seed_, episodes, trajectory,
                               [this](GridWorld& env, Rng&, RunSetup::StepRecord record) {
-                                return Episode(env, nullptr, nullptr, record);
+                                return Episode(env, nullptr, nullptr, nullptr, record);
                               });
 }
 

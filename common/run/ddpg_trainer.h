@@ -36,8 +36,9 @@ class DdpgTrainer : public Trainer {
  private:
   DdpgTrainer(std::unique_ptr<RunSetup> setup, uint64_t seed);
   // One episode in `env`: greedy with `agent_` when `learning` is null, else exploring with
-  // `learning` (the agent itself) and `rng`, and learning from every step.
-  EpisodeSummary Episode(GridWorld& env, Ddpg* learning, Rng* rng,
+  // `learning` (the agent itself) and `rng`, and learning from every step (the patrolman's
+  // Q_p too, in `patrol`, non-null exactly when `learning` is).
+  EpisodeSummary Episode(GridWorld& env, Ddpg* learning, Rng* rng, std::vector<double>* patrol,
                          RunSetup::StepRecord record) const;
 
   std::unique_ptr<RunSetup> setup_;
@@ -45,6 +46,9 @@ class DdpgTrainer : public Trainer {
   GridWorld env_;
   Rng rng_;  // exploration noise and minibatches
   Ddpg agent_;
+  // The learned patrolman's Q_p: DDPG has no AgentTables, so the trainer keeps it (the same
+  // LearnPatrol as the tabular learner's).
+  std::vector<double> patrol_;
   uint64_t env_steps_ = 0;
 };
 

@@ -11,6 +11,7 @@ proto::Params ToProto(const Params& p) {
   MNDQ_DDPG_PARAMS(MNDQ_DDPG_TO_PROTO)
 #undef MNDQ_TASK_TO_PROTO
 #undef MNDQ_DDPG_TO_PROTO
+  q.set_patrolman(PatrolModeName(p.patrolman));
   return q;
 }
 
@@ -24,6 +25,9 @@ Params FromProto(const proto::Params& q) {
   }
 #undef MNDQ_TASK_FROM_PROTO
 #undef MNDQ_DDPG_FROM_PROTO
+  // Configurations written before the patrolman learned ran the scripted one; a word this build
+  // does not know is refused by RunSetup::FromConfig.
+  p.patrolman = q.patrolman() == "learned" ? PatrolMode::kLearned : PatrolMode::kScripted;
   return p;
 }
 
@@ -52,6 +56,10 @@ proto::EvalSummary ToProto(const EvalResult& eval) {
   e.set_mean_collisions(eval.mean_collisions);
   e.set_mean_steps(eval.mean_steps);
   e.set_mean_reward(eval.mean_reward);
+  e.set_games(eval.game.games);
+  e.set_games_mixed(eval.game.mixed);
+  e.set_games_same_action(eval.game.same_action);
+  e.set_games_avoid(eval.game.avoid);
   return e;
 }
 

@@ -172,13 +172,15 @@ absl::Status EpisodesCsv::Close() {
 }
 
 std::string TrajectoryCsv(const std::vector<TrajectoryStep>& steps, const GridMap& map) {
-  std::string out = "step,robot_x,robot_y,patrol_x,patrol_y,action,event\n";
+  std::string out = "step,robot_x,robot_y,patrol_x,patrol_y,action,event,patrolman\n";
   for (const TrajectoryStep& s : steps) {
     const std::string action = s.action < 0 ? "-" : std::string(1, kActionNames[s.action]);
     const std::string event =
         s.action < 0 ? "start" : DescribeEvents(s.events, map.target_letters.data());
+    const char* behaviour =
+        s.patrol_behaviour == kNoBehaviour ? "-" : kPatrolBehaviourNames[s.patrol_behaviour];
     absl::StrAppend(&out, s.step, ",", s.robot.x, ",", s.robot.y, ",", s.patrol.x, ",", s.patrol.y,
-                    ",", action, ",", event, "\n");
+                    ",", action, ",", event, ",", behaviour, "\n");
   }
   return out;
 }

@@ -57,7 +57,8 @@ std::string StatsCsv(const std::vector<proto::Stats>& stats);
 // One JSON object on one line: the stats a monitor prints with --json.
 std::string StatsJson(const proto::Stats& stats);
 
-// trajectory.csv: step,robot_x,robot_y,patrol_x,patrol_y,action,event.
+// trajectory.csv: step,robot_x,robot_y,patrol_x,patrol_y,action,event,patrolman (the
+// patrolman's behaviour in the step: patrol, track, or - when it did not see the robot).
 std::string TrajectoryCsv(const std::vector<TrajectoryStep>& steps, const GridMap& map);
 
 // risk.csv: dx,dy,state,max_q — max_a Q_e(S_e, a) for every offset (Δx, Δy) of the

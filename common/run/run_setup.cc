@@ -20,6 +20,11 @@ absl::StatusOr<std::unique_ptr<RunSetup>> RunSetup::Create(const GridMap& map, c
 absl::StatusOr<std::unique_ptr<RunSetup>> RunSetup::FromConfig(const proto::RunConfig& config) {
   absl::StatusOr<GridMap> map = ParseMap(config.map_text(), config.map_path());
   if (!map.ok()) return map.status();
+  const std::string& patrolman = config.params().patrolman();
+  if (!patrolman.empty() && patrolman != "learned" && patrolman != "scripted") {
+    return absl::InvalidArgumentError(
+        absl::StrCat("patrolman \"", patrolman, "\": must be learned or scripted"));
+  }
   return Create(*map, FromProto(config.params()), config.algo());
 }
 
@@ -35,7 +40,7 @@ RunSetup::RunSetup(const GridMap& map, const Params& params, const Variant& vari
 
 EvalResult RunSetup::Evaluate(const AgentTables& tables, uint64_t seed, int episodes,
                               std::vector<TrajectoryStep>* trajectory) const {
-  Observer observer(variant_.risk, risk_states_, map_.width);
+  Observer observer(variant_.risk, risk_states_);
   return EvaluateWith(seed, episodes, trajectory, [&](GridWorld& env, Rng& rng, StepRecord record) {
     return RunEpisode(env, observer, policy_, tables, /*epsilon=*/0, rng,
                       [&](const Transition& t, const GridWorld&) {
@@ -71,16 +76,20 @@ EvalResult RunSetup::EvaluateWith(uint64_t seed, int episodes,
                                .robot = map_.CellAt(env.robot()),
                                .patrol = patrol_cell(env.patrol()),
                                .action = action,
-                               .events = events});
+                               .events = events,
+                               .patrol_behaviour = env.patrol_decision().behaviour});
       }
     }));
   }
   const EpisodeMeans m = Average(summaries);
+  GameTally game;
+  for (const EpisodeSummary& s : summaries) game += s.game;
   return {.episodes = episodes,
           .success_rate = m.success_rate,
           .mean_collisions = m.collisions,
           .mean_steps = m.steps,
-          .mean_reward = m.reward};
+          .mean_reward = m.reward,
+          .game = game};
 }
 
 }  // namespace mndq

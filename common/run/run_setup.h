@@ -28,6 +28,7 @@ struct EvalResult {
   double mean_collisions = 0;
   double mean_steps = 0;
   double mean_reward = 0;
+  GameTally game = {};  // summed over the episodes
 };
 
 // One row of a recorded episode: positions after the step (step 0: the start).
@@ -37,6 +38,7 @@ struct TrajectoryStep {
   Cell patrol;      // (-1, -1) on maps without a patrolman
   int action = -1;  // -1 at step 0
   StepEvents events;
+  int patrol_behaviour = kNoBehaviour;  // the patrolman's choice in this step (PatrolBehaviour)
 };
 
 // Immovable: the policy refers to the risk states.

@@ -17,7 +17,7 @@ TabularTrainer::TabularTrainer(std::unique_ptr<RunSetup> setup, uint64_t seed)
     : setup_(std::move(setup)),
       seed_(seed),
       env_(setup_->terrain(), setup_->params(), Rng(seed, 0, Stream::kEnvironment)),
-      observer_(setup_->variant().risk, setup_->risk_states(), setup_->map().width),
+      observer_(setup_->variant().risk, setup_->risk_states()),
       policy_rng_(seed, 0, Stream::kPolicy),
       learner_(setup_->variant(), setup_->params(), setup_->risk_states(), setup_->layout(),
                Rng(seed, Rng::kLearnerOwner, Stream::kPlanning)) {}

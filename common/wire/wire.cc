@@ -47,17 +47,37 @@ bool InUnit(double v) { return v >= 0 && v <= 1; }
 
 }  // namespace
 
+bool ExtraTableFits(const proto::TableSnapshot& s, const AgentTables& tables) {
+  const size_t by_behaviour = s.risk_by_behaviour_size(), patrol = s.patrol_size();
+  return (by_behaviour == 0 || by_behaviour == tables.risk_by_behaviour.values().size()) &&
+         (patrol == 0 || (s.num_patrol_states() == tables.patrol.states() &&
+                          patrol == tables.patrol.values().size()));
+}
+
+void CopyExtraTables(const proto::TableSnapshot& s, AgentTables* tables) {
+  auto copy = [](const google::protobuf::RepeatedField<double>& from, QTable& to) {
+    if (from.empty()) {
+      std::fill(to.values().begin(), to.values().end(), 0.0);
+    } else {
+      std::copy(from.begin(), from.end(), to.values().begin());
+    }
+  };
+  copy(s.risk_by_behaviour(), tables->risk_by_behaviour);
+  copy(s.patrol(), tables->patrol);
+}
+
 constexpr uint32_t kBump = 1u << 0;
 constexpr uint32_t kCaught = 1u << 1;
 constexpr uint32_t kCollected = 1u << 2;
 constexpr uint32_t kEnteredExit = 1u << 3;
 constexpr uint32_t kSuccess = 1u << 4;
 constexpr uint32_t kTimeout = 1u << 5;
+constexpr uint32_t kApproached = 1u << 6;
 
 uint32_t PackEvents(const StepEvents& e) {
   return (e.bump ? kBump : 0) | (e.caught ? kCaught : 0) | (e.collected ? kCollected : 0) |
          (e.entered_exit ? kEnteredExit : 0) | (e.success ? kSuccess : 0) |
-         (e.timeout ? kTimeout : 0);
+         (e.timeout ? kTimeout : 0) | (e.approached ? kApproached : 0);
 }
 
 StepEvents UnpackEvents(uint32_t bits, int entered_target) {
@@ -68,6 +88,7 @@ StepEvents UnpackEvents(uint32_t bits, int entered_target) {
   e.entered_exit = bits & kEnteredExit;
   e.success = bits & kSuccess;
   e.timeout = bits & kTimeout;
+  e.approached = bits & kApproached;
   e.entered_target = static_cast<int8_t>(entered_target);
   return e;
 }
@@ -100,6 +121,9 @@ std::string EncodeBatch(uint32_t actor_id, uint64_t incarnation, uint64_t table_
     b.add_next_cell(t.next_cell);
     b.add_next_mask(t.next_mask);
     b.add_next_risk(t.next_risk);
+    b.add_patrol_state(t.patrol.state);
+    b.add_patrol_behaviour(t.patrol.behaviour);
+    b.add_patrol_next_state(t.patrol.next_state);
   }
   for (const EpisodeSummary& s : episodes) ToProto(s, b.add_episodes());
   for (const auto& [reason, count] : dropped) (*b.mutable_dropped())[reason] = count;
@@ -126,6 +150,11 @@ bool DecodeBatch(const std::string& payload, const GridMap& map, const Params& p
        {b.mask_size(), b.risk_size(), b.action_size(), b.layer_size(), b.event_bits_size(),
         b.entered_target_size(), b.next_cell_size(), b.next_mask_size(), b.next_risk_size()}) {
     if (size != n) return Fail(reason, DropReason::kDims);
+  }
+  const bool has_patrol = b.patrol_state_size() > 0;  // empty: an actor from before Q_p
+  for (int size : {b.patrol_state_size(), b.patrol_behaviour_size(), b.patrol_next_state_size()}) {
+    if (has_patrol && size != n) return Fail(reason, DropReason::kDims);
+    if (!has_patrol && size != 0) return Fail(reason, DropReason::kDims);
   }
   const uint32_t mask_limit = uint32_t{1} << layout.num_targets;
   auto free_cell = [&](int32_t c) { return c >= 0 && c < layout.num_cells && !map.obstacle[c]; };
@@ -162,6 +191,17 @@ bool DecodeBatch(const std::string& payload, const GridMap& map, const Params& p
       return Fail(reason, DropReason::kRange);
     }
     t.events = UnpackEvents(b.event_bits(i), entered);
+    if (has_patrol) {
+      const int32_t state = b.patrol_state(i), behaviour = b.patrol_behaviour(i),
+                    next = b.patrol_next_state(i);
+      const bool chose = behaviour == kPatrol || behaviour == kTrack;
+      if (state < 0 || state >= layout.num_patrol_states || next < 0 ||
+          next >= layout.num_patrol_states || (state == 0) == chose ||
+          (state == 0 && (behaviour != kNoBehaviour || next != 0))) {
+        return Fail(reason, DropReason::kRange);
+      }
+      t.patrol = {.state = state, .behaviour = static_cast<int8_t>(behaviour), .next_state = next};
+    }
     out->transitions.push_back(t);
   }
   out->episodes.clear();
@@ -198,6 +238,10 @@ std::string EncodeSnapshot(const AgentTables& tables, const SnapshotInfo& info) 
   s.set_num_risk_states(tables.risk.states());
   s.mutable_main()->Add(tables.main.values().begin(), tables.main.values().end());
   s.mutable_risk()->Add(tables.risk.values().begin(), tables.risk.values().end());
+  s.mutable_risk_by_behaviour()->Add(tables.risk_by_behaviour.values().begin(),
+                                     tables.risk_by_behaviour.values().end());
+  s.set_num_patrol_states(tables.patrol.states());
+  s.mutable_patrol()->Add(tables.patrol.values().begin(), tables.patrol.values().end());
   return s.SerializeAsString();
 }
 
@@ -211,10 +255,11 @@ bool DecodeSnapshot(const std::string& payload, AgentTables* tables, SnapshotInf
       s.num_actions() != tables->main.actions() || s.num_risk_states() != tables->risk.states() ||
       static_cast<size_t>(s.main_size()) != tables->main.values().size() ||
       static_cast<size_t>(s.risk_size()) != tables->risk.values().size() ||
-      s.acks_size() > kMaxAcks) {
+      !ExtraTableFits(s, *tables) || s.acks_size() > kMaxAcks) {
     return Fail(reason, DropReason::kDims);
   }
-  if (!AllFinite(s.main()) || !AllFinite(s.risk())) {
+  if (!AllFinite(s.main()) || !AllFinite(s.risk()) || !AllFinite(s.risk_by_behaviour()) ||
+      !AllFinite(s.patrol())) {
     return Fail(reason, DropReason::kNonFinite);
   }
   for (const proto::ActorAck& a : s.acks()) {
@@ -222,6 +267,7 @@ bool DecodeSnapshot(const std::string& payload, AgentTables* tables, SnapshotInf
   }
   std::copy(s.main().begin(), s.main().end(), tables->main.values().begin());
   std::copy(s.risk().begin(), s.risk().end(), tables->risk.values().begin());
+  CopyExtraTables(s, tables);
   info->version = s.version();
   info->transitions_applied = s.transitions_applied();
   info->episodes_total = s.episodes_total();

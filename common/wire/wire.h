@@ -37,7 +37,7 @@ inline constexpr size_t kMaxPayloadBytes = 64u << 20;
 inline constexpr int kMaxBatchTransitions = 1 << 13;
 inline constexpr size_t kMaxBatchBytes = 1u << 20;
 // And at most kMaxBatchHeaderBytes plus kMaxBatchEntryBytes per transition and per episode
-// record (the largest take at most 40 and 32: wire_test), else it is padded ("decode").
+// record (the largest take at most 48 and 32: wire_test), else it is padded ("decode").
 inline constexpr size_t kMaxBatchHeaderBytes = 4096;
 inline constexpr size_t kMaxBatchEntryBytes = 64;
 
@@ -77,7 +77,7 @@ inline constexpr size_t kMaxStatsBytes = 256u << 10;
 using DropCounts = std::map<std::string, uint64_t>;
 
 // A step's events as the bits of TransitionBatch.event_bits (proto/README.md), and back.
-inline constexpr uint32_t kAllEventBits = (1u << 6) - 1;
+inline constexpr uint32_t kAllEventBits = (1u << 7) - 1;
 uint32_t PackEvents(const StepEvents& events);
 StepEvents UnpackEvents(uint32_t bits, int entered_target);
 
@@ -108,6 +108,11 @@ struct ActorAck {
   uint64_t incarnation = 0;
   uint64_t seq = 0;
 };
+
+// The tables a snapshot (or a checkpoint's) holds beside main and risk: Q_e^j and the
+// patrolman's Q_p. Each is either absent (a writer from before they existed: zeros) or whole.
+bool ExtraTableFits(const proto::TableSnapshot& s, const AgentTables& tables);
+void CopyExtraTables(const proto::TableSnapshot& s, AgentTables* tables);
 
 struct SnapshotInfo {
   uint64_t version = 0;

@@ -38,7 +38,7 @@ std::string WireSeed(FuzzTopic topic, const std::string& payload) {
 // The transitions of one real ε-greedy episode on zero tables, and its summary.
 std::string RealBatch(const RunSetup& setup, int max_transitions) {
   GridWorld env(setup.terrain(), setup.params(), Rng(1, 0, Stream::kEnvironment));
-  Observer observer(setup.variant().risk, setup.risk_states(), setup.map().width);
+  Observer observer(setup.variant().risk, setup.risk_states());
   Rng rng(1, 0, Stream::kPolicy);
   const AgentTables tables(setup.layout());
   std::vector<Transition> transitions;

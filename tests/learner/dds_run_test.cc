@@ -21,7 +21,11 @@ proto::RunConfig Config(int episodes) {
   const std::string path = MNDQ_SOURCE_DIR "/deploy/maps/scene2_10x10.txt";
   absl::StatusOr<std::string> text = ReadFile(path);
   absl::StatusOr<GridMap> map = ParseMap(*text, path);
-  return MakeRunConfig("mndq", 1, episodes, 20, path, *text, ResolveParams(Params{}, *map));
+  // The scripted patrolman: the bar below is the one it was set for (the learned one's:
+  // mndq_quality_test).
+  Params params;
+  params.patrolman = PatrolMode::kScripted;
+  return MakeRunConfig("mndq", 1, episodes, 20, path, *text, ResolveParams(params, *map));
 }
 
 std::unique_ptr<DdsTransport> Dds(const std::string& run) {

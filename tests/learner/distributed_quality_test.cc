@@ -16,6 +16,13 @@
 namespace mndq {
 namespace {
 
+// The scripted patrolman, for which the bar was set (the learned one: mndq_quality_test).
+Params ScriptedParams() {
+  Params p;
+  p.patrolman = PatrolMode::kScripted;
+  return p;
+}
+
 TEST(DistributedQualityTest, FourActorsOnScene2_20x20ReachTheBar) {
   const std::string path = MNDQ_SOURCE_DIR "/deploy/maps/scene2_20x20.txt";
   const std::string text = *ReadFile(path);
@@ -23,7 +30,7 @@ TEST(DistributedQualityTest, FourActorsOnScene2_20x20ReachTheBar) {
   int passing = 0;
   for (uint64_t seed = 1; seed <= 20; ++seed) {
     const proto::RunConfig config =
-        MakeRunConfig("mndq", seed, 300, 100, path, text, ResolveParams(Params{}, map));
+        MakeRunConfig("mndq", seed, 300, 100, path, text, ResolveParams(ScriptedParams(), map));
     InprocBus bus;
     InprocTransport learner_side(&bus, "q");
     LearnerOptions lo;

@@ -37,7 +37,7 @@ std::vector<Transition> RealSteps(const RunSetup& setup, size_t n) {
   const AgentTables tables(setup.layout());
   for (uint64_t seed = 1;; ++seed) {
     GridWorld env(setup.terrain(), setup.params(), Rng(seed, 0, Stream::kEnvironment));
-    Observer observer(setup.variant().risk, setup.risk_states(), setup.map().width);
+    Observer observer(setup.variant().risk, setup.risk_states());
     Rng rng(seed, 0, Stream::kPolicy);
     std::vector<Transition> steps;
     RunEpisode(env, observer, setup.policy(), tables, 1.0, rng,

@@ -235,7 +235,7 @@ TEST_F(IngestTest, EpisodesAreLoggedWithTheirActor) {
   // A real episode (random actions) and its record, in one batch as an actor sends it.
   const RunSetup& setup = learner_->setup();
   GridWorld env(setup.terrain(), setup.params(), Rng(4, 6, Stream::kEnvironment));
-  Observer observer(setup.variant().risk, setup.risk_states(), setup.map().width);
+  Observer observer(setup.variant().risk, setup.risk_states());
   Rng rng(4, 6, Stream::kPolicy);
   std::vector<Transition> ts;
   const EpisodeSummary s = RunEpisode(env, observer, setup.policy(), AgentTables(setup.layout()),

@@ -45,7 +45,7 @@ struct StreamStep {
 std::vector<StreamStep> Rollout(const RunSetup& setup, const AgentTables& tables, uint64_t seed,
                                 int episodes, double epsilon) {
   GridWorld env(setup.terrain(), setup.params(), Rng(seed, 0, Stream::kEnvironment));
-  Observer observer(setup.variant().risk, setup.risk_states(), setup.map().width);
+  Observer observer(setup.variant().risk, setup.risk_states());
   Rng rng(seed, 0, Stream::kPolicy);
   std::vector<StreamStep> steps;
   for (int e = 0; e < episodes; ++e) {

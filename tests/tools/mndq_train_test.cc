@@ -19,20 +19,9 @@ mndq::CommandResult RunTrain(const std::string& args) {
   return mndq::RunCommand(std::string(MNDQ_BINARY_DIR "/bin/mndq_train ") + args);
 }
 
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using mndq::Slurp;
 
-std::string TempDir(const std::string& name) {
-  // The process id too: ctest runs these tests in parallel, each in its own process.
-  const std::string dir =
-      testing::TempDir() + "mndq_train_test_" + name + "_" + std::to_string(getpid());
-  std::filesystem::remove_all(dir);
-  return dir;
-}
+std::string TempDir(const std::string& name) { return mndq::FreshTestDir("mndq_train_test", name); }
 
 const std::string kMap = "--map=" MNDQ_SOURCE_DIR "/deploy/maps/scene2_10x10.txt";
 
@@ -47,7 +36,8 @@ TEST(MndqTrainTest, WritesEveryRunFile) {
   for (const char* key :
        {"\"algo\": \"mndq\"", "\"seed\"", "\"map_path\"", "\"map_hash\"", "\"map_text\"",
         "\"alpha\": 0.1", "\"gamma\": 0.95", "\"planning_steps\": 5", "\"sensing_range\": 5",
-        "\"max_steps\": 400", "\"stay_action\": true", "\"p_track\": 0.8"}) {
+        "\"max_steps\": 400", "\"stay_action\": true", "\"p_track\": 0.8",
+        "\"patrolman\": \"learned\""}) {
     EXPECT_THAT(config, testing::HasSubstr(key));
   }
   const std::string episodes = Slurp(out + "/episodes.csv");
@@ -57,13 +47,15 @@ TEST(MndqTrainTest, WritesEveryRunFile) {
 
   const std::string eval = Slurp(out + "/eval.json");
   for (const char* key : {"\"episodes\": 5", "\"success_rate\"", "\"mean_collisions\"",
-                          "\"mean_steps\"", "\"mean_reward\""}) {
+                          "\"mean_steps\"", "\"mean_reward\"", "\"games\""}) {
     EXPECT_THAT(eval, testing::HasSubstr(key));
   }
   const std::string trajectory = Slurp(out + "/trajectory.csv");
   EXPECT_EQ(trajectory.substr(0, trajectory.find('\n')),
-            "step,robot_x,robot_y,patrol_x,patrol_y,action,event");
-  EXPECT_THAT(trajectory, testing::HasSubstr("\n0,0,0,9,9,-,start\n"));
+            "step,robot_x,robot_y,patrol_x,patrol_y,action,event,patrolman");
+  EXPECT_THAT(trajectory, testing::HasSubstr("\n0,0,0,9,9,-,start,-\n"));
+  // The learned patrolman's choices are recorded where it saw the robot.
+  EXPECT_THAT(trajectory, testing::ContainsRegex(",(patrol|track)\n"));
 }
 
 TEST(MndqTrainTest, SameSeedSameRun) {

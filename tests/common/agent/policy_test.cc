@@ -1,4 +1,5 @@
-// Layer choice (eq. 6), the MNE game of Algorithm 1 (payoffs by hand), and acting.
+// Layer choice (eq. 6), the MNE game of Algorithm 1 (payoffs by hand), acting, and the
+// patrolman's behaviour as the robot observes it.
 #include "common/agent/policy.h"
 
 #include <set>
@@ -72,13 +73,13 @@ TEST_F(PolicyTest, ActsGreedilyOnTheLayerWhenThePatrolmanIsNotSeen) {
   for (int i = 0; i < 50; ++i) EXPECT_EQ(policy.Act(tables_, obs, 2, 0.0, rng_), kWest);
 }
 
-// The game of DESIGN §4, worked by hand. The patrolman is 2 cells east, no motion observed.
-// Explore = E (Q_m), avoid = W (Q_m + Q_e: Q_e(S_e, W) = 5).
-//   avoid W:   patrol → Δ' = (3, 0);  track → patrolman steps west, Δ' = (2, 0)
-//   explore E: patrol → Δ' = (1, 0);  track → Δ' = (0, 0): caught
-// r11 = 0 + 0 + γ·max Q_e(3,0) = 0      r12 = 0 + 0 + γ·max Q_e(2,0) = 4.5
-// r21 = 1 + 0 + γ·max Q_e(1,0) = 1      r22 = 1 − 10 + γ·max Q_e(0,0) = −9
-// No saddle point: p1 = (r22 − r21)/(r11 − r12 − r21 + r22) = −10 / −14.5.
+// The game of DESIGN §4, worked by hand. The patrolman is 2 cells east.
+// Explore = E (Q_m), avoid = W (Q_m + Q_e: Q_e(S_e, W) = 5). The conditioned risk table:
+//   Q_e^patrol(S_e, W) = −2, Q_e^track(S_e, W) = −1, Q_e^patrol(S_e, E) = 0, Q_e^track(S_e, E) =
+//   −9.
+// r11 = 0 − 2 = −2     r12 = 0 − 1 = −1
+// r21 = 1 + 0 = 1      r22 = 1 − 9 = −8
+// No saddle point (maximin −2, minimax −1): p1 = (r22 − r21)/(r11 − r12 − r21 + r22) = −9/−10.
 class MneGameTest : public PolicyTest {
  protected:
   void SetUp() override {
@@ -88,47 +89,81 @@ class MneGameTest : public PolicyTest {
     obs_.risk = risk_.Encode(2, 0);
     tables_.main.Row(4, 0)[kEast] = 1.0;
     tables_.risk.Row(obs_.risk, 0)[kWest] = 5.0;
+    tables_.risk_by_behaviour.Row(obs_.risk, kPatrol)[kWest] = -2.0;
+    tables_.risk_by_behaviour.Row(obs_.risk, kTrack)[kWest] = -1.0;
+    tables_.risk_by_behaviour.Row(obs_.risk, kTrack)[kEast] = -9.0;
   }
   Observation obs_;
 };
 
-TEST_F(MneGameTest, PayoffsMatchTheHandWorkedGame) {
+TEST_F(MneGameTest, PayoffsAreTheLearnedValues) {
   const Policy policy = MakePolicy("mndq");
   ASSERT_TRUE(policy.ThreatActive(obs_));
   const RiskGame game = policy.BuildGame(tables_, obs_, 0, rng_);
   EXPECT_EQ(game.avoid_action, kWest);
   EXPECT_EQ(game.explore_action, kEast);
-  EXPECT_DOUBLE_EQ(game.payoff.r[0][0], 0.0);
-  EXPECT_DOUBLE_EQ(game.payoff.r[0][1], kGamma * 5.0);
+  EXPECT_DOUBLE_EQ(game.payoff.r[0][0], -2.0);
+  EXPECT_DOUBLE_EQ(game.payoff.r[0][1], -1.0);
   EXPECT_DOUBLE_EQ(game.payoff.r[1][0], 1.0);
-  EXPECT_DOUBLE_EQ(game.payoff.r[1][1], 1.0 - 10.0);
+  EXPECT_DOUBLE_EQ(game.payoff.r[1][1], -8.0);
   const MixedEquilibrium eq = SolveZeroSum2x2(game.payoff);
   EXPECT_FALSE(eq.pure);
-  EXPECT_NEAR(eq.p[0], 10.0 / 14.5, 1e-12);
+  EXPECT_NEAR(eq.p[0], 0.9, 1e-12);
 }
 
-TEST_F(MneGameTest, ActsAvoidWithProbabilityP1) {
+TEST_F(MneGameTest, ActsAvoidWithProbabilityP1AndCountsTheDecisions) {
   const Policy policy = MakePolicy("mndq");
   const int n = 20000;
   int avoid = 0;
+  GameTally tally;
   for (int i = 0; i < n; ++i) {
-    const int a = policy.Act(tables_, obs_, 0, 0.0, rng_);
+    const int a = policy.Act(tables_, obs_, 0, 0.0, rng_, &tally);
     ASSERT_TRUE(a == kWest || a == kEast);
     avoid += a == kWest;
   }
-  // Binomial(20000, 0.69): σ ≈ 0.0033 in rate; 5σ.
-  EXPECT_NEAR(static_cast<double>(avoid) / n, 10.0 / 14.5, 5 * 0.0033);
+  // Binomial(20000, 0.9): σ ≈ 0.0021 in rate; 5σ.
+  EXPECT_NEAR(static_cast<double>(avoid) / n, 0.9, 5 * 0.0021);
+  EXPECT_EQ(tally.games, n);
+  EXPECT_EQ(tally.mixed, n);
+  EXPECT_EQ(tally.same_action, 0);
+  EXPECT_EQ(tally.avoid, avoid);
 }
 
-TEST_F(MneGameTest, PatrolPredictionUsesTheLastObservedDisplacement) {
+TEST_F(MneGameTest, APureGameIsCountedAsPure) {
+  // A track that costs explore little: explore dominates (saddle at explore, track).
+  tables_.risk_by_behaviour.Row(obs_.risk, kTrack)[kEast] = -1.5;
   const Policy policy = MakePolicy("mndq");
-  obs_.has_motion = true;
-  obs_.motion = {-1, 0};  // walking west, toward the robot
-  const RiskGame game = policy.BuildGame(tables_, obs_, 0, rng_);
-  // explore E, patrolman repeats (−1, 0): Δ' = (2 − 1 − 1, 0) = (0, 0), caught.
-  EXPECT_DOUBLE_EQ(game.payoff.r[1][0], 1.0 - 10.0);
-  // avoid W: Δ' = (2 − 1 + 1, 0) = (2, 0), the current state: γ·5.
-  EXPECT_DOUBLE_EQ(game.payoff.r[0][0], kGamma * 5.0);
+  GameTally tally;
+  for (int i = 0; i < 100; ++i) EXPECT_EQ(policy.Act(tables_, obs_, 0, 0.0, rng_, &tally), kEast);
+  EXPECT_EQ(tally.games, 100);
+  EXPECT_EQ(tally.mixed, 0);
+  EXPECT_EQ(tally.avoid, 0);
+}
+
+TEST_F(MneGameTest, Exp1PlaysNoGame) {
+  const Policy policy = MakePolicy("exp1");
+  GameTally tally;
+  policy.Act(tables_, obs_, 0, 0.0, rng_, &tally);
+  EXPECT_EQ(tally.games, 0);
+}
+
+// Observer::Approached: the patrolman's behaviour as the robot sees it.
+TEST(ObserverTest, ApproachedMeansNearerTheRobotsOldCell) {
+  constexpr int kWidth = 10;
+  Observation before;
+  before.cell = 3 * kWidth + 3;  // robot at (3, 3)
+  before.seen = true;
+  before.offset = {3, 0};  // patrolman at (6, 3)
+  Observation after = before;
+  after.cell = 3 * kWidth + 2;  // the robot went west
+  after.offset = {3, 0};        // patrolman at (5, 3): 2 from (3, 3), was 3
+  EXPECT_TRUE(Observer::Approached(before, after, kWidth));
+  after.offset = {4, 0};  // patrolman stayed at (6, 3)
+  EXPECT_FALSE(Observer::Approached(before, after, kWidth));
+  after.offset = {4, 1};  // patrolman went south to (6, 4): farther
+  EXPECT_FALSE(Observer::Approached(before, after, kWidth));
+  after.seen = false;  // out of sight after the step: not seen to come nearer
+  EXPECT_FALSE(Observer::Approached(before, after, kWidth));
 }
 
 TEST_F(MneGameTest, Exp1ActsOnTheSumWithoutAGame) {

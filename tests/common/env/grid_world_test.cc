@@ -29,8 +29,16 @@ struct World {
   int At(int x, int y) const { return map.Index({x, y}); }
 };
 
+// The scripted patrolman (the rules these tests pin down; the learned one: its own tests).
+Params Scripted() {
+  Params p;
+  p.patrolman = PatrolMode::kScripted;
+  return p;
+}
+
 // A world on `text` with `params` resolved. Null (and a test failure) when the map is bad.
-std::unique_ptr<World> MakeWorld(const std::string& text, Params params = {}, uint64_t seed = 7) {
+std::unique_ptr<World> MakeWorld(const std::string& text, Params params = Scripted(),
+                                 uint64_t seed = 7) {
   absl::StatusOr<GridMap> map = ParseMap(text, "grid_world_test");
   if (!map.ok()) {
     ADD_FAILURE() << map.status();
@@ -67,13 +75,13 @@ std::string OpenMap(int w, int h, XY robot, XY patrol, XY exit) {
 }
 
 Params NoTracking() {
-  Params p;
+  Params p = Scripted();
   p.p_track = 0;
   return p;
 }
 
 Params AlwaysTracking() {
-  Params p;
+  Params p = Scripted();
   p.p_track = 1;
   return p;
 }
@@ -250,7 +258,7 @@ TEST(GridWorldTest, WithoutTargetsTheExitIsSuccessAtOnce) {
 }
 
 TEST(GridWorldTest, TimeoutAtMaxSteps) {
-  Params p;
+  Params p = Scripted();
   p.max_steps = 3;
   auto w = MakeWorld("R.E\n", p);
   ASSERT_NE(w, nullptr);
@@ -268,7 +276,7 @@ TEST(GridWorldTest, TimeoutAtMaxSteps) {
 }
 
 TEST(GridWorldTest, SuccessOnTheLastStepIsNotATimeout) {
-  Params p;
+  Params p = Scripted();
   p.max_steps = 2;
   auto w = MakeWorld("R.E\n", p);
   ASSERT_NE(w, nullptr);
@@ -519,33 +527,100 @@ TEST(GridWorldTest, AWallBlockingLineOfSightStopsTracking) {
   EXPECT_EQ(open->patrol(), XY(3, 1)) << "the same without the wall: it tracks";
 }
 
+// On "R.P / ..E" (no targets: a patrolman that does not track stays): the share of `trials`
+// first steps, the robot staying, in which the patrolman tracked (stepped west), each
+// decision recorded as such.
+double TrackedShare(World& w, int trials) {
+  int tracked = 0;
+  for (int i = 0; i < trials; ++i) {
+    w.env->Reset();
+    w.env->Step(kStay);
+    const bool track = w.patrol() != XY(2, 0);
+    EXPECT_EQ(w.patrol(), track ? XY(1, 0) : XY(2, 0));
+    EXPECT_EQ(w.env->patrol_decision().behaviour, track ? kTrack : kPatrol);
+    tracked += track;
+  }
+  return static_cast<double>(tracked) / trials;
+}
+
 TEST(GridWorldTest, TracksWithProbabilityPTrack) {
-  Params p;
+  Params p = Scripted();
   p.p_track = 0.3;
   auto w = MakeWorld(
       "R.P\n"
       "..E\n",
       p, 11);
   ASSERT_NE(w, nullptr);
-  constexpr int kTrials = 4000;
-  int tracked = 0;
-  for (int i = 0; i < kTrials; ++i) {
-    w->env->Reset();
-    w->env->Step(kStay);
-    if (w->patrol() != XY(2, 0)) {
-      ASSERT_EQ(w->patrol(), XY(1, 0));
-      ++tracked;
-    }
-  }
   // Binomial(4000, 0.3): standard deviation 0.0072; allow about 4 of them.
-  EXPECT_NEAR(static_cast<double>(tracked) / kTrials, 0.3, 0.03);
+  EXPECT_NEAR(TrackedShare(*w, 4000), 0.3, 0.03);
+}
+
+// The learned patrolman (common/env/patrolman.h): greedy on the table it was given, ties at
+// random, its decision recorded for the learner.
+TEST(GridWorldTest, LearnedPatrolmanIsGreedyOnTheTableItWasGiven) {
+  auto w = MakeWorld("R.P\n..E\n", Params{}, 11);
+  ASSERT_NE(w, nullptr);
+  GridWorld& env = *w->env;
+  const int state = env.patrol_states().Encode(-2, 0);  // the robot 2 west of it
+  std::vector<double> q(env.patrol_states().count() * kNumPatrolBehaviours, 0.0);
+  q[state * kNumPatrolBehaviours + kTrack] = 1.0;
+  env.SetPatrolValues(q);
+  q[state * kNumPatrolBehaviours + kTrack] = -1.0;  // a copy: the episode's table stays
+  for (int i = 0; i < 100; ++i) {
+    env.Reset();
+    env.Step(kStay);
+    ASSERT_EQ(w->patrol(), XY(1, 0));
+    EXPECT_EQ(env.patrol_decision().state, state);
+    EXPECT_EQ(env.patrol_decision().behaviour, kTrack);
+    EXPECT_EQ(env.patrol_decision().next_state, env.patrol_states().Encode(-1, 0));
+  }
+  env.SetPatrolValues(q);  // now patrol is worth more: it stays (no targets to patrol)
+  for (int i = 0; i < 100; ++i) {
+    env.Reset();
+    env.Step(kStay);
+    ASSERT_EQ(w->patrol(), XY(2, 0));
+    EXPECT_EQ(env.patrol_decision().behaviour, kPatrol);
+  }
+}
+
+TEST(GridWorldTest, LearnedPatrolmanBreaksTiesAtRandom) {
+  auto w = MakeWorld("R.P\n..E\n", Params{}, 11);
+  ASSERT_NE(w, nullptr);
+  // Binomial(4000, 0.5): standard deviation 0.0079; about 4 of them.
+  EXPECT_NEAR(TrackedShare(*w, 4000), 0.5, 0.032);
+}
+
+TEST(GridWorldTest, PatrolmanThatDoesNotSeeTheRobotChoosesNothing) {
+  auto w = MakeWorld(OpenMap(9, 1, {0, 0}, {8, 0}, {4, 0}), Params{});
+  ASSERT_NE(w, nullptr);
+  w->env->Step(kStay);
+  EXPECT_EQ(w->env->patrol_decision().state, 0);
+  EXPECT_EQ(w->env->patrol_decision().behaviour, kNoBehaviour);
+}
+
+TEST(PatrolmanTest, LearnsItsZeroSumReward) {
+  Params p;
+  p.alpha = 0.5;
+  p.gamma = 0.9;
+  std::vector<double> q(6 * kNumPatrolBehaviours, 0.0);
+  q[3 * 2 + kPatrol] = 4.0;  // V(s' = 3) = 4
+  LearnPatrol(q, {.state = 1, .behaviour = kTrack, .next_state = 0}, /*caught=*/true,
+              /*done=*/false, p);
+  EXPECT_DOUBLE_EQ(q[1 * 2 + kTrack], 0.5 * 10.0);  // −collision_reward = +10
+  LearnPatrol(q, {.state = 2, .behaviour = kPatrol, .next_state = 3}, false, false, p);
+  EXPECT_DOUBLE_EQ(q[2 * 2 + kPatrol], 0.5 * 0.9 * 4.0);
+  LearnPatrol(q, {.state = 2, .behaviour = kTrack, .next_state = 3}, false, /*done=*/true, p);
+  EXPECT_DOUBLE_EQ(q[2 * 2 + kTrack], 0.0);  // the episode ended: no bootstrap
+  const std::vector<double> before = q;
+  LearnPatrol(q, {}, true, false, p);  // it chose nothing
+  EXPECT_EQ(q, before);
 }
 
 // ---------------------------------------------------------------------------------------------
 // The robot's sensor.
 
 TEST(GridWorldTest, SensePatrolUsesManhattanRange) {
-  Params p;
+  Params p = Scripted();
   p.sensing_range = 3;
   struct Case {
     XY patrol;  // the robot is at (3,3)
@@ -573,7 +648,7 @@ TEST(GridWorldTest, SensePatrolUsesManhattanRange) {
 }
 
 TEST(GridWorldTest, SensingRangeDefaultsToTheFloorOfTheObservationRadius) {
-  Params p;
+  Params p = Scripted();
   p.observation_radius = 2.5;
   auto near = MakeWorld(OpenMap(7, 7, {3, 3}, {5, 3}, {6, 6}), p);
   auto far = MakeWorld(OpenMap(7, 7, {3, 3}, {3, 6}, {6, 6}), p);
@@ -633,7 +708,7 @@ struct Tally {
 };
 
 void RandomRollouts(const std::string& map_name, int episodes, uint64_t seed, Tally* tally) {
-  Params p;
+  Params p = Scripted();
   // Distinct rewards, no subset of which sums to another, so no mistake can cancel out.
   p.bump_reward = -3;
   p.collision_reward = -17;

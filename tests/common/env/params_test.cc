@@ -61,7 +61,8 @@ TEST(ParamsTest, TheProtoHasAFieldForEveryEntryAndNoOther) {
   const auto check = [&](const Descriptor* d, const std::string& prefix) {
     for (int i = 0; i < d->field_count(); ++i) {
       const FieldDescriptor* f = d->field(i);
-      if (prefix.empty() && f->name() == "ddpg") continue;
+      // ddpg: the DDPG list; patrolman: a word, not in the lists (its own test below).
+      if (prefix.empty() && (f->name() == "ddpg" || f->name() == "patrolman")) continue;
       const std::string flag = prefix + f->name();
       auto it = table.find(flag);
       ASSERT_NE(it, table.end()) << d->full_name() << "." << f->name()
@@ -96,7 +97,7 @@ TEST(ParamsTest, DefaultsOfTheStructAreTheTableDefaults) {
     const Descriptor* d = m.GetDescriptor();
     for (int i = 0; i < d->field_count(); ++i) {
       const FieldDescriptor* f = d->field(i);
-      if (f->type() == FieldDescriptor::TYPE_MESSAGE) continue;
+      if (f->type() == FieldDescriptor::TYPE_MESSAGE || f->name() == "patrolman") continue;
       const double def = table.at(prefix + f->name()).default_value;
       switch (f->type()) {
         case FieldDescriptor::TYPE_DOUBLE:
@@ -136,7 +137,7 @@ TEST(ParamsTest, EveryFlagReachesTheProtoAndComesBack) {
     const Descriptor* d = m.GetDescriptor();
     for (int i = 0; i < d->field_count(); ++i) {
       const FieldDescriptor* f = d->field(i);
-      if (f->type() == FieldDescriptor::TYPE_MESSAGE) continue;
+      if (f->type() == FieldDescriptor::TYPE_MESSAGE || f->name() == "patrolman") continue;
       const std::string& want = set.at(prefix + f->name());
       double w = 0;
       ASSERT_TRUE(ParseDefault(want, &w));
@@ -201,6 +202,27 @@ TEST(ParamsTest, EveryParameterHasARowInTheDocsWithItsDefault) {
     ASSERT_TRUE(ParseDefault(it->second, &documented)) << p.flag << ": " << it->second;
     EXPECT_EQ(documented, p.default_value) << "--" << p.flag << ": the docs say " << it->second;
   }
+}
+
+// --patrolman: a word that reaches proto::Params and comes back; configurations written before
+// it existed (no field) ran the scripted patrolman and read as such.
+TEST(ParamsTest, PatrolmanFlagReachesTheProtoAndOldConfigsAreScripted) {
+  gflags::FlagSaver restore;
+  EXPECT_EQ(Params{}.patrolman, PatrolMode::kLearned);
+  EXPECT_EQ(ToProto(Params{}).patrolman(), "learned");
+  ASSERT_FALSE(gflags::SetCommandLineOption("patrolman", "scripted").empty());
+  const proto::Params q = ToProto(ParamsFromFlags());
+  EXPECT_EQ(q.patrolman(), "scripted");
+  EXPECT_EQ(FromProto(q).patrolman, PatrolMode::kScripted);
+  proto::Params old = q;
+  old.clear_patrolman();
+  EXPECT_EQ(FromProto(old).patrolman, PatrolMode::kScripted);
+  PatrolMode mode = PatrolMode::kLearned;
+  const absl::Status bad = ParsePatrolMode("smart", &mode);
+  EXPECT_EQ(bad.message(), "--patrolman=smart: must be learned or scripted");
+  const std::map<std::string, std::string> rows = DocumentedFlags();
+  ASSERT_TRUE(rows.count("patrolman")) << "--patrolman has no row in the docs";
+  EXPECT_NE(rows.at("patrolman").find("learned"), std::string::npos);
 }
 
 }  // namespace

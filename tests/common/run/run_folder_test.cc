@@ -77,7 +77,7 @@ TEST(RunFolderTest, WritesConfigEpisodesEvalTrajectoryAndRisk) {
   EXPECT_EQ(Lines(csv), 3u) << "the header and one row per episode";
   EXPECT_THAT(Slurp(dir + "/eval.json"), HasSubstr("\"episodes\": 3"));
   const std::string steps = Slurp(dir + "/trajectory.csv");
-  EXPECT_THAT(steps, StartsWith("step,robot_x,robot_y,patrol_x,patrol_y,action,event\n"));
+  EXPECT_THAT(steps, StartsWith("step,robot_x,robot_y,patrol_x,patrol_y,action,event,patrolman\n"));
   EXPECT_EQ(Lines(steps), 2u);
   EXPECT_EQ(Slurp(dir + "/risk.csv"), "dx,dy,state,max_q\n");
 }

@@ -248,7 +248,8 @@ TEST(DecodeBatchTest, TheLargestBatchAnActorCanSendFitsTheBound) {
                           .entered_target = -1},
                .next_cell = 1 << 20,
                .next_mask = ~uint32_t{0},
-               .next_risk = 1 << 20};
+               .next_risk = 1 << 20,
+               .patrol = {.state = 1 << 20, .behaviour = kTrack, .next_state = 1 << 20}};
   const std::vector<Transition> transitions(kMaxBatchTransitions, t);
   const EpisodeSummary record{.reward = -1e300,
                               .steps = 1 << 30,
@@ -264,11 +265,11 @@ TEST(DecodeBatchTest, TheLargestBatchAnActorCanSendFitsTheBound) {
   const std::string payload = EncodeBatch(kMaxActorId, ~uint64_t{0}, ~uint64_t{0}, transitions,
                                           records, kMaxBlockedSeconds, dropped);
   EXPECT_LE(payload.size(), kMaxBatchBytes);
-  EXPECT_LE(payload.size(), size_t{560000});  // as wire.h says
+  EXPECT_LE(payload.size(), size_t{640000});  // as wire.h says
   EXPECT_LE(payload.size(), kMaxBatchHeaderBytes + kMaxBatchEntryBytes * 2 * kMaxBatchTransitions);
   // Each part alone within its per-entry bound, and with no records at all.
   const std::string transitions_only = EncodeBatch(1, 2, 3, transitions, {});
-  EXPECT_LE(transitions_only.size(), kMaxBatchHeaderBytes + 40 * transitions.size());
+  EXPECT_LE(transitions_only.size(), kMaxBatchHeaderBytes + 48 * transitions.size());
   const std::string records_only = EncodeBatch(1, 2, 3, {}, records);
   EXPECT_LE(records_only.size(), kMaxBatchHeaderBytes + 32 * records.size());
 }
