@@ -27,6 +27,7 @@
 #include "common/run/trainer.h"
 #include "common/transport/dds_transport.h"
 #include "common/transport/inproc_transport.h"
+#include "common/util/files.h"
 #include "common/util/signals.h"
 #include "gflags/gflags.h"
 #include "glog/logging.h"
@@ -92,8 +93,9 @@ struct TrainResult {
   std::string updates;  // "1234 planning updates" (direct runs only)
   EvalResult eval;
   std::vector<TrajectoryStep> trajectory;
-  std::string extra;     // one more summary line
-  std::string risk_csv;  // empty for an algorithm without a risk table
+  std::string extra;       // one more summary line
+  std::string risk_csv;    // empty for an algorithm without a risk table
+  std::string values_csv;  // empty for flat layouts and DDPG
 };
 
 TrainResult TrainDirect(const proto::RunConfig& config) {
@@ -112,6 +114,7 @@ TrainResult TrainDirect(const proto::RunConfig& config) {
   r.updates = (*trainer)->UpdatesSummary();
   r.eval = (*trainer)->Evaluate(config.eval_episodes(), &r.trajectory);
   r.risk_csv = RiskCsv((*trainer)->tables(), (*trainer)->setup().risk_states());
+  r.values_csv = ValuesCsv((*trainer)->tables(), (*trainer)->setup().map());
   return r;
 }
 
@@ -180,6 +183,7 @@ TrainResult TrainDistributed(const proto::RunConfig& config, const std::atomic<b
   r.eval = (*learner)->setup().Evaluate((*learner)->tables(), config.seed(), config.eval_episodes(),
                                         &r.trajectory);
   r.risk_csv = RiskCsv(&(*learner)->tables(), (*learner)->setup().risk_states());
+  r.values_csv = ValuesCsv(&(*learner)->tables(), (*learner)->setup().map());
   return r;
 }
 
@@ -256,6 +260,7 @@ int Main(int argc, char** argv) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   absl::StatusOr<GridMap> map = ParseMap(config.map_text(), config.map_path());
   ExitOnError(WriteRunResults(out, *map, r.episodes, r.eval, r.trajectory, r.risk_csv));
+  if (!r.values_csv.empty()) ExitOnError(WriteTextFile(out + "/values.csv", r.values_csv));
   if (FLAGS_plot) Plot(out, r);
   PrintSummary(config, r, train_s, out);
   return 0;

@@ -90,6 +90,8 @@ StepEvents GridWorld::Step(int action) {
           patrol_states_.Encode(old_robot % w - patrol_ % w, old_robot / w - patrol_ / w));
       if (params_.patrolman == PatrolMode::kScripted) {
         track = rng_.Bernoulli(params_.p_track);
+      } else if (params_.patrol_epsilon > 0 && rng_.Uniform() < params_.patrol_epsilon) {
+        track = rng_.Bernoulli(0.5);
       } else {
         const double* q =
             &patrol_values_[static_cast<size_t>(patrol_decision_.state) * kNumPatrolBehaviours];

@@ -53,6 +53,9 @@ inline constexpr int kMaxPlanningSteps = 1000;
     "must be in [1, 360]")                                                                         \
   X(double, p_track, 0.8, "probability the patrolman tracks a robot it sees", v >= 0 && v <= 1,    \
     "must be in [0, 1]")                                                                           \
+  X(double, patrol_epsilon, 0.1,                                                                   \
+    "learned patrolman: chance of a random behaviour (patrol or track) when it sees the robot",    \
+    v >= 0 && v <= 1, "must be in [0, 1]")                                                         \
   X(double, bump_reward, -10, "reward of a move into an obstacle or off the map",                  \
     std::isfinite(v), "must be finite")                                                            \
   X(double, collision_reward, -10, "reward of being caught by the patrolman", std::isfinite(v),    \

@@ -199,4 +199,17 @@ std::string RiskCsv(const AgentTables* tables, const RiskStates& risk_states) {
   return out;
 }
 
+std::string ValuesCsv(const AgentTables* tables, const GridMap& map) {
+  if (tables == nullptr || !tables->layout.layered) return "";
+  std::string out = "layer,x,y,max_q\n";
+  for (int layer = 0; layer < tables->layout.NumTables(); ++layer) {
+    for (int cell = 0; cell < map.NumCells(); ++cell) {
+      if (map.obstacle[cell]) continue;
+      const Cell c = map.CellAt(cell);
+      absl::StrAppend(&out, layer, ",", c.x, ",", c.y, ",", tables->main.Max(cell, layer), "\n");
+    }
+  }
+  return out;
+}
+
 }  // namespace mndq

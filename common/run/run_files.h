@@ -65,6 +65,10 @@ std::string TrajectoryCsv(const std::vector<TrajectoryStep>& steps, const GridMa
 // patrolman from the robot within the sensing range (|Δx| + |Δy| <= d_max, not both 0): the
 // paper's Fig. 8c. Empty (no file to write) without tables (DDPG) or without a risk table.
 std::string RiskCsv(const AgentTables* tables, const RiskStates& risk_states);
+// values.csv: layer,x,y,max_q, the per-layer value maps max_a Q_i(S, ·) of the paper's Fig. 7
+// (layer i < targets: target i in alphabetical order; the last: the exit) over the free cells;
+// "" for flat layouts and algorithms without tables.
+std::string ValuesCsv(const AgentTables* tables, const GridMap& map);
 
 }  // namespace mndq
 

@@ -108,7 +108,7 @@ TEST_F(MndqExperimentTest, CurvesHaveTheColumnsAndEveryEpisodeWithFiniteNumbers)
 TEST_F(MndqExperimentTest, Table2HasEveryMapAndAlgorithm) {
   std::string header;
   const std::vector<Row> rows = ReadCsv(*out_ + "/table2.csv", &header);
-  EXPECT_EQ(header,
+  EXPECT_EQ(header.substr(0, header.find(",collisions_min")),
             "map,algo,seeds,collisions_mean,collisions_std,success_rate,reward_mean,steps_mean");
   ASSERT_EQ(rows.size(), kMaps.size() * (kCompared.size() + 3));  // and exp1 exp2 exp3
   for (const Row& row : rows) {
@@ -117,6 +117,27 @@ TEST_F(MndqExperimentTest, Table2HasEveryMapAndAlgorithm) {
     EXPECT_GE(success, 0);
     EXPECT_LE(success, 1);
     EXPECT_TRUE(std::isfinite(std::stod(row.at("collisions_mean"))));
+    // The spread over the seeds brackets the mean; bad seeds are counted among the seeds.
+    const double lo = std::stod(row.at("collisions_min")), hi = std::stod(row.at("collisions_max"));
+    const double mean = std::stod(row.at("collisions_mean"));
+    EXPECT_LE(lo, std::stod(row.at("collisions_q1")));
+    EXPECT_LE(std::stod(row.at("collisions_q1")), std::stod(row.at("collisions_median")));
+    EXPECT_LE(std::stod(row.at("collisions_median")), std::stod(row.at("collisions_q3")));
+    EXPECT_LE(std::stod(row.at("collisions_q3")), hi);
+    EXPECT_LE(lo, mean + 1e-9);
+    EXPECT_GE(hi, mean - 1e-9);
+    EXPECT_GE(std::stoi(row.at("bad_seeds")), 0);
+    EXPECT_LE(std::stoi(row.at("bad_seeds")), 2);
+    EXPECT_LE(std::stod(row.at("train_reward_min")), std::stod(row.at("train_reward_last50")));
+    EXPECT_GE(std::stod(row.at("train_reward_max")), std::stod(row.at("train_reward_last50")));
+    // Only the MNE variants play the game.
+    const bool game = row.at("algo") == "mndq" || row.at("algo") == "qlearning_mne";
+    if (!game) {
+      EXPECT_EQ(row.at("games"), "0") << row.at("algo");
+    }
+    const double mixed = std::stod(row.at("games_mixed_share"));
+    EXPECT_GE(mixed, 0);
+    EXPECT_LE(mixed, 1);
   }
   const std::string md = Slurp(*out_ + "/table2.md");
   EXPECT_THAT(md, testing::HasSubstr(
@@ -125,6 +146,40 @@ TEST_F(MndqExperimentTest, Table2HasEveryMapAndAlgorithm) {
   EXPECT_THAT(md, testing::HasSubstr("| Scene 1 (10×10) |"));
   EXPECT_THAT(md, testing::HasSubstr("| Scene 2 (10×10) |"));
   EXPECT_THAT(*output_, testing::HasSubstr("| Scene 2 (10×10) |"));  // printed too
+  EXPECT_THAT(md, testing::HasSubstr("Mean reward of the last 50 training episodes"));
+  EXPECT_THAT(md, testing::HasSubstr("bad seeds"));
+  EXPECT_THAT(md, testing::HasSubstr("The MNE game in the greedy evaluation"));
+}
+
+// The robustness suites: p_track and r_o sweeps and 20 generated maps, three algorithms each.
+TEST_F(MndqExperimentTest, RobustnessHasTheSweepsAndTheGeneratedMaps) {
+  std::string header;
+  const std::vector<Row> rows = ReadCsv(*out_ + "/robustness.csv", &header);
+  EXPECT_EQ(header.substr(0, header.find(",seeds")), "suite,map,condition,algo");
+  std::set<std::string> conditions, generated, algos;
+  for (const Row& row : rows) {
+    algos.insert(row.at("algo"));
+    if (row.at("suite") == "sweeps") {
+      EXPECT_EQ(row.at("map"), "scene2_10x10");
+      conditions.insert(row.at("condition"));
+    } else {
+      EXPECT_EQ(row.at("suite"), "generated");
+      EXPECT_EQ(row.at("condition"), "");
+      generated.insert(row.at("map"));
+    }
+    EXPECT_EQ(row.at("seeds"), "2");
+    EXPECT_TRUE(std::isfinite(std::stod(row.at("train_reward_last50"))));
+  }
+  EXPECT_EQ(algos, (std::set<std::string>{"mndq", "exp1", "qlearning_mne"}));
+  EXPECT_EQ(conditions.size(), 5u + 7u);  // p_track 0 … 1, r_o 2 … 8
+  EXPECT_TRUE(conditions.count("p_track=0.5"));
+  EXPECT_TRUE(conditions.count("observation_radius=8"));
+  EXPECT_EQ(generated.size(), 20u);
+  EXPECT_EQ(rows.size(), (12u + 20u) * 3u);
+  const std::string md = Slurp(*out_ + "/robustness.md");
+  EXPECT_THAT(md, testing::HasSubstr("| p_track=0.25 |"));
+  EXPECT_THAT(md, testing::HasSubstr("| gen_20x20_s20 |"));
+  EXPECT_THAT(md, testing::HasSubstr("| mean |"));
 }
 
 // risk.csv is written for the variants with Q_e only (DESIGN §7), as mndq_train does.
@@ -140,6 +195,10 @@ TEST_F(MndqExperimentTest, ASeedOneRunFolderPerMapAndAlgorithm) {
         EXPECT_TRUE(std::filesystem::exists(dir + "/" + file)) << dir << "/" << file;
       }
       EXPECT_EQ(std::filesystem::exists(dir + "/risk.csv"), HasRiskTable(algo)) << dir;
+      // Fig. 7's value maps: the layered variants only.
+      EXPECT_EQ(std::filesystem::exists(dir + "/values.csv"),
+                algo == "mndq" || algo == "qlearning_mne")
+          << dir;
     }
   }
   for (const std::string& algo : kAblation) {

@@ -54,8 +54,17 @@ TEST(MndqTrainTest, WritesEveryRunFile) {
   EXPECT_EQ(trajectory.substr(0, trajectory.find('\n')),
             "step,robot_x,robot_y,patrol_x,patrol_y,action,event,patrolman");
   EXPECT_THAT(trajectory, testing::HasSubstr("\n0,0,0,9,9,-,start,-\n"));
-  // The learned patrolman's choices are recorded where it saw the robot.
-  EXPECT_THAT(trajectory, testing::ContainsRegex(",(patrol|track)\n"));
+  // The patrolman's choice in every step: patrol, track, or - when it did not see the robot.
+  int rows = 0, recorded = 0;
+  for (size_t at = trajectory.find('\n'); at + 1 < trajectory.size();
+       at = trajectory.find('\n', at + 1)) {
+    const std::string line = trajectory.substr(at + 1, trajectory.find('\n', at + 1) - at - 1);
+    ++rows;
+    const std::string last = line.substr(line.rfind(',') + 1);
+    recorded += last == "-" || last == "patrol" || last == "track";
+  }
+  EXPECT_GT(rows, 1);
+  EXPECT_EQ(recorded, rows);
 }
 
 TEST(MndqTrainTest, SameSeedSameRun) {

@@ -557,8 +557,14 @@ TEST(GridWorldTest, TracksWithProbabilityPTrack) {
 
 // The learned patrolman (common/env/patrolman.h): greedy on the table it was given, ties at
 // random, its decision recorded for the learner.
+Params GreedyPatrolman() {
+  Params p;
+  p.patrol_epsilon = 0;
+  return p;
+}
+
 TEST(GridWorldTest, LearnedPatrolmanIsGreedyOnTheTableItWasGiven) {
-  auto w = MakeWorld("R.P\n..E\n", Params{}, 11);
+  auto w = MakeWorld("R.P\n..E\n", GreedyPatrolman(), 11);
   ASSERT_NE(w, nullptr);
   GridWorld& env = *w->env;
   const int state = env.patrol_states().Encode(-2, 0);  // the robot 2 west of it
@@ -584,10 +590,23 @@ TEST(GridWorldTest, LearnedPatrolmanIsGreedyOnTheTableItWasGiven) {
 }
 
 TEST(GridWorldTest, LearnedPatrolmanBreaksTiesAtRandom) {
-  auto w = MakeWorld("R.P\n..E\n", Params{}, 11);
+  auto w = MakeWorld("R.P\n..E\n", GreedyPatrolman(), 11);
   ASSERT_NE(w, nullptr);
   // Binomial(4000, 0.5): standard deviation 0.0079; about 4 of them.
   EXPECT_NEAR(TrackedShare(*w, 4000), 0.5, 0.032);
+}
+
+// --patrol_epsilon: with that chance a random behaviour; else the greedy one (track here).
+TEST(GridWorldTest, LearnedPatrolmanExploresAtPatrolEpsilon) {
+  Params p;
+  p.patrol_epsilon = 0.4;
+  auto w = MakeWorld("R.P\n..E\n", p, 11);
+  ASSERT_NE(w, nullptr);
+  std::vector<double> q(w->env->patrol_states().count() * kNumPatrolBehaviours, 0.0);
+  q[w->env->patrol_states().Encode(-2, 0) * kNumPatrolBehaviours + kTrack] = 1.0;
+  w->env->SetPatrolValues(q);
+  // P(track) = 0.6 + 0.4 / 2 = 0.8; Binomial(4000, 0.8): standard deviation 0.0063.
+  EXPECT_NEAR(TrackedShare(*w, 4000), 0.8, 0.026);
 }
 
 TEST(GridWorldTest, PatrolmanThatDoesNotSeeTheRobotChoosesNothing) {
