@@ -4,6 +4,7 @@
   tools/plot.py trajectory RUN_DIR   # RUN_DIR/trajectory.png and .svg
   tools/plot.py curves RUN_DIR       # RUN_DIR/curves.png and .svg (from episodes.csv)
   tools/plot.py risk RUN_DIR         # RUN_DIR/risk.png and .svg (from risk.csv)
+  tools/plot.py values RUN_DIR       # RUN_DIR/values.png and .svg (from values.csv)
   tools/plot.py experiment OUT_DIR   # OUT_DIR/plots/: mndq_experiment's figures
 
 trajectory: the map from RUN_DIR/config.json (obstacles, targets, exit), the robot's path
@@ -14,8 +15,11 @@ where they overlap no other label (place_labels).
 curves: reward and steps per training episode, with a moving average over 20 episodes; beyond
 5000 episodes (a distributed run), means over logarithmic bins on a logarithmic episode axis.
 risk: the contour of max_a Q_e over the patrolman's offset from the robot (the paper's Fig. 8c).
+values: the per-layer value maps max_a Q_i(S, ·) over the map, one panel per layer (Fig. 7).
+trajectory marks the steps in which the patrolman tracked the robot (small triangles).
 experiment: from mndq_experiment's curves.csv, one figure per suite and map with the mean
-reward and steps per episode over the seeds and a ±1 std band per algorithm (Fig. 10, 13, 15);
+reward, steps and collisions per episode over the seeds (±1 std bands for reward and steps)
+per algorithm (Fig. 10, 13, 15);
 the seed-1 trajectories of every algorithm on each map side by side (Fig. 16); each seed-1 run
 folder's trajectory and risk plots (Fig. 11, 12, 14; Fig. 8c).
 """
@@ -110,6 +114,11 @@ def draw_trajectory(ax, config, steps, legend, title=None):
         px = [int(s["patrol_x"]) for s in steps]
         py = [int(s["patrol_y"]) for s in steps]
         ax.plot(px, py, "--", color="tab:blue", lw=1.5, alpha=0.7, label="patrolman")
+        # Where the patrolman tracked the robot (its behaviour in that step: trajectory.csv's
+        # patrolman column; absent in files from before it was recorded).
+        tracked = [i for i, s in enumerate(steps) if s.get("patrolman") == "track"]
+        ax.plot([px[i] for i in tracked], [py[i] for i in tracked], "^", color="tab:blue",
+                ms=4, alpha=0.8, ls="")
     # Key steps: collections, catches, the last step.
     # (at most the first 3 catches: a policy caught every few steps would bury the picture).
     catches = [i for i, s in enumerate(steps) if "caught" in s["event"]]
@@ -171,6 +180,8 @@ def draw_trajectory(ax, config, steps, legend, title=None):
         Line2D([], [], color="tab:blue", lw=1.5, ls="--", label="patrolman path"),
         Line2D([], [], color="tab:red", marker="o", ls="", label="robot at key step n"),
         Line2D([], [], color="tab:blue", marker="o", ls="", label="patrolman at key step n"),
+        Line2D([], [], color="tab:blue", marker="^", ls="", ms=4,
+               label="patrolman tracked (else patrolled)"),
         Line2D([], [], color="tab:red", ls=":", label=f"robot's sensing range (d_max {d_max})"),
         Line2D([], [], color="tab:blue", ls=":", label=f"patrolman's view (r_o {r_o:g})"),
         Line2D([], [], color="tab:green", marker="o", ls="", mfc="none", label="target"),
@@ -343,6 +354,39 @@ def plot_risk(run_dir):
     save(fig, run_dir, "risk")
 
 
+def plot_values(run_dir):
+    rows = read_csv(os.path.join(run_dir, "values.csv"))
+    if not rows:
+        fail(f"{run_dir}/values.csv: no rows (the algorithm has no layered tables)")
+    config = read_config(run_dir)
+    grid_rows = map_rows(config)
+    height, width = len(grid_rows), len(grid_rows[0])
+    layers = sorted({int(r["layer"]) for r in rows})
+    letters = sorted(ch for row in grid_rows for ch in row if "a" <= ch <= "z")
+    grids = {layer: [[float("nan")] * width for _ in range(height)] for layer in layers}
+    for r in rows:
+        grids[int(r["layer"])][int(r["y"])][int(r["x"])] = float(r["max_q"])
+    fig, axes = plt.subplots(1, len(layers), figsize=(3.2 * len(layers), 3.4), squeeze=False)
+    for ax, layer in zip(axes[0], layers):
+        mesh = ax.imshow(grids[layer], cmap="viridis", interpolation="nearest")
+        name = f"target {letters[layer]}" if layer < len(letters) else "exit"
+        ax.set_title(f"layer {layer + 1}: {name}", fontsize=9)
+        for y, row in enumerate(grid_rows):
+            for x, ch in enumerate(row):
+                if ch == "#":
+                    ax.add_patch(Rectangle((x - 0.5, y - 0.5), 1, 1, color="0.25"))
+                elif ch == "E" or "a" <= ch <= "z":
+                    ax.text(x, y, "E" if ch == "E" else ch, ha="center", va="center",
+                            fontsize=7, color="white")
+        ax.set_xticks([])
+        ax.set_yticks([])
+        fig.colorbar(mesh, ax=ax, fraction=0.046, pad=0.04)
+    fig.suptitle(f"value maps max_a Q_i(S, ·) of {config.get('algo', '?')} on "
+                 f"{os.path.basename(config.get('map_path', '?'))} (Fig. 7)", fontsize=10)
+    fig.tight_layout()
+    save(fig, run_dir, "values")
+
+
 ALGO_STYLE = {  # one colour per algorithm in every figure
     "mndq": "tab:red", "exp1": "tab:orange", "exp2": "tab:olive", "exp3": "tab:brown",
     "qlearning_mne": "tab:purple", "dynaq": "tab:blue", "qlearning": "tab:green",
@@ -367,14 +411,17 @@ def plot_experiment(out_dir, smooth=10):
     for r in rows:
         groups.setdefault((r["suite"], r["map"]), {}).setdefault(r["algo"], []).append(r)
     for (suite, map_name), by_algo in groups.items():
-        fig, axes = plt.subplots(1, 2, figsize=(12, 4.2))
-        for ax, key, label in ((axes[0], "reward", "reward"), (axes[1], "steps", "steps")):
+        fig, axes = plt.subplots(1, 3, figsize=(17, 4.2))
+        for ax, key, label in ((axes[0], "reward", "reward"), (axes[1], "steps", "steps"),
+                               (axes[2], "collisions", "collisions")):
             for algo, series in by_algo.items():
                 episodes = [int(r["episode"]) for r in series]
                 mean = moving_average([float(r[f"{key}_mean"]) for r in series], smooth)
-                std = moving_average([float(r[f"{key}_std"]) for r in series], smooth)
                 colour = ALGO_STYLE.get(algo, None)
                 ax.plot(episodes, mean, color=colour, lw=1.6, label=algo)
+                if f"{key}_std" not in series[0]:
+                    continue  # collisions: the mean only
+                std = moving_average([float(r[f"{key}_std"]) for r in series], smooth)
                 ax.fill_between(episodes, [m - s for m, s in zip(mean, std)],
                                 [m + s for m, s in zip(mean, std)], color=colour, alpha=0.15,
                                 lw=0)
@@ -399,6 +446,8 @@ def plot_experiment(out_dir, smooth=10):
         for algo in algos:
             run_dir = os.path.join(seed1, map_name, algo)
             plot_trajectory(run_dir)
+            if os.path.exists(os.path.join(run_dir, "values.csv")):
+                plot_values(run_dir)
             if len(read_csv(os.path.join(run_dir, "risk.csv")) if os.path.exists(
                     os.path.join(run_dir, "risk.csv")) else []) > 0:
                 plot_risk(run_dir)
@@ -426,9 +475,10 @@ def plot_experiment(out_dir, smooth=10):
 
 def main(argv):
     commands = {"trajectory": plot_trajectory, "curves": plot_curves, "risk": plot_risk,
-                "experiment": plot_experiment}
+                "values": plot_values, "experiment": plot_experiment}
     if len(argv) != 3 or argv[1] not in commands:
-        fail("usage: plot.py trajectory|curves|risk RUN_DIR, or plot.py experiment OUT_DIR")
+        fail("usage: plot.py trajectory|curves|risk|values RUN_DIR, or plot.py experiment "
+             "OUT_DIR")
     if not os.path.isdir(argv[2]):
         fail(f"{argv[2]}: not a folder")
     commands[argv[1]](argv[2])

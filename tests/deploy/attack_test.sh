@@ -28,8 +28,10 @@ fail_details() { tail -3 "$tmp"/*.log 2> /dev/null; }
 on_exit 'kill_started; rm -rf "$tmp"'
 dds=(--run_id="$run" --dds_domain=$domain)
 
-$bin/mndq_learner "${dds[@]}" --map=deploy/maps/scene2_10x10.txt --max_episodes=1000000000 \
-  --max_seconds=600 --stats_interval_ms=250 --checkpoint_interval_s=5 --out="$tmp/run" \
+# The scripted patrolman: the final policy is held to a clean run's bar, set for it (against the
+# learned one a long clean run's greedy success is 0.8 to 0.91: README "Results").
+$bin/mndq_learner "${dds[@]}" --map=deploy/maps/scene2_10x10.txt --patrolman=scripted \
+  --max_episodes=1000000000 --max_seconds=600 --stats_interval_ms=250 --checkpoint_interval_s=5 --out="$tmp/run" \
   > "$tmp/learner.log" 2>&1 &
 learner=$!; started "$learner"
 actors=()

@@ -29,6 +29,7 @@ TableLayout HandLayout(bool layered, const RiskStates& risk) {
   l.num_targets = 1;
   l.num_actions = 5;
   l.num_risk_states = layered ? risk.count() : 1;
+  l.num_patrol_states = 10;
   return l;
 }
 
@@ -91,6 +92,44 @@ TEST_F(DynaLearnerTest, RiskTableLearnsTheCollisionReward) {
   EXPECT_DOUBLE_EQ(Qe(s_e, kEast), 0.5 * (-10 + 0.9 * 4.0));  // −3.2
   // A catch is no bump: the layers see the step reward only.
   EXPECT_DOUBLE_EQ(Q(0, 0, kEast), 0.0);
+}
+
+// Q_e^j: the row of the behaviour the robot observed learns the same target as Q_e; the other
+// row, and the rows of S_e = 0, stay.
+TEST_F(DynaLearnerTest, ConditionedRiskTableLearnsTheObservedBehavioursRow) {
+  const int s_e = risk_.Encode(1, 0), s_e_next = risk_.Encode(0, 1);
+  Qe(s_e_next, kStay) = 4.0;
+  Transition t;
+  t.cell = 0;
+  t.next_cell = 1;
+  t.action = kEast;
+  t.risk = s_e;
+  t.next_risk = s_e_next;
+  t.events.caught = true;
+  t.events.approached = true;
+  learner_.Update(t);
+  const QTable& by = learner_.tables().risk_by_behaviour;
+  EXPECT_DOUBLE_EQ(by.Row(s_e, kTrack)[kEast], 0.5 * (-10 + 0.9 * 4.0));
+  EXPECT_DOUBLE_EQ(by.Row(s_e, kPatrol)[kEast], 0.0);
+  t.events = {};  // not seen to approach: the patrol row, bootstrapping on Q_e
+  learner_.Update(t);
+  EXPECT_DOUBLE_EQ(by.Row(s_e, kPatrol)[kEast], 0.5 * (0 + 0.9 * 4.0));
+  t.risk = 0;  // not seen: Q_e^j is not played there, not learned
+  learner_.Update(t);
+  EXPECT_DOUBLE_EQ(by.Row(0, kPatrol)[kEast], 0.0);
+}
+
+// The learned patrolman's Q_p learns from the real transitions (Learn), never from planning.
+TEST_F(DynaLearnerTest, LearnsThePatrolmansTableFromRealTransitionsOnly) {
+  Transition t;
+  t.next_cell = 1;
+  t.action = kEast;
+  t.events.caught = true;
+  t.patrol = {.state = 3, .behaviour = kTrack, .next_state = 0};
+  learner_.Learn(t);
+  EXPECT_DOUBLE_EQ(learner_.tables().patrol.Row(3, 0)[kTrack], 0.5 * 10.0);
+  learner_.Update(t);  // the update planning uses: Q_p untouched
+  EXPECT_DOUBLE_EQ(learner_.tables().patrol.Row(3, 0)[kTrack], 0.5 * 10.0);
 }
 
 TEST(DynaLearnerFlatTest, FlatTableLearnsTheTaskRewardAndStopsAtSuccess) {

@@ -210,6 +210,83 @@ TEST(DecodeSnapshotTest, RefusesTooManyAcknowledgementsAndForeignActorIds) {
   EXPECT_TRUE(DecodeSnapshot(EncodeSnapshot(tables, info), &tables, &out, &reason));
 }
 
+// The patrolman's decision and the approached bit ride on each transition; impossible
+// decisions, and arrays of another length, are dropped; an actor from before (no arrays) is
+// read as no decisions.
+TEST(DecodeBatchTest, CarriesThePatrolmansDecisionsAndRefusesImpossibleOnes) {
+  auto setup = RunSetup::FromConfig(Config());
+  ASSERT_TRUE(setup.ok());
+  const TableLayout& layout = (*setup)->layout();
+  Transition t;
+  t.next_cell = 10;
+  t.action = kSouth;
+  t.risk = 3;
+  t.next_risk = 4;
+  t.events.approached = true;
+  t.patrol = {.state = 5, .behaviour = kTrack, .next_state = layout.num_patrol_states - 1};
+  DecodedBatch out;
+  DropReason reason = DropReason::kDecode;
+  auto decode = [&](const std::string& payload) {
+    return DecodeBatch(payload, (*setup)->map(), (*setup)->params(), layout, &out, &reason);
+  };
+  ASSERT_TRUE(decode(EncodeBatch(1, 2, 3, {t}, {})));
+  ASSERT_EQ(out.transitions.size(), 1u);
+  EXPECT_TRUE(out.transitions[0].events.approached);
+  EXPECT_EQ(out.transitions[0].patrol.state, 5);
+  EXPECT_EQ(out.transitions[0].patrol.behaviour, kTrack);
+  EXPECT_EQ(out.transitions[0].patrol.next_state, layout.num_patrol_states - 1);
+  for (const PatrolDecision& bad :
+       {PatrolDecision{.state = layout.num_patrol_states, .behaviour = kPatrol},
+        PatrolDecision{.state = -1, .behaviour = kPatrol},
+        PatrolDecision{.state = 5, .behaviour = kNoBehaviour},
+        PatrolDecision{.state = 0, .behaviour = kTrack},
+        PatrolDecision{.state = 0, .behaviour = kNoBehaviour, .next_state = 3},
+        PatrolDecision{.state = 5, .behaviour = kTrack, .next_state = layout.num_patrol_states}}) {
+    Transition b = t;
+    b.patrol = bad;
+    EXPECT_FALSE(decode(EncodeBatch(1, 2, 3, {b}, {}))) << bad.state << " " << int{bad.behaviour};
+    EXPECT_EQ(reason, DropReason::kRange);
+  }
+  proto::TransitionBatch ragged;
+  ASSERT_TRUE(ragged.ParseFromString(EncodeBatch(1, 2, 3, {t}, {})));
+  ragged.add_patrol_behaviour(kPatrol);
+  EXPECT_FALSE(decode(ragged.SerializeAsString()));
+  EXPECT_EQ(reason, DropReason::kDims);
+  proto::TransitionBatch old = ragged;
+  old.clear_patrol_state();
+  old.clear_patrol_behaviour();
+  old.clear_patrol_next_state();
+  ASSERT_TRUE(decode(old.SerializeAsString()));
+  EXPECT_EQ(out.transitions[0].patrol.state, 0);
+  EXPECT_EQ(out.transitions[0].patrol.behaviour, kNoBehaviour);
+}
+
+// Q_e^j and Q_p travel in snapshots; a snapshot from before them reads as zeros, one of another
+// size is dropped.
+TEST(DecodeSnapshotTest, CarriesTheConditionedRiskAndThePatrolmansTables) {
+  const TableLayout layout = (*RunSetup::FromConfig(Config()))->layout();
+  AgentTables tables(layout);
+  tables.risk_by_behaviour.Row(2, kTrack)[kEast] = -3.5;
+  tables.patrol.Row(7, 0)[kTrack] = 4.25;
+  const std::string payload = EncodeSnapshot(tables, {.version = 1});
+  AgentTables got(layout);
+  SnapshotInfo info;
+  DropReason reason = DropReason::kDecode;
+  ASSERT_TRUE(DecodeSnapshot(payload, &got, &info, &reason));
+  EXPECT_EQ(got.risk_by_behaviour.values(), tables.risk_by_behaviour.values());
+  EXPECT_EQ(got.patrol.values(), tables.patrol.values());
+  proto::TableSnapshot s;
+  ASSERT_TRUE(s.ParseFromString(payload));
+  s.clear_risk_by_behaviour();
+  s.clear_patrol();
+  ASSERT_TRUE(DecodeSnapshot(s.SerializeAsString(), &got, &info, &reason));
+  EXPECT_EQ(got.patrol.Row(7, 0)[kTrack], 0.0);
+  EXPECT_EQ(got.risk_by_behaviour.Row(2, kTrack)[kEast], 0.0);
+  s.add_patrol(1.0);
+  EXPECT_FALSE(DecodeSnapshot(s.SerializeAsString(), &got, &info, &reason));
+  EXPECT_EQ(reason, DropReason::kDims);
+}
+
 TEST(DecodeBatchTest, CarriesTheActorsDropCountsWithinLimits) {
   const proto::RunConfig config = Config();
   auto setup = RunSetup::FromConfig(config);
