@@ -207,11 +207,12 @@ void CheckProcessFlagsOrExit() {
   }
 }
 
-// trajectory.png, curves.png and, with a risk table, risk.png; a plot that fails is reported,
-// not fatal.
+// trajectory.png, curves.png and, with a risk table, risk.png, with layers values.png; a plot
+// that fails is reported, not fatal.
 void Plot(const std::string& out, const TrainResult& r) {
   std::vector<const char*> plots = {"trajectory", "curves"};
   if (!r.risk_csv.empty()) plots.push_back("risk");
+  if (!r.values_csv.empty()) plots.push_back("values");
   for (const char* what : plots) {
     if (absl::Status s = RunPlot(what, out); !s.ok()) {
       std::fprintf(stderr, "mndq_train: --plot: %s\n", std::string(s.message()).c_str());
@@ -221,19 +222,36 @@ void Plot(const std::string& out, const TrainResult& r) {
 
 void PrintSummary(const proto::RunConfig& config, const TrainResult& r, double train_s,
                   const std::string& out) {
+  const GameTally& g = r.eval.game;
+  const std::string game =
+      g.games == 0
+          ? ""
+          : absl::StrFormat(
+                "MNE game in the evaluation: %d decisions in view of the patrolman, %.1f%% "
+                "with a mixed equilibrium, %.1f%% with one action in both rows, avoid "
+                "chosen in %.1f%%\n",
+                g.games, 100.0 * g.mixed / g.games, 100.0 * g.same_action / g.games,
+                100.0 * g.avoid / g.games);
+  std::string files = " config.json episodes.csv eval.json trajectory.csv";
+  if (!r.risk_csv.empty()) files += " risk.csv";
+  if (!r.values_csv.empty()) files += " values.csv";
+  if (FLAGS_plot) {
+    files += " trajectory.png curves.png";
+    if (!r.risk_csv.empty()) files += " risk.png";
+    if (!r.values_csv.empty()) files += " values.png";
+    files += ", .svg";
+  }
   std::printf(
-      "trained %s on %s: %d episodes, %llu steps%s in %.2f s\n%s"
+      "trained %s on %s (%s patrolman): %d episodes, %llu steps%s in %.2f s\n%s"
       "greedy evaluation, %d episodes: success %.1f%%, collisions %.3f, steps %.1f, "
-      "reward %.2f\n"
-      "run folder: %s (config.json episodes.csv eval.json trajectory.csv%s%s)\n",
-      config.algo().c_str(), config.map_path().c_str(), static_cast<int>(r.episodes.size()),
-      static_cast<unsigned long long>(r.steps),
+      "reward %.2f\n%s"
+      "run folder: %s (%s)\n",
+      config.algo().c_str(), config.map_path().c_str(),
+      config.params().patrolman().empty() ? "scripted" : config.params().patrolman().c_str(),
+      static_cast<int>(r.episodes.size()), static_cast<unsigned long long>(r.steps),
       r.updates.empty() ? "" : absl::StrCat(", ", r.updates).c_str(), train_s, r.extra.c_str(),
       r.eval.episodes, 100 * r.eval.success_rate, r.eval.mean_collisions, r.eval.mean_steps,
-      r.eval.mean_reward, out.c_str(), r.risk_csv.empty() ? "" : " risk.csv",
-      !FLAGS_plot          ? ""
-      : r.risk_csv.empty() ? " trajectory.png curves.png, .svg"
-                           : " trajectory.png curves.png risk.png, .svg");
+      r.eval.mean_reward, game.c_str(), out.c_str(), files.substr(1).c_str());
 }
 
 int Main(int argc, char** argv) {

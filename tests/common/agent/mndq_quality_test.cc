@@ -1,8 +1,7 @@
-// The quality bar of MNDQ (issue 2): on scene2_10x10, 300 episodes, default parameters with the
-// scripted patrolman (the rules the bar was set for), in at least 8 of 10 seeds the greedy
-// evaluation (100 episodes) succeeds in >= 90% of episodes with at most 0.1 collisions per
-// episode. Against the learned patrolman (the default, issue 13) the task is harder: the bar as
-// measured on scene2_20x20 (8 of 10 seeds; on scene2_10x10 only 5 of 10: README "Results").
+// The quality bar of MNDQ (issue 2): on scene2_10x10, 300 episodes, default parameters, in at
+// least 8 of 10 seeds the greedy evaluation (100 episodes) succeeds in >= 90% of episodes with
+// at most 0.1 collisions per episode; against the scripted patrolman (the rules the bar was set
+// for) and against the learned one (the default since issue 13). Measured: 10 and 9 of 10.
 #include "common/env/map.h"
 #include "common/run/tabular_trainer.h"
 #include "gtest/gtest.h"
@@ -36,8 +35,8 @@ TEST(MndqQualityTest, Scene2_10x10ReachesTheBarInEightOfTenSeeds) {
   EXPECT_GE(SeedsAtTheBar("scene2_10x10.txt", scripted), 8);
 }
 
-TEST(MndqQualityTest, AgainstTheLearnedPatrolmanScene2_20x20ReachesTheBarInSevenOfTenSeeds) {
-  EXPECT_GE(SeedsAtTheBar("scene2_20x20.txt", Params{}), 7);
+TEST(MndqQualityTest, AgainstTheLearnedPatrolmanScene2_10x10ReachesTheBarInEightOfTenSeeds) {
+  EXPECT_GE(SeedsAtTheBar("scene2_10x10.txt", Params{}), 8);
 }
 
 }  // namespace
