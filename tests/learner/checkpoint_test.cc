@@ -5,6 +5,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <thread>
 
@@ -74,6 +75,12 @@ TEST_F(CheckpointTest, RoundTripIsBitIdentical) {
   ASSERT_TRUE(resumed.ok()) << resumed.status();
   EXPECT_EQ((*resumed)->tables().main.values(), learner_->tables().main.values());
   EXPECT_EQ((*resumed)->tables().risk.values(), learner_->tables().risk.values());
+  // Q_e^j and the learned patrolman's Q_p too, and they hold something after 50 episodes.
+  EXPECT_EQ((*resumed)->tables().risk_by_behaviour.values(),
+            learner_->tables().risk_by_behaviour.values());
+  EXPECT_EQ((*resumed)->tables().patrol.values(), learner_->tables().patrol.values());
+  const std::vector<double>& q_p = learner_->tables().patrol.values();
+  EXPECT_TRUE(std::any_of(q_p.begin(), q_p.end(), [](double v) { return v != 0; }));
   EXPECT_EQ((*resumed)->transitions_total(), learner_->transitions_total());
   EXPECT_EQ((*resumed)->episodes().size(), learner_->episodes().size());
   // The whole state, model and planning stream included, survives: a second checkpoint of
