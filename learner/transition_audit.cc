@@ -25,6 +25,7 @@ TransitionAudit::TransitionAudit(const RunSetup& setup)
       map_(setup.map()),
       layout_(setup.layout()),
       terrain_(*setup.terrain()),
+      patrol_states_(setup.params().observation_radius),
       risk_observed_(setup.variant().risk && setup.map().has_patrolman),
       num_actions_(setup.params().NumActions()),
       max_steps_(setup.params().max_steps),
@@ -123,7 +124,42 @@ bool TransitionAudit::PlainStep(const Transition& t, int step) const {
          AbsDiff(risk_distance_[t.risk], risk_distance_[t.next_risk]) <= (to != t.cell ? 2 : 1);
 }
 
+absl::string_view TransitionAudit::ImpossiblePatrol(const Transition& t) const {
+  const int w = map_.width;
+  // The patrolman's cell from its state (the robot's offset from it), or -1 off the map.
+  auto patrol_cell = [&](int robot, int state) {
+    int dx = 0, dy = 0;
+    patrol_states_.Decode(state, &dx, &dy);
+    const Cell c{robot % w - dx, robot / w - dy};
+    const double r_o = setup_.params().observation_radius;
+    if (!map_.IsFree(c) || dx * dx + dy * dy > r_o * r_o) return -1;
+    return map_.Index(c);
+  };
+  if (!map_.has_patrolman) return "a patrolman's decision on a map without one";
+  const int before = patrol_cell(t.cell, t.patrol.state);
+  if (before < 0) return "a patrolman's decision off the map or beyond its view";
+  if (risk_observed_ && SeenRisk(t.cell, before) != t.risk) {
+    return "a patrolman's decision where the robot did not see it";
+  }
+  if (t.patrol.next_state == 0) return {};
+  const int after = patrol_cell(t.next_cell, t.patrol.next_state);
+  if (after < 0) return "a patrolman's next state off the map or beyond its view";
+  if (std::abs(after % w - before % w) + std::abs(after / w - before / w) > 1) {
+    return "a patrolman that moved more than one cell";
+  }
+  if (risk_observed_ && SeenRisk(t.next_cell, after) != t.next_risk) {
+    return "a patrolman's next state where the robot did not see it";
+  }
+  return {};
+}
+
 absl::string_view TransitionAudit::Impossible(const Transition& t, int step) const {
+  const absl::string_view why = ImpossibleStep(t, step);
+  if (!why.empty() || t.patrol.state == 0) return why;
+  return ImpossiblePatrol(t);
+}
+
+absl::string_view TransitionAudit::ImpossibleStep(const Transition& t, int step) const {
   if (PlainStep(t, step)) return {};
   const StepEvents& e = t.events;
   // The move (GridWorld::Step): blocked means a bump and the robot stays.

@@ -107,11 +107,18 @@ class TransitionAudit {
                                 const EpisodeSummary& record, bool* verified) const;
   // The risk state a robot on `robot` observes of a patrolman on `patrol` (Observer).
   int SeenRisk(int robot, int patrol) const;
+  // Impossible's rules of the robot's step (all but the patrolman's decision).
+  absl::string_view ImpossibleStep(const Transition& t, int step) const;
+  // Empty when the patrolman's decision in `t` (it saw the robot) could have happened: it stood
+  // on a free cell within r_o of the robot, where the robot observed it as t.risk, and after the
+  // step at most one cell away, observed as t.next_risk.
+  absl::string_view ImpossiblePatrol(const Transition& t) const;
 
   const RunSetup& setup_;
   const GridMap& map_;
   const TableLayout& layout_;
   const Terrain& terrain_;
+  PatrolStates patrol_states_;
   bool risk_observed_;  // the variant observes S_e and the map has a patrolman
   int num_actions_;
   int max_steps_;

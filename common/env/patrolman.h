@@ -30,6 +30,11 @@ class PatrolStates {
   int Encode(int dx, int dy) const {
     return 1 + (dy + radius_) * (2 * radius_ + 1) + (dx + radius_);
   }
+  // The offset of a state > 0 (Encode's inverse).
+  void Decode(int state, int* dx, int* dy) const {
+    *dx = (state - 1) % (2 * radius_ + 1) - radius_;
+    *dy = (state - 1) / (2 * radius_ + 1) - radius_;
+  }
 
  private:
   int radius_;

@@ -414,6 +414,60 @@ TEST_F(TamperTest, CaughtWithoutAPatrolmanAndRiskStatesThatCannotBeAreRefused) {
             100);
 }
 
+// The patrolman's decisions (Q_p's experience) are held to where the robot saw it, and the
+// "approached" bit to a patrolman seen before and after the step.
+TEST_F(TamperTest, ForgedPatrolmanDecisionsAreRefused) {
+  Load("scene2_10x10.txt", "mndq", 6);
+  const PatrolStates states(setup_->params().observation_radius);
+  // A decision in a step where the patrolman did not see the robot, claimed far off.
+  EXPECT_GT(ExpectAllRefused(
+                [&](Transition& t, auto&) {
+                  if (t.patrol.state != 0 || t.risk != 0) return false;
+                  t.patrol = {.state = states.Encode(1, 0), .behaviour = kTrack};
+                  return map_.IsFree({t.cell % map_.width - 1, t.cell / map_.width});
+                },
+                DropReason::kImpossible, "a patrolman's decision where the robot did not see it"),
+            20);
+  // A real decision moved next to the robot (where the robot would have seen it at distance 1).
+  const int next_to = states.Encode(1, 0);
+  EXPECT_GT(ExpectAllRefused(
+                [&](Transition& t, auto&) {
+                  if (t.patrol.state == 0) return false;
+                  int dx = 0, dy = 0;
+                  states.Decode(t.patrol.state, &dx, &dy);
+                  if (std::abs(dx) + std::abs(dy) == 1) return false;
+                  t.patrol.state = next_to;
+                  return true;
+                },
+                DropReason::kImpossible),
+            5);
+  // A next state more than one cell from the state.
+  EXPECT_GT(ExpectAllRefused(
+                [&](Transition& t, auto&) {
+                  if (t.patrol.state == 0 || t.patrol.next_state == 0) return false;
+                  int dx = 0, dy = 0;
+                  states.Decode(t.patrol.state, &dx, &dy);
+                  const int mx = t.next_cell % map_.width - t.cell % map_.width;
+                  const int my = t.next_cell / map_.width - t.cell / map_.width;
+                  // The same offset from the robot's new cell shifted by 2 more cells.
+                  const int nx = dx + mx + (dx + mx > 0 ? -2 : 2), ny = dy + my;
+                  if (nx * nx + ny * ny > 25) return false;
+                  t.patrol.next_state = states.Encode(nx, ny);
+                  return true;
+                },
+                DropReason::kImpossible),
+            5);
+  // Approached with the patrolman unseen.
+  EXPECT_GT(ExpectAllRefused(
+                [&](Transition& t, auto&) {
+                  if (t.risk != 0) return false;
+                  t.events.approached = true;
+                  return true;
+                },
+                DropReason::kImpossible, "the patrolman seen to come nearer while unseen"),
+            20);
+}
+
 TEST_F(TamperTest, InconsistentRecordsAreRefused) {
   Load("scene2_10x10.txt", "mndq", 6);
   const DropReason kEpisode = DropReason::kEpisode;
