@@ -84,6 +84,15 @@ Outcome RunFor(int actors, int planning_steps, double seconds) {
   return out;
 }
 
+// The eight-actor test's memory bound. Measured: 30 MB in the Release build; 419 MB under ASan,
+// which keeps freed memory in quarantine (256 MB by default) and adds shadow memory (the bound
+// was 400 MB for every build until the transitions grew by the patrolman's decision).
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr uint64_t kMaxRssKb = 640u * 1024;
+#else
+constexpr uint64_t kMaxRssKb = 100u * 1024;
+#endif
+
 TEST(LossAccountingTest, WithNoFaultsBothSidesCountTheSameAndNothingIsLost) {
   const Outcome o = RunFor(2, 5, 3);
   EXPECT_GT(o.published, 100000u);
@@ -102,7 +111,7 @@ TEST(LossAccountingTest, ASlowLearnerHoldsEightActorsBackWithoutLosingAnything) 
   for (const proto::ActorStats& a : o.last.actors()) blocked += a.blocked_s();
   EXPECT_GT(blocked, 1.0) << "the actors were never held back";
   // Learner, 8 actors and their DDS participants in this process: memory stays bounded.
-  EXPECT_LT(o.max_rss_kb, 400u * 1024);
+  EXPECT_LT(o.max_rss_kb, kMaxRssKb);
   std::printf("published %llu, received %llu, actors blocked %.1f s in all, peak RSS %.0f MB\n",
               static_cast<unsigned long long>(o.published),
               static_cast<unsigned long long>(o.received), blocked, o.max_rss_kb / 1024.0);
