@@ -25,10 +25,9 @@ bool Observer::Approached(const Observation& before, const Observation& after, i
   return std::abs(dx) + std::abs(dy) < std::abs(before.offset.dx) + std::abs(before.offset.dy);
 }
 
-Policy::Policy(const Variant& variant, const Params& params, const RiskStates& risk_states)
+Policy::Policy(const Variant& variant, const Params& params, const RiskStates& /*risk_states*/)
     : variant_(variant),
       params_(params),
-      risk_states_(risk_states),
       r_o_squared_(params.observation_radius * params.observation_radius) {}
 
 int Policy::ChooseLayer(const AgentTables& tables, int cell, uint32_t mask, Rng& rng) const {

@@ -66,7 +66,8 @@ struct RiskGame {
 
 class Policy {
  public:
-  // `params` resolved; the risk states must outlive the policy.
+  // `params` resolved. The risk states are not read any more (the payoff is learned values,
+  // no prediction of the next risk state); the parameter stays for the callers.
   Policy(const Variant& variant, const Params& params, const RiskStates& risk_states);
 
   // Eq. (6): among the targets not collected, the layer with the largest max_a Q_i(S, a);
@@ -105,7 +106,6 @@ class Policy {
  private:
   Variant variant_;
   Params params_;
-  const RiskStates& risk_states_;
   double r_o_squared_;
 };
 
