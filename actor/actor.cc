@@ -8,6 +8,7 @@
 #include <string>
 
 #include "absl/strings/str_cat.h"
+#include "common/wire/table_delta.h"
 #include "common/wire/wire.h"
 #include "glog/logging.h"
 
@@ -60,6 +61,9 @@ absl::StatusOr<std::unique_ptr<Actor>> Actor::Connect(Transport* transport,
   a->tables_ = std::make_unique<AgentTables>(a->setup_->layout());
   auto tables_reader = transport->CreateReader(Topic::kTables);
   if (!tables_reader.ok()) return tables_reader.status();
+  auto deltas_reader = transport->CreateReader(Topic::kTableDeltas);
+  if (!deltas_reader.ok()) return deltas_reader.status();
+  a->deltas_reader_ = std::move(*deltas_reader);
   if (absl::Status s = a->CreateTransitionsWriter(); !s.ok()) return s;
   a->tables_reader_ = std::move(*tables_reader);
   while (!a->have_table_) {
@@ -69,7 +73,7 @@ absl::StatusOr<std::unique_ptr<Actor>> Actor::Connect(Transport* transport,
           absl::StrCat("the learner sent its configuration but no table within ",
                        absl::FormatDuration(options.wait), " on ", transport->Describe()));
     }
-    a->tables_reader_->Wait(kPoll);
+    a->WaitForTables(kPoll);
     a->PollTables();
   }
   return a;
@@ -170,31 +174,31 @@ bool Actor::FollowedLearnerAlive() {
 }
 
 bool Actor::PollTables() {
-  std::vector<Envelope> got;
-  if (!tables_reader_->Take(&got, 16).ok()) return false;
+  std::vector<Envelope> got, deltas;
+  if (!tables_reader_->Take(&got, 16).ok() ||
+      !deltas_reader_->Take(&deltas, kTableDeltasDepth).ok()) {
+    return false;
+  }
+  // Keyframes first: the deltas taken with one may be from its version on.
   bool swapped = false;
   for (const Envelope& e : got) {
-    if (const std::optional<DropReason> why = CheckLearnerEnvelope(e, options_.run_id)) {
-      Drop("table", *why);
-      continue;
-    }
-    // Only the learner followed says "done", a new epoch or a newer version; another one's
-    // tables count only once the followed one is gone and that one is followed instead.
-    if (e.origin != learner_ && !(FollowedLearnerAlive() && e.origin == learner_)) {
-      Drop("table", DropReason::kForeign);
+    if (!FromLearner(e)) continue;
+    DropReason reason = DropReason::kDecode;
+    // A keyframe of tables the deltas have already brought (they outrun it), or of the ones
+    // held: nothing to do, and its megabytes need no parsing. One older than the newest
+    // keyframe seen is stale.
+    uint64_t peek_epoch = 0, peek_version = 0;
+    if (have_table_ && PeekSnapshotVersion(e.payload, &peek_epoch, &peek_version) &&
+        peek_epoch == epoch_ && peek_version <= version_ &&
+        std::pair(peek_epoch, peek_version) >= keyframe_seen_) {
+      keyframe_seen_ = {peek_epoch, peek_version};
       continue;
     }
     // Decode into a scratch copy first: a snapshot older than ours is refused after parsing.
     AgentTables incoming(setup_->layout());
     SnapshotInfo info;
-    DropReason reason = DropReason::kDecode;
     if (!DecodeSnapshot(e.payload, &incoming, &info, &reason)) {
       Drop("table", reason);
-      continue;
-    }
-    // Newer means a later learner (epoch: a run resumed from a checkpoint) or a later version.
-    if (have_table_ && info.epoch == epoch_ && info.version == version_) {
-      done_ |= info.done;
       continue;
     }
     // Before the first table, anything from version 1 of any epoch follows.
@@ -209,25 +213,105 @@ bool Actor::PollTables() {
     }
     epoch_ = info.epoch;
     tables_->SwapValues(incoming);
-    const double latency_ms = (absl::ToUnixNanos(absl::Now()) - info.published_unix_ns) / 1e6;
-    // A clock that is off (or a made-up time) says nothing about latency.
-    if (info.published_unix_ns > 0 && latency_ms >= 0 && latency_ms < 3.6e6 &&
-        counters_.swap_latency_ms.size() < 100000) {
-      counters_.swap_latency_ms.push_back(latency_ms);
-    }
-    for (const ActorAck& ack : info.acks) {
-      if (ack.actor_id == options_.actor_id && ack.incarnation == incarnation_) {
-        acked_seq_ = std::max(acked_seq_, ack.seq);
-      }
-    }
-    version_ = info.version;
-    applied_ = info.transitions_applied;
-    done_ = info.done;
-    have_table_ = true;
+    Took(info);
+    keyframe_seen_ = {info.epoch, info.version};
+    ++counters_.keyframes;
     swapped = true;
-    ++counters_.table_swaps;
+  }
+  for (const Envelope& e : deltas) {
+    if (FromLearner(e)) TakeDelta(e.payload);
+  }
+  // The deltas that follow the tables held, in turn; those of older tables are of no use.
+  if (!have_table_) return swapped;
+  for (auto next = pending_.find({epoch_, version_}); next != pending_.end();
+       next = pending_.find({epoch_, version_})) {
+    ApplyDelta(next->second.delta, tables_.get());
+    Took(next->second.info);
+    ++counters_.deltas;
+    swapped = true;
+    pending_.erase(next);
+  }
+  while (!pending_.empty() && pending_.begin()->first < std::pair(epoch_, version_)) {
+    pending_.erase(pending_.begin());
+    ++counters_.deltas_unused;
   }
   return swapped;
+}
+
+void Actor::WaitForTables(absl::Duration timeout) {
+  // Deltas are the usual news; a keyframe alone (a run that sends no deltas) is seen within a
+  // millisecond.
+  const absl::Time end = absl::Now() + timeout;
+  for (absl::Time now = absl::Now(); now < end; now = absl::Now()) {
+    if (deltas_reader_->Wait(std::min(absl::Milliseconds(1), end - now))) return;
+    if (tables_reader_->Wait(absl::ZeroDuration())) return;
+  }
+}
+
+bool Actor::FromLearner(const Envelope& e) {
+  if (const std::optional<DropReason> why = CheckLearnerEnvelope(e, options_.run_id)) {
+    Drop("table", *why);
+    return false;
+  }
+  // Only the learner followed says "done", a new epoch or a newer version; another one's
+  // tables count only once the followed one is gone and that one is followed instead.
+  if (e.origin != learner_ && !(FollowedLearnerAlive() && e.origin == learner_)) {
+    Drop("table", DropReason::kForeign);
+    return false;
+  }
+  return true;
+}
+
+void Actor::TakeDelta(const std::string& payload) {
+  PendingDelta d;
+  uint64_t base = 0;
+  DropReason reason = DropReason::kDecode;
+  if (!DecodeDelta(payload, *tables_, &d.delta, &d.info, &base, &reason)) {
+    Drop("table", reason);
+    return;
+  }
+  // Of the tables held or older ones (their keyframe came first): nothing to do.
+  if (have_table_ && std::pair(d.info.epoch, d.info.version) <= std::pair(epoch_, version_)) {
+    return;
+  }
+  if (have_table_ && !SnapshotFollows({.version = version_, .epoch = epoch_}, d.info, &reason)) {
+    Drop("table", reason);
+    return;
+  }
+  // Its acknowledgements stand whether or not the tables it needs are here yet, so the
+  // batches in flight go on meanwhile.
+  TakeAcks(d.info);
+  if (d.info.epoch == epoch_) done_ |= d.info.done;
+  // Kept until the tables of its base are held (a keyframe still on its way, or the delta
+  // before it), or a keyframe passes it; at most kMaxPendingDeltas, the oldest go first.
+  pending_[{d.info.epoch, base}] = std::move(d);
+  if (pending_.size() > kMaxPendingDeltas) {
+    pending_.erase(pending_.begin());
+    ++counters_.deltas_unused;
+  }
+}
+
+void Actor::TakeAcks(const SnapshotInfo& info) {
+  for (const ActorAck& ack : info.acks) {
+    if (ack.actor_id == options_.actor_id && ack.incarnation == incarnation_) {
+      acked_seq_ = std::max(acked_seq_, ack.seq);
+    }
+  }
+}
+
+void Actor::Took(const SnapshotInfo& info) {
+  const double latency_ms = (absl::ToUnixNanos(absl::Now()) - info.published_unix_ns) / 1e6;
+  // A clock that is off (or a made-up time) says nothing about latency.
+  if (info.published_unix_ns > 0 && latency_ms >= 0 && latency_ms < 3.6e6 &&
+      counters_.swap_latency_ms.size() < 100000) {
+    counters_.swap_latency_ms.push_back(latency_ms);
+  }
+  TakeAcks(info);
+  version_ = info.version;
+  applied_ = info.transitions_applied;
+  done_ = info.done;
+  have_table_ = true;
+  ++counters_.table_swaps;
 }
 
 absl::Status Actor::WaitForLearner(const std::atomic<bool>& stop) {
@@ -264,7 +348,7 @@ absl::Status Actor::WaitForLearner(const std::atomic<bool>& stop) {
 absl::Status Actor::WaitUntilApplied(const std::atomic<bool>& stop) {
   const uint64_t sent = counters_.transitions_published;
   while (applied_ < sent && !done_ && !stop.load()) {
-    tables_reader_->Wait(kPoll);
+    WaitForTables(kPoll);
     PollTables();
     // A learner that ended the run is gone by design: its "done" is the answer, not a wait.
     if (done_) break;
@@ -309,7 +393,7 @@ absl::Status Actor::Flush(const std::atomic<bool>& stop) {
     const absl::Time start = absl::Now();
     ++counters_.flow_waits;
     while (seq_ >= acked_seq_ + options_.max_in_flight && !stop.load() && !done_) {
-      tables_reader_->Wait(kPoll);
+      WaitForTables(kPoll);
       PollTables();
       PollConfig();  // configurations are checked (and bad ones counted) while it waits too
       if (absl::Status s = WaitForLearner(stop); !s.ok()) return s;

@@ -10,6 +10,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -18,6 +19,7 @@
 #include "common/run/run_setup.h"
 #include "common/transport/transport.h"
 #include "common/wire/drop_reason.h"
+#include "common/wire/wire.h"
 #include "proto/mndq.pb.h"
 
 namespace mndq {
@@ -43,7 +45,12 @@ struct ActorCounters {
   uint64_t transitions_published = 0;
   uint64_t batches_published = 0;
   uint64_t episodes = 0;
-  uint64_t table_swaps = 0;
+  uint64_t table_swaps = 0;  // tables taken: keyframes + deltas
+  uint64_t keyframes = 0;    // full snapshots taken
+  uint64_t deltas = 0;       // deltas applied
+  // Deltas never applied: a keyframe passed them before the tables of their base were held
+  // (one before them was missed), or more than kMaxPendingDeltas waited.
+  uint64_t deltas_unused = 0;
   uint64_t write_retries = 0;
   uint64_t flow_waits = 0;          // times it waited for the learner's acknowledgement
   uint64_t learner_gone = 0;        // times it found no learner and waited for one
@@ -71,11 +78,24 @@ class Actor {
   const proto::RunConfig& config() const { return config_; }
   uint64_t table_version() const { return version_; }
   const ActorCounters& counters() const { return counters_; }
+  const AgentTables& tables() const { return *tables_; }
+
+  // Takes what the tables topic holds: a newer valid keyframe replaces the tables, a valid
+  // delta of exactly the version held is applied to them (common/wire/table_delta.h). Returns
+  // true if the tables changed. Run calls it; public for tests.
+  bool PollTables();
 
  private:
   Actor(Transport* transport, const ActorOptions& options);
-  // Takes what the tables topic holds; swaps in a newer valid snapshot. Returns true if it did.
-  bool PollTables();
+  // The tables of `info` are the ones held now (a keyframe's or a delta's).
+  void Took(const SnapshotInfo& info);
+  void TakeAcks(const SnapshotInfo& info);
+  // A delta from the learner: checked, its acknowledgements taken, and kept in pending_.
+  void TakeDelta(const std::string& payload);
+  // Whether a table message is the followed learner's (else dropped and counted).
+  bool FromLearner(const Envelope& e);
+  // Until a keyframe or a delta can be taken, or `timeout` passes.
+  void WaitForTables(absl::Duration timeout);
   // Takes what the configuration topic holds: anything but the run's own configuration again
   // is dropped and counted. The first learner whose configuration it takes is the one it
   // follows (learner_); another that publishes the same is remembered, to follow when that
@@ -113,8 +133,18 @@ class Actor {
   proto::RunConfig config_;
   std::unique_ptr<RunSetup> setup_;
   std::unique_ptr<AgentTables> tables_;
+  // Deltas waiting for the tables of their base, by (epoch, base version); each is
+  // TableDelta-sized (at most the tables' size, about 1 MB on a 256x256 map between keyframes).
+  struct PendingDelta {
+    proto::TableDelta delta;
+    SnapshotInfo info;
+  };
+  static constexpr size_t kMaxPendingDeltas = 32;
+  std::pair<uint64_t, uint64_t> keyframe_seen_;  // (epoch, version) of the newest keyframe
+  std::map<std::pair<uint64_t, uint64_t>, PendingDelta> pending_;
   std::unique_ptr<Reader> config_reader_;
-  std::unique_ptr<Reader> tables_reader_;
+  std::unique_ptr<Reader> tables_reader_;  // keyframes
+  std::unique_ptr<Reader> deltas_reader_;  // deltas
   std::unique_ptr<Writer> transitions_writer_;
   // Envelope::origin of the learner followed: tables (and "done") from any other are dropped
   // ("foreign"). And others that published the run's configuration (at most kMaxCandidates).

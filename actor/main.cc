@@ -80,8 +80,9 @@ int Main(int argc, char** argv) {
                 : stop.load() ? " (signal)"
                               : " (run done)")
             << ": " << c.episodes << " episodes, " << c.transitions_published << " transitions in "
-            << c.batches_published << " batches, " << c.table_swaps << " table swaps, "
-            << c.write_retries << " blocked writes, " << c.unsent_transitions
+            << c.batches_published << " batches, " << c.table_swaps << " table swaps ("
+            << c.keyframes << " keyframes, " << c.deltas << " deltas; " << c.deltas_unused
+            << " deltas unused), " << c.write_retries << " blocked writes, " << c.unsent_transitions
             << " transitions not sent at the end, " << c.flow_waits << " flow-control waits ("
             << absl::FormatDuration(c.flow_wait_time) << "), " << c.learner_gone
             << " times without a learner (" << c.learner_calls

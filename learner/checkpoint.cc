@@ -122,8 +122,8 @@ absl::StatusOr<CheckpointLearningState> DecodeLearningState(const proto::Checkpo
         return refuse("a model outcome out of range");
       }
       e.outcomes[a] = {.events = UnpackEvents(m.event_bits(i), m.entered_target(i)),
-                       .next_cell = static_cast<int16_t>(m.next_cell(i)),
-                       .next_risk = static_cast<int16_t>(m.next_risk(i)),
+                       .next_cell = static_cast<uint16_t>(m.next_cell(i)),
+                       .next_risk = static_cast<uint16_t>(m.next_risk(i)),
                        .next_mask = m.next_mask(i)};
       ++i;
     }

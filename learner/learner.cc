@@ -53,13 +53,18 @@ absl::StatusOr<std::unique_ptr<Learner>> Learner::Create(const proto::RunConfig&
   std::unique_ptr<Learner> l(new Learner(config, std::move(*setup), options));
   auto config_writer = transport->CreateWriter(Topic::kConfig);
   auto tables_writer = transport->CreateWriter(Topic::kTables);
+  // Deltas have a topic of their own (keep-last kTableDeltasDepth): a reliable reader delivers
+  // one writer's samples in order, so behind a keyframe still in transit (34 MB on a 256x256
+  // map) or a repaired loss they arrive in a burst, of which a keep-last-1 reader would keep
+  // only the newest.
+  auto deltas_writer = transport->CreateWriter(Topic::kTableDeltas);
   auto stats_writer = transport->CreateWriter(Topic::kStats);
   auto reader = transport->CreateReader(Topic::kTransitions);
   auto watch = LearnerWatch::Create(transport, options.run_id);
   auto tables_reader = transport->CreateReader(Topic::kTables);
   for (const absl::Status& s :
-       {config_writer.status(), tables_writer.status(), stats_writer.status(), reader.status(),
-        watch.status(), tables_reader.status()}) {
+       {config_writer.status(), tables_writer.status(), deltas_writer.status(),
+        stats_writer.status(), reader.status(), watch.status(), tables_reader.status()}) {
     if (!s.ok()) return s;
   }
   l->reader_created_ = absl::Now();
@@ -69,6 +74,7 @@ absl::StatusOr<std::unique_ptr<Learner>> Learner::Create(const proto::RunConfig&
   l->watch_ = std::move(*watch);
   l->config_writer_ = std::move(*config_writer);
   l->tables_writer_ = std::move(*tables_writer);
+  l->deltas_writer_ = std::move(*deltas_writer);
   l->stats_writer_ = std::move(*stats_writer);
   l->transitions_reader_ = std::move(*reader);
   Learner* learner = l.get();
@@ -83,8 +89,16 @@ Learner::Learner(const proto::RunConfig& config, std::unique_ptr<RunSetup> setup
       setup_(std::move(setup)),
       options_(options),
       dyna_(setup_->variant(), setup_->params(), setup_->risk_states(), setup_->layout(),
-            Rng(config.seed(), Rng::kLearnerOwner, Stream::kPlanning)) {
+            Rng(config.seed(), Rng::kLearnerOwner, Stream::kPlanning)),
+      delta_(setup_->layout(), options.lockstep ? 0.0 : options.delta_tolerance) {
   start_ = last_stats_time_ = absl::Now();
+  if (options_.eval_interval > absl::ZeroDuration() && options_.eval_episodes > 0) {
+    std::optional<QualityBar> bar;
+    if (options_.until_success <= 1) {
+      bar = QualityBar{.success = options_.until_success, .collisions = options_.until_collisions};
+    }
+    eval_ = std::make_unique<BackgroundEval>(*setup_, options_.eval_episodes, config.seed(), bar);
+  }
 }
 
 proto::Checkpoint Learner::MakeCheckpoint() const {
@@ -425,7 +439,7 @@ std::vector<ActorAck> Learner::Acks(absl::Time now) const {
   return acks;
 }
 
-absl::Status Learner::Broadcast(bool done) {
+absl::Status Learner::Broadcast(bool done, bool keyframe) {
   ++version_;
   broadcast_transitions_ = transitions_total_;
   const absl::Time now = absl::Now();
@@ -436,12 +450,53 @@ absl::Status Learner::Broadcast(bool done) {
                     .epoch = epoch_,
                     .episodes_total = episodes_total_};
   info.acks = Acks(now);
-  const std::string payload = EncodeSnapshot(dyna_.tables(), info);
-  if (payload.size() > kMaxSnapshotBytes || info.acks.size() > static_cast<size_t>(kMaxAcks)) {
+  if (info.acks.size() > static_cast<size_t>(kMaxAcks)) {
+    RefuseSend("table snapshot", info.acks.size(), kMaxAcks);
+    return absl::OkStatus();
+  }
+  // The run's last tables, and the first after a gap, go out whole; so do tables at least
+  // every keyframe interval, which bounds how long an actor that missed a delta waits.
+  // A standby follows keyframes only (learner/standby.cc): while one is alive, every broadcast
+  // is one, as before deltas.
+  const bool standby_alive = watch_ != nullptr && !watch_->Standbys().empty();
+  keyframe = keyframe || done || !delta_.has_base() || standby_alive ||
+             now - last_keyframe_ >= options_.keyframe_interval;
+  std::string payload;
+  if (delta_.has_base() && options_.keyframe_interval > absl::ZeroDuration()) {
+    // A keyframe's version goes out as a delta too: an actor that holds the version before it
+    // goes on at once, without waiting for the keyframe (slower to arrive: 34 MB on a 256x256
+    // map), and only one that missed a delta needs the keyframe.
+    size_t rows = 0;
+    payload = delta_.Encode(dyna_.tables(), info, &rows);
+    // A delta as big as the tables (early in a run, or a big planning sweep) saves nothing.
+    if (payload.size() < snapshot_bytes_ / 2) {
+      tables_sent_.set_deltas(tables_sent_.deltas() + 1);
+      tables_sent_.set_delta_bytes(tables_sent_.delta_bytes() + payload.size());
+      tables_sent_.set_delta_rows(tables_sent_.delta_rows() + rows);
+      if (!keyframe) tables_sent_.set_full_bytes(tables_sent_.full_bytes() + snapshot_bytes_);
+      if (absl::Status s = deltas_writer_->Write({.run_id = options_.run_id,
+                                                  .sender = kLearnerSender,
+                                                  .seq = ++seq_deltas_,
+                                                  .payload = payload},
+                                                 kWriteTimeout);
+          !s.ok() || !keyframe) {
+        return s;
+      }
+    } else {
+      keyframe = true;
+    }
+  }
+  payload = EncodeSnapshot(dyna_.tables(), info);
+  if (payload.size() > kMaxSnapshotBytes) {
     RefuseSend("table snapshot", payload.size(), kMaxSnapshotBytes);
     return absl::OkStatus();
   }
+  delta_.Keyframe(dyna_.tables());
+  last_keyframe_ = now;
   snapshot_bytes_ = payload.size();
+  tables_sent_.set_keyframes(tables_sent_.keyframes() + 1);
+  tables_sent_.set_keyframe_bytes(tables_sent_.keyframe_bytes() + payload.size());
+  tables_sent_.set_full_bytes(tables_sent_.full_bytes() + payload.size());
   return tables_writer_->Write({.run_id = options_.run_id,
                                 .sender = kLearnerSender,
                                 .seq = ++seq_tables_,
@@ -455,6 +510,7 @@ proto::Stats Learner::MakeStats(absl::Time now) {
   s.set_run_id(options_.run_id);
   s.set_elapsed_s(absl::ToDoubleSeconds(now - start_));
   s.set_epoch(epoch_);
+  *s.mutable_tables_sent() = tables_sent_;
   s.set_table_version(version_);
   s.set_transitions_total(transitions_total_);
   const double dt = std::max(1e-9, absl::ToDoubleSeconds(now - last_stats_time_));
@@ -511,6 +567,21 @@ proto::Stats Learner::MakeStats(absl::Time now) {
   s.set_sends_refused(sends_refused_);
   s.set_other_learners(other_learners_);
   for (uint64_t origin : QuarantinedNow(now)) s.add_quarantined(origin);
+  if (eval_ != nullptr) {
+    if (const std::optional<BackgroundEvalResult> r =
+            quality_eval_.has_value() ? quality_eval_ : eval_->Latest();
+        r.has_value()) {
+      proto::GreedyEval* g = s.mutable_eval();
+      g->set_table_version(r->table_version);
+      g->set_elapsed_s(r->elapsed_s);
+      g->set_episodes(r->eval.episodes);
+      g->set_success_rate(r->eval.success_rate);
+      g->set_mean_collisions(r->eval.mean_collisions);
+      g->set_mean_steps(r->eval.mean_steps);
+      g->set_mean_reward(r->eval.mean_reward);
+      g->set_eval_seconds(r->eval_seconds);
+    }
+  }
   return s;
 }
 
@@ -580,11 +651,27 @@ absl::Status Learner::Run(const std::atomic<bool>& stop) {
       // Unchanged tables go out again now and then: a snapshot an actor never got (its reader
       // keeps one per sender, and anyone can write under the learner's key) would otherwise
       // leave it waiting for an acknowledgement for ever.
-      if (transitions_total_ != broadcast_transitions_ || now - last_broadcast_ >= kRebroadcast) {
+      if (transitions_total_ != broadcast_transitions_) {
         if (absl::Status s = Broadcast(false); !s.ok()) return s;
+        last_broadcast_ = now;
+      } else if (now - last_broadcast_ >= kRebroadcast) {
+        if (absl::Status s = Broadcast(false, /*keyframe=*/true); !s.ok()) return s;
         last_broadcast_ = now;
       }
       next_broadcast = now + options_.broadcast_interval;
+    }
+    if (eval_ != nullptr && active_ && !superseded_) {
+      // Busy with the previous tables: offered again at the next tick.
+      if (now >= next_eval_ &&
+          eval_->Offer(dyna_.tables(), version_, absl::ToDoubleSeconds(now - start_))) {
+        next_eval_ = now + options_.eval_interval;
+      }
+      // The first evaluation that met the bar, even if newer ones came since: it ends the run,
+      // and the stats from here on carry it.
+      if (!quality_reached_) {
+        quality_eval_ = eval_->FirstMeetingBar();
+        quality_reached_ = quality_eval_.has_value();
+      }
     }
     if (active_ && !superseded_ && now >= next_stats) {
       if (absl::Status s = PublishStats(now, false); !s.ok()) return s;
@@ -600,7 +687,7 @@ absl::Status Learner::Run(const std::atomic<bool>& stop) {
     return absl::OkStatus();
   };
   std::vector<Envelope> inbox;
-  while (!stop.load() && !superseded_ && !run_over_ &&
+  while (!stop.load() && !superseded_ && !run_over_ && !quality_reached_ &&
          (!active_ || static_cast<int64_t>(episodes_total_) < options_.max_episodes)) {
     const absl::Time now = absl::Now();
     if (active_ && now >= end) break;

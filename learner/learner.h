@@ -22,7 +22,9 @@
 #include "common/run/run_setup.h"
 #include "common/transport/transport.h"
 #include "common/wire/drop_reason.h"
+#include "common/wire/table_delta.h"
 #include "common/wire/wire.h"
+#include "learner/background_eval.h"
 #include "learner/learner_watch.h"
 #include "learner/transition_audit.h"
 #include "proto/mndq.pb.h"
@@ -33,6 +35,12 @@ struct LearnerOptions {
   std::string run_id;
   absl::Duration broadcast_interval = absl::Milliseconds(50);
   absl::Duration stats_interval = absl::Seconds(1);
+  // Between keyframes (full snapshots, at least this often) the broadcasts are deltas of the
+  // rows that changed (common/wire/table_delta.h); zero: every broadcast is a full snapshot.
+  absl::Duration keyframe_interval = absl::Seconds(10);
+  // A row goes out in a delta when a value moved by more than this since the actors got it
+  // (0: any change; the lock-step mode always uses 0).
+  double delta_tolerance = 0;
   int64_t max_episodes = 1000;                         // from all actors together
   absl::Duration max_time = absl::InfiniteDuration();  // the run ends at whichever comes first
   // Broadcast after every batch (mndq_train --lockstep: one actor, one step per batch).
@@ -58,6 +66,15 @@ struct LearnerOptions {
   // it streams them to episodes.csv through on_episode, and its checkpoints hold the count and
   // the stats window only, so its memory does not grow with the run.
   bool keep_episode_log = true;
+  // The greedy policy evaluated in the background (learner/background_eval.h) every interval
+  // (zero: never), on this many episodes; the newest result rides on every stats message.
+  absl::Duration eval_interval = absl::ZeroDuration();
+  int eval_episodes = 20;
+  // End the run once a background evaluation reaches success >= until_success and collisions
+  // <= until_collisions (the time-to-quality benchmark, tools/time_to_quality.sh); off when
+  // until_success is above 1.
+  double until_success = 2;
+  double until_collisions = 0;
   // Start as a standby (learner/standby.cc; mndq_learner --standby).
   bool standby = false;
   // A standby's Run returns (OK) right after it took over, so that the caller goes on with Run
@@ -124,6 +141,8 @@ class Learner {
   const proto::RunConfig& config() const { return config_; }
   const AgentTables& tables() const { return dyna_.tables(); }
   uint64_t table_version() const { return version_; }
+  // The run ended because a background evaluation reached LearnerOptions::until_*.
+  bool quality_reached() const { return quality_reached_; }
   uint64_t transitions_total() const { return transitions_total_; }
   // Empty unless options.keep_episode_log.
   const std::vector<EpisodeLogRow>& episodes() const { return episodes_; }
@@ -177,7 +196,8 @@ class Learner {
 
   Learner(const proto::RunConfig& config, std::unique_ptr<RunSetup> setup,
           const LearnerOptions& options);
-  absl::Status Broadcast(bool done);
+  // The tables to the actors, as a delta unless `keyframe` (or one is due).
+  absl::Status Broadcast(bool done, bool keyframe = false);
   absl::Status PublishStats(absl::Time now, bool done);
   // Counts a dropped batch; the log says so at most once a second. A process (DDS
   // participant) with kQuarantineRefusals refused batches within kQuarantineWindow is
@@ -239,7 +259,7 @@ class Learner {
   LearnerOptions options_;
   DynaLearner dyna_;                // the tables, the Dyna model and the planning stream
   TransitionAudit audit_{*setup_};  // every batch against the map (after setup_)
-  std::unique_ptr<Writer> config_writer_, tables_writer_, stats_writer_;
+  std::unique_ptr<Writer> config_writer_, tables_writer_, deltas_writer_, stats_writer_;
   std::unique_ptr<Reader> transitions_reader_;
   // Refusals of the processes that sent refused batches (at most kMaxOriginsWatched).
   struct SenderRecord {
@@ -252,15 +272,17 @@ class Learner {
   uint32_t other_learners_ = 0;          // as of the last stats
   static constexpr absl::Duration kRoleCheck = absl::Milliseconds(100);
   static constexpr size_t kMaxOtherLearners = 16;
-  uint64_t origin_ = 0;                    // this process's, as readers see it
-  bool active_ = true;                     // false while a standby
-  bool superseded_ = false;                // another active learner has a higher epoch
-  bool took_over_ = false;                 // a standby took over in this Run (return_at_takeover)
-  bool run_over_ = false;                  // a standby saw the active learner's "done"
-  std::unique_ptr<Reader> tables_reader_;  // the other learners' snapshots
-  std::map<uint64_t, uint64_t> other_epochs_;  // origin -> newest epoch (at most 16)
-  bool took_state_ = false;                    // a standby's, from the active one
-  bool seen_active_ = false;                   // a standby saw an active learner alive
+  uint64_t origin_ = 0;           // this process's, as readers see it
+  bool active_ = true;            // false while a standby
+  bool superseded_ = false;       // another active learner has a higher epoch
+  bool took_over_ = false;        // a standby took over in this Run (return_at_takeover)
+  bool run_over_ = false;         // a standby saw the active learner's "done"
+  bool quality_reached_ = false;  // options_.until_success and until_collisions
+  std::optional<BackgroundEvalResult> quality_eval_;  // the evaluation that reached them
+  std::unique_ptr<Reader> tables_reader_;             // the other learners' snapshots
+  std::map<uint64_t, uint64_t> other_epochs_;         // origin -> newest epoch (at most 16)
+  bool took_state_ = false;                           // a standby's, from the active one
+  bool seen_active_ = false;                          // a standby saw an active learner alive
   // Actors that called for a learner (a batch with sequence number 0 and nothing in it: their
   // learner is gone), when last heard: a standby takes over only while some do, so that one cut
   // off from the run (a network partition) never becomes a second active learner.
@@ -301,9 +323,12 @@ class Learner {
   uint64_t epoch_ = 0;                  // 0 for a fresh run, +1 per resume
   uint64_t broadcast_transitions_ = 0;  // transitions_total_ at the last broadcast
   uint64_t transitions_total_ = 0;
-  uint64_t snapshot_bytes_ = 0;
+  uint64_t snapshot_bytes_ = 0;  // of the newest keyframe
+  DeltaEncoder delta_;           // the tables as last broadcast
+  absl::Time last_keyframe_;
+  proto::TableTraffic tables_sent_;
   uint64_t sends_refused_ = 0;
-  uint64_t seq_tables_ = 0, seq_stats_ = 0;
+  uint64_t seq_tables_ = 0, seq_deltas_ = 0, seq_stats_ = 0;
   std::map<uint32_t, ActorState> actors_;
   std::map<std::string, uint64_t> dropped_;
   std::vector<EpisodeLogRow> episodes_;
@@ -316,6 +341,9 @@ class Learner {
   absl::Time last_expiry_;
   uint64_t last_stats_transitions_ = 0;
   uint64_t last_stats_planning_ = 0;
+  absl::Time next_eval_;
+  // Last: its thread reads setup_, so it goes first when the learner is destroyed.
+  std::unique_ptr<BackgroundEval> eval_;
 };
 
 }  // namespace mndq

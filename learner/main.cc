@@ -22,11 +22,13 @@
 #include "common/run/run_folder.h"
 #include "common/transport/dds_transport.h"
 #include "common/util/signals.h"
+#include "common/wire/table_delta.h"
 #include "common/wire/wire.h"
 #include "gflags/gflags.h"
 #include "glog/logging.h"
 #include "learner/checkpoint.h"
 #include "learner/learner.h"
+#include "learner/learner_flags.h"
 #include "learner/learner_watch.h"
 
 DEFINE_int32(broadcast_interval_ms, 50, "table snapshot every this many ms (when changed)");
@@ -223,6 +225,7 @@ LearnerOptions MakeLearnerOptions(bool resumed, const std::string& out, proto::R
   if (max_seconds > 0) options.max_time = absl::Seconds(max_seconds);
   options.checkpoint_path = out + "/" + kCheckpointFile;
   options.checkpoint_interval = absl::Seconds(FLAGS_checkpoint_interval_s);
+  ApplyLearnerFlagsOrExit(&options);
   proto::RunSettings& settings = *config->mutable_settings();
   settings.set_run_id(FLAGS_run_id);
   settings.set_dds_domain(static_cast<uint32_t>(FLAGS_dds_domain));
@@ -323,20 +326,32 @@ EvalResult WriteRunEndOrExit(const Learner& learner, const std::string& out,
   return eval;
 }
 
+// " (quality reached: greedy success 95.0%, collisions 0.050 on the tables of 12.3 s)".
+std::string QualityReached(const Learner& learner) {
+  const proto::Stats& s = learner.stats_log().back();
+  return absl::StrFormat(
+      " (--until_quality reached: greedy success %.1f%%, collisions %.3f on the tables of %.1f s)",
+      100 * s.eval().success_rate(), s.eval().mean_collisions(), s.eval().elapsed_s());
+}
+
 void PrintSummary(const Learner& learner, const EvalResult& eval, bool stopped,
                   const std::string& out) {
   struct rusage usage;
   getrusage(RUSAGE_SELF, &usage);
   std::printf(
-      "run %s: %llu episodes, %llu transitions, table version %llu%s\n"
-      "snapshot %llu bytes; learner peak RSS %.1f MB\n"
+      "run %s: %llu episodes, %llu transitions, table version %llu%s%s\n"
+      "snapshot %llu bytes; learner peak RSS %.1f MB\n%s\n"
       "greedy evaluation, %d episodes: success %.1f%%, collisions %.3f, steps %.1f, reward %.2f\n"
       "run folder: %s\n",
       FLAGS_run_id.c_str(), static_cast<unsigned long long>(learner.episodes_total()),
       static_cast<unsigned long long>(learner.transitions_total()),
       static_cast<unsigned long long>(learner.table_version()),
       stopped ? " (stopped by a signal)" : "",
+      learner.quality_reached() ? QualityReached(learner).c_str() : "",
       static_cast<unsigned long long>(learner.snapshot_bytes()), usage.ru_maxrss / 1024.0,
+      DescribeTraffic(learner.stats_log().empty() ? proto::TableTraffic()
+                                                  : learner.stats_log().back().tables_sent())
+          .c_str(),
       eval.episodes, 100 * eval.success_rate, eval.mean_collisions, eval.mean_steps,
       eval.mean_reward, out.c_str());
 }

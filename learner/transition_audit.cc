@@ -26,12 +26,12 @@ TransitionAudit::TransitionAudit(const RunSetup& setup)
       layout_(setup.layout()),
       terrain_(*setup.terrain()),
       patrol_states_(setup.params().observation_radius),
-      risk_observed_(setup.variant().risk && setup.map().has_patrolman),
+      risk_observed_(setup.variant().risk && setup.map().HasPatrolman()),
       num_actions_(setup.params().NumActions()),
       max_steps_(setup.params().max_steps),
       start_cell_(map_.Index(map_.robot_start)),
       exit_cell_(map_.Index(map_.exit)),
-      patrol_start_(map_.Index(map_.patrol_start)),
+      several_(map_.NumPatrolmen() > 1),
       all_targets_((uint32_t{1} << map_.NumTargets()) - 1) {
   const int cells = map_.NumCells();
   move_.assign(static_cast<size_t>(cells) * kNumActions, -1);
@@ -74,7 +74,7 @@ TransitionAudit::TransitionAudit(const RunSetup& setup)
         if (!map_.IsFree(pc)) continue;
         const int p = map_.Index(pc);
         const int s = SeenRisk(c, p);
-        const int reach = terrain_.Distance(patrol_start_, p);
+        const int reach = terrain_.StartDistance(p);
         if (s == 0 || reach == Terrain::kUnreachable) continue;
         uint16_t& r = risk_reach_[static_cast<size_t>(c) * states + s];
         r = std::min(r, static_cast<uint16_t>(reach));
@@ -90,6 +90,10 @@ int TransitionAudit::SeenRisk(int robot, int patrol) const {
   if (std::abs(dx) + std::abs(dy) > setup_.params().sensing_range) return 0;
   if (!terrain_.LineOfSight(robot, patrol)) return 0;
   return setup_.risk_states().Encode(dx, dy);
+}
+
+bool TransitionAudit::NoFarther(int seen, int of) const {
+  return of == 0 || (seen != 0 && risk_distance_[seen] <= risk_distance_[of]);
 }
 
 bool TransitionAudit::PlainStep(const Transition& t, int step) const {
@@ -120,7 +124,7 @@ bool TransitionAudit::PlainStep(const Transition& t, int step) const {
     return false;
   }
   if (risk_distance_[t.next_risk] == 0) return false;  // together: caught
-  return t.risk == 0 || t.next_risk == 0 ||
+  return t.risk == 0 || t.next_risk == 0 || several_ ||
          AbsDiff(risk_distance_[t.risk], risk_distance_[t.next_risk]) <= (to != t.cell ? 2 : 1);
 }
 
@@ -135,10 +139,11 @@ absl::string_view TransitionAudit::ImpossiblePatrol(const Transition& t) const {
     if (!map_.IsFree(c) || dx * dx + dy * dy > r_o * r_o) return -1;
     return map_.Index(c);
   };
-  if (!map_.has_patrolman) return "a patrolman's decision on a map without one";
+  if (!map_.HasPatrolman()) return "a patrolman's decision on a map without one";
   const int before = patrol_cell(t.cell, t.patrol.state);
   if (before < 0) return "a patrolman's decision off the map or beyond its view";
-  if (risk_observed_ && SeenRisk(t.cell, before) != t.risk) {
+  if (risk_observed_ && (several_ ? !NoFarther(t.risk, SeenRisk(t.cell, before))
+                                  : SeenRisk(t.cell, before) != t.risk)) {
     return "a patrolman's decision where the robot did not see it";
   }
   if (t.patrol.next_state == 0) return {};
@@ -147,7 +152,8 @@ absl::string_view TransitionAudit::ImpossiblePatrol(const Transition& t) const {
   if (std::abs(after % w - before % w) + std::abs(after / w - before / w) > 1) {
     return "a patrolman that moved more than one cell";
   }
-  if (risk_observed_ && SeenRisk(t.next_cell, after) != t.next_risk) {
+  if (risk_observed_ && (several_ ? !NoFarther(t.next_risk, SeenRisk(t.next_cell, after))
+                                  : SeenRisk(t.next_cell, after) != t.next_risk)) {
     return "a patrolman's next state where the robot did not see it";
   }
   return {};
@@ -210,21 +216,25 @@ absl::string_view TransitionAudit::ImpossibleStep(const Transition& t, int step)
     if (step > 0 && (reach > step - 1 || next_reach > step)) {
       return "a risk state the patrolman cannot reach by this step";
     }
-    if (t.risk != 0 && t.next_risk != 0 &&
+    // One patrolman moves one cell a step; with several the nearest seen may be another one.
+    if (!several_ && t.risk != 0 && t.next_risk != 0 &&
         AbsDiff(risk_distance_[t.risk], risk_distance_[t.next_risk]) > (moved ? 2 : 1)) {
       return "a risk distance that changes faster than two moves";
     }
     const bool together = risk_distance_[t.next_risk] == 0;
     if (together && !e.caught) return "on the patrolman's cell but not caught";
-    if (e.caught && !together &&
-        !(moved && t.risk == SeenRisk(t.cell, t.next_cell) &&
-          t.next_risk == SeenRisk(t.next_cell, t.cell))) {
+    // Swapped cells: the patrolman was where the robot went, and is where it came from.
+    const bool swapped = several_ ? moved && NoFarther(t.risk, SeenRisk(t.cell, t.next_cell)) &&
+                                        NoFarther(t.next_risk, SeenRisk(t.next_cell, t.cell))
+                                  : moved && t.risk == SeenRisk(t.cell, t.next_cell) &&
+                                        t.next_risk == SeenRisk(t.next_cell, t.cell);
+    if (e.caught && !together && !swapped) {
       return "caught away from the patrolman";
     }
   }
   if (e.caught) {
-    if (!map_.has_patrolman) return "caught on a map without a patrolman";
-    if (step > 0 && terrain_.Distance(patrol_start_, t.next_cell) > step) {
+    if (!map_.HasPatrolman()) return "caught on a map without a patrolman";
+    if (step > 0 && terrain_.StartDistance(t.next_cell) > step) {
       return "caught where the patrolman cannot be by this step";
     }
   }

@@ -107,6 +107,10 @@ class TransitionAudit {
                                 const EpisodeSummary& record, bool* verified) const;
   // The risk state a robot on `robot` observes of a patrolman on `patrol` (Observer).
   int SeenRisk(int robot, int patrol) const;
+  // With several patrolmen the robot's S_e is the nearest one it sees, not necessarily the one a
+  // check is about: whether risk state `seen` is no farther than `of` (the state that one
+  // would give; anything when it gives 0, unseen).
+  bool NoFarther(int seen, int of) const;
   // Impossible's rules of the robot's step (all but the patrolman's decision).
   absl::string_view ImpossibleStep(const Transition& t, int step) const;
   // Empty when the patrolman's decision in `t` (it saw the robot) could have happened: it stood
@@ -125,7 +129,7 @@ class TransitionAudit {
   int start_cell_;
   int start_risk_;
   int exit_cell_;
-  int patrol_start_;
+  bool several_;  // the map has more than one patrolman
   uint32_t all_targets_;
   static constexpr int kTaskRewards = 16;  // bump, caught, collected, success
   double task_reward_[kTaskRewards];

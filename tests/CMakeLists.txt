@@ -20,6 +20,7 @@ mndq_cc_test(NAME trainer_test SRCS common/run/tabular_trainer_test.cc DEPS mndq
 mndq_cc_test(NAME run_folder_test SRCS common/run/run_folder_test.cc DEPS mndq_run)
 mndq_cc_test(NAME cli_test SRCS common/cli/cli_test.cc DEPS mndq_cli)  # exit codes, shared flags
 mndq_cc_test(NAME wire_test SRCS common/wire/wire_test.cc DEPS mndq_wire)
+mndq_cc_test(NAME table_delta_test SRCS common/wire/table_delta_test.cc DEPS mndq_wire)
 mndq_cc_test(NAME drop_reason_test SRCS common/wire/drop_reason_test.cc DEPS mndq_wire)
 mndq_cc_test(NAME mndq_train_test SRCS tools/mndq_train_test.cc DEPS mndq_run)
 add_dependencies(mndq_train_test mndq_train)
@@ -39,6 +40,8 @@ set_tests_properties(plot_labels_test PROPERTIES ENVIRONMENT PYTHONDONTWRITEBYTE
 mndq_cc_test(NAME transport_test SRCS common/transport/transport_test.cc DEPS mndq_transport)
 mndq_cc_test(NAME run_address_test SRCS common/transport/run_address_test.cc DEPS mndq_transport)
 mndq_cc_test(NAME learner_test SRCS learner/learner_test.cc
+  DEPS mndq_learner_lib mndq_actor_lib)
+mndq_cc_test(NAME background_eval_test SRCS learner/background_eval_test.cc
   DEPS mndq_learner_lib mndq_actor_lib)
 # Issue 11, item 1: what a sender can make the learner keep is bounded; stats.csv end to end.
 mndq_cc_test(NAME learner_limits_test SRCS learner/learner_limits_test.cc
@@ -91,6 +94,10 @@ set_tests_properties(standby_netns_test PROPERTIES TIMEOUT 180 LABELS "multiproc
 # 20 s and restarted as the standby; nothing lost, no stall above the lease plus 1 s.
 add_test(NAME soak_test COMMAND bash ${CMAKE_SOURCE_DIR}/tools/soak.sh --seconds=60 --learner_kill_s=20 --check)
 set_tests_properties(soak_test PROPERTIES TIMEOUT 150 LABELS "multiprocess" RUN_SERIAL TRUE)
+# tools/time_to_quality.sh on scene2_10x10 (set-ups single and 1): a row per set-up with its
+# seconds in the CSV, the plot, exit 2 on a bad flag, nothing left running after SIGTERM.
+add_test(NAME time_to_quality_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/time_to_quality_test.sh)
+set_tests_properties(time_to_quality_test PROPERTIES TIMEOUT 180 LABELS "multiprocess" RUN_SERIAL TRUE)
 # The inputs the fuzz targets of tests/fuzz crashed on, refused now (docs/testing.md "Fuzzing and sanitizers").
 mndq_cc_test(NAME fuzz_regression_test SRCS fuzz/fuzz_regression_test.cc DEPS mndq_wire)
 # Multi-process: mndq_inject's every kind on every topic against a learner and an actor.

@@ -1,7 +1,8 @@
 # The user's programs besides the learner and the actor: training in one process, the paper's
 # experiments, evaluation, the live monitor, the hostile-input injector and the benchmarks.
 mndq_cc_binary(NAME mndq_train INSTALL SRCS mndq_train.cc
-  DEPS mndq_cli mndq_run mndq_transport mndq_learner_lib mndq_actor_lib gflags glog::glog)
+  DEPS mndq_cli mndq_run mndq_transport mndq_learner_lib mndq_learner_flags mndq_actor_lib gflags
+  glog::glog)
 
 mndq_cc_binary(NAME mndq_experiment INSTALL SRCS mndq_experiment.cc
   DEPS mndq_cli mndq_run gflags glog::glog)

@@ -1,9 +1,13 @@
 // mndq_bench: the speed targets of issue 2 (docs/performance.md). Google Benchmark.
+#include <unistd.h>
+
 #include <algorithm>
+#include <filesystem>
 #include <memory>
 #include <utility>
 #include <vector>
 
+#include "absl/strings/str_cat.h"
 #include "benchmark/benchmark.h"
 #include "common/agent/dyna_learner.h"
 #include "common/agent/episode.h"
@@ -35,9 +39,18 @@ GridMap LoadOrDie(const char* name) {
   return *map;
 }
 
-// Environment step, scene2_20x20, random actions, patrolman on.
-void BM_EnvStep(benchmark::State& state) {
-  const GridMap map = LoadOrDie("scene2_20x20.txt");
+// The maps of the cost table (docs/performance.md "How cost grows"): 10², 20², 64², 128², 256².
+// `...`: what follows each registration (->Unit(...)), or nothing.
+#define MNDQ_COST_MAPS(BM, ...)                                             \
+  BENCHMARK_CAPTURE(BM, scene2_10x10, "scene2_10x10.txt") __VA_ARGS__;      \
+  BENCHMARK_CAPTURE(BM, scene2_20x20, "scene2_20x20.txt") __VA_ARGS__;      \
+  BENCHMARK_CAPTURE(BM, gen_64x64, "gen_64x64_t8_p2.txt") __VA_ARGS__;      \
+  BENCHMARK_CAPTURE(BM, gen_128x128, "gen_128x128_t10_p3.txt") __VA_ARGS__; \
+  BENCHMARK_CAPTURE(BM, gen_256x256, "gen_256x256_t12_p4.txt") __VA_ARGS__
+
+// Environment step, random actions, patrolmen on.
+void BM_EnvStep(benchmark::State& state, const char* map_name) {
+  const GridMap map = LoadOrDie(map_name);
   const Params params = ResolveParams(Params{}, map);
   GridWorld env(MakeTerrain(map, params), params, Rng(1, 0, Stream::kEnvironment));
   Rng rng(1, 0, Stream::kPolicy);
@@ -47,11 +60,11 @@ void BM_EnvStep(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations());
 }
-BENCHMARK(BM_EnvStep);
+MNDQ_COST_MAPS(BM_EnvStep);
 
 // One MNDQ real step with n_p = 5: act, env step, update k+1 tables, model insert, plan.
-void BM_MndqRealStep(benchmark::State& state) {
-  const GridMap map = LoadOrDie("scene2_20x20.txt");
+void BM_MndqRealStep(benchmark::State& state, const char* map_name) {
+  const GridMap map = LoadOrDie(map_name);
   const Params params = ResolveParams(Params{}, map);
   const Variant variant = *VariantByName("mndq");
   const RiskStates risk(params.sensing_range, params.theta_bins);
@@ -61,12 +74,14 @@ void BM_MndqRealStep(benchmark::State& state) {
   Observer observer(true, risk);
   Policy policy(variant, params, risk);
   Rng rng(1, 0, Stream::kPolicy);
-  // Warm up the tables and the model with some training first.
-  for (int e = 0; e < 50; ++e) {
+  // Warm up the tables and the model with some training first: 50 episodes, or 2 M steps on
+  // the large maps (whose first episodes time out after 4·W·H steps).
+  int64_t warm = 0;
+  for (int e = 0; e < 50 && warm < 2'000'000; ++e) {
     RunEpisode(env, observer, policy, learner.tables(), params.epsilon, rng,
                [&](const Transition& t, const GridWorld&) {
                  learner.Learn(t);
-                 return true;
+                 return ++warm < 2'000'000;
                });
   }
   env.Reset();
@@ -90,7 +105,51 @@ void BM_MndqRealStep(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations());
 }
-BENCHMARK(BM_MndqRealStep);
+MNDQ_COST_MAPS(BM_MndqRealStep);
+
+// What a map costs the learner at rest (MNDQ, zero tables, empty model): the bytes of one full
+// snapshot and the time to encode it, the terrain's bytes, and a checkpoint's bytes and the
+// time to write it (the model adds about 88 bytes per observed (S, S_e) as training goes on).
+void BM_Snapshot(benchmark::State& state, const char* map_name) {
+  const std::string path = MapPath(map_name);
+  const GridMap map = LoadOrDie(map_name);
+  const proto::RunConfig config =
+      MakeRunConfig("mndq", 1, 0, 0, path, *ReadFile(path), ResolveParams(Params{}, map));
+  auto setup = *RunSetup::FromConfig(config);
+  const AgentTables tables(setup->layout());
+  std::string payload;
+  for (auto _ : state) {
+    payload = EncodeSnapshot(tables, {.version = 1});
+    benchmark::DoNotOptimize(payload.data());
+  }
+  state.counters["snapshot_bytes"] = static_cast<double>(payload.size());
+  state.counters["terrain_bytes"] = static_cast<double>(setup->terrain()->MemoryBytes());
+}
+MNDQ_COST_MAPS(BM_Snapshot, ->Unit(benchmark::kMillisecond));
+
+void BM_CheckpointWrite(benchmark::State& state, const char* map_name) {
+  const std::string path = MapPath(map_name);
+  const GridMap map = LoadOrDie(map_name);
+  const proto::RunConfig config =
+      MakeRunConfig("mndq", 1, 0, 0, path, *ReadFile(path), ResolveParams(Params{}, map));
+  InprocBus bus;
+  InprocTransport transport(&bus, "bench");
+  LearnerOptions options;
+  options.run_id = "bench";
+  options.checkpoint_path =
+      (std::filesystem::temp_directory_path() / absl::StrCat("mndq_bench_", getpid(), ".ckpt"))
+          .string();
+  auto learner = *Learner::Create(config, &transport, options);
+  for (auto _ : state) {
+    const absl::Status written = learner->WriteCheckpoint();
+    CHECK(written.ok()) << written;
+  }
+  std::error_code ec;
+  state.counters["checkpoint_bytes"] =
+      static_cast<double>(std::filesystem::file_size(options.checkpoint_path, ec));
+  std::filesystem::remove(options.checkpoint_path, ec);
+}
+MNDQ_COST_MAPS(BM_CheckpointWrite, ->Unit(benchmark::kMillisecond));
 
 // The 2×2 zero-sum solve, over a ring of games with and without saddle points.
 void BM_Mne2x2Solve(benchmark::State& state) {

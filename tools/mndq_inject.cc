@@ -37,7 +37,7 @@
 #include "gflags/gflags.h"
 #include "glog/logging.h"
 
-DEFINE_string(topic, "", "transitions, tables, config or stats");
+DEFINE_string(topic, "", "transitions, tables, config, stats or table_deltas");
 DEFINE_string(kind, "",
               "random truncated huge nan dims run_id schema replay flood; transitions only: "
               "impossible fake_episodes identities silence huge_valid; tables only: "
@@ -75,7 +75,8 @@ constexpr struct {
 } kTopics[] = {{"transitions", Topic::kTransitions},
                {"tables", Topic::kTables},
                {"config", Topic::kConfig},
-               {"stats", Topic::kStats}};
+               {"stats", Topic::kStats},
+               {"table_deltas", Topic::kTableDeltas}};
 
 // A field-4 length-delimited record claiming 2^32 − 1 bytes that never come: every message of
 // the project has a field 4 (a packed array, a string or a sub-message), so a parser must
@@ -165,6 +166,18 @@ class Injector {
     s.ParseFromString(EncodeSnapshot(AgentTables(setup_->layout()), {.version = version}));
     return s;
   }
+  // A delta from `version` - 1 to `version` that sets one row of the main table (of zeros).
+  proto::TableDelta Delta(uint64_t version) {
+    proto::TableDelta d;
+    d.set_schema(kWireSchema);
+    d.set_version(version);
+    d.set_base_version(version - 1);
+    proto::DeltaRows* rows = d.add_tables();
+    rows->set_table(0);
+    rows->add_rows(static_cast<uint32_t>(bytes_() % setup_->layout().NumStates()));
+    for (int a = 0; a < setup_->layout().num_actions; ++a) rows->add_values(0);
+    return d;
+  }
   proto::Stats Stats() {
     proto::Stats s;
     s.set_schema(kWireSchema);
@@ -189,6 +202,8 @@ class Injector {
         return config_.SerializeAsString();
       case Topic::kStats:
         return Stats().SerializeAsString();
+      case Topic::kTableDeltas:
+        return Delta(2).SerializeAsString();
     }
     return "";
   }
@@ -220,6 +235,17 @@ class Injector {
         // larger one is refused as decode before its counts are looked at.
         for (int i = 0; i <= kMaxActors; ++i) s.add_actors()->set_actor_id(i);
         return s.SerializeAsString();
+      }
+      case Topic::kTableDeltas: {
+        // A million rows (8 MB) of a table with far fewer: refused when the first row past
+        // the table is seen, before any value is looked at.
+        proto::TableDelta d = Delta(2);
+        proto::DeltaRows* rows = d.mutable_tables(0);
+        rows->clear_rows();
+        rows->clear_values();
+        for (uint32_t r = 0; r < (1u << 20); ++r) rows->add_rows(r);
+        rows->mutable_values()->Resize((1 << 20) * setup_->layout().num_actions, 0.0);
+        return d.SerializeAsString();
       }
     }
     return "";
@@ -253,6 +279,11 @@ class Injector {
         proto::Stats s = Stats();
         (i % 2 ? s.set_mean_reward(bad) : s.set_transitions_per_s(bad));
         return s.SerializeAsString();
+      }
+      case Topic::kTableDeltas: {
+        proto::TableDelta d = Delta(2);
+        d.mutable_tables(0)->set_values(bytes_() % setup_->layout().num_actions, bad);
+        return d.SerializeAsString();
       }
     }
     return "";
@@ -300,6 +331,19 @@ class Injector {
           s.set_success_rate(7);
         }
         return s.SerializeAsString();
+      }
+      case Topic::kTableDeltas: {
+        proto::TableDelta d = Delta(2);
+        if (i % 4 == 0) {
+          d.mutable_tables(0)->add_values(0);  // values not rows times the row width
+        } else if (i % 4 == 1) {
+          d.mutable_tables(0)->set_rows(0, layout.NumStates() * layout.NumTables());
+        } else if (i % 4 == 2) {
+          d.mutable_tables(0)->set_table(7);  // no such table
+        } else {
+          *d.add_tables() = d.tables(0);  // one table twice
+        }
+        return d.SerializeAsString();
       }
     }
     return "";
@@ -405,6 +449,11 @@ class Injector {
         s.set_schema(schema);
         return s.SerializeAsString();
       }
+      case Topic::kTableDeltas: {
+        proto::TableDelta d = Delta(2);
+        d.set_schema(schema);
+        return d.SerializeAsString();
+      }
     }
     return "";
   }
@@ -435,6 +484,13 @@ class Injector {
       }
       case Topic::kStats:
         return {.payload = Stats().SerializeAsString(), .seq = seq};
+      case Topic::kTableDeltas: {
+        // A delta of version 1 (older than any table an actor holds) and one far beyond.
+        const uint64_t version = step == 4 ? std::numeric_limits<uint64_t>::max() : 1;
+        proto::TableDelta d = Delta(version);
+        d.set_done(true);
+        return {.payload = d.SerializeAsString(), .seq = seq};
+      }
     }
     return {};
   }

@@ -13,14 +13,16 @@
 #include "gflags/gflags.h"
 #include "glog/logging.h"
 
-DEFINE_int32(width, 20, "columns, 4..64 (and width*height at most 4096 cells)");
-DEFINE_int32(height, 20, "rows, 4..64");
+DEFINE_int32(width, 20, "columns, 4..256");
+DEFINE_int32(height, 20, "rows, 4..256");
 DEFINE_double(density, 0.2, "share of the cells that are obstacles, [0, 0.6]");
 DEFINE_string(shape, "blocks",
               "obstacles: blocks (rectangles 1..3 cells a side), scatter (single cells) or "
               "rooms (walls with doors)");
 DEFINE_int32(targets, 3, "targets, 1..26, named a, b, c, ...");
-DEFINE_bool(patrolman, true, "place a P (--nopatrolman: the patrolman starts at the exit)");
+DEFINE_int32(patrolmen, 1,
+             "Ps to place, 0..16, each on its own phase of the patrol (0: one patrolman, at the "
+             "exit)");
 DEFINE_uint64(seed, 1, "seed of the map (the first one with --count)");
 DEFINE_string(out, "", "the map file (default: stdout); with --count, the folder for the maps");
 DEFINE_int32(count, 1,
@@ -36,7 +38,7 @@ MapSpec SpecFromFlagsOrExit() {
                      .density = FLAGS_density,
                      .shape = FLAGS_shape,
                      .targets = FLAGS_targets,
-                     .patrolman = FLAGS_patrolman,
+                     .patrolmen = FLAGS_patrolmen,
                      .seed = FLAGS_seed};
   // ValidateSpec's messages start with the field, which is the flag of the same name.
   if (absl::Status s = ValidateSpec(spec); !s.ok()) {
@@ -45,12 +47,14 @@ MapSpec SpecFromFlagsOrExit() {
   return spec;
 }
 
-// "<where>: 20x20, 3 targets, obstacles 20.0% (seed 1)".
+// "<where>: 20x20, 3 targets, 1 patrolman, obstacles 20.0% (seed 1)".
 std::string Summary(const std::string& where, const GridMap& map, uint64_t seed) {
   int obstacles = 0;
   for (uint8_t o : map.obstacle) obstacles += o;
-  return absl::StrFormat("%s: %dx%d, %d targets, obstacles %.1f%% (seed %d)", where, map.width,
-                         map.height, map.NumTargets(), 100.0 * obstacles / map.NumCells(), seed);
+  return absl::StrFormat("%s: %dx%d, %d targets, %d %s, obstacles %.1f%% (seed %d)", where,
+                         map.width, map.height, map.NumTargets(), map.NumPatrolmen(),
+                         map.NumPatrolmen() == 1 ? "patrolman" : "patrolmen",
+                         100.0 * obstacles / map.NumCells(), seed);
 }
 
 int Main(int argc, char** argv) {

@@ -53,6 +53,14 @@ std::string Screen(const proto::Stats& s, const DropCounts& dropped_here, uint64
   for (const auto& [reason, count] : s.dropped()) {
     absl::StrAppendFormat(&out, "  %-12s %d\n", reason, count);
   }
+  if (s.has_eval()) {
+    const proto::GreedyEval& g = s.eval();
+    absl::StrAppendFormat(&out,
+                          "greedy policy       success %.1f%%  collisions %.3f  steps %.1f  (%d "
+                          "episodes on version %d, taken at %.1f s)\n",
+                          100 * g.success_rate(), g.mean_collisions(), g.mean_steps(), g.episodes(),
+                          g.table_version(), g.elapsed_s());
+  }
   if (s.sends_refused() > 0) {
     absl::StrAppendFormat(&out,
                           "not sent            %d  (snapshots and stats larger than their limit)\n",

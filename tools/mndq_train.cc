@@ -29,9 +29,11 @@
 #include "common/transport/inproc_transport.h"
 #include "common/util/files.h"
 #include "common/util/signals.h"
+#include "common/wire/table_delta.h"
 #include "gflags/gflags.h"
 #include "glog/logging.h"
 #include "learner/learner.h"
+#include "learner/learner_flags.h"
 
 DEFINE_int32(episodes, 300, "training episodes (from all actors together)");
 DEFINE_string(out, "", "run folder (default runs/<timestamp>)");
@@ -137,6 +139,7 @@ TrainResult TrainDistributed(const proto::RunConfig& config, const std::atomic<b
   lo.run_id = run_id;
   lo.max_episodes = config.episodes();
   lo.lockstep = FLAGS_lockstep;
+  ApplyLearnerFlagsOrExit(&lo);
   Progress progress(config.episodes());
   lo.on_episode = [&progress](const EpisodeLogRow& row) { progress.Add(row.summary); };
   absl::StatusOr<std::unique_ptr<Learner>> learner = Learner::Create(config, make_transport(), lo);
@@ -176,10 +179,20 @@ TrainResult TrainDistributed(const proto::RunConfig& config, const std::atomic<b
   const proto::Stats last = (*learner)->stats_log().back();
   r.extra = absl::StrFormat(
       "%s: %d actor%s, %d transitions published, %d applied, table version %d, "
-      "%d dropped, %d lost\n",
+      "%d dropped, %d lost\n%s\n",
       FLAGS_transport == "inproc" ? "in-process" : "Cyclone DDS", FLAGS_actors,
       FLAGS_actors == 1 ? "" : "s", published, (*learner)->transitions_total(),
-      (*learner)->table_version(), last.dropped_total(), last.lost_total());
+      (*learner)->table_version(), last.dropped_total(), last.lost_total(),
+      DescribeTraffic(last.tables_sent()));
+  if (last.has_eval()) {
+    absl::StrAppendFormat(
+        &r.extra,
+        "background evaluation (%d episodes) of the tables at %.3f s: success %.1f%%, "
+        "collisions %.3f%s\n",
+        last.eval().episodes(), last.eval().elapsed_s(), 100 * last.eval().success_rate(),
+        last.eval().mean_collisions(),
+        (*learner)->quality_reached() ? ": --until_quality reached, the run ended there" : "");
+  }
   r.eval = (*learner)->setup().Evaluate((*learner)->tables(), config.seed(), config.eval_episodes(),
                                         &r.trajectory);
   r.risk_csv = RiskCsv(&(*learner)->tables(), (*learner)->setup().risk_states());
@@ -193,8 +206,12 @@ void CheckProcessFlagsOrExit() {
   ValidateDdsDomainFlagOrExit();
   RequireFlag(FLAGS_transport == "inproc" || FLAGS_transport == "dds", "transport", FLAGS_transport,
               "must be inproc or dds");
-  if (FLAGS_actors == 0 && !google::GetCommandLineFlagInfoOrDie("transport").is_default) {
-    ExitBadInput(absl::InvalidArgumentError("--transport needs --actors=N (N >= 1)"));
+  for (const char* flag :
+       {"transport", "eval_interval_s", "eval_background_episodes", "until_quality"}) {
+    if (FLAGS_actors == 0 && !google::GetCommandLineFlagInfoOrDie(flag).is_default) {
+      ExitBadInput(absl::InvalidArgumentError(
+          absl::StrCat("--", flag, " needs --actors=N (N >= 1): the learner's flag")));
+    }
   }
   if (FLAGS_algo == "ddpg" && FLAGS_actors != 0) {
     ExitBadInput(absl::InvalidArgumentError(absl::StrCat(

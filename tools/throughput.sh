@@ -2,7 +2,7 @@
 # End-to-end figures of a distributed run over Cyclone DDS on this machine: one learner and N
 # actor processes (deploy/launch.sh) for a fixed time, then, from the run's files and logs:
 # transitions/s processed by the learner (mean over the stats after the first second), lost
-# and dropped, snapshot bytes, table latency (learner send → actor swap) p50/p99 per actor,
+# and dropped, snapshot bytes, table traffic (keyframes and deltas, MB/s), table latency (learner send → actor swap) p50/p99 per actor,
 # and the learner's peak RSS.
 #
 #   tools/throughput.sh [--actors=2] [--seconds=10] [--secure] [learner flags...]
@@ -23,7 +23,7 @@ for arg in "$@"; do
   esac
 done
 export MNDQ_RUNS_DIR=$(mktemp -d)
-trap 'rm -rf "$MNDQ_RUNS_DIR"' EXIT
+[[ -n ${MNDQ_KEEP:-} ]] || trap 'rm -rf "$MNDQ_RUNS_DIR"' EXIT
 run="throughput-$$"
 dir=$MNDQ_RUNS_DIR/$run
 deploy/launch.sh "${secure[@]}" --run_id="$run" --actors="$actors" --max_episodes=2000000000 \
@@ -44,7 +44,13 @@ awk -F, 'NR > 1 && $1 > 1.0 && $4 > 0 {s += $4; n++} END {
   "$dir/stats.csv"
 tail -1 "$dir/stats.csv" | awk -F, '{printf "transitions total %d, episodes %d, dropped %d, lost %d\n", $3, $6, $12, $13}'
 grep -h '^snapshot' "$dir/logs/learner.log" || true
+# "tables sent: K keyframes (X MB), D deltas (Y MB, R rows): P% of …", and per second.
+grep -h '^tables sent' "$dir/logs/learner.log" | awk -v s="$seconds" '{
+  print; kf = $5; gsub(/[(]/, "", kf); d = $9; gsub(/[(]/, "", d)
+  printf "table traffic: %.2f MB/s (full snapshots instead: %.2f MB/s)\n", (kf + d) / s,
+    (kf + d) / s * 100 / ($(NF - 6) + 0) }' || true
 for f in "$dir"/logs/actor_*.log; do
   a=$(basename "$f" .log)
+  grep -ho '[0-9]* table swaps ([^)]*)' "$f" | sed "s/^/$a: /" || true
   grep -ho 'table latency.*' "$f" | sed "s/^/$a: /" || true
 done

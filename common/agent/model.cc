@@ -8,7 +8,9 @@ namespace mndq {
 
 Model::Model(const TableLayout& layout) : layout_(layout) {
   CHECK_LE(layout.num_actions, kNumActions);
-  CHECK_LE(layout.num_cells, 1 << 15);
+  CHECK_LE(layout.num_cells, 1 << 16);        // Outcome::next_cell
+  CHECK_LE(layout.num_risk_states, 1 << 16);  // Outcome::next_risk
+  CHECK_LE(int64_t{layout.NumStates()} * layout.num_risk_states, kMaxTableValues);  // MakeLayout
   index_.assign(static_cast<size_t>(layout.NumStates()) * layout.num_risk_states, -1);
 }
 
@@ -24,8 +26,8 @@ void Model::Insert(const Transition& t) {
   e.actions_seen |= uint8_t(1u << t.action);
   e.layer = static_cast<int8_t>(t.layer);
   e.outcomes[t.action] = {.events = t.events,
-                          .next_cell = static_cast<int16_t>(t.next_cell),
-                          .next_risk = static_cast<int16_t>(t.next_risk),
+                          .next_cell = static_cast<uint16_t>(t.next_cell),
+                          .next_risk = static_cast<uint16_t>(t.next_risk),
                           .next_mask = t.next_mask};
 }
 

@@ -22,8 +22,8 @@ class Model {
  public:
   struct Outcome {
     StepEvents events;
-    int16_t next_cell = 0;
-    int16_t next_risk = 0;
+    uint16_t next_cell = 0;  // kMaxMapCells is 2^16
+    uint16_t next_risk = 0;
     uint32_t next_mask = 0;
   };
   struct Entry {

@@ -36,4 +36,12 @@ std::string VariantNames() {
   return absl::StrJoin(names, " ");
 }
 
+std::string LayeredVariantNames() {
+  std::vector<std::string> names;
+  for (const Variant& v : AllVariants()) {
+    if (v.layered) names.push_back(v.name);
+  }
+  return absl::StrJoin(names, " ");
+}
+
 }  // namespace mndq

@@ -35,6 +35,9 @@ struct Variant {
 absl::StatusOr<Variant> VariantByName(absl::string_view name);
 // "mndq exp1 exp2 exp3 qlearning dynaq qlearning_mne".
 std::string VariantNames();
+// The layered ones, whose tables grow with the cells times the targets: "mndq exp1 exp2
+// qlearning_mne".
+std::string LayeredVariantNames();
 
 }  // namespace mndq
 

@@ -18,6 +18,7 @@ GridWorld::GridWorld(std::shared_ptr<const Terrain> terrain, const Params& param
       params_(params),
       rng_(rng),
       r_o_squared_(params.observation_radius * params.observation_radius),
+      track_search_(terrain_->map(), 4 * static_cast<int>(std::ceil(params.observation_radius))),
       exit_cell_(terrain_->map().Index(terrain_->map().exit)),
       all_targets_((uint32_t{1} << terrain_->map().NumTargets()) - 1),
       patrol_states_(params.observation_radius),
@@ -31,8 +32,14 @@ GridWorld::GridWorld(std::shared_ptr<const Terrain> terrain, const Params& param
 
 void GridWorld::Reset() {
   robot_ = map().Index(map().robot_start);
-  patrol_ = map().Index(map().patrol_start);
-  patrol_target_ = 0;
+  const int n = map().NumPatrolmen();
+  const int targets = static_cast<int>(target_cells_.size());
+  patrols_.resize(n);
+  patrol_targets_.resize(n);
+  for (int i = 0; i < n; ++i) {
+    patrols_[i] = map().Index(map().patrol_starts[i]);
+    patrol_targets_[i] = targets == 0 ? 0 : i * targets / n;
+  }
   patrol_decision_ = {};
   collected_ = 0;
   steps_ = 0;
@@ -44,24 +51,45 @@ void GridWorld::SetPatrolValues(const std::vector<double>& q) {
   patrol_values_ = q;
 }
 
-bool GridWorld::PatrolSeesRobot(int robot) const {
+bool GridWorld::PatrolSeesRobot(int patrol, int robot) const {
   const int w = map().width;
-  const int dx = robot % w - patrol_ % w;
-  const int dy = robot / w - patrol_ / w;
+  const int dx = robot % w - patrol % w;
+  const int dy = robot / w - patrol / w;
   if (dx * dx + dy * dy > r_o_squared_) return false;
-  return terrain_->LineOfSight(patrol_, robot);
+  return terrain_->LineOfSight(patrol, robot);
 }
 
 bool GridWorld::SensePatrol(int* dx, int* dy) const {
-  if (!map().has_patrolman) return false;
   const int w = map().width;
-  const int ox = patrol_ % w - robot_ % w;
-  const int oy = patrol_ / w - robot_ / w;
-  if (std::abs(ox) + std::abs(oy) > params_.sensing_range) return false;
-  if (!terrain_->LineOfSight(robot_, patrol_)) return false;
-  *dx = ox;
-  *dy = oy;
-  return true;
+  int best = params_.sensing_range + 1;
+  for (int p : patrols_) {
+    const int ox = p % w - robot_ % w;
+    const int oy = p / w - robot_ / w;
+    const int d = std::abs(ox) + std::abs(oy);
+    if (d >= best || !terrain_->LineOfSight(robot_, p)) continue;
+    best = d;
+    *dx = ox;
+    *dy = oy;
+  }
+  return best <= params_.sensing_range;
+}
+
+PatrolDecision GridWorld::Decide(int patrol, int robot) {
+  PatrolDecision d;
+  const int w = map().width;
+  d.state =
+      static_cast<int32_t>(patrol_states_.Encode(robot % w - patrol % w, robot / w - patrol / w));
+  bool track = false;
+  if (params_.patrolman == PatrolMode::kScripted) {
+    track = rng_.Bernoulli(params_.p_track);
+  } else if (params_.patrol_epsilon > 0 && rng_.Uniform() < params_.patrol_epsilon) {
+    track = rng_.Bernoulli(0.5);
+  } else {
+    const double* q = &patrol_values_[static_cast<size_t>(d.state) * kNumPatrolBehaviours];
+    track = q[kTrack] > q[kPatrol] || (q[kTrack] == q[kPatrol] && rng_.Bernoulli(0.5));
+  }
+  d.behaviour = track ? kTrack : kPatrol;
+  return d;
 }
 
 StepEvents GridWorld::Step(int action) {
@@ -79,40 +107,37 @@ StepEvents GridWorld::Step(int action) {
     e.bump = true;
   }
 
-  if (m.has_patrolman) {
-    const int old_patrol = patrol_;
-    patrol_decision_ = {};
+  patrol_decision_ = {};
+  int reported = -1;  // the patrolman whose decision patrol_decision_ holds
+  int reported_distance = 0;
+  const int w = m.width;
+  for (int i = 0; i < static_cast<int>(patrols_.size()); ++i) {
+    int& patrol = patrols_[i];
+    const int old_patrol = patrol;
     // Both move at once: the patrolman acts on where the robot was.
-    bool track = false;
-    if (PatrolSeesRobot(old_robot)) {
-      const int w = m.width;
-      patrol_decision_.state = static_cast<int32_t>(
-          patrol_states_.Encode(old_robot % w - patrol_ % w, old_robot / w - patrol_ / w));
-      if (params_.patrolman == PatrolMode::kScripted) {
-        track = rng_.Bernoulli(params_.p_track);
-      } else if (params_.patrol_epsilon > 0 && rng_.Uniform() < params_.patrol_epsilon) {
-        track = rng_.Bernoulli(0.5);
-      } else {
-        const double* q =
-            &patrol_values_[static_cast<size_t>(patrol_decision_.state) * kNumPatrolBehaviours];
-        track = q[kTrack] > q[kPatrol] || (q[kTrack] == q[kPatrol] && rng_.Bernoulli(0.5));
-      }
-      patrol_decision_.behaviour = track ? kTrack : kPatrol;
-    }
-    if (track) {
-      patrol_ = terrain_->StepToward(patrol_, old_robot);
+    PatrolDecision d;
+    if (PatrolSeesRobot(patrol, old_robot)) d = Decide(patrol, old_robot);
+    if (d.behaviour == kTrack) {
+      patrol = track_search_.StepToward(patrol, old_robot);
     } else if (!target_cells_.empty()) {
-      if (patrol_ == target_cells_[patrol_target_]) {
-        patrol_target_ = (patrol_target_ + 1) % static_cast<int>(target_cells_.size());
+      int& target = patrol_targets_[i];
+      if (patrol == target_cells_[target]) {
+        target = (target + 1) % static_cast<int>(target_cells_.size());
       }
-      patrol_ = terrain_->StepToward(patrol_, target_cells_[patrol_target_]);
+      patrol = terrain_->StepTowardTarget(patrol, target);
     }
-    e.caught = robot_ == patrol_ || (robot_ == old_patrol && patrol_ == old_robot);
-    if (patrol_decision_.state != 0 && PatrolSeesRobot(robot_)) {
-      const int w = m.width;
-      patrol_decision_.next_state = static_cast<int32_t>(
-          patrol_states_.Encode(robot_ % w - patrol_ % w, robot_ / w - patrol_ / w));
+    if (robot_ == patrol || (robot_ == old_patrol && patrol == old_robot)) e.caught = true;
+    if (d.state == 0) continue;
+    const int distance =
+        std::abs(old_robot % w - old_patrol % w) + std::abs(old_robot / w - old_patrol / w);
+    if (reported >= 0 && distance >= reported_distance) continue;
+    if (PatrolSeesRobot(patrol, robot_)) {
+      d.next_state = static_cast<int32_t>(
+          patrol_states_.Encode(robot_ % w - patrol % w, robot_ / w - patrol / w));
     }
+    patrol_decision_ = d;
+    reported = i;
+    reported_distance = distance;
   }
 
   if (robot_ != old_robot) {

@@ -10,6 +10,7 @@
 #include "absl/status/status.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 #include "common/util/files.h"
 #include "glog/logging.h"
@@ -53,7 +54,8 @@ std::vector<uint8_t> Reachable(const GridMap& map, Cell from) {
 absl::StatusOr<GridMap> ParseMap(absl::string_view text, absl::string_view source) {
   GridMap map;
   map.source = std::string(source);
-  std::optional<Located> robot, exit, patrol;
+  std::optional<Located> robot, exit;
+  std::vector<Located> patrols;
   std::vector<std::optional<Located>> targets(26);
   std::vector<absl::string_view> rows;
   std::vector<int> row_lines;  // 1-based file line of each row
@@ -119,7 +121,11 @@ absl::StatusOr<GridMap> ParseMap(absl::string_view text, absl::string_view sourc
       } else if (ch == 'E') {
         placed = place(exit, here, "exit 'E'");
       } else if (ch == 'P') {
-        placed = place(patrol, here, "patrolman start 'P'");
+        if (static_cast<int>(patrols.size()) == kMaxPatrolmen) {
+          return Error(source, here.line, here.column,
+                       absl::StrCat("more than ", kMaxPatrolmen, " patrolmen 'P'"));
+        }
+        patrols.push_back(here);
       } else if (ch >= 'a' && ch <= 'z') {
         placed = place(targets[ch - 'a'], here, absl::StrCat("target '", std::string(1, ch), "'"));
       } else {
@@ -139,8 +145,8 @@ absl::StatusOr<GridMap> ParseMap(absl::string_view text, absl::string_view sourc
     map.targets.push_back(targets[t]->cell);
     map.target_letters.push_back(static_cast<char>('a' + t));
   }
-  map.patrol_start = patrol ? patrol->cell : exit->cell;
-  map.has_patrolman = patrol.has_value() || !map.targets.empty();
+  for (const Located& p : patrols) map.patrol_starts.push_back(p.cell);
+  if (patrols.empty() && !map.targets.empty()) map.patrol_starts.push_back(exit->cell);
 
   const std::vector<uint8_t> reach = Reachable(map, map.robot_start);
   auto check_reachable = [&](const Located& at, absl::string_view what) -> absl::Status {
@@ -155,8 +161,8 @@ absl::StatusOr<GridMap> ParseMap(absl::string_view text, absl::string_view sourc
     if (!s.ok()) return s;
   }
   if (absl::Status s = check_reachable(*exit, "exit 'E'"); !s.ok()) return s;
-  if (patrol) {
-    if (absl::Status s = check_reachable(*patrol, "patrolman start 'P'"); !s.ok()) return s;
+  for (const Located& p : patrols) {
+    if (absl::Status s = check_reachable(p, "patrolman start 'P'"); !s.ok()) return s;
   }
   return map;
 }
@@ -167,7 +173,8 @@ absl::StatusOr<GridMap> LoadMapFile(const std::string& path) {
   return ParseMap(*text, path);
 }
 
-std::string RenderMap(const GridMap& map, Cell robot, Cell patrol, uint32_t collected) {
+std::string RenderMap(const GridMap& map, Cell robot, const std::vector<Cell>& patrols,
+                      uint32_t collected) {
   std::string out;
   out.reserve((map.width + 1) * map.height);
   for (int y = 0; y < map.height; ++y) {
@@ -178,7 +185,8 @@ std::string RenderMap(const GridMap& map, Cell robot, Cell patrol, uint32_t coll
       for (int t = 0; t < map.NumTargets(); ++t) {
         if (map.targets[t] == c && !(collected >> t & 1u)) ch = map.target_letters[t];
       }
-      const bool has_patrol = map.has_patrolman && c == patrol;
+      const bool has_patrol =
+          map.HasPatrolman() && std::find(patrols.begin(), patrols.end(), c) != patrols.end();
       if (c == robot && has_patrol) {
         ch = 'X';
       } else if (c == robot) {
@@ -191,6 +199,23 @@ std::string RenderMap(const GridMap& map, Cell robot, Cell patrol, uint32_t coll
     out.push_back('\n');
   }
   return out;
+}
+
+std::string DescribeMap(const GridMap& map) {
+  const int obstacles =
+      static_cast<int>(std::count(map.obstacle.begin(), map.obstacle.end(), uint8_t{1}));
+  std::string letters(map.target_letters.begin(), map.target_letters.end());
+  const int n = map.NumTargets(), p = map.NumPatrolmen();
+  return absl::StrCat(
+      map.source, ": ", map.width, "x", map.height, ", ", n, n == 1 ? " target" : " targets",
+      n == 0 ? ""
+             : absl::StrCat(
+                   " (",
+                   absl::StrJoin(letters, " ", [](std::string* out, char c) { out->push_back(c); }),
+                   ")"),
+      ", ", p, p == 1 ? " patrolman" : " patrolmen", ", ", obstacles,
+      obstacles == 1 ? " obstacle" : " obstacles", ", R (", map.robot_start.x, ",",
+      map.robot_start.y, "), E (", map.exit.x, ",", map.exit.y, ")");
 }
 
 }  // namespace mndq

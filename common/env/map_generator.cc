@@ -43,7 +43,7 @@ int ObstacleGoal(const MapSpec& spec) {
   return static_cast<int>(std::lround(spec.density * spec.width * spec.height));
 }
 
-int NeededFreeCells(const MapSpec& spec) { return 2 + (spec.patrolman ? 1 : 0) + spec.targets; }
+int NeededFreeCells(const MapSpec& spec) { return 2 + spec.patrolmen + spec.targets; }
 
 // The shortest text that reads back as `value` (0.2 is "0.2", not "0.20000000000000001"): the
 // header's command then makes the same map again.
@@ -374,12 +374,13 @@ void PlaceCells(const MapSpec& spec, GridMap& map, Rng& rng) {
   };
   map.exit = pick(unused_at_least(std::max(1, (3 * longest + 3) / 4)));
   used.push_back(map.Index(map.exit));
-  map.patrol_start = map.exit;
-  if (spec.patrolman) {
+  map.patrol_starts = {map.exit};
+  if (spec.patrolmen > 0) map.patrol_starts.clear();
+  for (int i = 0; i < spec.patrolmen; ++i) {
     std::vector<int> far = unused_at_least(std::max(1, (longest + 1) / 2));
     if (far.empty()) far = unused_at_least(1);
-    map.patrol_start = pick(far);
-    used.push_back(map.Index(map.patrol_start));
+    map.patrol_starts.push_back(pick(far));
+    used.push_back(map.Index(map.patrol_starts.back()));
   }
 
   std::vector<int> unused = unused_at_least(0);
@@ -423,12 +424,15 @@ absl::Status ValidateSpec(const MapSpec& spec) {
   if (spec.targets < 1 || spec.targets > kMaxMapTargets) {
     return bad("targets=", spec.targets, ": must be 1..", kMaxMapTargets);
   }
+  if (spec.patrolmen < 0 || spec.patrolmen > kMaxPatrolmen) {
+    return bad("patrolmen=", spec.patrolmen, ": must be 0..", kMaxPatrolmen);
+  }
   const int free = cells - ObstacleGoal(spec);
   if (free < NeededFreeCells(spec)) {
-    return bad("targets=", spec.targets, ": R, E", spec.patrolman ? ", P" : "", " and ",
-               spec.targets, " targets need ", NeededFreeCells(spec), " free cells, but a ",
-               spec.width, "x", spec.height, " map at density=", ShortestDouble(spec.density),
-               " has ", free, " (lower the density or the targets)");
+    return bad("targets=", spec.targets, ": R, E, ", spec.patrolmen, " P and ", spec.targets,
+               " targets need ", NeededFreeCells(spec), " free cells, but a ", spec.width, "x",
+               spec.height, " map at density=", ShortestDouble(spec.density), " has ", free,
+               " (lower the density or the targets)");
   }
   return absl::OkStatus();
 }
@@ -476,7 +480,11 @@ std::string MapText(const GridMap& map, absl::string_view header) {
     cells[map.Index(map.targets[t])] = map.target_letters[t];
   }
   cells[map.Index(map.exit)] = 'E';
-  if (map.has_patrolman && map.patrol_start != map.exit) cells[map.Index(map.patrol_start)] = 'P';
+  // The one patrolman of a map without a `P` starts at the exit.
+  const bool implicit = map.patrol_starts.size() == 1 && map.patrol_starts[0] == map.exit;
+  if (!implicit) {
+    for (const Cell& p : map.patrol_starts) cells[map.Index(p)] = 'P';
+  }
   cells[map.Index(map.robot_start)] = 'R';
   for (int y = 0; y < map.height; ++y) {
     out.append(cells.begin() + y * map.width, cells.begin() + (y + 1) * map.width);
@@ -488,8 +496,8 @@ std::string MapText(const GridMap& map, absl::string_view header) {
 std::string DescribeSpec(const MapSpec& spec) {
   return absl::StrCat("mndq_mapgen --width=", spec.width, " --height=", spec.height,
                       " --density=", ShortestDouble(spec.density), " --shape=", spec.shape,
-                      " --targets=", spec.targets,
-                      " --patrolman=", spec.patrolman ? "true" : "false", " --seed=", spec.seed);
+                      " --targets=", spec.targets, " --patrolmen=", spec.patrolmen,
+                      " --seed=", spec.seed);
 }
 
 std::string GeneratedMapFileName(const MapSpec& spec) {

@@ -31,7 +31,8 @@ namespace mndq {
 
 // Largest r_o and d_max. The risk states grow as d_max² and the terrain's sight bitmaps as
 // r_o² per cell, so an unbounded value (a flag, or a RunConfig from the wire) overflowed int
-// and exhausted memory; 128 covers a 64×64 map, corner to corner, in both metrics.
+// and exhausted memory; 128 covers a 64×64 map, corner to corner, in both metrics (on larger
+// maps the terrain traces lines of sight once its bitmap would pass 64 MB).
 inline constexpr int kMaxSenseRadius = 128;
 // Most planning steps per real step: a configuration from the wire or a checkpoint with 10^9
 // would stall the learner.

@@ -35,30 +35,14 @@ Terrain::Terrain(const GridMap& map, int sight_radius)
       radius_(std::clamp(sight_radius, 0, std::max(map.width, map.height))),
       window_(2 * radius_ + 1),
       words_per_cell_((window_ * window_ + 63) / 64) {
-  // All-pairs BFS over free cells.
-  dist_.assign(static_cast<size_t>(cells_) * cells_, kUnreachable);
-  std::vector<int> queue(cells_);
-  for (int to = 0; to < cells_; ++to) {
-    if (map_.obstacle[to]) continue;
-    uint16_t* row = &dist_[static_cast<size_t>(to) * cells_];
-    int head = 0, tail = 0;
-    row[to] = 0;
-    queue[tail++] = to;
-    while (head < tail) {
-      const int c = queue[head++];
-      const Cell cc = map_.CellAt(c);
-      const Cell next[4] = {{cc.x, cc.y - 1}, {cc.x, cc.y + 1}, {cc.x + 1, cc.y}, {cc.x - 1, cc.y}};
-      for (const Cell& n : next) {
-        if (!map_.IsFree(n)) continue;
-        const int ni = map_.Index(n);
-        if (row[ni] != kUnreachable) continue;
-        row[ni] = row[c] + 1;
-        queue[tail++] = ni;
-      }
-    }
-  }
-  // Sight bitmap over the (2r+1)^2 window around each cell.
-  sight_.assign(static_cast<size_t>(cells_) * words_per_cell_, 0);
+  for (const Cell& t : map_.targets) targets_.emplace_back(map_, std::vector<int>{map_.Index(t)});
+  std::vector<int> starts;
+  for (const Cell& p : map_.patrol_starts) starts.push_back(map_.Index(p));
+  starts_ = DistanceField(map_, starts);
+  // Sight bitmap over the (2r+1)^2 window around each cell, when it fits.
+  const size_t words = static_cast<size_t>(cells_) * words_per_cell_;
+  if (words * sizeof(uint64_t) > kMaxSightBitmapBytes) return;
+  sight_.assign(words, 0);
   for (int a = 0; a < cells_; ++a) {
     const Cell ca = map_.CellAt(a);
     if (map_.obstacle[a]) continue;
@@ -74,30 +58,23 @@ Terrain::Terrain(const GridMap& map, int sight_radius)
   }
 }
 
-int Terrain::StepToward(int from, int to) const {
-  const uint16_t* row = &dist_[static_cast<size_t>(to) * cells_];
-  int best = from;
-  int best_dist = row[from];
-  if (best_dist == 0 || best_dist == kUnreachable) return from;
-  const int w = map_.width;
-  const int x = from % w;
-  const int candidates[4] = {from - w, from + w, x + 1 < w ? from + 1 : -1, x > 0 ? from - 1 : -1};
-  for (int n : candidates) {
-    if (n < 0 || n >= cells_) continue;
-    if (row[n] < best_dist) {
-      best_dist = row[n];
-      best = n;
-    }
-  }
-  return best;
+bool Terrain::TraceSight(int a, int b) const {
+  const Cell ca = map_.CellAt(a), cb = map_.CellAt(b);
+  return BresenhamClear(map_, ca, cb) && BresenhamClear(map_, cb, ca);
 }
 
 bool Terrain::LineOfSight(int a, int b) const {
   const int dx = b % map_.width - a % map_.width;
   const int dy = b / map_.width - a / map_.width;
   if (std::abs(dx) > radius_ || std::abs(dy) > radius_) return false;
+  if (sight_.empty()) return TraceSight(a, b);
   const int bit = (dy + radius_) * window_ + (dx + radius_);
   return sight_[static_cast<size_t>(a) * words_per_cell_ + bit / 64] >> (bit % 64) & 1u;
+}
+
+size_t Terrain::MemoryBytes() const {
+  return (targets_.size() + 1) * static_cast<size_t>(cells_) * sizeof(uint16_t) +
+         sight_.size() * sizeof(uint64_t);
 }
 
 }  // namespace mndq

@@ -14,7 +14,7 @@ Eigen::VectorXf DdpgFeatures(const GridWorld& env, int sensing_range) {
   f[0] = map.width > 1 ? static_cast<float>(robot.x) / (map.width - 1) : 0;
   f[1] = map.height > 1 ? static_cast<float>(robot.y) / (map.height - 1) : 0;
   int dx = 0, dy = 0;
-  if (map.has_patrolman && sensing_range > 0 && env.SensePatrol(&dx, &dy)) {
+  if (map.HasPatrolman() && sensing_range > 0 && env.SensePatrol(&dx, &dy)) {
     f[2] = 1;
     f[3] = static_cast<float>(dx) / sensing_range;
     f[4] = static_cast<float>(dy) / sensing_range;

@@ -106,15 +106,21 @@ void EpisodesCsv::Append(uint64_t episode, const EpisodeSummary& s, uint32_t act
 std::string StatsCsvHeader() {
   return "elapsed_s,table_version,transitions_total,transitions_per_s,planning_updates_per_s,"
          "episodes_total,mean_reward,mean_steps,mean_collisions,success_rate,actors_alive,"
-         "dropped_total,lost_total\n";
+         "dropped_total,lost_total,epoch,eval_elapsed_s,eval_table_version,eval_episodes,"
+         "eval_success_rate,eval_mean_collisions,eval_mean_steps,eval_mean_reward\n";
 }
 
 std::string StatsCsvRow(const proto::Stats& s) {
-  return absl::StrFormat("%.3f,%d,%d,%.1f,%.1f,%d,%.4f,%.2f,%.4f,%.4f,%d,%d,%d\n", s.elapsed_s(),
-                         s.table_version(), s.transitions_total(), s.transitions_per_s(),
-                         s.planning_updates_per_s(), s.episodes_total(), s.mean_reward(),
-                         s.mean_steps(), s.mean_collisions(), s.success_rate(), s.actors_alive(),
-                         s.dropped_total(), s.lost_total());
+  std::string row = absl::StrFormat(
+      "%.3f,%d,%d,%.1f,%.1f,%d,%.4f,%.2f,%.4f,%.4f,%d,%d,%d,%d,", s.elapsed_s(), s.table_version(),
+      s.transitions_total(), s.transitions_per_s(), s.planning_updates_per_s(), s.episodes_total(),
+      s.mean_reward(), s.mean_steps(), s.mean_collisions(), s.success_rate(), s.actors_alive(),
+      s.dropped_total(), s.lost_total(), s.epoch());
+  if (!s.has_eval()) return row + ",,,,,,\n";  // no background evaluation (yet)
+  const proto::GreedyEval& g = s.eval();
+  return row + absl::StrFormat("%.3f,%d,%d,%.4f,%.4f,%.2f,%.4f\n", g.elapsed_s(), g.table_version(),
+                               g.episodes(), g.success_rate(), g.mean_collisions(), g.mean_steps(),
+                               g.mean_reward());
 }
 
 std::string StatsCsv(const std::vector<proto::Stats>& stats) {
@@ -161,7 +167,17 @@ std::string StatsJson(const proto::Stats& s) {
     append_counts(a.dropped());
     out += "}";
   }
-  out += "]}";
+  out += "]";
+  if (s.has_eval()) {
+    const proto::GreedyEval& g = s.eval();
+    absl::StrAppendFormat(&out,
+                          ", \"eval\": {\"elapsed_s\": %.3f, \"table_version\": %d, "
+                          "\"episodes\": %d, \"success_rate\": %.4f, \"mean_collisions\": %.4f, "
+                          "\"mean_steps\": %.2f, \"mean_reward\": %.4f, \"eval_seconds\": %.3f}",
+                          g.elapsed_s(), g.table_version(), g.episodes(), g.success_rate(),
+                          g.mean_collisions(), g.mean_steps(), g.mean_reward(), g.eval_seconds());
+  }
+  out += "}";
   return out;
 }
 
@@ -172,15 +188,23 @@ absl::Status EpisodesCsv::Close() {
 }
 
 std::string TrajectoryCsv(const std::vector<TrajectoryStep>& steps, const GridMap& map) {
-  std::string out = "step,robot_x,robot_y,patrol_x,patrol_y,action,event,patrolman\n";
+  std::string out = "step,robot_x,robot_y,patrol_x,patrol_y,action,event,patrolman";
+  for (int i = 2; i <= map.NumPatrolmen(); ++i)
+    absl::StrAppend(&out, ",patrol", i, "_x,patrol", i, "_y");
+  out += "\n";
   for (const TrajectoryStep& s : steps) {
     const std::string action = s.action < 0 ? "-" : std::string(1, kActionNames[s.action]);
     const std::string event =
         s.action < 0 ? "start" : DescribeEvents(s.events, map.target_letters.data());
     const char* behaviour =
         s.patrol_behaviour == kNoBehaviour ? "-" : kPatrolBehaviourNames[s.patrol_behaviour];
-    absl::StrAppend(&out, s.step, ",", s.robot.x, ",", s.robot.y, ",", s.patrol.x, ",", s.patrol.y,
-                    ",", action, ",", event, ",", behaviour, "\n");
+    const Cell first = s.patrols.empty() ? Cell{-1, -1} : s.patrols[0];
+    absl::StrAppend(&out, s.step, ",", s.robot.x, ",", s.robot.y, ",", first.x, ",", first.y, ",",
+                    action, ",", event, ",", behaviour);
+    for (size_t i = 1; i < s.patrols.size(); ++i) {
+      absl::StrAppend(&out, ",", s.patrols[i].x, ",", s.patrols[i].y);
+    }
+    out += "\n";
   }
   return out;
 }

@@ -58,7 +58,9 @@ std::string StatsCsv(const std::vector<proto::Stats>& stats);
 std::string StatsJson(const proto::Stats& stats);
 
 // trajectory.csv: step,robot_x,robot_y,patrol_x,patrol_y,action,event,patrolman (the
-// patrolman's behaviour in the step: patrol, track, or - when it did not see the robot).
+// patrolman's behaviour in the step: patrol, track, or - when it did not see the robot; with
+// several patrolmen, patrol_x/y is the first and the behaviour the one the transition carries,
+// GridWorld::patrol_decision), then patrol2_x,patrol2_y,... for the others.
 std::string TrajectoryCsv(const std::vector<TrajectoryStep>& steps, const GridMap& map);
 
 // risk.csv: dx,dy,state,max_q — max_a Q_e(S_e, a) for every offset (Δx, Δy) of the

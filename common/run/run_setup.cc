@@ -55,8 +55,10 @@ EvalResult RunSetup::EvaluateWith(uint64_t seed, int episodes,
                                   EpisodeFn episode) const {
   GridWorld env(terrain_, params_, Rng(seed, 0, Stream::kEvaluationEnvironment));
   Rng rng(seed, 0, Stream::kEvaluationPolicy);
-  auto patrol_cell = [this](int cell) {
-    return map_.has_patrolman ? map_.CellAt(cell) : Cell{-1, -1};
+  auto patrol_cells = [this](const std::vector<int>& cells) {
+    std::vector<Cell> out;
+    for (int c : cells) out.push_back(map_.CellAt(c));
+    return out;
   };
   std::vector<EpisodeSummary> summaries;
   summaries.reserve(episodes);
@@ -66,7 +68,7 @@ EvalResult RunSetup::EvaluateWith(uint64_t seed, int episodes,
       trajectory->clear();
       trajectory->push_back({.step = 0,
                              .robot = map_.robot_start,
-                             .patrol = patrol_cell(env.patrol()),
+                             .patrols = patrol_cells(env.patrols()),
                              .action = -1,
                              .events = {}});
     }
@@ -74,7 +76,7 @@ EvalResult RunSetup::EvaluateWith(uint64_t seed, int episodes,
       if (record) {
         trajectory->push_back({.step = env.steps(),
                                .robot = map_.CellAt(env.robot()),
-                               .patrol = patrol_cell(env.patrol()),
+                               .patrols = patrol_cells(env.patrols()),
                                .action = action,
                                .events = events,
                                .patrol_behaviour = env.patrol_decision().behaviour});

@@ -35,8 +35,8 @@ struct EvalResult {
 struct TrajectoryStep {
   int step = 0;
   Cell robot;
-  Cell patrol;      // (-1, -1) on maps without a patrolman
-  int action = -1;  // -1 at step 0
+  std::vector<Cell> patrols;  // map order; empty on maps without a patrolman
+  int action = -1;            // -1 at step 0
   StepEvents events;
   int patrol_behaviour = kNoBehaviour;  // the patrolman's choice in this step (PatrolBehaviour)
 };

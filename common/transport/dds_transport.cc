@@ -62,6 +62,9 @@ class Qos {
     if (topic == Topic::kTransitions) {
       dds_qset_history(q_, DDS_HISTORY_KEEP_ALL, 0);
       dds_qset_resource_limits(q_, kDdsTransitionsDepth, 1, kDdsTransitionsDepth);
+    } else if (topic == Topic::kTableDeltas) {
+      dds_qset_history(q_, DDS_HISTORY_KEEP_LAST, kTableDeltasDepth);
+      dds_qset_resource_limits(q_, kMaxSenders * kTableDeltasDepth, kMaxSenders, kTableDeltasDepth);
     } else {
       dds_qset_history(q_, DDS_HISTORY_KEEP_LAST, 1);
       dds_qset_durability(q_, DDS_DURABILITY_TRANSIENT_LOCAL);

@@ -58,7 +58,7 @@ class DdsTransport : public Transport {
   int32_t publisher_ = 0;
   int32_t subscriber_ = 0;
   int32_t actors_subscriber_ = 0;  // of transitions: every actor's partition, made on first use
-  int32_t topics_[4] = {0, 0, 0, 0};
+  int32_t topics_[5] = {0, 0, 0, 0, 0};
 };
 
 }  // namespace mndq

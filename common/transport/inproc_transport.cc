@@ -21,6 +21,8 @@ const char* TopicName(Topic topic) {
       return "mndq_tables";
     case Topic::kStats:
       return "mndq_stats";
+    case Topic::kTableDeltas:
+      return "mndq_table_deltas";
   }
   return "mndq_unknown";
 }
@@ -34,7 +36,8 @@ struct InprocBus::Channel {
     std::map<uint32_t, size_t> per_sender;  // items of each sender (transitions)
   };
   bool keep_all = false;
-  size_t capacity = 0;
+  size_t capacity = 0;          // keep-all: per sender; keep-last: the depth per sender
+  bool transient_local = true;  // keep-last: a new reader gets each sender's newest
   std::mutex mu;
   std::condition_variable changed;  // notified whenever items, readers or queues change
   std::map<uint32_t, Envelope> last ABSL_GUARDED_BY(mu);  // transient-local, per sender
@@ -56,7 +59,8 @@ InprocBus::Channel* InprocBus::GetChannel(const std::string& run_id, Topic topic
   if (c == nullptr) {
     c = std::make_unique<Channel>();
     c->keep_all = topic == Topic::kTransitions;
-    c->capacity = c->keep_all ? capacity_ : 1;
+    c->capacity = c->keep_all ? capacity_ : topic == Topic::kTableDeltas ? kTableDeltasDepth : 1;
+    c->transient_local = topic != Topic::kTableDeltas;
   }
   return c.get();
 }
@@ -121,11 +125,19 @@ class InprocWriter : public Writer {
         ++q->per_sender[e.sender];
       }
     } else {
-      Envelope& last = c_->last[e.sender] = e;
-      last.origin = origin_;
-      last.bound_sender = bound_sender_;
+      if (c_->transient_local) {
+        Envelope& last = c_->last[e.sender] = e;
+        last.origin = origin_;
+        last.bound_sender = bound_sender_;
+      }
+      // Keep-last: the sender's oldest sample in a reader goes when a newer one exceeds the
+      // depth.
       for (Channel::Queue* q : c_->readers) {
-        std::erase_if(q->items, [&e](const Envelope& x) { return x.sender == e.sender; });
+        const auto same = [&e](const Envelope& x) { return x.sender == e.sender; };
+        if (static_cast<size_t>(std::count_if(q->items.begin(), q->items.end(), same)) >=
+            c_->capacity) {
+          q->items.erase(std::find_if(q->items.begin(), q->items.end(), same));
+        }
         deliver(&q->items);
       }
     }

@@ -1,4 +1,4 @@
-// The transport between actors and the learner (DESIGN.md §8): four topics, one envelope,
+// The transport between actors and the learner (DESIGN.md §8): five topics, one envelope,
 // behind one small interface with two implementations, Cyclone DDS
 // (common/transport/dds_transport.h) and in-process (common/transport/inproc_transport.h), which
 // the contract tests check alike.
@@ -10,6 +10,9 @@
 //   config, tables, stats
 //                reliable, keep-last 1 per sender, transient-local: a reader created late
 //                still gets each sender's newest sample; a slow reader sees only the newest.
+//   table_deltas reliable, keep-last kTableDeltasDepth per sender, volatile: a reader gets
+//                what is written while it exists, and a slow one the newest kTableDeltasDepth
+//                (a delta applies only after the one before it: common/wire/table_delta.h).
 // Every topic is partitioned by the run id the transport was made for; each actor's
 // transitions by its own partition of the run (ActorPartition).
 #ifndef MNDQ_COMMON_TRANSPORT_TRANSPORT_H_
@@ -27,9 +30,10 @@
 
 namespace mndq {
 
-enum class Topic { kConfig, kTransitions, kTables, kStats };
+enum class Topic { kConfig, kTransitions, kTables, kStats, kTableDeltas };
 inline constexpr Topic kAllTopics[] = {Topic::kConfig, Topic::kTransitions, Topic::kTables,
-                                       Topic::kStats};
+                                       Topic::kStats, Topic::kTableDeltas};
+inline constexpr int kTableDeltasDepth = 32;
 const char* TopicName(Topic topic);  // "mndq_config", "mndq_transitions", …
 
 // Sender id of the learner; actors use their actor id.

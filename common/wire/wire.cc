@@ -2,6 +2,9 @@
 
 #include <cmath>
 
+#include "google/protobuf/io/coded_stream.h"
+#include "google/protobuf/wire_format_lite.h"
+
 #include "absl/strings/str_cat.h"
 #include "common/run/proto_convert.h"
 #include "common/run/run_files.h"
@@ -226,12 +229,7 @@ std::string EncodeSnapshot(const AgentTables& tables, const SnapshotInfo& info) 
   s.set_done(info.done);
   s.set_published_unix_ns(info.published_unix_ns);
   s.set_epoch(info.epoch);
-  for (const ActorAck& a : info.acks) {
-    proto::ActorAck* p = s.add_acks();
-    p->set_actor_id(a.actor_id);
-    p->set_incarnation(a.incarnation);
-    p->set_seq(a.seq);
-  }
+  AcksToProto(info.acks, s.mutable_acks());
   s.set_num_states(tables.main.states());
   s.set_num_tables(tables.main.tables());
   s.set_num_actions(tables.main.actions());
@@ -262,9 +260,8 @@ bool DecodeSnapshot(const std::string& payload, AgentTables* tables, SnapshotInf
       !AllFinite(s.patrol())) {
     return Fail(reason, DropReason::kNonFinite);
   }
-  for (const proto::ActorAck& a : s.acks()) {
-    if (a.actor_id() > kMaxActorId) return Fail(reason, DropReason::kRange);
-  }
+  std::vector<ActorAck> acks;
+  if (!AcksFromProto(s.acks(), &acks)) return Fail(reason, DropReason::kRange);
   std::copy(s.main().begin(), s.main().end(), tables->main.values().begin());
   std::copy(s.risk().begin(), s.risk().end(), tables->risk.values().begin());
   CopyExtraTables(s, tables);
@@ -274,12 +271,52 @@ bool DecodeSnapshot(const std::string& payload, AgentTables* tables, SnapshotInf
   info->done = s.done();
   info->published_unix_ns = s.published_unix_ns();
   info->epoch = s.epoch();
-  info->acks.clear();
-  for (const proto::ActorAck& a : s.acks()) {
-    info->acks.push_back(
-        {.actor_id = a.actor_id(), .incarnation = a.incarnation(), .seq = a.seq()});
+  info->acks = std::move(acks);
+  return true;
+}
+
+void AcksToProto(const std::vector<ActorAck>& acks,
+                 google::protobuf::RepeatedPtrField<proto::ActorAck>* out) {
+  for (const ActorAck& a : acks) {
+    proto::ActorAck* p = out->Add();
+    p->set_actor_id(a.actor_id);
+    p->set_incarnation(a.incarnation);
+    p->set_seq(a.seq);
+  }
+}
+
+bool AcksFromProto(const google::protobuf::RepeatedPtrField<proto::ActorAck>& in,
+                   std::vector<ActorAck>* acks) {
+  acks->clear();
+  for (const proto::ActorAck& a : in) {
+    if (a.actor_id() > kMaxActorId) {
+      acks->clear();
+      return false;
+    }
+    acks->push_back({.actor_id = a.actor_id(), .incarnation = a.incarnation(), .seq = a.seq()});
   }
   return true;
+}
+
+bool PeekSnapshotVersion(const std::string& payload, uint64_t* epoch, uint64_t* version) {
+  if (payload.size() > kMaxPayloadBytes) return false;
+  google::protobuf::io::CodedInputStream in(reinterpret_cast<const uint8_t*>(payload.data()),
+                                            static_cast<int>(payload.size()));
+  *epoch = *version = 0;
+  while (const uint32_t tag = in.ReadTag()) {
+    const int field = google::protobuf::internal::WireFormatLite::GetTagFieldNumber(tag);
+    const auto type = google::protobuf::internal::WireFormatLite::GetTagWireType(tag);
+    if (type == google::protobuf::internal::WireFormatLite::WIRETYPE_VARINT &&
+        (field == proto::TableSnapshot::kVersionFieldNumber ||
+         field == proto::TableSnapshot::kEpochFieldNumber)) {
+      uint64_t v = 0;
+      if (!in.ReadVarint64(&v)) return false;
+      *(field == proto::TableSnapshot::kVersionFieldNumber ? version : epoch) = v;
+    } else if (!google::protobuf::internal::WireFormatLite::SkipField(&in, tag)) {
+      return false;
+    }
+  }
+  return in.ConsumedEntireMessage();
 }
 
 bool SnapshotFollows(const SnapshotInfo& held, const SnapshotInfo& incoming, DropReason* reason) {
@@ -364,6 +401,18 @@ bool DecodeStats(const std::string& payload, absl::string_view run_id, proto::St
     }
   }
   if (lost != s.lost_total()) return Fail(reason, DropReason::kRange);
+  if (s.has_eval()) {
+    const proto::GreedyEval& g = s.eval();
+    for (double v : {g.elapsed_s(), g.success_rate(), g.mean_collisions(), g.mean_steps(),
+                     g.mean_reward(), g.eval_seconds()}) {
+      if (!std::isfinite(v)) return Fail(reason, DropReason::kNonFinite);
+    }
+    if (g.elapsed_s() < 0 || g.elapsed_s() > s.elapsed_s() || g.episodes() < 0 ||
+        !InUnit(g.success_rate()) || g.mean_collisions() < 0 || g.mean_steps() < 0 ||
+        g.eval_seconds() < 0 || g.table_version() > s.table_version()) {
+      return Fail(reason, DropReason::kRange);
+    }
+  }
   *stats = std::move(s);
   return true;
 }

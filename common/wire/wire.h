@@ -109,6 +109,13 @@ struct ActorAck {
   uint64_t seq = 0;
 };
 
+// Acknowledgements as a snapshot or delta carries them; AcksFromProto is false (and leaves
+// `acks` empty) when one names an actor id past kMaxActorId.
+void AcksToProto(const std::vector<ActorAck>& acks,
+                 google::protobuf::RepeatedPtrField<proto::ActorAck>* out);
+bool AcksFromProto(const google::protobuf::RepeatedPtrField<proto::ActorAck>& in,
+                   std::vector<ActorAck>* acks);
+
 // The tables a snapshot (or a checkpoint's) holds beside main and risk: Q_e^j and the
 // patrolman's Q_p. Each is either absent (a writer from before they existed: zeros) or whole.
 bool ExtraTableFits(const proto::TableSnapshot& s, const AgentTables& tables);
@@ -128,6 +135,10 @@ std::string EncodeSnapshot(const AgentTables& tables, const SnapshotInfo& info);
 // Parses and checks a snapshot; only when it is valid are `tables` overwritten.
 bool DecodeSnapshot(const std::string& payload, AgentTables* tables, SnapshotInfo* info,
                     DropReason* reason);
+// The (epoch, version) of a serialized TableSnapshot without parsing its tables: false when the
+// payload is not a well-formed message (DecodeSnapshot then says why). Lets a receiver that
+// holds newer tables skip an old keyframe's megabytes.
+bool PeekSnapshotVersion(const std::string& payload, uint64_t* epoch, uint64_t* version);
 // Whether a valid snapshot may follow the one held (epoch, version): false with `reason`
 // kStale for an older or the same one, kSequence for an absurd jump ahead. The learner's
 // first snapshot is version 1, so anything follows (epoch 0, version 0) but itself.

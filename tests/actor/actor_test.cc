@@ -8,6 +8,7 @@
 
 #include "common/run/run_files.h"
 #include "common/transport/inproc_transport.h"
+#include "common/wire/table_delta.h"
 #include "common/wire/wire.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
@@ -86,6 +87,91 @@ class ActorTest : public testing::Test {
   std::unique_ptr<RunSetup> setup_;
   std::atomic<bool> stop_{false};
 };
+
+// Deltas (common/wire/table_delta.h): applied to exactly the version they are from, so the
+// actor never holds a mix of versions; one that comes before its base waits for it.
+TEST_F(ActorTest, AppliesDeltasToTheirBaseOnlyAndKeepsTheOnesAhead) {
+  PublishConfig();
+  PublishTable(5, 1.0);
+  std::unique_ptr<Actor> a = Connect();
+  ASSERT_NE(a, nullptr);
+  AgentTables learner(setup_->layout());
+  learner.main.values()[0] = 1.0;
+  DeltaEncoder encoder(setup_->layout());
+  encoder.Keyframe(learner);
+  uint64_t delta_seq = 0;
+  std::unique_ptr<Writer> deltas = std::move(*learner_side_.CreateWriter(Topic::kTableDeltas));
+  auto publish = [&](const std::string& payload) {
+    ASSERT_TRUE(deltas->Write({"r", kLearnerSender, ++delta_seq, payload}, absl::Seconds(1)).ok());
+  };
+  size_t rows = 0;
+  learner.main.values()[3] = 3.0;
+  learner.risk.values()[1] = -1.0;
+  publish(encoder.Encode(learner, {.version = 6}, &rows));
+  EXPECT_TRUE(a->PollTables());
+  EXPECT_EQ(a->table_version(), 6u);
+  EXPECT_EQ(a->tables().main.values(), learner.main.values());
+  EXPECT_EQ(a->tables().risk.values(), learner.risk.values());
+
+  // 7 -> 8 comes before 6 -> 7: it waits, then both go in, in turn.
+  learner.main.values()[4] = 4.0;
+  const std::string to7 = encoder.Encode(learner, {.version = 7}, &rows);
+  learner.main.values()[5] = 5.0;
+  publish(encoder.Encode(learner, {.version = 8}, &rows));
+  EXPECT_FALSE(a->PollTables());
+  EXPECT_EQ(a->table_version(), 6u);
+  EXPECT_EQ(a->tables().main.values()[4], 0.0);
+  EXPECT_EQ(a->tables().main.values()[5], 0.0);
+  publish(to7);
+  EXPECT_TRUE(a->PollTables());
+  EXPECT_EQ(a->table_version(), 8u);
+  EXPECT_EQ(a->tables().main.values(), learner.main.values());
+  EXPECT_EQ(a->counters().deltas, 3u);
+
+  // A malformed delta of the version held is dropped, whole.
+  proto::TableDelta bad;
+  ASSERT_TRUE(bad.ParseFromString(encoder.Encode(learner, {.version = 9}, &rows)));
+  proto::DeltaRows* r = bad.add_tables();
+  r->set_table(1);
+  r->add_rows(0);
+  for (int i = 0; i < learner.risk.actions(); ++i) r->add_values(i == 2 ? std::nan("") : 9.0);
+  publish(bad.SerializeAsString());
+  EXPECT_FALSE(a->PollTables());
+  EXPECT_EQ(a->table_version(), 8u);
+  EXPECT_EQ(a->tables().risk.values()[0], 0.0);
+  EXPECT_EQ(a->counters().dropped.at(Name(DropReason::kNonFinite)), 1u);
+
+  // Version 9 never arrives; 9 -> 10 waits for it until the keyframe of version 11 passes it.
+  learner.main.values()[6] = 6.0;
+  publish(encoder.Encode(learner, {.version = 10}, &rows));
+  EXPECT_FALSE(a->PollTables());
+  EXPECT_EQ(a->table_version(), 8u);
+  EXPECT_EQ(a->tables().main.values()[6], 0.0);
+  AgentTables t(setup_->layout());
+  t.main.values() = learner.main.values();
+  ASSERT_TRUE(
+      tables_writer_
+          ->Write({"r", kLearnerSender, 100, EncodeSnapshot(t, {.version = 11})}, absl::Seconds(1))
+          .ok());
+  encoder.Keyframe(t);
+  learner = t;
+  // A delta from that keyframe, taken in the same poll: both, keyframe first.
+  learner.main.values()[7] = 7.0;
+  publish(encoder.Encode(learner, {.version = 12}, &rows));
+  EXPECT_TRUE(a->PollTables());
+  EXPECT_EQ(a->table_version(), 12u);
+  EXPECT_EQ(a->tables().main.values(), learner.main.values());
+  EXPECT_EQ(a->counters().keyframes, 2u);
+  EXPECT_EQ(a->counters().deltas, 4u);
+  EXPECT_EQ(a->counters().deltas_unused, 1u);
+
+  // A delta of another epoch is not applied to these tables.
+  learner.main.values()[8] = 8.0;
+  publish(encoder.Encode(learner, {.version = 13, .epoch = 1}, &rows));
+  EXPECT_FALSE(a->PollTables());
+  EXPECT_EQ(a->table_version(), 12u);
+  EXPECT_EQ(a->tables().main.values()[8], 0.0);
+}
 
 TEST_F(ActorTest, WithoutALearnerItGivesUpNamingTheRun) {
   ActorOptions o;

@@ -17,6 +17,7 @@
 #include "common/transport/inproc_transport.h"
 #include "common/util/files.h"
 #include "common/util/random.h"
+#include "common/wire/table_delta.h"
 #include "common/wire/wire.h"
 #include "learner/checkpoint.h"
 #include "learner/learner.h"
@@ -85,6 +86,13 @@ int Main(int argc, char** argv) {
   Write(out / "wire_fuzzer/transitions",
         WireSeed(FuzzTopic::kTransitions, RealBatch((*learner)->setup(), 64)));
   Write(out / "wire_fuzzer/tables", WireSeed(FuzzTopic::kTables, c.tables().SerializeAsString()));
+  // A delta from zero tables to the trained ones: every row the run changed.
+  DeltaEncoder encoder((*learner)->setup().layout());
+  encoder.Keyframe(AgentTables((*learner)->setup().layout()));
+  size_t rows = 0;
+  Write(out / "wire_fuzzer/table_delta",
+        WireSeed(FuzzTopic::kTables,
+                 encoder.Encode((*learner)->tables(), {.version = 2, .acks = {{}}}, &rows)));
   Write(out / "wire_fuzzer/stats",
         WireSeed(FuzzTopic::kStats, (*learner)->stats_log().back().SerializeAsString()));
   return 0;

@@ -1,6 +1,6 @@
 // libFuzzer target: the map parser (common/env/map.h) on any bytes. A map it accepts must hold
 // what the rest of the program relies on: size within kMaxMapCells, robot, exit, patrolman
-// and targets on free cells inside the grid, and a terrain (the patrolman's shortest paths)
+// and targets on free cells inside the grid, and a terrain (the patrolmen's distance fields)
 // that can be built from it.
 #include <cstddef>
 #include <cstdint>
@@ -21,11 +21,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   CHECK_EQ(map->obstacle.size(), static_cast<size_t>(map->NumCells()));
   CHECK(map->IsFree(map->robot_start));
   CHECK(map->IsFree(map->exit));
-  CHECK(map->IsFree(map->patrol_start));
+  CHECK_LE(map->NumPatrolmen(), mndq::kMaxPatrolmen);
+  for (const mndq::Cell& p : map->patrol_starts) CHECK(map->IsFree(p));
   CHECK_EQ(map->targets.size(), map->target_letters.size());
   for (const mndq::Cell& t : map->targets) CHECK(map->IsFree(t));
   const mndq::Params params = mndq::ResolveParams(mndq::Params{}, *map);
   mndq::MakeTerrain(*map, params);
-  mndq::RenderMap(*map, map->robot_start, map->patrol_start, 0);
+  mndq::RenderMap(*map, map->robot_start, map->patrol_starts, 0);
+  mndq::DescribeMap(*map);
   return 0;
 }

@@ -13,6 +13,7 @@
 #include "common/agent/agent_tables.h"
 #include "common/run/run_setup.h"
 #include "common/transport/inproc_transport.h"
+#include "common/wire/table_delta.h"
 #include "common/wire/wire.h"
 #include "glog/logging.h"
 #include "learner/learner.h"
@@ -94,6 +95,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       AgentTables tables(Run().setup->layout());
       SnapshotInfo info;
       DecodeSnapshot(payload, &tables, &info, &reason);
+      // The same bytes as a delta: accepted, it must apply to these tables without a fault.
+      proto::TableDelta delta;
+      uint64_t base = 0;
+      if (DecodeDelta(payload, tables, &delta, &info, &base, &reason)) ApplyDelta(delta, &tables);
       return 0;
     }
     case FuzzTopic::kStats: {

@@ -10,8 +10,10 @@
 #include <optional>
 #include <thread>
 
+#include "absl/strings/str_split.h"
 #include "actor/actor.h"
 #include "common/agent/rewards.h"
+#include "common/env/map_generator.h"
 #include "common/run/run_files.h"
 #include "common/run/tabular_trainer.h"
 #include "common/transport/inproc_transport.h"
@@ -24,7 +26,17 @@
 namespace mndq {
 namespace {
 
+// A bundled map, or "gen:<width>:<patrolmen>": a generated square map with that many
+// patrolmen (several patrolmen crowd a small map: the nearest one seen changes often).
 GridMap LoadMap(const std::string& name) {
+  if (name.rfind("gen:", 0) == 0) {
+    const std::vector<std::string> f = absl::StrSplit(name, ':');
+    const int side = std::stoi(f[1]);
+    absl::StatusOr<GridMap> map = GenerateMap(
+        {.width = side, .height = side, .targets = 3, .patrolmen = std::stoi(f[2]), .seed = 4});
+    CHECK(map.ok()) << map.status();
+    return *map;
+  }
   absl::StatusOr<GridMap> map = LoadMapFile(MNDQ_SOURCE_DIR "/deploy/maps/" + name);
   CHECK(map.ok()) << map.status();
   return *map;
@@ -96,11 +108,18 @@ TEST(TransitionAuditTest, HonestRolloutsAllPassAndEveryRecordVerifies) {
     bool stay;
   };
   const Case cases[] = {
-      {"scene2_10x10.txt", "mndq", 0, true},       {"scene2_10x10.txt", "exp2", 120, true},
-      {"scene2_10x10.txt", "exp3", 0, true},       {"scene1_10x10.txt", "mndq", 150, true},
-      {"scene2_20x20.txt", "mndq", 0, true},       {"scene1_20x20.txt", "exp1", 300, true},
-      {"dyna_maze.txt", "dynaq", 0, false},        {"dyna_maze.txt", "mndq", 60, true},
+      {"scene2_10x10.txt", "mndq", 0, true},
+      {"scene2_10x10.txt", "exp2", 120, true},
+      {"scene2_10x10.txt", "exp3", 0, true},
+      {"scene1_10x10.txt", "mndq", 150, true},
+      {"scene2_20x20.txt", "mndq", 0, true},
+      {"scene1_20x20.txt", "exp1", 300, true},
+      {"dyna_maze.txt", "dynaq", 0, false},
+      {"dyna_maze.txt", "mndq", 60, true},
       {"scene2_10x10.txt", "qlearning", 0, false},
+      {"gen:12:4", "mndq", 0, true},
+      {"gen:16:3", "exp1", 200, true},
+      {"gen_64x64_t8_p2.txt", "mndq", 400, true},
   };
   Coverage cov;
   int records = 0;

@@ -40,24 +40,24 @@ TEST(MndqMapgenTest, PrintsTheMapToStdoutAndTheSummaryToStderr) {
   ASSERT_EQ(out.exit_code, 0) << out.output;
   EXPECT_EQ(out.output, Expected({.seed = 4}));
   const CommandResult err = RunCommand("(" + kMapgen + " --seed=4 >/dev/null)");
-  EXPECT_EQ(err.output, "stdout: 20x20, 3 targets, obstacles 20.0% (seed 4)\n");
+  EXPECT_EQ(err.output, "stdout: 20x20, 3 targets, 1 patrolman, obstacles 20.0% (seed 4)\n");
 }
 
 TEST(MndqMapgenTest, WritesOneMapToAFile) {
   const std::string dir = TempDir("file");
   const std::string path = dir + "/sub/map.txt";  // the folders are made
   const CommandResult r = RunMapgen(
-      "--width=16 --height=9 --density=0.3 --shape=rooms --targets=5 --nopatrolman --seed=12 "
+      "--width=16 --height=9 --density=0.3 --shape=rooms --targets=5 --patrolmen=0 --seed=12 "
       "--out=" +
       path);
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_EQ(r.output, path + ": 16x9, 5 targets, obstacles 29.9% (seed 12)\n");
+  EXPECT_EQ(r.output, path + ": 16x9, 5 targets, 1 patrolman, obstacles 29.9% (seed 12)\n");
   const MapSpec spec{.width = 16,
                      .height = 9,
                      .density = 0.3,
                      .shape = "rooms",
                      .targets = 5,
-                     .patrolman = false,
+                     .patrolmen = 0,
                      .seed = 12};
   EXPECT_EQ(Slurp(path), Expected(spec));
 }
@@ -72,8 +72,9 @@ TEST(MndqMapgenTest, CountWritesAFolderOfMapsOneLineEach) {
     const std::string path = dir + "/" + GeneratedMapFileName(spec);
     EXPECT_EQ(GeneratedMapFileName(spec), "gen_12x10_s" + std::to_string(seed) + ".txt");
     EXPECT_EQ(Slurp(path), Expected(spec)) << path;
-    EXPECT_THAT(r.output, HasSubstr(path + ": 12x10, 3 targets, obstacles 20.0% (seed " +
-                                    std::to_string(seed) + ")\n"));
+    EXPECT_THAT(r.output,
+                HasSubstr(path + ": 12x10, 3 targets, 1 patrolman, obstacles 20.0% (seed " +
+                          std::to_string(seed) + ")\n"));
   }
   EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir),
                           std::filesystem::directory_iterator()),
@@ -100,12 +101,13 @@ TEST(MndqMapgenTest, BadFlagsExitTwoNamingTheFlag) {
   const struct {
     std::string args, message;
   } cases[] = {
-      {"--width=3", "mndq_mapgen: --width=3: must be 4..64"},
-      {"--height=100", "mndq_mapgen: --height=100: must be 4..64"},
+      {"--width=3", "mndq_mapgen: --width=3: must be 4..256"},
+      {"--height=300", "mndq_mapgen: --height=300: must be 4..256"},
+      {"--patrolmen=17", "mndq_mapgen: --patrolmen=17: must be 0..16"},
       {"--density=0.9", "mndq_mapgen: --density=0.9: must be in [0, 0.6]"},
       {"--shape=maze", "mndq_mapgen: --shape=maze: must be blocks, scatter or rooms"},
       {"--targets=30", "mndq_mapgen: --targets=30: must be 1..26"},
-      {"--width=4 --height=4 --density=0.6 --targets=9", "mndq_mapgen: --targets=9: R, E, P"},
+      {"--width=4 --height=4 --density=0.6 --targets=9", "mndq_mapgen: --targets=9: R, E, 1 P"},
       {"--width=abc", "mndq_mapgen: --width=abc: not a valid int32"},
       {"--count=0 --out=" + dir, "mndq_mapgen: --count=0: must be >= 1"},
       {"--count=2", "mndq_mapgen: --count=2: needs --out, the folder for the maps"},

@@ -99,6 +99,18 @@ TEST(MndqTrainTest, SingleProcessModeOverDds) {
   EXPECT_EQ(std::count(episodes.begin(), episodes.end(), '\n'), 601);
 }
 
+TEST(MndqTrainTest, UntilQualityEndsTheRunWhenTheGreedyPolicyReachesTheBar) {
+  const std::string out = TempDir("until");
+  const mndq::CommandResult r = RunTrain(kMap +
+                                         " --episodes=100000 --eval_episodes=20 --actors=1 "
+                                         "--until_quality=0.9,0.1 --eval_interval_s=0.05 --out=" +
+                                         out);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, testing::HasSubstr("--until_quality reached, the run ended there"));
+  const std::string episodes = Slurp(out + "/episodes.csv");
+  EXPECT_LT(std::count(episodes.begin(), episodes.end(), '\n'), 100001);
+}
+
 TEST(MndqTrainTest, PlotRendersTheTrajectoryTheCurvesAndTheRiskContour) {
   const std::string out = TempDir("plot");
   const mndq::CommandResult r =
@@ -152,6 +164,15 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{kMap + " stray", "unexpected argument 'stray'"},
         BadInput{kMap + " --actors=-1", "--actors=-1: must be >= 0"},
         BadInput{kMap + " --actors=2 --transport=tcp", "--transport=tcp: must be inproc or dds"},
-        BadInput{kMap + " --actors=2 --lockstep", "--lockstep needs --actors=1"}));
+        BadInput{kMap + " --actors=2 --lockstep", "--lockstep needs --actors=1"},
+        BadInput{kMap + " --until_quality=0.9,0.1", "--until_quality needs --actors=N"},
+        BadInput{kMap + " --eval_interval_s=1", "--eval_interval_s needs --actors=N"},
+        BadInput{kMap + " --actors=1 --until_quality=0.9", "--until_quality=0.9: must be S,C"},
+        BadInput{kMap + " --actors=1 --until_quality=2,0", "--until_quality=2,0: must be S,C"},
+        BadInput{kMap + " --actors=1 --until_quality=0.9,0.1 --eval_interval_s=0",
+                 "--until_quality=0.9,0.1: needs the background evaluation"},
+        BadInput{kMap + " --actors=1 --eval_interval_s=-1", "--eval_interval_s=-1: must be in"},
+        BadInput{kMap + " --actors=1 --eval_background_episodes=0",
+                 "--eval_background_episodes=0: must be in [1, 100000]"}));
 
 }  // namespace

@@ -25,7 +25,9 @@ struct World {
   std::unique_ptr<GridWorld> env;
 
   XY robot() const { return {env->robot() % map.width, env->robot() / map.width}; }
-  XY patrol() const { return {env->patrol() % map.width, env->patrol() / map.width}; }
+  XY patrol(int i = 0) const {
+    return {env->patrols()[i] % map.width, env->patrols()[i] / map.width};
+  }
   int At(int x, int y) const { return map.Index({x, y}); }
 };
 
@@ -95,7 +97,7 @@ TEST(GridWorldTest, MoveOffTheMapIsABump) {
       "R..\n"
       "..E\n");
   ASSERT_NE(w, nullptr);
-  ASSERT_FALSE(w->map.has_patrolman);
+  ASSERT_FALSE(w->map.HasPatrolman());
   GridWorld& env = *w->env;
   struct Move {
     int action;
@@ -426,14 +428,14 @@ TEST(GridWorldTest, PatrolFollowsShortestPathsOnScene2) {
   const int width = w->map.width;
 
   int goal = 0;
-  int at = w->env->patrol();
+  int at = w->env->patrols()[0];
   std::vector<int> visits;  // the targets reached, in order
   for (int step = 1; step <= 600; ++step) {
     w->env->Step(kStay);
-    const int next = w->env->patrol();
+    const int next = w->env->patrols()[0];
     ASSERT_EQ(std::abs(next % width - at % width) + std::abs(next / width - at / width), 1)
         << "one step per step, step " << step;
-    ASSERT_EQ(t.Distance(next, targets[goal]), t.Distance(at, targets[goal]) - 1)
+    ASSERT_EQ(t.TargetDistance(goal, next), t.TargetDistance(goal, at) - 1)
         << "toward target " << goal << ", step " << step;
     at = next;
     if (at == targets[goal]) {
@@ -710,6 +712,95 @@ TEST(GridWorldTest, SensePatrolFollowsTheRobotsMoves) {
   EXPECT_EQ(dy, -1);
 }
 
+// ---------------------------------------------------------------------------------------------
+// Several patrolmen.
+
+TEST(SeveralPatrolmenTest, EachPatrolsOnItsOwnPhase) {
+  // 4 targets, 2 patrolmen: patrolman 0 starts toward a, patrolman 1 toward c (floor(1·4/2)).
+  auto w = MakeWorld(
+      "R.......\n"
+      "a......b\n"
+      "...PP...\n"
+      "d......c\n"
+      ".......E\n",
+      NoTracking());
+  ASSERT_NE(w, nullptr);
+  ASSERT_EQ(w->map.NumPatrolmen(), 2);
+  std::vector<XY> first, second;
+  for (int step = 0; step < 6; ++step) {
+    w->env->Step(kStay);
+    first.push_back(w->patrol(0));
+    second.push_back(w->patrol(1));
+  }
+  // Shortest paths, N S E W order at ties: (3,2) to a=(0,1) and (4,2) to c=(7,3).
+  EXPECT_EQ(first, (std::vector<XY>{{3, 1}, {2, 1}, {1, 1}, {0, 1}, {1, 1}, {2, 1}}))
+      << "a, then on to b";
+  EXPECT_EQ(second, (std::vector<XY>{{4, 3}, {5, 3}, {6, 3}, {7, 3}, {6, 3}, {5, 3}}))
+      << "c, then on to d";
+}
+
+TEST(SeveralPatrolmenTest, CaughtByAnyAndSensedIsTheNearest) {
+  // Robot at (3,2); patrolmen at (0,2) (3 away), (3,0) (2 away) and (7,2) (4 away).
+  Params p = NoTracking();
+  p.observation_radius = 5;
+  auto w = MakeWorld(
+      "...P...a\n"
+      "........\n"
+      "P..R...P\n"
+      "........\n"
+      ".......E\n",
+      p);
+  ASSERT_NE(w, nullptr);
+  ASSERT_EQ(w->map.NumPatrolmen(), 3);
+  int dx = 0, dy = 0;
+  ASSERT_TRUE(w->env->SensePatrol(&dx, &dy));
+  EXPECT_EQ(dx, 0);
+  EXPECT_EQ(dy, -2) << "the nearest of the three";
+  // Each patrols toward a = (7,0): (3,0) east, (0,2) and (7,2) north (N before E at ties).
+  EXPECT_FALSE(w->env->Step(kNorth).caught);  // robot to (3,1)
+  EXPECT_EQ(w->patrol(0), (XY{4, 0}));
+  EXPECT_EQ(w->patrol(1), (XY{0, 1}));
+  EXPECT_EQ(w->patrol(2), (XY{7, 1}));
+  ASSERT_TRUE(w->env->SensePatrol(&dx, &dy));
+  EXPECT_EQ(dx, 1);
+  EXPECT_EQ(dy, -1);
+
+  // Caught by the second patrolman: from (0,1) toward a its first step is north, onto the
+  // robot's cell (the first one patrols east along row 0).
+  auto w2 = MakeWorld(
+      "R.P....a\n"
+      "P.......\n"
+      ".......E\n",
+      NoTracking());
+  ASSERT_NE(w2, nullptr);
+  const StepEvents e = w2->env->Step(kStay);
+  EXPECT_EQ(w2->patrol(0), (XY{3, 0}));
+  EXPECT_EQ(w2->patrol(1), (XY{0, 0}));
+  EXPECT_TRUE(e.caught);
+}
+
+TEST(SeveralPatrolmenTest, TheTransitionCarriesTheNearestDecision) {
+  // Both see the robot (r_o 5); the one at (5,2) is 2 away, the one at (0,2) is 3 away.
+  Params p = AlwaysTracking();
+  p.observation_radius = 5;
+  auto w = MakeWorld(
+      "......a\n"
+      ".......\n"
+      "P..R.P.\n"
+      ".......\n"
+      "......E\n",
+      p);
+  ASSERT_NE(w, nullptr);
+  w->env->Step(kStay);
+  const PatrolDecision& d = w->env->patrol_decision();
+  const PatrolStates states(w->params.observation_radius);
+  EXPECT_EQ(d.state, states.Encode(-2, 0)) << "the robot seen from (5,2)";
+  EXPECT_EQ(d.behaviour, kTrack);
+  EXPECT_EQ(d.next_state, states.Encode(-1, 0));
+  EXPECT_EQ(w->patrol(0), (XY{1, 2})) << "both tracked";
+  EXPECT_EQ(w->patrol(1), (XY{4, 2}));
+}
+
 TEST(GridWorldTest, NoPatrolmanIsNeverSensed) {
   auto w = MakeWorld("R.E\n");
   ASSERT_NE(w, nullptr);
@@ -746,7 +837,8 @@ void RandomRollouts(const std::string& map_name, int episodes, uint64_t seed, Ta
     env.Reset();
     while (!env.Done()) {
       const int action = static_cast<int>(policy.UniformInt(5));
-      const int old_robot = env.robot(), old_patrol = env.patrol();
+      const int old_robot = env.robot();
+      const std::vector<int> old_patrols = env.patrols();
       const uint32_t old_collected = env.collected();
       const StepEvents e = env.Step(action);
       const std::string where =
@@ -757,22 +849,27 @@ void RandomRollouts(const std::string& map_name, int episodes, uint64_t seed, Ta
       ASSERT_GE(env.robot(), 0) << where;
       ASSERT_LT(env.robot(), map.NumCells()) << where;
       ASSERT_TRUE(map.IsFree(map.CellAt(env.robot()))) << where;
-      ASSERT_GE(env.patrol(), 0) << where;
-      ASSERT_LT(env.patrol(), map.NumCells()) << where;
-      ASSERT_TRUE(map.IsFree(map.CellAt(env.patrol()))) << where;
+      ASSERT_EQ(static_cast<int>(env.patrols().size()), map.NumPatrolmen());
+      for (int p : env.patrols()) {
+        ASSERT_GE(p, 0) << where;
+        ASSERT_LT(p, map.NumCells()) << where;
+        ASSERT_TRUE(map.IsFree(map.CellAt(p))) << where;
+      }
 
       // The robot moved as told, or bumped and stayed.
       const Cell from = map.CellAt(old_robot);
       const Cell to{from.x + kActionDx[action], from.y + kActionDy[action]};
       ASSERT_EQ(e.bump, !map.IsFree(to)) << where;
       ASSERT_EQ(env.robot(), e.bump ? old_robot : map.Index(to)) << where;
-      // The patrolman moved at most one cell.
-      const Cell pf = map.CellAt(old_patrol), pt = map.CellAt(env.patrol());
-      ASSERT_LE(std::abs(pf.x - pt.x) + std::abs(pf.y - pt.y), 1) << where;
-
-      ASSERT_EQ(e.caught, env.robot() == env.patrol() ||
-                              (env.robot() == old_patrol && env.patrol() == old_robot))
-          << where;
+      // Each patrolman moved at most one cell; caught by any of them.
+      bool caught = false;
+      for (size_t i = 0; i < old_patrols.size(); ++i) {
+        const Cell pf = map.CellAt(old_patrols[i]), pt = map.CellAt(env.patrols()[i]);
+        ASSERT_LE(std::abs(pf.x - pt.x) + std::abs(pf.y - pt.y), 1) << where;
+        caught |= env.robot() == env.patrols()[i] ||
+                  (env.robot() == old_patrols[i] && env.patrols()[i] == old_robot);
+      }
+      ASSERT_EQ(e.caught, caught) << where;
 
       const bool moved = env.robot() != old_robot;
       if (e.entered_target >= 0) {
@@ -821,6 +918,14 @@ TEST(GridWorldRolloutTest, Scene2_20x20RandomActions) {
   EXPECT_GT(tally.collected, 0);
   EXPECT_GT(tally.timeouts, 0);
   EXPECT_EQ(tally.successes + tally.timeouts, 200);
+}
+
+TEST(GridWorldRolloutTest, Generated64x64WithTwoPatrolmenRandomActions) {
+  Tally tally;
+  RandomRollouts("gen_64x64_t8_p2.txt", 4, 5, &tally);
+  EXPECT_GT(tally.bumps, 0);
+  EXPECT_GT(tally.collected, 0);
+  EXPECT_EQ(tally.successes + tally.timeouts, 4);
 }
 
 TEST(GridWorldRolloutTest, Scene1_10x10RandomActions) {

@@ -31,8 +31,8 @@ void ExpectSameMap(const GridMap& a, const GridMap& b) {
   EXPECT_EQ(a.obstacle, b.obstacle);
   EXPECT_EQ(a.robot_start, b.robot_start);
   EXPECT_EQ(a.exit, b.exit);
-  EXPECT_EQ(a.patrol_start, b.patrol_start);
-  EXPECT_EQ(a.has_patrolman, b.has_patrolman);
+  EXPECT_EQ(a.patrol_starts, b.patrol_starts);
+  EXPECT_EQ(a.HasPatrolman(), b.HasPatrolman());
   EXPECT_EQ(a.targets, b.targets);
   EXPECT_EQ(a.target_letters, b.target_letters);
 }
@@ -76,15 +76,18 @@ void ExpectValid(const MapSpec& spec) {
   EXPECT_EQ(CountObstacles(*map), std::lround(spec.density * spec.width * spec.height));
   ASSERT_EQ(map->NumTargets(), spec.targets);
   for (int t = 0; t < spec.targets; ++t) EXPECT_EQ(map->target_letters[t], 'a' + t);
-  EXPECT_TRUE(map->has_patrolman);
-  EXPECT_EQ(map->patrol_start != map->exit, spec.patrolman);
-  EXPECT_EQ(text.find('P') != std::string::npos, spec.patrolman);
+  EXPECT_TRUE(map->HasPatrolman());
+  ASSERT_EQ(map->NumPatrolmen(), std::max(1, spec.patrolmen));
+  EXPECT_EQ(map->patrol_starts[0] != map->exit, spec.patrolmen > 0);
+  EXPECT_EQ(std::count(text.begin(), text.end(), 'P'), spec.patrolmen);
 
   // Distinct cells.
   std::set<int> used{map->Index(map->robot_start), map->Index(map->exit)};
-  if (spec.patrolman) used.insert(map->Index(map->patrol_start));
+  if (spec.patrolmen > 0) {
+    for (Cell p : map->patrol_starts) used.insert(map->Index(p));
+  }
   for (Cell t : map->targets) used.insert(map->Index(t));
-  EXPECT_EQ(static_cast<int>(used.size()), 2 + (spec.patrolman ? 1 : 0) + spec.targets);
+  EXPECT_EQ(static_cast<int>(used.size()), 2 + spec.patrolmen + spec.targets);
 
   // One component: every free cell is reachable from R, not only the ones in use.
   const std::vector<int> dist = Distances(*map, map->robot_start);
@@ -107,17 +110,18 @@ class GenerateMapTest : public testing::TestWithParam<std::tuple<std::string, in
 TEST_P(GenerateMapTest, ValidForManySeeds) {
   const auto& [shape, width, height, density] = GetParam();
   for (uint64_t seed = 1; seed <= kSeeds; ++seed) {
-    for (bool patrolman : {true, false}) {
+    for (int patrolmen : {1, 0, 3}) {
       // 1..5 targets, as many as the free cells leave room for on the smallest maps.
       const int cells = width * height;
       const int free = cells - static_cast<int>(std::lround(density * cells));
-      const int targets = std::min(1 + static_cast<int>(seed % 5), free - 2 - patrolman);
+      const int targets = std::min(1 + static_cast<int>(seed % 5), free - 2 - patrolmen);
+      if (targets < 1) continue;
       ExpectValid({.width = width,
                    .height = height,
                    .density = density,
                    .shape = shape,
                    .targets = targets,
-                   .patrolman = patrolman,
+                   .patrolmen = patrolmen,
                    .seed = seed});
     }
   }
@@ -134,11 +138,13 @@ INSTANTIATE_TEST_SUITE_P(ShapesSizesDensities, GenerateMapTest,
                                static_cast<int>(std::lround(100 * std::get<3>(info.param))));
                          });
 
-TEST(GenerateMapTest, LargestMapsAtTheHighestDensity) {
+TEST(GenerateMapTest, MapsAtTheHighestDensity) {
   for (const char* shape : {"blocks", "scatter", "rooms"}) {
     for (uint64_t seed = 1; seed <= 3; ++seed) {
-      ExpectValid({.width = kMaxMapSide,
-                   .height = kMaxMapSide,
+      // 64 a side: at this density a 256x256 map takes 7-18 s (the connectivity searches);
+      // LargestMapsWithSeveralPatrolmen makes those at 0.2.
+      ExpectValid({.width = 64,
+                   .height = 64,
                    .density = kMaxMapDensity,
                    .shape = shape,
                    .targets = kMaxMapTargets,
@@ -150,7 +156,7 @@ TEST(GenerateMapTest, LargestMapsAtTheHighestDensity) {
 TEST(GenerateMapTest, AsManyTargetsAsTheFreeCellsAllow) {
   // 4x4 at 0.6: 10 obstacles, 6 free cells for R, E, P and 3 targets (4 without P).
   ExpectValid({.width = 4, .height = 4, .density = 0.6, .shape = "scatter", .targets = 3});
-  ExpectValid({.width = 4, .height = 4, .density = 0.6, .targets = 4, .patrolman = false});
+  ExpectValid({.width = 4, .height = 4, .density = 0.6, .targets = 4, .patrolmen = 0});
   ExpectValid({.width = 64, .height = 4, .density = 0.6, .shape = "rooms", .targets = 26});
 }
 
@@ -161,7 +167,7 @@ TEST(GenerateMapTest, Golden) {
   ASSERT_TRUE(map.ok()) << map.status();
   EXPECT_EQ(MapText(*map, DescribeSpec(spec)),
             "; mndq_mapgen --width=12 --height=8 --density=0.25 --shape=rooms --targets=3 "
-            "--patrolman=true --seed=3\n"
+            "--patrolmen=1 --seed=3\n"
             "..#.a#..#...\n"
             "..#..#..#...\n"
             "..#.......b.\n"
@@ -260,9 +266,9 @@ std::string SpecError(const MapSpec& spec) {
 TEST(ValidateSpecTest, DefaultsAreValid) { EXPECT_TRUE(ValidateSpec(MapSpec{}).ok()); }
 
 TEST(ValidateSpecTest, BadFieldsAreNamedWithTheirRange) {
-  EXPECT_EQ(SpecError({.width = 3}), "width=3: must be 4..64");
-  EXPECT_EQ(SpecError({.width = 65}), "width=65: must be 4..64");
-  EXPECT_EQ(SpecError({.height = 0}), "height=0: must be 4..64");
+  EXPECT_EQ(SpecError({.width = 3}), "width=3: must be 4..256");
+  EXPECT_EQ(SpecError({.width = 257}), "width=257: must be 4..256");
+  EXPECT_EQ(SpecError({.height = 0}), "height=0: must be 4..256");
   EXPECT_EQ(SpecError({.density = -0.1}), "density=-0.1: must be in [0, 0.6]");
   EXPECT_EQ(SpecError({.density = 0.61}), "density=0.61: must be in [0, 0.6]");
   EXPECT_THAT(SpecError({.density = std::nan("")}), StartsWith("density=nan: must be in"));
@@ -270,7 +276,7 @@ TEST(ValidateSpecTest, BadFieldsAreNamedWithTheirRange) {
   EXPECT_EQ(SpecError({.targets = 0}), "targets=0: must be 1..26");
   EXPECT_EQ(SpecError({.targets = 27}), "targets=27: must be 1..26");
   EXPECT_EQ(SpecError({.width = 4, .height = 4, .density = 0.6, .targets = 4}),
-            "targets=4: R, E, P and 4 targets need 7 free cells, but a 4x4 map at density=0.6 "
+            "targets=4: R, E, 1 P and 4 targets need 7 free cells, but a 4x4 map at density=0.6 "
             "has 6 (lower the density or the targets)");
 }
 
@@ -279,6 +285,25 @@ TEST(ValidateSpecTest, TheCellLimitIsTheMapFormatsOne) {
   // against it as well, so a side limit raised past it is caught there.
   EXPECT_LE(kMaxMapSide * kMaxMapSide, kMaxMapCells);
   EXPECT_TRUE(ValidateSpec({.width = kMaxMapSide, .height = kMaxMapSide}).ok());
+}
+
+TEST(ValidateSpecTest, PatrolmenWithinTheMapFormatsLimit) {
+  EXPECT_EQ(SpecError({.patrolmen = -1}), "patrolmen=-1: must be 0..16");
+  EXPECT_EQ(SpecError({.patrolmen = kMaxPatrolmen + 1}), "patrolmen=17: must be 0..16");
+  EXPECT_TRUE(ValidateSpec({.patrolmen = kMaxPatrolmen}).ok());
+}
+
+// The largest maps: valid, several patrolmen on distinct cells, and quick to make.
+TEST(GenerateMapTest, LargestMapsWithSeveralPatrolmen) {
+  for (const char* shape : {"blocks", "rooms", "scatter"}) {
+    ExpectValid({.width = 256,
+                 .height = 256,
+                 .density = 0.2,
+                 .shape = shape,
+                 .targets = 12,
+                 .patrolmen = 4,
+                 .seed = 5});
+  }
 }
 
 TEST(MapTextTest, RoundTripsTheBundledMapsWithAHeader) {

@@ -52,8 +52,8 @@ TEST(ParseMapTest, ReadsSizeStartExitAndTargetsInAlphabeticalOrder) {
   EXPECT_THAT(map->targets, ElementsAre(Cell{1, 2}, Cell{2, 1}, Cell{2, 0}));
   EXPECT_THAT(map->target_letters, ElementsAre('a', 'b', 'c'));
   EXPECT_EQ(map->NumTargets(), 3);
-  EXPECT_EQ(map->patrol_start, map->exit) << "no P: the patrolman starts at the exit";
-  EXPECT_TRUE(map->has_patrolman);
+  EXPECT_EQ(map->patrol_starts[0], map->exit) << "no P: the patrolman starts at the exit";
+  EXPECT_TRUE(map->HasPatrolman());
   EXPECT_EQ(map->source, kSource);
   // Only the '#' is an obstacle; R, E and the targets are free cells.
   ASSERT_EQ(map->obstacle.size(), 12u);
@@ -76,23 +76,38 @@ TEST(ParseMapTest, ExplicitPatrolmanStart) {
       "..E\n",
       kSource);
   ASSERT_TRUE(map.ok()) << map.status();
-  EXPECT_EQ(map->patrol_start, (Cell{1, 1}));
-  EXPECT_TRUE(map->has_patrolman);
+  EXPECT_EQ(map->patrol_starts[0], (Cell{1, 1}));
+  EXPECT_TRUE(map->HasPatrolman());
+}
+
+TEST(ParseMapTest, SeveralPatrolmenInReadingOrder) {
+  absl::StatusOr<GridMap> map = ParseMap(
+      "R.P.a\n"
+      "P...b\n"
+      "..P.E\n",
+      kSource);
+  ASSERT_TRUE(map.ok()) << map.status();
+  EXPECT_THAT(map->patrol_starts, ElementsAre(Cell{2, 0}, Cell{0, 1}, Cell{2, 2}));
+  EXPECT_EQ(map->NumPatrolmen(), 3);
+  EXPECT_EQ(RenderMap(*map, Cell{0, 0}, map->patrol_starts, 0), "R.P.a\nP...b\n..P.E\n");
+  EXPECT_EQ(RenderMap(*map, Cell{0, 1}, map->patrol_starts, 0b11), "..P..\nX....\n..P.E\n");
+  EXPECT_EQ(DescribeMap(*map),
+            "test.map: 5x3, 2 targets (a b), 3 patrolmen, 0 obstacles, R (0,0), E (4,2)");
 }
 
 TEST(ParseMapTest, PatrolmanWithoutTargets) {
   absl::StatusOr<GridMap> map = ParseMap("R.P.E\n", kSource);
   ASSERT_TRUE(map.ok()) << map.status();
   EXPECT_EQ(map->NumTargets(), 0);
-  EXPECT_EQ(map->patrol_start, (Cell{2, 0}));
-  EXPECT_TRUE(map->has_patrolman) << "an explicit P means a patrolman";
+  EXPECT_EQ(map->patrol_starts[0], (Cell{2, 0}));
+  EXPECT_TRUE(map->HasPatrolman()) << "an explicit P means a patrolman";
 }
 
 TEST(ParseMapTest, NoTargetsAndNoPatrolmanMeansNoPatrolman) {
   absl::StatusOr<GridMap> map = ParseMap("R..\n..E\n", kSource);
   ASSERT_TRUE(map.ok()) << map.status();
   EXPECT_EQ(map->NumTargets(), 0);
-  EXPECT_FALSE(map->has_patrolman);
+  EXPECT_FALSE(map->HasPatrolman());
 }
 
 TEST(ParseMapTest, SkipsCommentsAndBlankLines) {
@@ -133,13 +148,13 @@ TEST(ParseMapTest, HandlesCrlfLineEndings) {
 }
 
 TEST(ParseMapTest, AcceptsAMapOfExactlyTheLargestSize) {
-  // 64 x 64 = kMaxMapCells.
-  static_assert(kMaxMapCells == 64 * 64);
+  // 256 x 256 = kMaxMapCells.
+  static_assert(kMaxMapCells == 256 * 256);
   std::string text;
-  for (int y = 0; y < 64; ++y) {
-    std::string row(64, '.');
+  for (int y = 0; y < 256; ++y) {
+    std::string row(256, '.');
     if (y == 0) row[0] = 'R';
-    if (y == 63) row[63] = 'E';
+    if (y == 255) row[255] = 'E';
     text += row + "\n";
   }
   absl::StatusOr<GridMap> map = ParseMap(text, kSource);
@@ -228,14 +243,13 @@ TEST(ParseMapErrorTest, DuplicateExit) {
   EXPECT_THAT(message, HasSubstr("(first at 1:3)"));
 }
 
-TEST(ParseMapErrorTest, DuplicatePatrolmanStart) {
+TEST(ParseMapErrorTest, MoreThanTheLargestNumberOfPatrolmen) {
+  // Row 2 holds 17 Ps: the 17th (column 18) is named.
   const std::string message = ParseError(
-      "; two patrolmen\n"
-      "RP.\n"
-      "..P\n"
-      "..E\n");
-  EXPECT_THAT(message, StartsWith("test.map:3:3: duplicate patrolman start 'P'"));
-  EXPECT_THAT(message, HasSubstr("(first at 2:2)"));
+      "; too many patrolmen\n"
+      "R" +
+      std::string(kMaxPatrolmen + 1, 'P') + "a\n" + std::string(kMaxPatrolmen + 1, '.') + ".E\n");
+  EXPECT_THAT(message, StartsWith("test.map:2:18: more than 16 patrolmen 'P'"));
 }
 
 TEST(ParseMapErrorTest, UnreachableTargetWalledIn) {
@@ -273,17 +287,17 @@ TEST(ParseMapErrorTest, EmptyMap) {
 }
 
 TEST(ParseMapErrorTest, MapTooLarge) {
-  // 65 x 64 = 4160 cells > kMaxMapCells; the error points at the first row (line 2).
+  // 257 x 256 = 65792 cells > kMaxMapCells; the error points at the first row (line 2).
   std::string text = "; too large\n";
-  for (int y = 0; y < 64; ++y) {
-    std::string row(65, '.');
+  for (int y = 0; y < 256; ++y) {
+    std::string row(257, '.');
     if (y == 0) row[0] = 'R';
-    if (y == 63) row[64] = 'E';
+    if (y == 255) row[256] = 'E';
     text += row + "\n";
   }
   const std::string message = ParseError(text);
-  EXPECT_THAT(message, StartsWith("test.map:2:1: map is 65x64"));
-  EXPECT_THAT(message, HasSubstr("4096"));
+  EXPECT_THAT(message, StartsWith("test.map:2:1: map is 257x256"));
+  EXPECT_THAT(message, HasSubstr("65536"));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -325,8 +339,8 @@ TEST_P(BundledMapTest, LoadsWithThreeTargets) {
   EXPECT_EQ(map->height, want.height);
   EXPECT_EQ(map->robot_start, (Cell{0, 0}));
   EXPECT_EQ(map->exit, (Cell{want.width - 1, want.height - 1}));
-  EXPECT_EQ(map->patrol_start, map->exit);
-  EXPECT_TRUE(map->has_patrolman);
+  EXPECT_EQ(map->patrol_starts[0], map->exit);
+  EXPECT_TRUE(map->HasPatrolman());
   EXPECT_THAT(map->target_letters, ElementsAre('a', 'b', 'c'));
   EXPECT_EQ(map->source, MapPath(want.file));
 }
@@ -355,7 +369,7 @@ TEST(BundledMapDetailTest, DynaMaze) {
   EXPECT_EQ(map->robot_start, (Cell{0, 2}));
   EXPECT_EQ(map->exit, (Cell{8, 0}));
   EXPECT_EQ(map->NumTargets(), 0);
-  EXPECT_FALSE(map->has_patrolman);
+  EXPECT_FALSE(map->HasPatrolman());
   // Sutton & Barto's walls, as (row, column).
   const std::vector<std::pair<int, int>> walls = {{1, 2}, {2, 2}, {3, 2}, {0, 7},
                                                   {1, 7}, {2, 7}, {4, 5}};
@@ -371,7 +385,7 @@ TEST(RenderMapTest, Scene2AtTheStart) {
   absl::StatusOr<GridMap> map = LoadMapFile(MapPath("scene2_10x10.txt"));
   ASSERT_TRUE(map.ok()) << map.status();
   // The patrolman starts on the exit and is drawn over it.
-  EXPECT_EQ(RenderMap(*map, map->robot_start, map->patrol_start, 0),
+  EXPECT_EQ(RenderMap(*map, map->robot_start, map->patrol_starts, 0),
             "R.........\n"
             "..........\n"
             "..##...a..\n"
@@ -389,7 +403,7 @@ TEST(RenderMapTest, Scene2CaughtOnACollectedTarget) {
   ASSERT_TRUE(map.ok()) << map.status();
   // Target b (bit 1) collected; robot and patrolman both on b's cell: X. The exit shows again.
   const Cell b = map->targets[1];
-  EXPECT_EQ(RenderMap(*map, b, b, 0b010),
+  EXPECT_EQ(RenderMap(*map, b, {b}, 0b010),
             "..........\n"
             "..........\n"
             "..##...a..\n"
@@ -405,16 +419,16 @@ TEST(RenderMapTest, Scene2CaughtOnACollectedTarget) {
 TEST(RenderMapTest, CollectedTargetsDisappearAndRobotCoversTheExit) {
   absl::StatusOr<GridMap> map = ParseMap("Ra#\nb.E\n", kSource);
   ASSERT_TRUE(map.ok()) << map.status();
-  EXPECT_EQ(RenderMap(*map, Cell{2, 1}, Cell{1, 1}, 0b01), "..#\nbPR\n");
-  EXPECT_EQ(RenderMap(*map, Cell{0, 0}, Cell{1, 0}, 0b11), "RP#\n..E\n");
+  EXPECT_EQ(RenderMap(*map, Cell{2, 1}, {Cell{1, 1}}, 0b01), "..#\nbPR\n");
+  EXPECT_EQ(RenderMap(*map, Cell{0, 0}, {Cell{1, 0}}, 0b11), "RP#\n..E\n");
 }
 
 TEST(RenderMapTest, NoPatrolmanIsDrawnWhenTheMapHasNone) {
   absl::StatusOr<GridMap> map = ParseMap("R.\n.E\n", kSource);
   ASSERT_TRUE(map.ok()) << map.status();
-  ASSERT_FALSE(map->has_patrolman);
-  EXPECT_EQ(RenderMap(*map, map->robot_start, map->patrol_start, 0), "R.\n.E\n");
-  EXPECT_EQ(RenderMap(*map, Cell{1, 1}, Cell{1, 1}, 0), "..\n.R\n");
+  ASSERT_FALSE(map->HasPatrolman());
+  EXPECT_EQ(RenderMap(*map, map->robot_start, map->patrol_starts, 0), "R.\n.E\n");
+  EXPECT_EQ(RenderMap(*map, Cell{1, 1}, {Cell{1, 1}}, 0), "..\n.R\n");
 }
 
 }  // namespace

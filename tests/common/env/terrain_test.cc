@@ -1,14 +1,19 @@
-// Terrain: shortest-path distances, the patrolman's step along them, and line of sight.
+// Terrain: distance fields, the bounded search of a tracking patrolman, and line of sight.
 #include "common/env/terrain.h"
 
 #include <cstdlib>
 #include <string>
 
 #include "absl/status/statusor.h"
+#include "common/env/distance_field.h"
+#include "common/env/map_generator.h"
+#include "common/env/path_search.h"
 #include "gtest/gtest.h"
 
 namespace mndq {
 namespace {
+
+constexpr int kNoPath = -1;
 
 GridMap Parse(const std::string& text) {
   absl::StatusOr<GridMap> map = ParseMap(text, "terrain_test");
@@ -34,9 +39,9 @@ constexpr char kWallMap[] =
     ".###.\n"
     "....E\n";
 
-TEST(TerrainTest, DistanceAroundAWall) {
+TEST(PathSearchTest, DistanceAroundAWall) {
   const GridMap map = Parse(kWallMap);
-  const Terrain t(map, 2);
+  PathSearch t(map, 1000);
   auto at = [&](int x, int y) { return map.Index({x, y}); };
   EXPECT_EQ(t.Distance(at(0, 0), at(0, 0)), 0);
   EXPECT_EQ(t.Distance(at(0, 0), at(4, 0)), 4);
@@ -48,27 +53,27 @@ TEST(TerrainTest, DistanceAroundAWall) {
   EXPECT_EQ(t.Distance(at(0, 0), at(4, 2)), 6);
 }
 
-TEST(TerrainTest, UnreachableCellsAndObstacles) {
+TEST(PathSearchTest, UnreachableCellsAndObstacles) {
   // Column 4 is free but cut off from the rest by the wall in column 3.
   const GridMap map = Parse(
       "R..#.\n"
       "...#.\n"
       "..E#.\n");
-  const Terrain t(map, 2);
+  PathSearch t(map, 1000);
   auto at = [&](int x, int y) { return map.Index({x, y}); };
-  EXPECT_EQ(t.Distance(at(0, 0), at(4, 0)), Terrain::kUnreachable);
-  EXPECT_EQ(t.Distance(at(4, 2), at(0, 0)), Terrain::kUnreachable);
+  EXPECT_EQ(t.Distance(at(0, 0), at(4, 0)), kNoPath);
+  EXPECT_EQ(t.Distance(at(4, 2), at(0, 0)), kNoPath);
   EXPECT_EQ(t.Distance(at(4, 0), at(4, 2)), 2) << "the cut-off region is connected in itself";
-  EXPECT_EQ(t.Distance(at(0, 0), at(3, 0)), Terrain::kUnreachable) << "obstacle as goal";
-  EXPECT_EQ(t.Distance(at(3, 1), at(0, 0)), Terrain::kUnreachable) << "obstacle as start";
+  EXPECT_EQ(t.Distance(at(0, 0), at(3, 0)), kNoPath) << "obstacle as goal";
+  EXPECT_EQ(t.Distance(at(3, 1), at(0, 0)), kNoPath) << "obstacle as start";
   // No step toward an unreachable cell.
   EXPECT_EQ(t.StepToward(at(0, 0), at(4, 0)), at(0, 0));
   EXPECT_EQ(t.StepToward(at(2, 1), at(3, 1)), at(2, 1));
 }
 
-TEST(TerrainTest, StepTowardAroundAWallBreaksEastWestTieTowardEast) {
+TEST(PathSearchTest, StepTowardAroundAWallBreaksEastWestTieTowardEast) {
   const GridMap map = Parse(kWallMap);
-  const Terrain t(map, 2);
+  PathSearch t(map, 1000);
   auto at = [&](int x, int y) { return map.Index({x, y}); };
   // From (2,0) to (2,2): west and east round the wall are both 6 long; E comes before W.
   EXPECT_EQ(t.StepToward(at(2, 0), at(2, 2)), at(3, 0));
@@ -82,12 +87,12 @@ TEST(TerrainTest, StepTowardAroundAWallBreaksEastWestTieTowardEast) {
   EXPECT_EQ(t.StepToward(at(2, 2), at(2, 2)), at(2, 2)) << "already there";
 }
 
-TEST(TerrainTest, StepTowardTieOrderIsNorthSouthEastWest) {
+TEST(PathSearchTest, StepTowardTieOrderIsNorthSouthEastWest) {
   const GridMap open = Parse(
       "R..\n"
       "...\n"
       "..E\n");
-  const Terrain t(open, 2);
+  PathSearch t(open, 1000);
   auto at = [&](int x, int y) { return open.Index({x, y}); };
   const int centre = at(1, 1);
   // Each corner is reached by two first steps; the earlier one in N, S, E, W wins.
@@ -104,21 +109,21 @@ TEST(TerrainTest, StepTowardTieOrderIsNorthSouthEastWest) {
       "R..\n"
       ".#.\n"
       "..E\n");
-  const Terrain tp(pillar, 2);
+  PathSearch tp(pillar, 1000);
   EXPECT_EQ(tp.StepToward(pillar.Index({0, 1}), pillar.Index({2, 1})), pillar.Index({0, 0}));
   EXPECT_EQ(tp.StepToward(pillar.Index({1, 0}), pillar.Index({1, 2})), pillar.Index({2, 0}));
 }
 
-TEST(TerrainTest, StepTowardFollowsAShortestPathEverywhere) {
+TEST(PathSearchTest, StepTowardFollowsAShortestPathEverywhere) {
   const GridMap map = Load("scene2_20x20.txt");
   ASSERT_GT(map.NumCells(), 0);
-  const Terrain t(map, 5);
+  PathSearch t(map, 1000);
   const int w = map.width;
   for (int from = 0; from < map.NumCells(); ++from) {
     for (int to = 0; to < map.NumCells(); ++to) {
       const int d = t.Distance(from, to);
       const int step = t.StepToward(from, to);
-      if (d == 0 || d == Terrain::kUnreachable) {
+      if (d <= 0) {
         ASSERT_EQ(step, from) << from << " -> " << to;
         continue;
       }
@@ -139,22 +144,83 @@ TEST(TerrainTest, StepTowardFollowsAShortestPathEverywhere) {
   }
 }
 
-TEST(TerrainTest, DistanceIsSymmetricAndObeysTheTriangleInequality) {
+TEST(PathSearchTest, DistanceIsSymmetricAndObeysTheTriangleInequality) {
   const GridMap map = Load("scene2_10x10.txt");
   ASSERT_GT(map.NumCells(), 0);
-  const Terrain t(map, 5);
+  PathSearch t(map, 1000);
   const int n = map.NumCells();
   for (int a = 0; a < n; ++a) {
     for (int b = 0; b < n; ++b) {
       ASSERT_EQ(t.Distance(a, b), t.Distance(b, a));
       if (map.obstacle[a] || map.obstacle[b]) {
-        ASSERT_EQ(t.Distance(a, b), Terrain::kUnreachable);
+        ASSERT_EQ(t.Distance(a, b), kNoPath);
         continue;
       }
       const Cell ca = map.CellAt(a), cb = map.CellAt(b);
       ASSERT_GE(t.Distance(a, b), std::abs(ca.x - cb.x) + std::abs(ca.y - cb.y));
     }
   }
+}
+
+// The bounded search gives a full search's answers within its limit, and nothing past it.
+TEST(PathSearchTest, WithinTheLimitItAgreesWithAFullSearch) {
+  const GridMap map = Load("scene2_20x20.txt");
+  ASSERT_GT(map.NumCells(), 0);
+  for (int limit : {1, 3, 8}) {
+    PathSearch bounded(map, limit);
+    PathSearch full(map, 1000);
+    for (int from = 0; from < map.NumCells(); ++from) {
+      for (int to = 0; to < map.NumCells(); ++to) {
+        const int d = full.Distance(from, to);
+        const int step = full.StepToward(from, to);
+        if (d >= 0 && d <= limit) {
+          ASSERT_EQ(bounded.Distance(from, to), d) << from << " -> " << to;
+          ASSERT_EQ(bounded.StepToward(from, to), step) << from << " -> " << to;
+        } else {
+          ASSERT_EQ(bounded.Distance(from, to), kNoPath) << from << " -> " << to;
+          ASSERT_EQ(bounded.StepToward(from, to), from) << "past the limit: stays";
+        }
+      }
+    }
+  }
+}
+
+// A distance field is a full search from its sources: the terrain's per-target fields and the
+// field of the patrolmen's starts.
+TEST(DistanceFieldTest, TerrainFieldsAgreeWithAFullSearch) {
+  for (const char* name : {"scene2_20x20.txt", "gen_64x64_t8_p2.txt"}) {
+    const GridMap map = Load(name);
+    ASSERT_GT(map.NumCells(), 0);
+    const Terrain terrain(map, 5);
+    PathSearch full(map, 1000);
+    for (int t = 0; t < map.NumTargets(); ++t) {
+      const int target = map.Index(map.targets[t]);
+      for (int c = 0; c < map.NumCells(); c += 7) {
+        const int d = full.Distance(c, target);
+        ASSERT_EQ(terrain.TargetDistance(t, c), d < 0 ? Terrain::kUnreachable : d) << name;
+        ASSERT_EQ(terrain.StepTowardTarget(c, t), full.StepToward(c, target)) << name;
+      }
+    }
+    for (int c = 0; c < map.NumCells(); c += 7) {
+      int nearest = Terrain::kUnreachable;
+      for (const Cell& p : map.patrol_starts) {
+        const int d = full.Distance(c, map.Index(p));
+        if (d >= 0 && d < nearest) nearest = d;
+      }
+      ASSERT_EQ(terrain.StartDistance(c), nearest) << name << " cell " << c;
+    }
+  }
+}
+
+TEST(DistanceFieldTest, SeveralSourcesAndObstacles) {
+  const GridMap map = Parse(kWallMap);
+  const DistanceField field(map, {map.Index({0, 0}), map.Index({4, 2}), map.Index({1, 1})});
+  EXPECT_EQ(field.at(map.Index({0, 0})), 0);
+  EXPECT_EQ(field.at(map.Index({4, 2})), 0);
+  EXPECT_EQ(field.at(map.Index({1, 1})), DistanceField::kUnreachable) << "an obstacle source";
+  EXPECT_EQ(field.at(map.Index({2, 0})), 2);
+  EXPECT_EQ(field.at(map.Index({2, 2})), 2);
+  EXPECT_EQ(field.StepToward(map.Index({2, 2})), map.Index({3, 2})) << "E before W at a tie";
 }
 
 TEST(TerrainTest, LineOfSightIsSymmetric) {
@@ -233,6 +299,30 @@ TEST(TerrainTest, SightRadiusIsClampedToTheMap) {
   const Terrain t(map, 1000);
   EXPECT_LE(t.sight_radius(), 3);
   EXPECT_TRUE(t.LineOfSight(map.Index({0, 0}), map.Index({2, 0})));
+}
+
+// Past kMaxSightBitmapBytes the terrain traces lines per query: the same answers.
+TEST(TerrainTest, TracedLineOfSightAgreesWithTheBitmap) {
+  const MapSpec spec{.width = 256, .height = 256, .density = 0.3, .targets = 4, .seed = 9};
+  absl::StatusOr<GridMap> map = GenerateMap(spec);
+  ASSERT_TRUE(map.ok()) << map.status();
+  const Terrain bitmap(*map, 6);
+  const Terrain traced(*map, 128);  // 65536 cells x 257^2 bits: more than the bitmap may take
+  EXPECT_LT(traced.MemoryBytes(), 2 * bitmap.MemoryBytes()) << "no bitmap kept";
+  int clear = 0;
+  for (int a = 0; a < map->NumCells(); a += 13) {
+    const Cell ca = map->CellAt(a);
+    for (int dy = -6; dy <= 6; ++dy) {
+      for (int dx = -6; dx <= 6; ++dx) {
+        const Cell cb{ca.x + dx, ca.y + dy};
+        if (!map->InBounds(cb)) continue;
+        const int b = map->Index(cb);
+        ASSERT_EQ(traced.LineOfSight(a, b), bitmap.LineOfSight(a, b)) << a << ", " << b;
+        clear += bitmap.LineOfSight(a, b);
+      }
+    }
+  }
+  EXPECT_GT(clear, 1000);
 }
 
 }  // namespace

@@ -96,6 +96,16 @@ proto::Stats GoodStats() {
   a->set_lost(2);
   (*a->mutable_dropped())[std::string(DropReasonName(DropReason::kStale))] = 1;
   s.set_lost_total(2);
+  s.set_table_version(40);
+  proto::GreedyEval* g = s.mutable_eval();
+  g->set_table_version(38);
+  g->set_elapsed_s(2.0);
+  g->set_episodes(20);
+  g->set_success_rate(0.9);
+  g->set_mean_collisions(0.1);
+  g->set_mean_steps(44);
+  g->set_mean_reward(3.5);
+  g->set_eval_seconds(0.02);
   return s;
 }
 
@@ -161,6 +171,14 @@ TEST(DecodeStatsTest, DropsEachKindOfBadStats) {
        DropReason::kRange},
       {[](proto::Stats& s) { s.set_run_id(std::string(kMaxStatsBytes, 'r')); },
        DropReason::kDecode},
+      // The background evaluation (learner/background_eval.h).
+      {[](proto::Stats& s) { s.mutable_eval()->set_mean_steps(std::nan("")); },
+       DropReason::kNonFinite},
+      {[](proto::Stats& s) { s.mutable_eval()->set_success_rate(1.01); }, DropReason::kRange},
+      {[](proto::Stats& s) { s.mutable_eval()->set_mean_collisions(-1); }, DropReason::kRange},
+      {[](proto::Stats& s) { s.mutable_eval()->set_episodes(-3); }, DropReason::kRange},
+      {[](proto::Stats& s) { s.mutable_eval()->set_elapsed_s(3); }, DropReason::kRange},
+      {[](proto::Stats& s) { s.mutable_eval()->set_table_version(41); }, DropReason::kRange},
   };
   for (const auto& [edit, want] : cases) {
     proto::Stats s = GoodStats();
@@ -285,6 +303,32 @@ TEST(DecodeSnapshotTest, CarriesTheConditionedRiskAndThePatrolmansTables) {
   s.add_patrol(1.0);
   EXPECT_FALSE(DecodeSnapshot(s.SerializeAsString(), &got, &info, &reason));
   EXPECT_EQ(reason, DropReason::kDims);
+}
+
+TEST(PeekSnapshotVersionTest, ReadsEpochAndVersionAsParsingDoes) {
+  const TableLayout layout = (*RunSetup::FromConfig(Config()))->layout();
+  AgentTables tables(layout);
+  tables.main.values()[3] = 1.5;
+  const std::string payload =
+      EncodeSnapshot(tables, {.version = 77, .acks = {{.actor_id = 2, .seq = 9}}, .epoch = 5});
+  uint64_t epoch = 0, version = 0;
+  ASSERT_TRUE(PeekSnapshotVersion(payload, &epoch, &version));
+  EXPECT_EQ(epoch, 5u);
+  EXPECT_EQ(version, 77u);
+  // A field given twice: the last one counts, as for the parser.
+  proto::TableSnapshot s;
+  ASSERT_TRUE(s.ParseFromString(payload));
+  proto::TableSnapshot later;
+  later.set_version(78);
+  const std::string twice = payload + later.SerializeAsString();
+  ASSERT_TRUE(s.ParseFromString(twice));
+  ASSERT_TRUE(PeekSnapshotVersion(twice, &epoch, &version));
+  EXPECT_EQ(version, s.version());
+  EXPECT_EQ(epoch, 5u);
+  // Not a message: a truncated one, a bad tag.
+  EXPECT_FALSE(PeekSnapshotVersion(payload.substr(0, payload.size() - 3), &epoch, &version));
+  EXPECT_FALSE(PeekSnapshotVersion(std::string("\x00\x01", 2), &epoch, &version));
+  EXPECT_FALSE(PeekSnapshotVersion("\xff\xff\xff\xff", &epoch, &version));
 }
 
 TEST(DecodeBatchTest, CarriesTheActorsDropCountsWithinLimits) {

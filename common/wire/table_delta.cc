@@ -1,0 +1,147 @@
+#include "common/wire/table_delta.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "absl/strings/str_format.h"
+
+namespace mndq {
+namespace {
+
+constexpr int kNumDeltaTables = 4;  // DeltaRows.table: main, risk, risk_by_behaviour, patrol
+
+std::array<const QTable*, kNumDeltaTables> Tables(const AgentTables& t) {
+  return {&t.main, &t.risk, &t.risk_by_behaviour, &t.patrol};
+}
+
+std::array<QTable*, kNumDeltaTables> Tables(AgentTables* t) {
+  return {&t->main, &t->risk, &t->risk_by_behaviour, &t->patrol};
+}
+
+// Whether a row's values differ from the base's by more than `tolerance` times the base's
+// magnitude (0: at all). Relative, because discounted values shrink with the distance to a
+// target (0.95^300 ~ 2e-7 on a big map): an absolute bound would flatten the far field.
+bool Moved(const double* now, const double* base, size_t width, double tolerance) {
+  for (size_t i = 0; i < width; ++i) {
+    if (tolerance == 0 ? now[i] != base[i]
+                       : std::abs(now[i] - base[i]) > tolerance * std::abs(base[i])) {
+      return true;
+    }
+  }
+  return false;
+}
+
+size_t Rows(const QTable& table) { return table.values().size() / table.actions(); }
+
+bool Fail(DropReason* reason, DropReason why) {
+  *reason = why;
+  return false;
+}
+
+}  // namespace
+
+void DeltaEncoder::Keyframe(const AgentTables& tables) {
+  const auto from = Tables(tables);
+  const auto to = Tables(&base_);
+  for (int i = 0; i < kNumDeltaTables; ++i) to[i]->values() = from[i]->values();
+  has_base_ = true;
+}
+
+std::string DeltaEncoder::Encode(const AgentTables& tables, const SnapshotInfo& info,
+                                 size_t* rows) {
+  proto::TableDelta d;
+  d.set_schema(kWireSchema);
+  d.set_epoch(info.epoch);
+  d.set_base_version(info.version - 1);
+  d.set_version(info.version);
+  d.set_done(info.done);
+  d.set_transitions_applied(info.transitions_applied);
+  d.set_published_unix_ns(info.published_unix_ns);
+  d.set_episodes_total(info.episodes_total);
+  AcksToProto(info.acks, d.mutable_acks());
+  *rows = 0;
+  const auto now = Tables(tables);
+  const auto base = Tables(&base_);
+  for (int i = 0; i < kNumDeltaTables; ++i) {
+    const std::vector<double>& v = now[i]->values();
+    std::vector<double>& b = base[i]->values();
+    const size_t width = now[i]->actions();
+    proto::DeltaRows* out = nullptr;
+    for (size_t row = 0, at = 0; at < v.size(); ++row, at += width) {
+      if (!Moved(&v[at], &b[at], width, tolerance_)) continue;
+      if (out == nullptr) {
+        out = d.add_tables();
+        out->set_table(i);
+      }
+      out->add_rows(static_cast<uint32_t>(row));
+      out->mutable_values()->Add(v.begin() + at, v.begin() + at + width);
+      std::copy(v.begin() + at, v.begin() + at + width, b.begin() + at);
+      ++*rows;
+    }
+  }
+  return d.SerializeAsString();
+}
+
+bool DecodeDelta(const std::string& payload, const AgentTables& shape, proto::TableDelta* d,
+                 SnapshotInfo* info, uint64_t* base_version, DropReason* reason) {
+  if (payload.size() > kMaxPayloadBytes) return Fail(reason, DropReason::kDecode);
+  if (!d->ParseFromString(payload)) return Fail(reason, DropReason::kDecode);
+  if (d->schema() != kWireSchema) return Fail(reason, DropReason::kSchema);
+  if (d->tables_size() > kNumDeltaTables || d->acks_size() > kMaxAcks) {
+    return Fail(reason, DropReason::kDims);
+  }
+  const auto tables = Tables(shape);
+  bool seen[kNumDeltaTables] = {};
+  for (const proto::DeltaRows& t : d->tables()) {
+    if (t.table() >= kNumDeltaTables || seen[t.table()]) return Fail(reason, DropReason::kDims);
+    seen[t.table()] = true;
+    const QTable& table = *tables[t.table()];
+    const size_t rows = Rows(table);
+    if (static_cast<size_t>(t.values_size()) !=
+        static_cast<size_t>(t.rows_size()) * table.actions()) {
+      return Fail(reason, DropReason::kDims);
+    }
+    for (int i = 0; i < t.rows_size(); ++i) {
+      if (t.rows(i) >= rows || (i > 0 && t.rows(i) <= t.rows(i - 1))) {
+        return Fail(reason, DropReason::kDims);
+      }
+    }
+    for (double v : t.values()) {
+      if (!std::isfinite(v)) return Fail(reason, DropReason::kNonFinite);
+    }
+  }
+  if (d->base_version() >= d->version()) return Fail(reason, DropReason::kRange);
+  if (!AcksFromProto(d->acks(), &info->acks)) return Fail(reason, DropReason::kRange);
+  info->version = d->version();
+  info->transitions_applied = d->transitions_applied();
+  info->episodes_total = d->episodes_total();
+  info->done = d->done();
+  info->published_unix_ns = d->published_unix_ns();
+  info->epoch = d->epoch();
+  *base_version = d->base_version();
+  return true;
+}
+
+void ApplyDelta(const proto::TableDelta& d, AgentTables* tables) {
+  const auto to = Tables(tables);
+  for (const proto::DeltaRows& t : d.tables()) {
+    std::vector<double>& v = to[t.table()]->values();
+    const size_t width = to[t.table()]->actions();
+    for (int i = 0; i < t.rows_size(); ++i) {
+      std::copy(t.values().begin() + i * width, t.values().begin() + (i + 1) * width,
+                v.begin() + t.rows(i) * width);
+    }
+  }
+}
+
+std::string DescribeTraffic(const proto::TableTraffic& t) {
+  const double sent = static_cast<double>(t.keyframe_bytes() + t.delta_bytes());
+  return absl::StrFormat(
+      "tables sent: %d keyframes (%.2f MB), %d deltas (%.2f MB, %d rows): %.1f%% of the bytes of "
+      "full snapshots",
+      t.keyframes(), t.keyframe_bytes() / 1e6, t.deltas(), t.delta_bytes() / 1e6, t.delta_rows(),
+      t.full_bytes() > 0 ? 100 * sent / t.full_bytes() : 100.0);
+}
+
+}  // namespace mndq

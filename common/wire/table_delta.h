@@ -1,0 +1,62 @@
+// Tables as deltas (DESIGN.md §8, proto/README.md "Messages"): between full snapshots
+// (keyframes) the learner broadcasts only the rows of its tables that changed since its
+// previous broadcast, as a TableDelta from version V-1 to V. An actor applies a delta only to
+// the tables of exactly its base version, so it never acts on a mix of versions; one that
+// missed a delta (or joined late) keeps its tables until the next keyframe.
+#ifndef MNDQ_COMMON_WIRE_TABLE_DELTA_H_
+#define MNDQ_COMMON_WIRE_TABLE_DELTA_H_
+
+#include <cstdint>
+#include <string>
+
+#include "common/agent/agent_tables.h"
+#include "common/wire/drop_reason.h"
+#include "common/wire/wire.h"
+#include "mndq.pb.h"
+
+namespace mndq {
+
+// The learner's side: the tables as last broadcast, to tell what changed since.
+//
+// With a tolerance t > 0 a row goes out only when one of its values moved by more than t times
+// its magnitude from what the actors hold (the base): the tables an actor holds at version V
+// are then exactly the base of V, each value within a fraction t of the learner's of V, and
+// equal to them at each keyframe. t = 0: every row whose values changed at all, so that the
+// actors hold the learner's tables exactly.
+class DeltaEncoder {
+ public:
+  explicit DeltaEncoder(const TableLayout& layout, double tolerance = 0)
+      : base_(layout), tolerance_(tolerance) {}
+
+  // `tables` went out whole (a keyframe): the base of the next delta.
+  void Keyframe(const AgentTables& tables);
+  // Whether a keyframe (or a delta since one) was recorded.
+  bool has_base() const { return has_base_; }
+  // A TableDelta from the last broadcast (of version info.version - 1) to `tables`, which
+  // become the base of the next; `rows` is set to the rows it holds. Needs has_base().
+  std::string Encode(const AgentTables& tables, const SnapshotInfo& info, size_t* rows);
+
+ private:
+  AgentTables base_;
+  double tolerance_;
+  bool has_base_ = false;
+};
+
+// Parses and checks a delta against tables of `shape`'s layout, touching no table: kDecode
+// (not parsable, or above kMaxPayloadBytes), kSchema, kDims (a table unknown or named twice,
+// rows not ascending or past the table, values not the rows times the row width, more than
+// kMaxAcks acks), kNonFinite, kRange (an ack's actor id, a base version not below the
+// version). On success `info` holds the delta's metadata and `base_version` its base.
+bool DecodeDelta(const std::string& payload, const AgentTables& shape, proto::TableDelta* delta,
+                 SnapshotInfo* info, uint64_t* base_version, DropReason* reason);
+
+// Writes a delta that DecodeDelta accepted for `tables`' layout into them.
+void ApplyDelta(const proto::TableDelta& delta, AgentTables* tables);
+
+// "tables sent: 3 keyframes (1.2 MB), 57 deltas (0.3 MB, 4100 rows): 7.5% of the bytes of full
+// snapshots".
+std::string DescribeTraffic(const proto::TableTraffic& sent);
+
+}  // namespace mndq
+
+#endif  // MNDQ_COMMON_WIRE_TABLE_DELTA_H_

@@ -1,0 +1,205 @@
+// Table deltas (common/wire/table_delta.h): what a delta holds, that applying it to its base
+// gives the learner's tables (exactly, or within the tolerance), and that a malformed one is
+// refused whole, by reason, before any table is touched.
+#include "common/wire/table_delta.h"
+
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <string>
+
+#include "common/run/run_setup.h"
+#include "gtest/gtest.h"
+#include "tests/common/test_config.h"
+
+namespace mndq {
+namespace {
+
+class TableDeltaTest : public testing::Test {
+ protected:
+  TableDeltaTest() : setup_(std::move(*RunSetup::FromConfig(TestConfig()))) {}
+  AgentTables Tables() const { return AgentTables(setup_->layout()); }
+  // Every table's values, in one vector, to compare tables whole.
+  static std::vector<double> All(const AgentTables& t) {
+    std::vector<double> all = t.main.values();
+    for (const QTable* q : {&t.risk, &t.risk_by_behaviour, &t.patrol}) {
+      all.insert(all.end(), q->values().begin(), q->values().end());
+    }
+    return all;
+  }
+  // Decodes `payload` for the run's layout: the reason it is refused, or nullopt.
+  std::optional<DropReason> Refusal(const std::string& payload) {
+    proto::TableDelta d;
+    SnapshotInfo info;
+    uint64_t base = 0;
+    DropReason reason = DropReason::kDecode;
+    if (DecodeDelta(payload, Tables(), &d, &info, &base, &reason)) return std::nullopt;
+    return reason;
+  }
+  // A valid delta of version 2 on base 1 with one main row.
+  proto::TableDelta Valid() {
+    AgentTables t = Tables();
+    DeltaEncoder encoder(setup_->layout());
+    encoder.Keyframe(t);
+    t.main.values()[0] = 1;
+    size_t rows = 0;
+    proto::TableDelta d;
+    EXPECT_TRUE(d.ParseFromString(encoder.Encode(t, {.version = 2}, &rows)));
+    return d;
+  }
+  std::unique_ptr<RunSetup> setup_;
+};
+
+TEST_F(TableDeltaTest, AppliedToItsBaseItGivesTheTablesExactly) {
+  AgentTables learner = Tables();
+  DeltaEncoder encoder(setup_->layout());
+  encoder.Keyframe(learner);
+  AgentTables actor = learner;
+  for (uint64_t version = 2; version < 6; ++version) {
+    // A few rows of each table change, by amounts large and tiny.
+    learner.main.values()[version * 7] += 1.5;
+    learner.main.values()[learner.main.values().size() - version] -= 1e-12;
+    learner.risk.values()[version] = 0.25 * version;
+    learner.risk_by_behaviour.values()[version + 3] = -2;
+    learner.patrol.values()[version] += 3;
+    size_t rows = 0;
+    const std::string payload = encoder.Encode(
+        learner, {.version = version, .transitions_applied = 10 * version, .epoch = 3}, &rows);
+    EXPECT_GE(rows, 4u);
+    proto::TableDelta d;
+    SnapshotInfo info;
+    uint64_t base = 0;
+    DropReason reason = DropReason::kDecode;
+    ASSERT_TRUE(DecodeDelta(payload, actor, &d, &info, &base, &reason)) << reason;
+    EXPECT_EQ(base, version - 1);
+    EXPECT_EQ(info.version, version);
+    EXPECT_EQ(info.epoch, 3u);
+    EXPECT_EQ(info.transitions_applied, 10 * version);
+    ApplyDelta(d, &actor);
+    EXPECT_EQ(All(actor), All(learner)) << "version " << version;
+  }
+}
+
+TEST_F(TableDeltaTest, HoldsOnlyTheRowsThatChanged) {
+  AgentTables t = Tables();
+  DeltaEncoder encoder(setup_->layout());
+  encoder.Keyframe(t);
+  size_t rows = 1;
+  proto::TableDelta d;
+  ASSERT_TRUE(d.ParseFromString(encoder.Encode(t, {.version = 2}, &rows)));
+  EXPECT_EQ(rows, 0u);
+  EXPECT_EQ(d.tables_size(), 0);
+  // Two values of one row are one row; a value of another row, another.
+  const int actions = t.main.actions();
+  t.main.values()[2 * actions] = 1;
+  t.main.values()[2 * actions + 1] = 1;
+  t.main.values()[5 * actions + 4] = 1;
+  ASSERT_TRUE(d.ParseFromString(encoder.Encode(t, {.version = 3}, &rows)));
+  EXPECT_EQ(rows, 2u);
+  ASSERT_EQ(d.tables_size(), 1);
+  EXPECT_EQ(d.tables(0).table(), 0u);
+  EXPECT_EQ(d.tables(0).rows(0), 2u);
+  EXPECT_EQ(d.tables(0).rows(1), 5u);
+  EXPECT_EQ(d.tables(0).values_size(), 2 * actions);
+  // The next delta is from those tables: nothing changed since.
+  ASSERT_TRUE(d.ParseFromString(encoder.Encode(t, {.version = 4}, &rows)));
+  EXPECT_EQ(rows, 0u);
+}
+
+TEST_F(TableDeltaTest, WithAToleranceTheActorsTablesStayWithinIt) {
+  const double tolerance = 0.01;
+  AgentTables learner = Tables();
+  DeltaEncoder encoder(setup_->layout(), tolerance);
+  encoder.Keyframe(learner);
+  AgentTables actor = learner;
+  size_t total_rows = 0;
+  for (uint64_t version = 2; version < 50; ++version) {
+    // Row 0 creeps by a thousandth of 1 per version, row 1 doubles; row 2 is a far-field
+    // value, a millionth, that creeps by a thousandth of itself.
+    learner.main.values()[0] = 1 + 0.001 * version;
+    learner.main.values()[learner.main.actions()] = std::pow(2.0, version);
+    learner.main.values()[2 * learner.main.actions()] = 1e-6 * (1 + 0.001 * version);
+    size_t rows = 0;
+    proto::TableDelta d;
+    ASSERT_TRUE(d.ParseFromString(encoder.Encode(learner, {.version = version}, &rows)));
+    total_rows += rows;
+    ApplyDelta(d, &actor);
+    for (size_t i = 0; i < learner.main.values().size(); ++i) {
+      ASSERT_LE(std::abs(actor.main.values()[i] - learner.main.values()[i]),
+                tolerance * std::abs(actor.main.values()[i]))
+          << "value " << i << " at version " << version;
+    }
+  }
+  // Row 1 every time; rows 0 and 2 the first time (from zero), then about every tenth time.
+  EXPECT_GE(total_rows, 48u + 2 * 4u);
+  EXPECT_LE(total_rows, 48u + 2 * 7u);
+}
+
+TEST_F(TableDeltaTest, RefusesMalformedDeltasByReason) {
+  EXPECT_EQ(Refusal(Valid().SerializeAsString()), std::nullopt);
+  EXPECT_EQ(Refusal("\xff\xff\xff"), DropReason::kDecode);
+  const int actions = Tables().main.actions();
+  const size_t main_rows = Tables().main.values().size() / actions;
+  struct Case {
+    const char* what;
+    std::function<void(proto::TableDelta*)> change;
+    DropReason reason;
+  };
+  const Case cases[] = {
+      {"schema", [](proto::TableDelta* d) { d->set_schema(2); }, DropReason::kSchema},
+      {"unknown table", [](proto::TableDelta* d) { d->mutable_tables(0)->set_table(4); },
+       DropReason::kDims},
+      {"a table twice", [](proto::TableDelta* d) { *d->add_tables() = d->tables(0); },
+       DropReason::kDims},
+      {"row past the table",
+       [&](proto::TableDelta* d) { d->mutable_tables(0)->set_rows(0, main_rows); },
+       DropReason::kDims},
+      {"rows not ascending",
+       [](proto::TableDelta* d) {
+         proto::DeltaRows* t = d->mutable_tables(0);
+         t->add_rows(0);
+         for (int i = 0; i < t->values_size() / t->rows_size() + 1; ++i) t->add_values(0);
+       },
+       DropReason::kDims},
+      {"too few values",
+       [](proto::TableDelta* d) { d->mutable_tables(0)->mutable_values()->RemoveLast(); },
+       DropReason::kDims},
+      {"too many values", [](proto::TableDelta* d) { d->mutable_tables(0)->add_values(0); },
+       DropReason::kDims},
+      {"NaN",
+       [](proto::TableDelta* d) {
+         d->mutable_tables(0)->set_values(0, std::numeric_limits<double>::quiet_NaN());
+       },
+       DropReason::kNonFinite},
+      {"infinity",
+       [](proto::TableDelta* d) {
+         d->mutable_tables(0)->set_values(1, std::numeric_limits<double>::infinity());
+       },
+       DropReason::kNonFinite},
+      {"base not below the version", [](proto::TableDelta* d) { d->set_base_version(2); },
+       DropReason::kRange},
+      {"an ack's actor id", [](proto::TableDelta* d) { d->add_acks()->set_actor_id(1u << 20); },
+       DropReason::kRange},
+  };
+  for (const Case& c : cases) {
+    proto::TableDelta d = Valid();
+    c.change(&d);
+    EXPECT_EQ(Refusal(d.SerializeAsString()), c.reason) << c.what;
+  }
+}
+
+TEST_F(TableDeltaTest, TrafficSaysWhatWasSentAgainstFullSnapshots) {
+  proto::TableTraffic t;
+  t.set_keyframes(2);
+  t.set_keyframe_bytes(2000000);
+  t.set_deltas(10);
+  t.set_delta_bytes(500000);
+  t.set_delta_rows(300);
+  t.set_full_bytes(12000000);
+  EXPECT_EQ(DescribeTraffic(t),
+            "tables sent: 2 keyframes (2.00 MB), 10 deltas (0.50 MB, 300 rows): 20.8% of the "
+            "bytes of full snapshots");
+}
+
+}  // namespace
+}  // namespace mndq
