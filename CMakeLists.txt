@@ -40,6 +40,7 @@ if(MNDQ_SANITIZE)
 endif()
 
 # Every dependency comes from Debian packages (deploy/setup.sh installs them).
+find_package(Threads REQUIRED)
 find_package(CycloneDDS REQUIRED)
 find_package(Protobuf REQUIRED)
 find_package(absl REQUIRED)

@@ -6,7 +6,8 @@
 #   asan  ASan + UBSan build in build-asan/, its ctest without the label "multiprocess"
 #         (why: below)
 #   tsan  TSan build in build-tsan/: the threaded in-process tests (transport, learner, actor,
-#         checkpoints, mndq_train) and an `mndq_train --actors=3 --transport=inproc` run
+#         checkpoints, mndq_train, the worker pool and the threaded learner) and an
+#         `mndq_train --actors=3 --transport=inproc --learner_threads=2` run
 #   fuzz  clang libFuzzer build in build-fuzz/, each target of tests/fuzz for
 #         MNDQ_FUZZ_SECONDS (60) s from its seed corpus; a crash fails the stage and leaves
 #         the input in build-fuzz/artifacts/
@@ -58,7 +59,8 @@ stage_asan() {
 # Only what runs threads in one process over the in-process transport: Debian's Cyclone DDS
 # is not built with TSan, so its internal synchronization cannot be seen (tests with "Dds"
 # in their names are left out). Tests of targets not built here show up as *_NOT_BUILT.
-tsan_targets=(mndq_train mndq_train_test transport_test learner_test actor_test checkpoint_test)
+tsan_targets=(mndq_train mndq_train_test transport_test learner_test actor_test checkpoint_test
+  worker_pool_test dyna_learner_test)
 stage_tsan() {
   configure build-tsan -DMNDQ_SANITIZE=thread
   cmake --build build-tsan --target "${tsan_targets[@]}"
@@ -66,7 +68,7 @@ stage_tsan() {
   local out
   out="$(mktemp -d)"
   build-tsan/bin/mndq_train --actors=3 --transport=inproc --map=deploy/maps/scene2_20x20.txt \
-    --episodes=300 --eval_episodes=20 --out="$out/run"
+    --episodes=300 --eval_episodes=20 --learner_threads=2 --out="$out/run"
   rm -rf "$out"
 }
 

@@ -92,6 +92,7 @@ Learner::Learner(const proto::RunConfig& config, std::unique_ptr<RunSetup> setup
             Rng(config.seed(), Rng::kLearnerOwner, Stream::kPlanning)),
       delta_(setup_->layout(), options.lockstep ? 0.0 : options.delta_tolerance) {
   start_ = last_stats_time_ = absl::Now();
+  if (options_.threads > 1) pool_ = std::make_unique<WorkerPool>(options_.threads);
   if (options_.eval_interval > absl::ZeroDuration() && options_.eval_episodes > 0) {
     std::optional<QualityBar> bar;
     if (options_.until_success <= 1) {
@@ -410,7 +411,7 @@ void Learner::Ingest(const Envelope& e) {
   if (!active_ && took_state_) {
     Defer(e.sender, batch.incarnation, e.seq, batch.transitions, now);
   } else {
-    for (const Transition& t : batch.transitions) dyna_.Learn(t);
+    dyna_.LearnBatch(batch.transitions, pool_.get());
   }
   transitions_total_ += batch.transitions.size();
   for (const EpisodeSummary& s : batch.episodes) {
@@ -467,7 +468,7 @@ absl::Status Learner::Broadcast(bool done, bool keyframe) {
     // goes on at once, without waiting for the keyframe (slower to arrive: 34 MB on a 256x256
     // map), and only one that missed a delta needs the keyframe.
     size_t rows = 0;
-    payload = delta_.Encode(dyna_.tables(), info, &rows);
+    payload = delta_.Encode(dyna_.tables(), info, &rows, &dyna_.dirty());
     // A delta as big as the tables (early in a run, or a big planning sweep) saves nothing.
     if (payload.size() < snapshot_bytes_ / 2) {
       tables_sent_.set_deltas(tables_sent_.deltas() + 1);
@@ -492,6 +493,7 @@ absl::Status Learner::Broadcast(bool done, bool keyframe) {
     return absl::OkStatus();
   }
   delta_.Keyframe(dyna_.tables());
+  dyna_.dirty().Clear();  // the keyframe is the base: nothing changed since
   last_keyframe_ = now;
   snapshot_bytes_ = payload.size();
   tables_sent_.set_keyframes(tables_sent_.keyframes() + 1);

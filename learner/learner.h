@@ -75,6 +75,9 @@ struct LearnerOptions {
   // until_success is above 1.
   double until_success = 2;
   double until_collisions = 0;
+  // Threads that apply each batch (--learner_threads; DynaLearner::LearnBatch): 1 applies
+  // the transitions one after another, exactly as the direct mode does.
+  int threads = 1;
   // Start as a standby (learner/standby.cc; mndq_learner --standby).
   bool standby = false;
   // A standby's Run returns (OK) right after it took over, so that the caller goes on with Run
@@ -144,6 +147,7 @@ class Learner {
   // The run ended because a background evaluation reached LearnerOptions::until_*.
   bool quality_reached() const { return quality_reached_; }
   uint64_t transitions_total() const { return transitions_total_; }
+  uint64_t planning_updates() const { return dyna_.planning_updates(); }
   // Empty unless options.keep_episode_log.
   const std::vector<EpisodeLogRow>& episodes() const { return episodes_; }
   uint64_t episodes_total() const { return episodes_total_; }
@@ -257,8 +261,9 @@ class Learner {
   proto::RunConfig config_;
   std::unique_ptr<RunSetup> setup_;
   LearnerOptions options_;
-  DynaLearner dyna_;                // the tables, the Dyna model and the planning stream
-  TransitionAudit audit_{*setup_};  // every batch against the map (after setup_)
+  DynaLearner dyna_;                  // the tables, the Dyna model and the planning stream
+  std::unique_ptr<WorkerPool> pool_;  // options_.threads > 1
+  TransitionAudit audit_{*setup_};    // every batch against the map (after setup_)
   std::unique_ptr<Writer> config_writer_, tables_writer_, deltas_writer_, stats_writer_;
   std::unique_ptr<Reader> transitions_reader_;
   // Refusals of the processes that sent refused batches (at most kMaxOriginsWatched).

@@ -22,6 +22,10 @@ DEFINE_double(
     "a delta holds the rows where a value moved by more than this fraction of itself since "
     "the actors got it (0: every change, so actors hold the learner's tables exactly)");
 
+DEFINE_int32(learner_threads, 1,
+             "threads that apply the actors' batches (direct updates and planning); 1: one "
+             "after another, deterministic (docs/performance.md: what measures best here)");
+
 namespace mndq {
 
 void ApplyLearnerFlagsOrExit(LearnerOptions* options) {
@@ -33,6 +37,9 @@ void ApplyLearnerFlagsOrExit(LearnerOptions* options) {
               "keyframe_interval_s", FLAGS_keyframe_interval_s,
               "must be in [0, 3600] (0: every broadcast a full snapshot)");
   options->keyframe_interval = absl::Seconds(FLAGS_keyframe_interval_s);
+  RequireFlag(FLAGS_learner_threads >= 1 && FLAGS_learner_threads <= 256, "learner_threads",
+              FLAGS_learner_threads, "must be in [1, 256]");
+  options->threads = FLAGS_learner_threads;
   RequireFlag(FLAGS_delta_tolerance >= 0 && FLAGS_delta_tolerance <= 1e6, "delta_tolerance",
               FLAGS_delta_tolerance, "must be in [0, 1e6]");
   options->delta_tolerance = FLAGS_delta_tolerance;

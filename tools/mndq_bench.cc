@@ -184,10 +184,12 @@ BENCHMARK(BM_Train300Episodes)->Unit(benchmark::kMillisecond);
 // episodes, encoded as on the wire with the records of the episodes that end in them, as an
 // actor sends them), each decoded, checked and applied with n_p planning steps. The recording
 // ends with an episode, so the stream stays one actor's honest stream when it wraps around.
-void BM_LearnerIngest(benchmark::State& state) {
-  const std::string path = MapPath("scene2_20x20.txt");
+// Arguments: n_p, and the learner's threads (--learner_threads); the 256² map records after
+// fewer warm-up episodes (each is long).
+void BM_LearnerIngest(benchmark::State& state, const char* map_name, int warmup_episodes) {
+  const std::string path = MapPath(map_name);
   const std::string text = *ReadFile(path);
-  const GridMap map = LoadOrDie("scene2_20x20.txt");
+  const GridMap map = LoadOrDie(map_name);
   Params params;
   params.planning_steps = static_cast<int>(state.range(0));
   const proto::RunConfig config =
@@ -195,7 +197,7 @@ void BM_LearnerIngest(benchmark::State& state) {
   auto setup = *RunSetup::FromConfig(config);
   // Record transitions from a warm-up training run.
   auto trainer = *TabularTrainer::Create(map, params, "mndq", 1);
-  for (int e = 0; e < 30; ++e) trainer->TrainEpisode();
+  for (int e = 0; e < warmup_episodes; ++e) trainer->TrainEpisode();
   std::vector<Transition> recorded;
   std::vector<std::pair<size_t, EpisodeSummary>> ends;  // index of each last transition
   GridWorld env(setup->terrain(), setup->params(), Rng(2, 0, Stream::kEnvironment));
@@ -226,6 +228,7 @@ void BM_LearnerIngest(benchmark::State& state) {
   LearnerOptions options;
   options.run_id = "bench";
   options.keep_episode_log = false;
+  options.threads = static_cast<int>(state.range(1));
   auto learner = *Learner::Create(config, &transport, options);
   uint64_t seq = 0;
   for (auto _ : state) {
@@ -236,7 +239,18 @@ void BM_LearnerIngest(benchmark::State& state) {
   state.SetItemsProcessed(static_cast<int64_t>(learner->transitions_total()));
   state.counters["bytes_per_batch"] = payloads[0].size();
 }
-BENCHMARK(BM_LearnerIngest)->Arg(5)->Arg(0);
+BENCHMARK_CAPTURE(BM_LearnerIngest, scene2_20x20, "scene2_20x20.txt", 30)
+    ->ArgNames({"n_p", "threads"})
+    ->Args({5, 1})
+    ->Args({5, 2})
+    ->Args({0, 1})
+    ->Args({0, 2})
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_LearnerIngest, gen_256x256, "gen_256x256_t12_p4.txt", 2)
+    ->ArgNames({"n_p", "threads"})
+    ->Args({5, 1})
+    ->Args({5, 2})
+    ->UseRealTime();
 
 }  // namespace
 }  // namespace mndq

@@ -1,5 +1,6 @@
 #include "common/agent/dyna_learner.h"
 
+#include <algorithm>
 #include <bit>
 
 #include "common/agent/rewards.h"
@@ -14,6 +15,7 @@ DynaLearner::DynaLearner(const Variant& variant, const Params& params,
       policy_(variant, params, risk_states),
       planning_steps_(variant.planning ? params.planning_steps : 0),
       tables_(layout),
+      dirty_(layout.NumStates()),
       model_(layout),
       rng_(planning_rng) {}
 
@@ -24,6 +26,33 @@ void DynaLearner::Learn(const Transition& real) {
   if (planning_steps_ == 0) return;
   model_.Insert(real);
   for (int n = 0; n < planning_steps_; ++n) PlanStep();
+}
+
+void DynaLearner::LearnBatch(std::span<const Transition> batch, WorkerPool* pool) {
+  if (pool == nullptr || pool->size() == 1 || batch.size() < 2) {
+    for (const Transition& t : batch) Learn(t);
+    return;
+  }
+  for (const Transition& t : batch) {
+    LearnPatrol(tables_.patrol.values(), t.patrol, t.events.caught, t.events.Done(), params_);
+    if (planning_steps_ > 0) model_.Insert(t);
+  }
+  const int workers = pool->size();
+  while (static_cast<int>(worker_rngs_.size()) < workers - 1) {
+    worker_rngs_.emplace_back(rng_.Next(), Rng::kLearnerOwner, Stream::kPlanning);
+  }
+  pool->Run([&](int w) {
+    Rng& rng = w == 0 ? rng_ : worker_rngs_[w - 1];
+    // Contiguous shares, the first ones one longer when the batch does not divide.
+    const size_t share = batch.size() / workers, extra = batch.size() % workers;
+    const size_t begin = w * share + std::min<size_t>(w, extra);
+    const size_t end = begin + share + (static_cast<size_t>(w) < extra ? 1 : 0);
+    for (size_t i = begin; i < end; ++i) {
+      Update(batch[i]);
+      for (int n = 0; n < planning_steps_; ++n) PlanStep(rng);
+    }
+  });
+  planning_updates_ += static_cast<uint64_t>(planning_steps_) * batch.size();
 }
 
 void DynaLearner::LearnInserted(const Transition& real) {
@@ -39,18 +68,21 @@ void DynaLearner::Update(const Transition& t) {
   const double alpha = params_.alpha, gamma = params_.gamma;
   const int n = l.num_actions;
   const int s = l.State(t.cell, t.mask), s_next = l.State(t.next_cell, t.next_mask);
+  dirty_.Mark(s);
   if (l.layered) {
     for (int i = 0; i < l.NumTables(); ++i) {
       double& q = tables_.main.Row(s, i)[t.action];
       const double bootstrap =
           r.LayerTerminal(i) ? 0 : gamma * QTable::MaxOf(tables_.main.Row(s_next, i), n);
-      q += alpha * (r.Layer(i) + bootstrap - q);
+      const double old = QTable::Load(q);
+      QTable::Store(q, old + alpha * (r.Layer(i) + bootstrap - old));
     }
   } else {
     double& q = tables_.main.Row(s, 0)[t.action];
     const double bootstrap =
         t.events.success ? 0 : gamma * QTable::MaxOf(tables_.main.Row(s_next, 0), n);
-    q += alpha * (r.task + bootstrap - q);
+    const double old = QTable::Load(q);
+    QTable::Store(q, old + alpha * (r.task + bootstrap - old));
   }
   if (l.risk) {
     // Q_e and, where the patrolman was seen, Q_e^j of the behaviour observed; both bootstrap
@@ -58,18 +90,18 @@ void DynaLearner::Update(const Transition& t) {
     const double target =
         r.risk + (t.events.success ? 0 : gamma * tables_.risk.Max(t.next_risk, 0));
     double& q = tables_.risk.Row(t.risk, 0)[t.action];
-    q += alpha * (target - q);
+    QTable::Store(q, QTable::Load(q) + alpha * (target - QTable::Load(q)));
     if (t.risk != 0) {
       double& qj =
           tables_.risk_by_behaviour.Row(t.risk, t.events.approached ? kTrack : kPatrol)[t.action];
-      qj += alpha * (target - qj);
+      QTable::Store(qj, QTable::Load(qj) + alpha * (target - QTable::Load(qj)));
     }
   }
 }
 
-void DynaLearner::PlanStep() {
+void DynaLearner::PlanStep(Rng& rng) {
   const TableLayout& l = tables_.layout;
-  const Model::Entry& entry = model_.Sample(rng_);
+  const Model::Entry& entry = model_.Sample(rng);
   Observation obs;
   l.Decode(model_.KeyState(entry.key), &obs.cell, &obs.mask);
   obs.risk = model_.KeyRisk(entry.key);
@@ -81,10 +113,10 @@ void DynaLearner::PlanStep() {
     // (an unobserved pick falls back to an observed one), so skip the choice.
     action = std::countr_zero(entry.actions_seen);
   } else if (variant_.policy_search_control) {
-    action = policy_.Act(tables_, obs, entry.layer, params_.epsilon, rng_);
-    if (entry.Find(action) == nullptr) action = entry.RandomObservedAction(rng_);
+    action = policy_.Act(tables_, obs, entry.layer, params_.epsilon, rng);
+    if (entry.Find(action) == nullptr) action = entry.RandomObservedAction(rng);
   } else {
-    action = entry.RandomObservedAction(rng_);
+    action = entry.RandomObservedAction(rng);
   }
   const Model::Outcome* out = entry.Find(action);
   Transition t;
@@ -98,7 +130,6 @@ void DynaLearner::PlanStep() {
   t.next_mask = out->next_mask;
   t.next_risk = out->next_risk;
   Update(t);
-  ++planning_updates_;
 }
 
 }  // namespace mndq

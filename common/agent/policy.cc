@@ -56,7 +56,7 @@ void Policy::AvoidValues(const AgentTables& tables, const Observation& obs, int 
   const TableLayout& l = tables.layout;
   const double* q_m = tables.main.Row(l.State(obs.cell, obs.mask), layer);
   const double* q_e = tables.risk.Row(obs.risk, 0);
-  for (int a = 0; a < l.num_actions; ++a) out[a] = q_m[a] + q_e[a];
+  for (int a = 0; a < l.num_actions; ++a) out[a] = QTable::Load(q_m[a]) + QTable::Load(q_e[a]);
 }
 
 bool Policy::ThreatActive(const Observation& obs) const {
@@ -81,7 +81,8 @@ RiskGame Policy::BuildGame(const AgentTables& tables, const Observation& obs, in
   const int actions[2] = {game.avoid_action, game.explore_action};
   for (int i = 0; i < 2; ++i) {
     for (int j = 0; j < kNumPatrolBehaviours; ++j) {
-      game.payoff.r[i][j] = q_m[actions[i]] + tables.risk_by_behaviour.Row(obs.risk, j)[actions[i]];
+      game.payoff.r[i][j] = QTable::Load(q_m[actions[i]]) +
+                            QTable::Load(tables.risk_by_behaviour.Row(obs.risk, j)[actions[i]]);
     }
   }
   return game;

@@ -1,9 +1,15 @@
 // Dense action-value tables. One QTable holds `tables` tables over the same states, laid out
 // [state][table][action] so that updating all k layered tables at one state (Algorithm 2,
 // lines 8–10) touches one contiguous block.
+//
+// Values are read and written through Load and Store: relaxed atomics (std::atomic_ref), a
+// plain move on x86-64, so that the learner's worker threads (--learner_threads,
+// dyna_learner.h) may update and read the same rows at once without a data race. Two updates
+// of one value at once may lose one of them (as in Hogwild! SGD); nothing else can happen.
 #ifndef MNDQ_COMMON_AGENT_Q_TABLE_H_
 #define MNDQ_COMMON_AGENT_Q_TABLE_H_
 
+#include <atomic>
 #include <vector>
 
 #include "common/util/random.h"
@@ -36,13 +42,28 @@ class QTable {
     return ArgMaxOf(Row(state, table), actions_, rng);
   }
 
+  static constexpr int kMaxRow = 8;  // actions per row at most (kNumActions is 5)
+
+  static double Load(const double& v) {
+    return std::atomic_ref<double>(const_cast<double&>(v)).load(std::memory_order_relaxed);
+  }
+  static void Store(double& v, double x) {
+    std::atomic_ref<double>(v).store(x, std::memory_order_relaxed);
+  }
+
   static double MaxOf(const double* row, int n) {
-    double best = row[0];
-    for (int a = 1; a < n; ++a) best = row[a] > best ? row[a] : best;
+    double best = Load(row[0]);
+    for (int a = 1; a < n; ++a) {
+      const double v = Load(row[a]);
+      best = v > best ? v : best;
+    }
     return best;
   }
-  // Ties broken uniformly at random (DESIGN.md §3); draws only when there is a tie.
-  static int ArgMaxOf(const double* row, int n, Rng& rng) {
+  // Ties broken uniformly at random (DESIGN.md §3); draws only when there is a tie. Reads
+  // each value once (a row another thread updates stays one row here).
+  static int ArgMaxOf(const double* shared_row, int n, Rng& rng) {
+    double row[kMaxRow];
+    for (int a = 0; a < n; ++a) row[a] = Load(shared_row[a]);
     int best = 0, ties = 1;
     for (int a = 1; a < n; ++a) {
       if (row[a] > row[best]) {

@@ -48,8 +48,8 @@ void DeltaEncoder::Keyframe(const AgentTables& tables) {
   has_base_ = true;
 }
 
-std::string DeltaEncoder::Encode(const AgentTables& tables, const SnapshotInfo& info,
-                                 size_t* rows) {
+std::string DeltaEncoder::Encode(const AgentTables& tables, const SnapshotInfo& info, size_t* rows,
+                                 DirtyStates* dirty) {
   proto::TableDelta d;
   d.set_schema(kWireSchema);
   d.set_epoch(info.epoch);
@@ -68,8 +68,9 @@ std::string DeltaEncoder::Encode(const AgentTables& tables, const SnapshotInfo& 
     std::vector<double>& b = base[i]->values();
     const size_t width = now[i]->actions();
     proto::DeltaRows* out = nullptr;
-    for (size_t row = 0, at = 0; at < v.size(); ++row, at += width) {
-      if (!Moved(&v[at], &b[at], width, tolerance_)) continue;
+    auto consider = [&](size_t row) {
+      const size_t at = row * width;
+      if (!Moved(&v[at], &b[at], width, tolerance_)) return;
       if (out == nullptr) {
         out = d.add_tables();
         out->set_table(i);
@@ -78,7 +79,17 @@ std::string DeltaEncoder::Encode(const AgentTables& tables, const SnapshotInfo& 
       out->mutable_values()->Add(v.begin() + at, v.begin() + at + width);
       std::copy(v.begin() + at, v.begin() + at + width, b.begin() + at);
       ++*rows;
+    };
+    if (i == 0 && dirty != nullptr && !dirty->all()) {
+      // Rows ascend: states in order, and a state's tables (layers) are consecutive rows.
+      const size_t per_state = now[0]->tables();
+      dirty->Drain([&](int state) {
+        for (size_t t = 0; t < per_state; ++t) consider(state * per_state + t);
+      });
+      continue;
     }
+    if (i == 0 && dirty != nullptr) dirty->Clear();
+    for (size_t row = 0; row * width < v.size(); ++row) consider(row);
   }
   return d.SerializeAsString();
 }

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "common/agent/agent_tables.h"
+#include "common/agent/dirty_states.h"
 #include "common/wire/drop_reason.h"
 #include "common/wire/wire.h"
 #include "mndq.pb.h"
@@ -34,7 +35,10 @@ class DeltaEncoder {
   bool has_base() const { return has_base_; }
   // A TableDelta from the last broadcast (of version info.version - 1) to `tables`, which
   // become the base of the next; `rows` is set to the rows it holds. Needs has_base().
-  std::string Encode(const AgentTables& tables, const SnapshotInfo& info, size_t* rows);
+  // With `dirty`, only the main-table rows of its marked states are compared (the others
+  // must not have changed since the base), and its marks are drained.
+  std::string Encode(const AgentTables& tables, const SnapshotInfo& info, size_t* rows,
+                     DirtyStates* dirty = nullptr);
 
  private:
   AgentTables base_;

@@ -60,6 +60,50 @@ TEST(LearnerTest, LockstepWithOneActorReproducesTheDirectRun) {
   EXPECT_EQ((*learner)->tables().risk.values(), (*trainer)->learner().tables().risk.values());
 }
 
+// --learner_threads: the same run with 1 and 2 threads (two actor threads, not lock-step, so
+// neither is reproducible): every batch applied with its n_p planning steps, and greedy
+// policies of the same quality. Under TSan (deploy/test.sh tsan) this is the check that the threads
+// share the tables without a data race.
+TEST(LearnerThreadsTest, TwoThreadsApplyEveryStepAndLearnAsWell) {
+  const proto::RunConfig config = Config("scene2_10x10.txt", 300, 9);
+  double success[3] = {};
+  for (int threads : {1, 2}) {
+    InprocBus bus;
+    InprocTransport learner_side(&bus, "threads");
+    LearnerOptions lo;
+    lo.run_id = "threads";
+    lo.max_episodes = 300;
+    lo.threads = threads;
+    auto learner = Learner::Create(config, &learner_side, lo);
+    ASSERT_TRUE(learner.ok()) << learner.status();
+    std::atomic<bool> stop{false};
+    std::vector<std::thread> actors;
+    for (uint32_t id = 0; id < 2; ++id) {
+      actors.emplace_back([&bus, &stop, id] {
+        InprocTransport actor_side(&bus, "threads");
+        ActorOptions ao;
+        ao.run_id = "threads";
+        ao.actor_id = id;
+        auto actor = Actor::Connect(&actor_side, ao, stop);
+        ASSERT_TRUE(actor.ok()) << actor.status();
+        ASSERT_TRUE((*actor)->Run(stop).ok());
+      });
+    }
+    ASSERT_TRUE((*learner)->Run(stop).ok());
+    stop = true;
+    for (std::thread& t : actors) t.join();
+    const Learner& l = **learner;
+    EXPECT_TRUE(l.dropped().empty()) << threads << " thread(s)";
+    EXPECT_GT(l.transitions_total(), 0u);
+    EXPECT_EQ(l.planning_updates(), 5 * l.transitions_total()) << threads << " thread(s)";
+    for (double v : l.tables().main.values()) ASSERT_TRUE(std::isfinite(v));
+    success[threads] = l.setup().Evaluate(l.tables(), 1, 100, nullptr).success_rate;
+  }
+  // Either reaches 0.84 to 1 in 300 episodes (30 runs of each; 2 actors, so not reproducible).
+  EXPECT_GE(success[1], 0.75);
+  EXPECT_GE(success[2], 0.75);
+}
+
 class IngestTest : public testing::Test {
  protected:
   IngestTest() : transport_(&bus_, "run") {

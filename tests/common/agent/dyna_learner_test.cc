@@ -190,3 +190,62 @@ TEST(DynaLearnerPlanningTest, QLearningVariantsDoNotPlan) {
 
 }  // namespace
 }  // namespace mndq
+
+namespace mndq {
+namespace {
+
+std::vector<Transition> HandBatch(int n) {
+  std::vector<Transition> batch(n);
+  for (int i = 0; i < n; ++i) {
+    Transition& t = batch[i];
+    t.cell = i % 4;
+    t.next_cell = (i * 7 + 1) % 4;
+    t.action = i % kNumActions;
+    t.layer = i % 2;
+    t.events.bump = i % 3 == 0;
+  }
+  return batch;
+}
+
+DynaLearner PlanningLearner(const RiskStates& risk) {
+  Params p = HandParams();
+  p.planning_steps = 3;
+  return DynaLearner(*VariantByName("mndq"), p, risk, HandLayout(true, risk),
+                     Rng(4, Rng::kLearnerOwner, Stream::kPlanning));
+}
+
+TEST(DynaLearnerBatchTest, WithoutThreadsABatchIsLearnOfEachInTurn) {
+  RiskStates risk(2, 8);
+  const std::vector<Transition> batch = HandBatch(50);
+  DynaLearner in_turn = PlanningLearner(risk), no_pool = PlanningLearner(risk),
+              pool_of_one = PlanningLearner(risk);
+  for (const Transition& t : batch) in_turn.Learn(t);
+  no_pool.LearnBatch(batch, nullptr);
+  WorkerPool one(1);
+  pool_of_one.LearnBatch(batch, &one);
+  for (const DynaLearner* l : {&no_pool, &pool_of_one}) {
+    EXPECT_EQ(l->tables().main.values(), in_turn.tables().main.values());
+    EXPECT_EQ(l->tables().risk.values(), in_turn.tables().risk.values());
+    EXPECT_EQ(l->planning_updates(), in_turn.planning_updates());
+    EXPECT_EQ(l->planning_rng().GetState(), in_turn.planning_rng().GetState());
+  }
+}
+
+TEST(DynaLearnerBatchTest, TwoWorkersApplyEveryTransitionAndItsPlanningSteps) {
+  RiskStates risk(2, 8);
+  const std::vector<Transition> batch = HandBatch(101);  // does not divide by 2
+  DynaLearner in_turn = PlanningLearner(risk), threaded = PlanningLearner(risk);
+  for (const Transition& t : batch) in_turn.Learn(t);
+  WorkerPool two(2);
+  threaded.LearnBatch(batch, &two);
+  EXPECT_EQ(threaded.planning_updates(), 3u * 101);
+  EXPECT_EQ(threaded.model().observed_states(), in_turn.model().observed_states());
+  // Every (S, A) a real step updated moved from zero in both (bumps only lower values).
+  for (const Transition& t : batch) {
+    const int s = in_turn.tables().layout.State(t.cell, t.mask);
+    EXPECT_NE(threaded.tables().main.Row(s, 0)[t.action], 0.0) << "cell " << t.cell;
+  }
+}
+
+}  // namespace
+}  // namespace mndq

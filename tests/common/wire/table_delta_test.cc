@@ -106,6 +106,37 @@ TEST_F(TableDeltaTest, HoldsOnlyTheRowsThatChanged) {
   EXPECT_EQ(rows, 0u);
 }
 
+TEST_F(TableDeltaTest, WithDirtyStatesOnlyTheirRowsAreComparedAndTheMarksDrained) {
+  AgentTables t = Tables();
+  const int per_state = t.main.tables(), actions = t.main.actions();
+  DeltaEncoder encoder(setup_->layout());
+  encoder.Keyframe(t);
+  DirtyStates dirty(t.layout.NumStates());
+  // State 3's last layer changed and is marked; state 1's first changed unmarked (a broken
+  // caller): only the marked one is seen. A marked state that did not change sends nothing.
+  t.main.Row(3, per_state - 1)[0] = 2;
+  dirty.Mark(3);
+  dirty.Mark(9);
+  t.main.Row(1, 0)[0] = 7;
+  t.risk.values()[actions] = 1;  // the small tables are compared whole
+  size_t rows = 0;
+  proto::TableDelta d;
+  ASSERT_TRUE(d.ParseFromString(encoder.Encode(t, {.version = 2}, &rows, &dirty)));
+  EXPECT_EQ(rows, 2u);
+  ASSERT_EQ(d.tables_size(), 2);
+  ASSERT_EQ(d.tables(0).rows_size(), 1);
+  EXPECT_EQ(d.tables(0).rows(0), static_cast<uint32_t>(3 * per_state + per_state - 1));
+  EXPECT_EQ(d.tables(1).table(), 1u);
+  EXPECT_FALSE(dirty.marked(3));
+  EXPECT_FALSE(dirty.marked(9));
+  // After MarkAll every row is compared: state 1's change goes out now.
+  dirty.MarkAll();
+  ASSERT_TRUE(d.ParseFromString(encoder.Encode(t, {.version = 3}, &rows, &dirty)));
+  EXPECT_EQ(rows, 1u);
+  EXPECT_EQ(d.tables(0).rows(0), static_cast<uint32_t>(1 * per_state));
+  EXPECT_FALSE(dirty.all());
+}
+
 TEST_F(TableDeltaTest, WithAToleranceTheActorsTablesStayWithinIt) {
   const double tolerance = 0.01;
   AgentTables learner = Tables();

@@ -1,0 +1,45 @@
+// A fixed set of threads that run one function on every worker index and wait for all of
+// them: the learner's --learner_threads (common/agent/dyna_learner.h, LearnBatch). The caller
+// is worker 0, so a pool of one has no thread and Run is a plain call.
+//
+// Run hands work over through one atomic generation counter that the workers wait on
+// (std::atomic::wait: a short spin, then a futex), and the caller waits on the count of
+// workers still busy: about a microsecond each way when the cores are free, no lock taken.
+#ifndef MNDQ_COMMON_UTIL_WORKER_POOL_H_
+#define MNDQ_COMMON_UTIL_WORKER_POOL_H_
+
+#include <atomic>
+#include <cstdint>
+#include <thread>
+#include <vector>
+
+#include "absl/functional/function_ref.h"
+
+namespace mndq {
+
+class WorkerPool {
+ public:
+  // workers >= 1: workers - 1 threads are started.
+  explicit WorkerPool(int workers);
+  ~WorkerPool();
+  WorkerPool(const WorkerPool&) = delete;
+  WorkerPool& operator=(const WorkerPool&) = delete;
+
+  int size() const { return static_cast<int>(threads_.size()) + 1; }
+  // fn(i) for every i in [0, size()), fn(0) on the calling thread; returns when all returned.
+  // What the calls wrote is visible to the caller afterwards. Not reentrant.
+  void Run(absl::FunctionRef<void(int)> fn);
+
+ private:
+  void Work(int index);
+
+  std::vector<std::thread> threads_;
+  std::atomic<uint32_t> generation_{0};
+  std::atomic<int> busy_{0};
+  std::atomic<bool> stop_{false};
+  const absl::FunctionRef<void(int)>* fn_ = nullptr;  // set before generation_ moves
+};
+
+}  // namespace mndq
+
+#endif  // MNDQ_COMMON_UTIL_WORKER_POOL_H_
