@@ -90,7 +90,9 @@ Learner::Learner(const proto::RunConfig& config, std::unique_ptr<RunSetup> setup
       options_(options),
       dyna_(setup_->variant(), setup_->params(), setup_->risk_states(), setup_->layout(),
             Rng(config.seed(), Rng::kLearnerOwner, Stream::kPlanning)),
-      delta_(setup_->layout(), options.lockstep ? 0.0 : options.delta_tolerance) {
+      precision_(options.wire_float32 && !options.lockstep ? ValuePrecision::kFloat32
+                                                           : ValuePrecision::kFloat64),
+      delta_(setup_->layout(), options.lockstep ? 0.0 : options.delta_tolerance, precision_) {
   start_ = last_stats_time_ = absl::Now();
   if (options_.threads > 1) pool_ = std::make_unique<WorkerPool>(options_.threads);
   if (options_.eval_interval > absl::ZeroDuration() && options_.eval_episodes > 0) {
@@ -487,7 +489,7 @@ absl::Status Learner::Broadcast(bool done, bool keyframe) {
       keyframe = true;
     }
   }
-  payload = EncodeSnapshot(dyna_.tables(), info);
+  payload = EncodeSnapshot(dyna_.tables(), info, precision_);
   if (payload.size() > kMaxSnapshotBytes) {
     RefuseSend("table snapshot", payload.size(), kMaxSnapshotBytes);
     return absl::OkStatus();

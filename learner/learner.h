@@ -41,6 +41,9 @@ struct LearnerOptions {
   // A row goes out in a delta when a value moved by more than this since the actors got it
   // (0: any change; the lock-step mode always uses 0).
   double delta_tolerance = 0;
+  // Table values on the wire as float32, half the bytes (--wire_float32; DESIGN.md §8); the
+  // lock-step mode always sends float64, so that its actor acts with the learner's values.
+  bool wire_float32 = true;
   int64_t max_episodes = 1000;                         // from all actors together
   absl::Duration max_time = absl::InfiniteDuration();  // the run ends at whichever comes first
   // Broadcast after every batch (mndq_train --lockstep: one actor, one step per batch).
@@ -329,6 +332,7 @@ class Learner {
   uint64_t broadcast_transitions_ = 0;  // transitions_total_ at the last broadcast
   uint64_t transitions_total_ = 0;
   uint64_t snapshot_bytes_ = 0;  // of the newest keyframe
+  ValuePrecision precision_;     // of the values broadcast
   DeltaEncoder delta_;           // the tables as last broadcast
   absl::Time last_keyframe_;
   proto::TableTraffic tables_sent_;

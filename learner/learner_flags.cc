@@ -22,6 +22,11 @@ DEFINE_double(
     "a delta holds the rows where a value moved by more than this fraction of itself since "
     "the actors got it (0: every change, so actors hold the learner's tables exactly)");
 
+DEFINE_bool(wire_float32, true,
+            "send the tables' values as float32 (half the bytes; the learner keeps float64, and "
+            "checkpoints hold float64); false: float64, the actors hold the learner's values "
+            "exactly");
+
 DEFINE_int32(learner_threads, 1,
              "threads that apply the actors' batches (direct updates and planning); 1: one "
              "after another, deterministic (docs/performance.md: what measures best here)");
@@ -40,6 +45,7 @@ void ApplyLearnerFlagsOrExit(LearnerOptions* options) {
   RequireFlag(FLAGS_learner_threads >= 1 && FLAGS_learner_threads <= 256, "learner_threads",
               FLAGS_learner_threads, "must be in [1, 256]");
   options->threads = FLAGS_learner_threads;
+  options->wire_float32 = FLAGS_wire_float32;
   RequireFlag(FLAGS_delta_tolerance >= 0 && FLAGS_delta_tolerance <= 1e6, "delta_tolerance",
               FLAGS_delta_tolerance, "must be in [0, 1e6]");
   options->delta_tolerance = FLAGS_delta_tolerance;

@@ -208,7 +208,7 @@ void CheckProcessFlagsOrExit() {
               "must be inproc or dds");
   for (const char* flag :
        {"transport", "eval_interval_s", "eval_background_episodes", "until_quality",
-        "keyframe_interval_s", "delta_tolerance", "learner_threads"}) {
+        "keyframe_interval_s", "delta_tolerance", "learner_threads", "wire_float32"}) {
     if (FLAGS_actors == 0 && !google::GetCommandLineFlagInfoOrDie(flag).is_default) {
       ExitBadInput(absl::InvalidArgumentError(
           absl::StrCat("--", flag, " needs --actors=N (N >= 1): the learner's flag")));

@@ -1,8 +1,8 @@
 // The states whose main-table rows changed since the tables last went out (the rows a table
 // delta may need, common/wire/table_delta.h): DynaLearner::Update marks the state it writes,
 // so that a broadcast compares those rows only, not the whole table (34 MB on a 256x256 map,
-// 20 times a second). Marks are relaxed atomic byte stores, so the learner's worker threads
-// may mark at once (dyna_learner.h).
+// 20 times a second). MarkShared's marks are relaxed atomic byte stores, so that the learner's
+// worker threads may mark at once (dyna_learner.h).
 #ifndef MNDQ_COMMON_AGENT_DIRTY_STATES_H_
 #define MNDQ_COMMON_AGENT_DIRTY_STATES_H_
 
@@ -18,7 +18,9 @@ class DirtyStates {
  public:
   explicit DirtyStates(int states) : marks_(static_cast<size_t>(states), 0) {}
 
-  void Mark(int state) {
+  void Mark(int state) { marks_[static_cast<size_t>(state)] = 1; }
+  // Mark while other threads mark too (the learner's workers).
+  void MarkShared(int state) {
     uint8_t& m = marks_[static_cast<size_t>(state)];
     if (std::atomic_ref<uint8_t>(m).load(std::memory_order_relaxed) == 0) {
       std::atomic_ref<uint8_t>(m).store(1, std::memory_order_relaxed);

@@ -48,8 +48,8 @@ void DynaLearner::LearnBatch(std::span<const Transition> batch, WorkerPool* pool
     const size_t begin = w * share + std::min<size_t>(w, extra);
     const size_t end = begin + share + (static_cast<size_t>(w) < extra ? 1 : 0);
     for (size_t i = begin; i < end; ++i) {
-      Update(batch[i]);
-      for (int n = 0; n < planning_steps_; ++n) PlanStep(rng);
+      UpdateWith<SharedAccess>(batch[i]);
+      for (int n = 0; n < planning_steps_; ++n) PlanWith<SharedAccess>(rng);
     }
   });
   planning_updates_ += static_cast<uint64_t>(planning_steps_) * batch.size();
@@ -62,44 +62,51 @@ void DynaLearner::LearnInserted(const Transition& real) {
   for (int n = 0; n < planning_steps_; ++n) PlanStep();
 }
 
-void DynaLearner::Update(const Transition& t) {
+template <typename Access>
+void DynaLearner::UpdateWith(const Transition& t) {
   const TableLayout& l = tables_.layout;
   const StepRewards r = RewardsFor(t.events, params_, l.num_targets);
   const double alpha = params_.alpha, gamma = params_.gamma;
   const int n = l.num_actions;
   const int s = l.State(t.cell, t.mask), s_next = l.State(t.next_cell, t.next_mask);
-  dirty_.Mark(s);
+  if constexpr (Access::kShared) {
+    dirty_.MarkShared(s);
+  } else {
+    dirty_.Mark(s);
+  }
   if (l.layered) {
     for (int i = 0; i < l.NumTables(); ++i) {
       double& q = tables_.main.Row(s, i)[t.action];
       const double bootstrap =
-          r.LayerTerminal(i) ? 0 : gamma * QTable::MaxOf(tables_.main.Row(s_next, i), n);
-      const double old = QTable::Load(q);
-      QTable::Store(q, old + alpha * (r.Layer(i) + bootstrap - old));
+          r.LayerTerminal(i) ? 0 : gamma * QTable::MaxOf<Access>(tables_.main.Row(s_next, i), n);
+      const double old = Access::Load(q);
+      Access::Store(q, old + alpha * (r.Layer(i) + bootstrap - old));
     }
   } else {
     double& q = tables_.main.Row(s, 0)[t.action];
     const double bootstrap =
-        t.events.success ? 0 : gamma * QTable::MaxOf(tables_.main.Row(s_next, 0), n);
-    const double old = QTable::Load(q);
-    QTable::Store(q, old + alpha * (r.task + bootstrap - old));
+        t.events.success ? 0 : gamma * QTable::MaxOf<Access>(tables_.main.Row(s_next, 0), n);
+    const double old = Access::Load(q);
+    Access::Store(q, old + alpha * (r.task + bootstrap - old));
   }
   if (l.risk) {
     // Q_e and, where the patrolman was seen, Q_e^j of the behaviour observed; both bootstrap
     // on Q_e (what follows does not depend on this step's behaviour).
     const double target =
-        r.risk + (t.events.success ? 0 : gamma * tables_.risk.Max(t.next_risk, 0));
+        r.risk +
+        (t.events.success ? 0 : gamma * QTable::MaxOf<Access>(tables_.risk.Row(t.next_risk, 0), n));
     double& q = tables_.risk.Row(t.risk, 0)[t.action];
-    QTable::Store(q, QTable::Load(q) + alpha * (target - QTable::Load(q)));
+    Access::Store(q, Access::Load(q) + alpha * (target - Access::Load(q)));
     if (t.risk != 0) {
       double& qj =
           tables_.risk_by_behaviour.Row(t.risk, t.events.approached ? kTrack : kPatrol)[t.action];
-      QTable::Store(qj, QTable::Load(qj) + alpha * (target - QTable::Load(qj)));
+      Access::Store(qj, Access::Load(qj) + alpha * (target - Access::Load(qj)));
     }
   }
 }
 
-void DynaLearner::PlanStep(Rng& rng) {
+template <typename Access>
+void DynaLearner::PlanWith(Rng& rng) {
   const TableLayout& l = tables_.layout;
   const Model::Entry& entry = model_.Sample(rng);
   Observation obs;
@@ -113,7 +120,7 @@ void DynaLearner::PlanStep(Rng& rng) {
     // (an unobserved pick falls back to an observed one), so skip the choice.
     action = std::countr_zero(entry.actions_seen);
   } else if (variant_.policy_search_control) {
-    action = policy_.Act(tables_, obs, entry.layer, params_.epsilon, rng);
+    action = policy_.Act<Access>(tables_, obs, entry.layer, params_.epsilon, rng);
     if (entry.Find(action) == nullptr) action = entry.RandomObservedAction(rng);
   } else {
     action = entry.RandomObservedAction(rng);
@@ -129,7 +136,10 @@ void DynaLearner::PlanStep(Rng& rng) {
   t.next_cell = out->next_cell;
   t.next_mask = out->next_mask;
   t.next_risk = out->next_risk;
-  Update(t);
+  UpdateWith<Access>(t);
 }
+
+template void DynaLearner::UpdateWith<PlainAccess>(const Transition&);
+template void DynaLearner::PlanWith<PlainAccess>(Rng&);
 
 }  // namespace mndq

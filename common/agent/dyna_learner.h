@@ -49,10 +49,10 @@ class DynaLearner {
     if (planning_steps_ > 0) model_.Insert(real);
   }
   // One Q-learning update of all k tables, Q_e (eq. 5, eq. 10) and Q_e^j.
-  void Update(const Transition& t);
+  void Update(const Transition& t) { UpdateWith<PlainAccess>(t); }
   // One simulated transition from the model, applied with Update. The model must not be empty.
   void PlanStep() {
-    PlanStep(rng_);
+    PlanWith<PlainAccess>(rng_);
     ++planning_updates_;
   }
 
@@ -74,7 +74,11 @@ class DynaLearner {
   uint64_t planning_updates() const { return planning_updates_; }
 
  private:
-  void PlanStep(Rng& rng);
+  // `Access`: how the tables are read and written (q_table.h): SharedAccess while workers run.
+  template <typename Access>
+  void UpdateWith(const Transition& t);
+  template <typename Access>
+  void PlanWith(Rng& rng);
 
   Variant variant_;
   Params params_;

@@ -51,12 +51,13 @@ int Policy::ChooseLayer(const AgentTables& tables, int cell, uint32_t mask, Rng&
   return best;
 }
 
+template <typename Access>
 void Policy::AvoidValues(const AgentTables& tables, const Observation& obs, int layer,
                          double* out) const {
   const TableLayout& l = tables.layout;
   const double* q_m = tables.main.Row(l.State(obs.cell, obs.mask), layer);
   const double* q_e = tables.risk.Row(obs.risk, 0);
-  for (int a = 0; a < l.num_actions; ++a) out[a] = QTable::Load(q_m[a]) + QTable::Load(q_e[a]);
+  for (int a = 0; a < l.num_actions; ++a) out[a] = Access::Load(q_m[a]) + Access::Load(q_e[a]);
 }
 
 bool Policy::ThreatActive(const Observation& obs) const {
@@ -65,6 +66,7 @@ bool Policy::ThreatActive(const Observation& obs) const {
   return dx * dx + dy * dy <= r_o_squared_;
 }
 
+template <typename Access>
 RiskGame Policy::BuildGame(const AgentTables& tables, const Observation& obs, int layer, Rng& rng,
                            const double* avoid) const {
   const TableLayout& l = tables.layout;
@@ -73,21 +75,22 @@ RiskGame Policy::BuildGame(const AgentTables& tables, const Observation& obs, in
   RiskGame game;
   double own_avoid[kNumActions];
   if (avoid == nullptr) {
-    AvoidValues(tables, obs, layer, own_avoid);
+    AvoidValues<Access>(tables, obs, layer, own_avoid);
     avoid = own_avoid;
   }
-  game.avoid_action = QTable::ArgMaxOf(avoid, n, rng);
-  game.explore_action = QTable::ArgMaxOf(q_m, n, rng);
+  game.avoid_action = QTable::ArgMaxOf(avoid, n, rng);  // the caller's copy
+  game.explore_action = QTable::ArgMaxOf<Access>(q_m, n, rng);
   const int actions[2] = {game.avoid_action, game.explore_action};
   for (int i = 0; i < 2; ++i) {
     for (int j = 0; j < kNumPatrolBehaviours; ++j) {
-      game.payoff.r[i][j] = QTable::Load(q_m[actions[i]]) +
-                            QTable::Load(tables.risk_by_behaviour.Row(obs.risk, j)[actions[i]]);
+      game.payoff.r[i][j] = Access::Load(q_m[actions[i]]) +
+                            Access::Load(tables.risk_by_behaviour.Row(obs.risk, j)[actions[i]]);
     }
   }
   return game;
 }
 
+template <typename Access>
 int Policy::Act(const AgentTables& tables, const Observation& obs, int layer, double epsilon,
                 Rng& rng, GameTally* tally) const {
   const TableLayout& l = tables.layout;
@@ -95,9 +98,9 @@ int Policy::Act(const AgentTables& tables, const Observation& obs, int layer, do
   const double* q_m = tables.main.Row(l.State(obs.cell, obs.mask), layer);
   if (ThreatActive(obs)) {
     double avoid[kNumActions];
-    AvoidValues(tables, obs, layer, avoid);
+    AvoidValues<Access>(tables, obs, layer, avoid);
     if (variant_.mne) {
-      const RiskGame game = BuildGame(tables, obs, layer, rng, avoid);
+      const RiskGame game = BuildGame<Access>(tables, obs, layer, rng, avoid);
       const MixedEquilibrium eq = SolveZeroSum2x2(game.payoff);
       // Avoid with probability p_1, else explore; each ε-greedy around the game's action.
       const bool avoid_row = rng.Uniform() < eq.p[0];
@@ -111,9 +114,18 @@ int Policy::Act(const AgentTables& tables, const Observation& obs, int layer, do
       if (epsilon > 0 && rng.Uniform() < epsilon) return static_cast<int>(rng.UniformInt(n));
       return greedy;
     }
-    return EpsilonGreedy(avoid, n, epsilon, rng);
+    return EpsilonGreedy(avoid, n, epsilon, rng);  // the copy
   }
-  return EpsilonGreedy(q_m, n, epsilon, rng);
+  return EpsilonGreedy<Access>(q_m, n, epsilon, rng);
 }
+
+template int Policy::Act<PlainAccess>(const AgentTables&, const Observation&, int, double, Rng&,
+                                      GameTally*) const;
+template int Policy::Act<SharedAccess>(const AgentTables&, const Observation&, int, double, Rng&,
+                                       GameTally*) const;
+template void Policy::AvoidValues<PlainAccess>(const AgentTables&, const Observation&, int,
+                                               double*) const;
+template RiskGame Policy::BuildGame<PlainAccess>(const AgentTables&, const Observation&, int, Rng&,
+                                                 const double*) const;
 
 }  // namespace mndq

@@ -80,7 +80,9 @@ class Policy {
   }
 
   // The action for one step with exploration rate `epsilon`; `tally`, if given, counts the
-  // MNE game's decision.
+  // MNE game's decision. `Access`: how the tables are read (q_table.h; SharedAccess in the
+  // learner's planning with several threads).
+  template <typename Access = PlainAccess>
   int Act(const AgentTables& tables, const Observation& obs, int layer, double epsilon, Rng& rng,
           GameTally* tally = nullptr) const;
   // The patrolman is seen within r_o: the MNE policy (or exp1's sum) decides.
@@ -88,19 +90,22 @@ class Policy {
   // Q_m(S, a) + Q_e(S_e, a) for every a: the avoid strategy's values. Q_e alone knows where
   // the patrolman is but not where the walls are; Q_m knows the walls (docs/algorithm.md, departure
   // 2).
+  template <typename Access = PlainAccess>
   void AvoidValues(const AgentTables& tables, const Observation& obs, int layer, double* out) const;
   // Payoffs r_ij = Q_m(S, a_i) + Q_e^j(S_e, a_i), every entry learned: rows the avoid and
   // explore actions, columns the patrolman's patrol and track as the robot observed them
   // (DESIGN.md §4).
   // `avoid`: AvoidValues already computed by the caller, or null.
+  template <typename Access = PlainAccess>
   RiskGame BuildGame(const AgentTables& tables, const Observation& obs, int layer, Rng& rng,
                      const double* avoid = nullptr) const;
 
   const Params& params() const { return params_; }
 
+  template <typename Access = PlainAccess>
   static int EpsilonGreedy(const double* row, int n, double epsilon, Rng& rng) {
     if (epsilon > 0 && rng.Uniform() < epsilon) return static_cast<int>(rng.UniformInt(n));
-    return QTable::ArgMaxOf(row, n, rng);
+    return QTable::ArgMaxOf<Access>(row, n, rng);
   }
 
  private:

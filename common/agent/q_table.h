@@ -2,10 +2,11 @@
 // [state][table][action] so that updating all k layered tables at one state (Algorithm 2,
 // lines 8–10) touches one contiguous block.
 //
-// Values are read and written through Load and Store: relaxed atomics (std::atomic_ref), a
-// plain move on x86-64, so that the learner's worker threads (--learner_threads,
-// dyna_learner.h) may update and read the same rows at once without a data race. Two updates
-// of one value at once may lose one of them (as in Hogwild! SGD); nothing else can happen.
+// How values are read and written: plainly (PlainAccess, every caller but one), or as relaxed
+// atomics (SharedAccess, std::atomic_ref: a plain move on x86-64 but no data race) while the
+// learner's worker threads update and read the same rows at once (--learner_threads,
+// dyna_learner.h). Two updates of one value at once may lose one of them (as in Hogwild! SGD);
+// nothing else can happen.
 #ifndef MNDQ_COMMON_AGENT_Q_TABLE_H_
 #define MNDQ_COMMON_AGENT_Q_TABLE_H_
 
@@ -15,6 +16,22 @@
 #include "common/util/random.h"
 
 namespace mndq {
+
+struct PlainAccess {
+  static constexpr bool kShared = false;
+  static double Load(const double& v) { return v; }
+  static void Store(double& v, double x) { v = x; }
+};
+
+struct SharedAccess {
+  static constexpr bool kShared = true;
+  static double Load(const double& v) {
+    return std::atomic_ref<double>(const_cast<double&>(v)).load(std::memory_order_relaxed);
+  }
+  static void Store(double& v, double x) {
+    std::atomic_ref<double>(v).store(x, std::memory_order_relaxed);
+  }
+};
 
 class QTable {
  public:
@@ -44,26 +61,24 @@ class QTable {
 
   static constexpr int kMaxRow = 8;  // actions per row at most (kNumActions is 5)
 
-  static double Load(const double& v) {
-    return std::atomic_ref<double>(const_cast<double&>(v)).load(std::memory_order_relaxed);
-  }
-  static void Store(double& v, double x) {
-    std::atomic_ref<double>(v).store(x, std::memory_order_relaxed);
-  }
-
+  template <typename Access = PlainAccess>
   static double MaxOf(const double* row, int n) {
-    double best = Load(row[0]);
+    double best = Access::Load(row[0]);
     for (int a = 1; a < n; ++a) {
-      const double v = Load(row[a]);
+      const double v = Access::Load(row[a]);
       best = v > best ? v : best;
     }
     return best;
   }
-  // Ties broken uniformly at random (DESIGN.md §3); draws only when there is a tie. Reads
-  // each value once (a row another thread updates stays one row here).
-  static int ArgMaxOf(const double* shared_row, int n, Rng& rng) {
-    double row[kMaxRow];
-    for (int a = 0; a < n; ++a) row[a] = Load(shared_row[a]);
+  // Ties broken uniformly at random (DESIGN.md §3); draws only when there is a tie. A shared
+  // row is read once (another thread's update cannot make it two rows here).
+  template <typename Access = PlainAccess>
+  static int ArgMaxOf(const double* row, int n, Rng& rng) {
+    if constexpr (Access::kShared) {
+      double copy[kMaxRow];
+      for (int a = 0; a < n; ++a) copy[a] = Access::Load(row[a]);
+      return ArgMaxOf<PlainAccess>(copy, n, rng);
+    }
     int best = 0, ties = 1;
     for (int a = 1; a < n; ++a) {
       if (row[a] > row[best]) {

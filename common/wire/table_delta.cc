@@ -22,14 +22,21 @@ std::array<QTable*, kNumDeltaTables> Tables(AgentTables* t) {
 // Whether a row's values differ from the base's by more than `tolerance` times the base's
 // magnitude (0: at all). Relative, because discounted values shrink with the distance to a
 // target (0.95^300 ~ 2e-7 on a big map): an absolute bound would flatten the far field.
-bool Moved(const double* now, const double* base, size_t width, double tolerance) {
+// `now` is compared as it would be sent (`precision`).
+bool Moved(const double* now, const double* base, size_t width, double tolerance,
+           ValuePrecision precision) {
   for (size_t i = 0; i < width; ++i) {
-    if (tolerance == 0 ? now[i] != base[i]
-                       : std::abs(now[i] - base[i]) > tolerance * std::abs(base[i])) {
+    const double v = AsSent(now[i], precision);
+    if (tolerance == 0 ? v != base[i] : std::abs(v - base[i]) > tolerance * std::abs(base[i])) {
       return true;
     }
   }
   return false;
+}
+
+// A row's values as one of the two fields (DeltaRows.values, values_f32).
+size_t ValueCount(const proto::DeltaRows& t) {
+  return static_cast<size_t>(t.values_size()) + t.values_f32_size();
 }
 
 size_t Rows(const QTable& table) { return table.values().size() / table.actions(); }
@@ -44,7 +51,13 @@ bool Fail(DropReason* reason, DropReason why) {
 void DeltaEncoder::Keyframe(const AgentTables& tables) {
   const auto from = Tables(tables);
   const auto to = Tables(&base_);
-  for (int i = 0; i < kNumDeltaTables; ++i) to[i]->values() = from[i]->values();
+  for (int i = 0; i < kNumDeltaTables; ++i) {
+    std::vector<double>& b = to[i]->values();
+    b = from[i]->values();
+    if (precision_ == ValuePrecision::kFloat32) {
+      for (double& v : b) v = AsSent(v, precision_);
+    }
+  }
   has_base_ = true;
 }
 
@@ -70,14 +83,20 @@ std::string DeltaEncoder::Encode(const AgentTables& tables, const SnapshotInfo& 
     proto::DeltaRows* out = nullptr;
     auto consider = [&](size_t row) {
       const size_t at = row * width;
-      if (!Moved(&v[at], &b[at], width, tolerance_)) return;
+      if (!Moved(&v[at], &b[at], width, tolerance_, precision_)) return;
       if (out == nullptr) {
         out = d.add_tables();
         out->set_table(i);
       }
       out->add_rows(static_cast<uint32_t>(row));
-      out->mutable_values()->Add(v.begin() + at, v.begin() + at + width);
-      std::copy(v.begin() + at, v.begin() + at + width, b.begin() + at);
+      for (size_t k = at; k < at + width; ++k) {
+        b[k] = AsSent(v[k], precision_);
+        if (precision_ == ValuePrecision::kFloat32) {
+          out->add_values_f32(static_cast<float>(v[k]));
+        } else {
+          out->add_values(v[k]);
+        }
+      }
       ++*rows;
     };
     if (i == 0 && dirty != nullptr && !dirty->all()) {
@@ -109,8 +128,8 @@ bool DecodeDelta(const std::string& payload, const AgentTables& shape, proto::Ta
     seen[t.table()] = true;
     const QTable& table = *tables[t.table()];
     const size_t rows = Rows(table);
-    if (static_cast<size_t>(t.values_size()) !=
-        static_cast<size_t>(t.rows_size()) * table.actions()) {
+    if ((t.values_size() != 0 && t.values_f32_size() != 0) ||
+        ValueCount(t) != static_cast<size_t>(t.rows_size()) * table.actions()) {
       return Fail(reason, DropReason::kDims);
     }
     for (int i = 0; i < t.rows_size(); ++i) {
@@ -119,6 +138,9 @@ bool DecodeDelta(const std::string& payload, const AgentTables& shape, proto::Ta
       }
     }
     for (double v : t.values()) {
+      if (!std::isfinite(v)) return Fail(reason, DropReason::kNonFinite);
+    }
+    for (float v : t.values_f32()) {
       if (!std::isfinite(v)) return Fail(reason, DropReason::kNonFinite);
     }
   }
@@ -140,8 +162,13 @@ void ApplyDelta(const proto::TableDelta& d, AgentTables* tables) {
     std::vector<double>& v = to[t.table()]->values();
     const size_t width = to[t.table()]->actions();
     for (int i = 0; i < t.rows_size(); ++i) {
-      std::copy(t.values().begin() + i * width, t.values().begin() + (i + 1) * width,
-                v.begin() + t.rows(i) * width);
+      if (t.values_f32_size() != 0) {
+        std::copy(t.values_f32().begin() + i * width, t.values_f32().begin() + (i + 1) * width,
+                  v.begin() + t.rows(i) * width);
+      } else {
+        std::copy(t.values().begin() + i * width, t.values().begin() + (i + 1) * width,
+                  v.begin() + t.rows(i) * width);
+      }
     }
   }
 }

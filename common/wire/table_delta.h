@@ -26,8 +26,11 @@ namespace mndq {
 // actors hold the learner's tables exactly.
 class DeltaEncoder {
  public:
-  explicit DeltaEncoder(const TableLayout& layout, double tolerance = 0)
-      : base_(layout), tolerance_(tolerance) {}
+  // With kFloat32 the base holds the values as the actors get them (rounded to float32), and
+  // a row counts as changed when its rounded values changed.
+  explicit DeltaEncoder(const TableLayout& layout, double tolerance = 0,
+                        ValuePrecision precision = ValuePrecision::kFloat64)
+      : base_(layout), tolerance_(tolerance), precision_(precision) {}
 
   // `tables` went out whole (a keyframe): the base of the next delta.
   void Keyframe(const AgentTables& tables);
@@ -43,6 +46,7 @@ class DeltaEncoder {
  private:
   AgentTables base_;
   double tolerance_;
+  ValuePrecision precision_;
   bool has_base_ = false;
 };
 

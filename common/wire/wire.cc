@@ -1,5 +1,6 @@
 #include "common/wire/wire.h"
 
+#include <array>
 #include <cmath>
 
 #include "google/protobuf/io/coded_stream.h"
@@ -21,8 +22,9 @@ bool Fail(DropReason* reason, DropReason why) {
   return false;
 }
 
-bool AllFinite(const google::protobuf::RepeatedField<double>& values) {
-  for (double v : values) {
+template <typename T>
+bool AllFinite(const google::protobuf::RepeatedField<T>& values) {
+  for (T v : values) {
     if (!std::isfinite(v)) return false;
   }
   return true;
@@ -48,25 +50,60 @@ bool SumCounts(const google::protobuf::Map<std::string, uint64_t>& counts, uint6
 
 bool InUnit(double v) { return v >= 0 && v <= 1; }
 
+// One table's values in a snapshot: its float64 field or its float32 one.
+struct SnapshotValues {
+  const google::protobuf::RepeatedField<double>& f64;
+  const google::protobuf::RepeatedField<float>& f32;
+
+  // In one of the two fields only.
+  bool OneField() const { return f64.empty() || f32.empty(); }
+  size_t size() const { return f64.size() + f32.size(); }
+  bool Finite() const { return AllFinite(f64) && AllFinite(f32); }
+  // Into `to` (of size()); zeros when the table is absent.
+  void CopyTo(std::vector<double>& to) const {
+    if (!f64.empty()) {
+      std::copy(f64.begin(), f64.end(), to.begin());
+    } else if (!f32.empty()) {
+      std::copy(f32.begin(), f32.end(), to.begin());
+    } else {
+      std::fill(to.begin(), to.end(), 0.0);
+    }
+  }
+};
+
+std::array<SnapshotValues, 4> Values(const proto::TableSnapshot& s) {
+  return {SnapshotValues{s.main(), s.main_f32()}, SnapshotValues{s.risk(), s.risk_f32()},
+          SnapshotValues{s.risk_by_behaviour(), s.risk_by_behaviour_f32()},
+          SnapshotValues{s.patrol(), s.patrol_f32()}};
+}
+
+// `values` into a float64 or a float32 field.
+void AddValues(const std::vector<double>& values, ValuePrecision precision,
+               google::protobuf::RepeatedField<double>* f64,
+               google::protobuf::RepeatedField<float>* f32) {
+  if (precision == ValuePrecision::kFloat64) {
+    f64->Add(values.begin(), values.end());
+    return;
+  }
+  f32->Reserve(static_cast<int>(values.size()));
+  for (double v : values) f32->AddAlreadyReserved(static_cast<float>(v));
+}
+
 }  // namespace
 
 bool ExtraTableFits(const proto::TableSnapshot& s, const AgentTables& tables) {
-  const size_t by_behaviour = s.risk_by_behaviour_size(), patrol = s.patrol_size();
-  return (by_behaviour == 0 || by_behaviour == tables.risk_by_behaviour.values().size()) &&
+  const auto values = Values(s);
+  const size_t by_behaviour = values[2].size(), patrol = values[3].size();
+  return values[2].OneField() && values[3].OneField() &&
+         (by_behaviour == 0 || by_behaviour == tables.risk_by_behaviour.values().size()) &&
          (patrol == 0 || (s.num_patrol_states() == tables.patrol.states() &&
                           patrol == tables.patrol.values().size()));
 }
 
 void CopyExtraTables(const proto::TableSnapshot& s, AgentTables* tables) {
-  auto copy = [](const google::protobuf::RepeatedField<double>& from, QTable& to) {
-    if (from.empty()) {
-      std::fill(to.values().begin(), to.values().end(), 0.0);
-    } else {
-      std::copy(from.begin(), from.end(), to.values().begin());
-    }
-  };
-  copy(s.risk_by_behaviour(), tables->risk_by_behaviour);
-  copy(s.patrol(), tables->patrol);
+  const auto values = Values(s);
+  values[2].CopyTo(tables->risk_by_behaviour.values());
+  values[3].CopyTo(tables->patrol.values());
 }
 
 constexpr uint32_t kBump = 1u << 0;
@@ -220,7 +257,8 @@ bool DecodeBatch(const std::string& payload, const GridMap& map, const Params& p
   return true;
 }
 
-std::string EncodeSnapshot(const AgentTables& tables, const SnapshotInfo& info) {
+std::string EncodeSnapshot(const AgentTables& tables, const SnapshotInfo& info,
+                           ValuePrecision precision) {
   proto::TableSnapshot s;
   s.set_schema(kWireSchema);
   s.set_version(info.version);
@@ -234,12 +272,12 @@ std::string EncodeSnapshot(const AgentTables& tables, const SnapshotInfo& info) 
   s.set_num_tables(tables.main.tables());
   s.set_num_actions(tables.main.actions());
   s.set_num_risk_states(tables.risk.states());
-  s.mutable_main()->Add(tables.main.values().begin(), tables.main.values().end());
-  s.mutable_risk()->Add(tables.risk.values().begin(), tables.risk.values().end());
-  s.mutable_risk_by_behaviour()->Add(tables.risk_by_behaviour.values().begin(),
-                                     tables.risk_by_behaviour.values().end());
+  AddValues(tables.main.values(), precision, s.mutable_main(), s.mutable_main_f32());
+  AddValues(tables.risk.values(), precision, s.mutable_risk(), s.mutable_risk_f32());
+  AddValues(tables.risk_by_behaviour.values(), precision, s.mutable_risk_by_behaviour(),
+            s.mutable_risk_by_behaviour_f32());
   s.set_num_patrol_states(tables.patrol.states());
-  s.mutable_patrol()->Add(tables.patrol.values().begin(), tables.patrol.values().end());
+  AddValues(tables.patrol.values(), precision, s.mutable_patrol(), s.mutable_patrol_f32());
   return s.SerializeAsString();
 }
 
@@ -249,21 +287,21 @@ bool DecodeSnapshot(const std::string& payload, AgentTables* tables, SnapshotInf
   proto::TableSnapshot s;
   if (!s.ParseFromString(payload)) return Fail(reason, DropReason::kDecode);
   if (s.schema() != kWireSchema) return Fail(reason, DropReason::kSchema);
+  const auto values = Values(s);
   if (s.num_states() != tables->main.states() || s.num_tables() != tables->main.tables() ||
       s.num_actions() != tables->main.actions() || s.num_risk_states() != tables->risk.states() ||
-      static_cast<size_t>(s.main_size()) != tables->main.values().size() ||
-      static_cast<size_t>(s.risk_size()) != tables->risk.values().size() ||
+      !values[0].OneField() || values[0].size() != tables->main.values().size() ||
+      !values[1].OneField() || values[1].size() != tables->risk.values().size() ||
       !ExtraTableFits(s, *tables) || s.acks_size() > kMaxAcks) {
     return Fail(reason, DropReason::kDims);
   }
-  if (!AllFinite(s.main()) || !AllFinite(s.risk()) || !AllFinite(s.risk_by_behaviour()) ||
-      !AllFinite(s.patrol())) {
-    return Fail(reason, DropReason::kNonFinite);
+  for (const SnapshotValues& v : values) {
+    if (!v.Finite()) return Fail(reason, DropReason::kNonFinite);
   }
   std::vector<ActorAck> acks;
   if (!AcksFromProto(s.acks(), &acks)) return Fail(reason, DropReason::kRange);
-  std::copy(s.main().begin(), s.main().end(), tables->main.values().begin());
-  std::copy(s.risk().begin(), s.risk().end(), tables->risk.values().begin());
+  values[0].CopyTo(tables->main.values());
+  values[1].CopyTo(tables->risk.values());
   CopyExtraTables(s, tables);
   info->version = s.version();
   info->transitions_applied = s.transitions_applied();

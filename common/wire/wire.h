@@ -131,7 +131,17 @@ struct SnapshotInfo {
   uint64_t episodes_total = 0;  // episodes the run has counted
 };
 
-std::string EncodeSnapshot(const AgentTables& tables, const SnapshotInfo& info);
+// How table values travel: exactly (float64), or as float32, half the bytes (DESIGN.md §8;
+// the learner's --wire_float32). Checkpoints hold float64 always.
+enum class ValuePrecision { kFloat64, kFloat32 };
+
+// A value as it arrives at the other end with `precision`.
+inline double AsSent(double v, ValuePrecision precision) {
+  return precision == ValuePrecision::kFloat32 ? static_cast<double>(static_cast<float>(v)) : v;
+}
+
+std::string EncodeSnapshot(const AgentTables& tables, const SnapshotInfo& info,
+                           ValuePrecision precision = ValuePrecision::kFloat64);
 // Parses and checks a snapshot; only when it is valid are `tables` overwritten.
 bool DecodeSnapshot(const std::string& payload, AgentTables* tables, SnapshotInfo* info,
                     DropReason* reason);

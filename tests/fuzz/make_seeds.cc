@@ -93,6 +93,15 @@ int Main(int argc, char** argv) {
   Write(out / "wire_fuzzer/table_delta",
         WireSeed(FuzzTopic::kTables,
                  encoder.Encode((*learner)->tables(), {.version = 2, .acks = {{}}}, &rows)));
+  // The same two as float32 (--wire_float32).
+  Write(out / "wire_fuzzer/tables_f32",
+        WireSeed(FuzzTopic::kTables,
+                 EncodeSnapshot((*learner)->tables(), {.version = 3}, ValuePrecision::kFloat32)));
+  DeltaEncoder encoder_f32((*learner)->setup().layout(), 0, ValuePrecision::kFloat32);
+  encoder_f32.Keyframe(AgentTables((*learner)->setup().layout()));
+  Write(out / "wire_fuzzer/table_delta_f32",
+        WireSeed(FuzzTopic::kTables,
+                 encoder_f32.Encode((*learner)->tables(), {.version = 2, .acks = {{}}}, &rows)));
   Write(out / "wire_fuzzer/stats",
         WireSeed(FuzzTopic::kStats, (*learner)->stats_log().back().SerializeAsString()));
   return 0;

@@ -137,6 +137,40 @@ TEST_F(TableDeltaTest, WithDirtyStatesOnlyTheirRowsAreComparedAndTheMarksDrained
   EXPECT_FALSE(dirty.all());
 }
 
+// Float32 deltas: the actor holds exactly the learner's values rounded to float32, and a
+// change too small to move the rounded value sends nothing.
+TEST_F(TableDeltaTest, Float32DeltasGiveTheRoundedTablesAndSkipChangesBelowFloatPrecision) {
+  AgentTables learner = Tables();
+  DeltaEncoder encoder(setup_->layout(), 0, ValuePrecision::kFloat32);
+  learner.main.values()[1] = 1.0 / 3;
+  encoder.Keyframe(learner);
+  AgentTables actor = learner;
+  actor.main.values()[1] = static_cast<float>(1.0 / 3);  // what a float32 keyframe gives
+  learner.main.values()[1] += 1e-12;                     // below float32's precision
+  size_t rows = 1;
+  proto::TableDelta d;
+  ASSERT_TRUE(d.ParseFromString(encoder.Encode(learner, {.version = 2}, &rows)));
+  EXPECT_EQ(rows, 0u);
+  learner.main.values()[1] = 2.0 / 3;
+  learner.patrol.values()[0] = -1e-7;
+  ASSERT_TRUE(d.ParseFromString(encoder.Encode(learner, {.version = 3}, &rows)));
+  EXPECT_EQ(rows, 2u);
+  ASSERT_EQ(d.tables(0).values_size(), 0);
+  EXPECT_EQ(d.tables(0).values_f32_size(), learner.main.actions());
+  EXPECT_EQ(Refusal(d.SerializeAsString()), std::nullopt);
+  ApplyDelta(d, &actor);
+  std::vector<double> rounded = All(learner);
+  for (double& v : rounded) v = static_cast<float>(v);
+  EXPECT_EQ(All(actor), rounded);
+  // A row in both fields, or a float that is not finite, is refused whole.
+  proto::TableDelta both = d;
+  both.mutable_tables(0)->add_values(0);
+  EXPECT_EQ(Refusal(both.SerializeAsString()), DropReason::kDims);
+  proto::TableDelta nan = d;
+  nan.mutable_tables(0)->set_values_f32(0, std::numeric_limits<float>::quiet_NaN());
+  EXPECT_EQ(Refusal(nan.SerializeAsString()), DropReason::kNonFinite);
+}
+
 TEST_F(TableDeltaTest, WithAToleranceTheActorsTablesStayWithinIt) {
   const double tolerance = 0.01;
   AgentTables learner = Tables();

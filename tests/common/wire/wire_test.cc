@@ -305,6 +305,40 @@ TEST(DecodeSnapshotTest, CarriesTheConditionedRiskAndThePatrolmansTables) {
   EXPECT_EQ(reason, DropReason::kDims);
 }
 
+// --wire_float32: every table as float32, about half the bytes, read back as the rounded
+// values; a table in both fields, or a float that is not finite, is refused.
+TEST(DecodeSnapshotTest, Float32ValuesAreHalfTheBytesAndReadBackRounded) {
+  const TableLayout layout = (*RunSetup::FromConfig(Config()))->layout();
+  AgentTables tables(layout);
+  for (QTable* q : {&tables.main, &tables.risk, &tables.risk_by_behaviour, &tables.patrol}) {
+    for (size_t i = 0; i < q->values().size(); ++i) q->values()[i] = 0.1 * i - 7e-9;
+  }
+  const std::string f64 = EncodeSnapshot(tables, {.version = 1});
+  const std::string f32 = EncodeSnapshot(tables, {.version = 1}, ValuePrecision::kFloat32);
+  EXPECT_LT(f32.size(), f64.size() * 0.51);
+  AgentTables got(layout);
+  SnapshotInfo info;
+  DropReason reason = DropReason::kDecode;
+  ASSERT_TRUE(DecodeSnapshot(f32, &got, &info, &reason)) << DropReasonName(reason);
+  for (const auto& [sent, read] :
+       {std::pair{&tables.main, &got.main}, std::pair{&tables.risk, &got.risk},
+        std::pair{&tables.risk_by_behaviour, &got.risk_by_behaviour},
+        std::pair{&tables.patrol, &got.patrol}}) {
+    for (size_t i = 0; i < sent->values().size(); ++i) {
+      ASSERT_EQ(read->values()[i], static_cast<float>(sent->values()[i])) << i;
+    }
+  }
+  proto::TableSnapshot s;
+  ASSERT_TRUE(s.ParseFromString(f32));
+  s.add_risk(1.0);  // Q_e in both fields
+  EXPECT_FALSE(DecodeSnapshot(s.SerializeAsString(), &got, &info, &reason));
+  EXPECT_EQ(reason, DropReason::kDims);
+  ASSERT_TRUE(s.ParseFromString(f32));
+  s.set_patrol_f32(3, std::numeric_limits<float>::infinity());
+  EXPECT_FALSE(DecodeSnapshot(s.SerializeAsString(), &got, &info, &reason));
+  EXPECT_EQ(reason, DropReason::kNonFinite);
+}
+
 TEST(PeekSnapshotVersionTest, ReadsEpochAndVersionAsParsingDoes) {
   const TableLayout layout = (*RunSetup::FromConfig(Config()))->layout();
   AgentTables tables(layout);
