@@ -4,6 +4,7 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "common/run/proto_convert.h"
 #include "common/util/files.h"
 #include "common/wire/wire.h"
@@ -45,11 +46,37 @@ DropCounts KnownReasons(DropCounts reported) {
 
 }  // namespace
 
+namespace {
+
+// A keyframe must fit one sample (kMaxSnapshotBytes): a run whose tables do not would never
+// reach its actors, so it is refused before it starts. Room is left for the header and the
+// acknowledgements.
+absl::Status SnapshotFits(const TableLayout& layout, const LearnerOptions& options) {
+  const double risk_values = static_cast<double>(layout.num_risk_states) * layout.num_actions;
+  const double values =
+      static_cast<double>(layout.NumStates()) * layout.NumTables() * layout.num_actions +
+      risk_values * (1 + kNumPatrolBehaviours) +
+      static_cast<double>(layout.num_patrol_states) * kNumPatrolBehaviours;
+  const bool f32 = options.wire_float32 && !options.lockstep;
+  const double bytes = values * (f32 ? 4 : 8) + (1 << 20);
+  if (bytes <= static_cast<double>(kMaxSnapshotBytes)) return absl::OkStatus();
+  return absl::InvalidArgumentError(absl::StrFormat(
+      "the tables of this map and algorithm are %.1f MB as %s, more than the %d MB one "
+      "snapshot may hold on the wire (kMaxSnapshotBytes)%s",
+      values * (f32 ? 4 : 8) / 1e6, f32 ? "float32" : "float64", kMaxSnapshotBytes >> 20,
+      f32                ? ": use a smaller map or fewer targets"
+      : options.lockstep ? ": --lockstep sends float64; train without it"
+                         : ": --wire_float32 (the default) halves them"));
+}
+
+}  // namespace
+
 absl::StatusOr<std::unique_ptr<Learner>> Learner::Create(const proto::RunConfig& config,
                                                          Transport* transport,
                                                          const LearnerOptions& options) {
   absl::StatusOr<std::unique_ptr<RunSetup>> setup = RunSetup::FromConfig(config);
   if (!setup.ok()) return setup.status();
+  if (absl::Status fits = SnapshotFits((*setup)->layout(), options); !fits.ok()) return fits;
   std::unique_ptr<Learner> l(new Learner(config, std::move(*setup), options));
   auto config_writer = transport->CreateWriter(Topic::kConfig);
   auto tables_writer = transport->CreateWriter(Topic::kTables);

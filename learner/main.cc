@@ -422,7 +422,9 @@ int Main(int argc, char** argv) {
   // Delete the participant before exiting: std::exit with it alive lets Cyclone's own teardown
   // race its threads (a crash, seen when DDS Security denied a writer while peers handshook).
   if (!learner.ok()) transport->reset();
-  if (!learner.ok() && checkpoint) ExitBadInput(learner.status());
+  if (!learner.ok() && (checkpoint || absl::IsInvalidArgument(learner.status()))) {
+    ExitBadInput(learner.status());
+  }
   ExitOnError(learner.status(), "learner");
   LOG(INFO) << "learner of run " << FLAGS_run_id << " on " << (*transport)->Describe()
             << "; run folder " << out;

@@ -143,6 +143,7 @@ TrainResult TrainDistributed(const proto::RunConfig& config, const std::atomic<b
   Progress progress(config.episodes());
   lo.on_episode = [&progress](const EpisodeLogRow& row) { progress.Add(row.summary); };
   absl::StatusOr<std::unique_ptr<Learner>> learner = Learner::Create(config, make_transport(), lo);
+  if (absl::IsInvalidArgument(learner.status())) ExitBadInput(learner.status());
   ExitOnError(learner.status());
 
   std::atomic<bool> actors_stop{false};

@@ -7,10 +7,12 @@
 #include <thread>
 
 #include "actor/actor.h"
+#include "common/env/map_generator.h"
 #include "common/run/run_files.h"
 #include "common/run/tabular_trainer.h"
 #include "common/transport/inproc_transport.h"
 #include "common/wire/wire.h"
+#include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "tests/common/test_config.h"
 
@@ -102,6 +104,36 @@ TEST(LearnerThreadsTest, TwoThreadsApplyEveryStepAndLearnAsWell) {
   // Either reaches 0.84 to 1 in 300 episodes (30 runs of each; 2 actors, so not reproducible).
   EXPECT_GE(success[1], 0.75);
   EXPECT_GE(success[2], 0.75);
+}
+
+// Tables that no snapshot could carry (256x256, 26 targets: 70.8 MB as float64, over
+// kMaxSnapshotBytes) are refused before the run starts, saying what would fit; as float32
+// (35 MB) they go (tools/throughput.sh on such a map: docs/performance.md).
+TEST(LearnerLimitsTest, RefusesTablesNoSnapshotCouldCarry) {
+  MapSpec spec;
+  spec.width = spec.height = 256;
+  spec.targets = 26;
+  spec.patrolmen = 4;
+  absl::StatusOr<GridMap> map = GenerateMap(spec);
+  ASSERT_TRUE(map.ok()) << map.status();
+  const std::string text = MapText(*map);
+  const proto::RunConfig config =
+      MakeRunConfig("mndq", 1, 10, 10, "gen.txt", text, ResolveParams(Params{}, *map));
+  InprocBus bus;
+  InprocTransport transport(&bus, "big");
+  LearnerOptions lo;
+  lo.run_id = "big";
+  lo.wire_float32 = false;
+  auto learner = Learner::Create(config, &transport, lo);
+  ASSERT_FALSE(learner.ok());
+  EXPECT_TRUE(absl::IsInvalidArgument(learner.status()));
+  EXPECT_THAT(learner.status().message(), testing::HasSubstr("70.8 MB as float64"));
+  EXPECT_THAT(learner.status().message(), testing::HasSubstr("--wire_float32"));
+  lo.wire_float32 = true;
+  lo.lockstep = true;  // which sends float64 whatever the flag
+  learner = Learner::Create(config, &transport, lo);
+  ASSERT_FALSE(learner.ok());
+  EXPECT_THAT(learner.status().message(), testing::HasSubstr("--lockstep sends float64"));
 }
 
 class IngestTest : public testing::Test {
