@@ -486,11 +486,23 @@ absl::Status Learner::Broadcast(bool done, bool keyframe) {
   }
   // The run's last tables, and the first after a gap, go out whole; so do tables at least
   // every keyframe interval, which bounds how long an actor that missed a delta waits.
-  // A standby follows keyframes only (learner/standby.cc): while one is alive, every broadcast
-  // is one, as before deltas.
-  const bool standby_alive = watch_ != nullptr && !watch_->Standbys().empty();
-  keyframe = keyframe || done || !delta_.has_base() || standby_alive ||
-             now - last_keyframe_ >= options_.keyframe_interval;
+  // A standby follows keyframes only (learner/standby.cc): while one is alive they go out at
+  // least every kStandbyKeyframeInterval, and at every broadcast for kStandbyWelcome after a
+  // new one shows, so that it takes the state at once (it needs a keyframe newer than its
+  // reader whose acknowledgements cover 300 ms of what it received).
+  bool standby_alive = false;
+  if (watch_ != nullptr) {
+    for (uint64_t id : watch_->Standbys()) {
+      if (standbys_seen_.size() >= kMaxStandbysSeen) standbys_seen_.clear();
+      if (standbys_seen_.insert(id).second) standby_welcome_until_ = now + kStandbyWelcome;
+      standby_alive = true;
+    }
+  }
+  const absl::Duration interval =
+      standby_alive ? std::min(options_.keyframe_interval, kStandbyKeyframeInterval)
+                    : options_.keyframe_interval;
+  keyframe = keyframe || done || !delta_.has_base() || now < standby_welcome_until_ ||
+             now - last_keyframe_ >= interval;
   std::string payload;
   if (delta_.has_base() && options_.keyframe_interval > absl::ZeroDuration()) {
     // A keyframe's version goes out as a delta too: an actor that holds the version before it

@@ -13,6 +13,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -307,6 +308,13 @@ class Learner {
   // Beyond it the oldest are applied (snapshots that do not come); kPendingExpiry: one that no
   // snapshot's acknowledgement names (the active learner never had it) is dropped after it.
   static constexpr size_t kMaxPendingTransitions = size_t{1} << 20;
+  // Keyframes while a standby is alive (Broadcast): at least this often, and at every
+  // broadcast for kStandbyWelcome after a standby not seen before shows.
+  static constexpr absl::Duration kStandbyKeyframeInterval = absl::Seconds(1);
+  static constexpr absl::Duration kStandbyWelcome = absl::Seconds(2);
+  static constexpr size_t kMaxStandbysSeen = 64;
+  std::set<uint64_t> standbys_seen_;
+  absl::Time standby_welcome_until_ = absl::InfinitePast();
   static constexpr absl::Duration kPendingExpiry = absl::Seconds(5);
   uint64_t followed_ = 0;  // the active learner whose snapshots a standby takes
   // Since when this standby may take over (CheckRole; InfiniteFuture while it may not): the

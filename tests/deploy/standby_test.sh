@@ -8,7 +8,8 @@
 #  - launch.sh --resume: the learner comes back as the new standby (the standby, active now, is
 #    alive), and a second --resume starts nothing; SIGSTOP of the active one: the new standby
 #    takes over; SIGCONT: the paused one sees the actors follow the new one and exits 3 without
-#    taking them back; training goes on, nothing lost.
+#    taking them back; training goes on, nothing lost;
+#  - with standbys alive the active learner sends deltas, keyframes only about every second.
 # Kills only what it started or what launch.sh wrote.
 set -uo pipefail
 cd "$(dirname "$0")/../.."
@@ -119,4 +120,12 @@ progress "two standbys, kill -9 of the active one: one took over, the other stay
 lost=$(stat lost_total); lost=${lost:-0}
 [[ $lost == 0 ]] || fail "$lost batches lost across the takeover"
 deploy/stop.sh "$run" > "$MNDQ_RUNS_DIR/stop.log" 2>&1 || fail "stop.sh: $(cat "$MNDQ_RUNS_DIR/stop.log")"
+# With a standby alive the active learner still sends deltas: keyframes at least every second
+# (what a standby follows), not at every broadcast.
+winner=$(grep -l "taking over" "$dir/logs/standby-3.log" "$dir/logs/standby-by-hand.log" | head -1)
+sent=$(grep -ho 'tables sent: .*' "$winner" | tail -1)
+keyframes=$(grep -o '[0-9]* keyframes' <<< "$sent" | awk '{print $1}')
+deltas=$(grep -o '[0-9]* deltas' <<< "$sent" | awk '{print $1}')
+((${deltas:-0} > 2 * ${keyframes:-0})) || fail "with a standby alive: ${sent:-no tables sent line in $winner}"
+echo "with a standby alive: $sent"
 echo "PASS"
