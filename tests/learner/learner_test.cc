@@ -7,6 +7,8 @@
 #include <thread>
 
 #include "actor/actor.h"
+#include "common/agent/episode.h"
+#include "common/env/grid_world.h"
 #include "common/env/map_generator.h"
 #include "common/run/run_files.h"
 #include "common/run/tabular_trainer.h"
@@ -62,48 +64,55 @@ TEST(LearnerTest, LockstepWithOneActorReproducesTheDirectRun) {
   EXPECT_EQ((*learner)->tables().risk.values(), (*trainer)->learner().tables().risk.values());
 }
 
-// --learner_threads: the same run with 1 and 2 threads (two actor threads, not lock-step, so
-// neither is reproducible): every batch applied with its n_p planning steps, and greedy
-// policies of the same quality. Under TSan (deploy/test.sh tsan) this is the check that the threads
-// share the tables without a data race.
+// --learner_threads: one recorded stream of an actor's batches (episodes of a trained
+// policy with exploration, as on the wire) applied by a learner with 1 and with 2 threads:
+// every batch applied with its n_p planning steps, and greedy policies of the same quality.
+// Under TSan (deploy/test.sh tsan) this is the check that the threads share the tables without
+// a data race.
 TEST(LearnerThreadsTest, TwoThreadsApplyEveryStepAndLearnAsWell) {
-  const proto::RunConfig config = Config("scene2_10x10.txt", 300, 9);
+  const proto::RunConfig config = Config("scene2_10x10.txt", 100000, 9);
+  absl::StatusOr<GridMap> map = ParseMap(config.map_text(), config.map_path());
+  ASSERT_TRUE(map.ok());
+  auto trainer = TabularTrainer::Create(*map, Params{}, "mndq", 9);
+  ASSERT_TRUE(trainer.ok());
+  for (int e = 0; e < 200; ++e) (*trainer)->TrainEpisode();
+  auto setup = RunSetup::FromConfig(config);
+  ASSERT_TRUE(setup.ok());
+  GridWorld env((*setup)->terrain(), (*setup)->params(), Rng(3, 0, Stream::kEnvironment));
+  Observer observer(true, (*setup)->risk_states());
+  Rng rng(3, 0, Stream::kPolicy);
+  std::vector<std::string> payloads;
+  for (int e = 0; e < 400; ++e) {
+    std::vector<Transition> episode;
+    const EpisodeSummary summary =
+        RunEpisode(env, observer, (*setup)->policy(), (*trainer)->learner().tables(), 0.2, rng,
+                   [&](const Transition& t, const GridWorld&) {
+                     episode.push_back(t);
+                     return true;
+                   });
+    payloads.push_back(EncodeBatch(1, 1, 0, episode, {summary}));
+  }
   double success[3] = {};
   for (int threads : {1, 2}) {
     InprocBus bus;
-    InprocTransport learner_side(&bus, "threads");
+    InprocTransport transport(&bus, "threads");
     LearnerOptions lo;
     lo.run_id = "threads";
-    lo.max_episodes = 300;
+    lo.max_episodes = 100000;
     lo.threads = threads;
-    auto learner = Learner::Create(config, &learner_side, lo);
+    auto learner = Learner::Create(config, &transport, lo);
     ASSERT_TRUE(learner.ok()) << learner.status();
-    std::atomic<bool> stop{false};
-    std::vector<std::thread> actors;
-    for (uint32_t id = 0; id < 2; ++id) {
-      actors.emplace_back([&bus, &stop, id] {
-        InprocTransport actor_side(&bus, "threads");
-        ActorOptions ao;
-        ao.run_id = "threads";
-        ao.actor_id = id;
-        auto actor = Actor::Connect(&actor_side, ao, stop);
-        ASSERT_TRUE(actor.ok()) << actor.status();
-        ASSERT_TRUE((*actor)->Run(stop).ok());
-      });
-    }
-    ASSERT_TRUE((*learner)->Run(stop).ok());
-    stop = true;
-    for (std::thread& t : actors) t.join();
-    const Learner& l = **learner;
+    Learner& l = **learner;
+    for (size_t i = 0; i < payloads.size(); ++i) l.Ingest({"threads", 1, i + 1, payloads[i]});
     EXPECT_TRUE(l.dropped().empty()) << threads << " thread(s)";
-    EXPECT_GT(l.transitions_total(), 0u);
+    EXPECT_GT(l.transitions_total(), 1000u);
     EXPECT_EQ(l.planning_updates(), 5 * l.transitions_total()) << threads << " thread(s)";
     for (double v : l.tables().main.values()) ASSERT_TRUE(std::isfinite(v));
     success[threads] = l.setup().Evaluate(l.tables(), 1, 100, nullptr).success_rate;
   }
-  // Either reaches 0.84 to 1 in 300 episodes (30 runs of each; 2 actors, so not reproducible).
-  EXPECT_GE(success[1], 0.75);
-  EXPECT_GE(success[2], 0.75);
+  // One thread is deterministic here: 0.97. Two: 1.0 in 6 runs of 6.
+  EXPECT_GE(success[1], 0.9) << "2 threads: " << success[2];
+  EXPECT_GE(success[2], success[1] - 0.1) << "1 thread: " << success[1];
 }
 
 // Tables that no snapshot could carry (256x256, 26 targets: 70.8 MB as float64, over
