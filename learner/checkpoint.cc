@@ -95,7 +95,8 @@ absl::StatusOr<CheckpointLearningState> DecodeLearningState(const proto::Checkpo
   CheckpointLearningState state{.tables = AgentTables(layout), .model = Model(layout)};
   SnapshotInfo info;
   DropReason reason = DropReason::kDecode;
-  if (!DecodeSnapshot(c.tables().SerializeAsString(), &state.tables, &info, &reason)) {
+  if (!DecodeSnapshot(c.tables().SerializeAsString(), &state.tables, &info, &reason,
+                      kMaxCheckpointTablesBytes)) {
     return refuse(absl::StrCat("tables: ", DropReasonName(reason)));
   }
   state.table_version = info.version;

@@ -2,6 +2,7 @@
 
 #include "absl/time/time.h"
 #include "common/cli/cli.h"
+#include "common/util/worker_pool.h"
 #include "gflags/gflags.h"
 #include "learner/background_eval.h"
 
@@ -20,7 +21,8 @@ DEFINE_double(keyframe_interval_s, 10,
 DEFINE_double(
     delta_tolerance, 0,
     "a delta holds the rows where a value moved by more than this fraction of itself since "
-    "the actors got it (0: every change, so actors hold the learner's tables exactly)");
+    "the actors got it (0: every change, so actors hold the learner's tables as sent: "
+    "rounded to float32 with --wire_float32)");
 
 DEFINE_bool(wire_float32, true,
             "send the tables' values as float32 (half the bytes; the learner keeps float64, and "
@@ -42,8 +44,8 @@ void ApplyLearnerFlagsOrExit(LearnerOptions* options) {
               "keyframe_interval_s", FLAGS_keyframe_interval_s,
               "must be in [0, 3600] (0: every broadcast a full snapshot)");
   options->keyframe_interval = absl::Seconds(FLAGS_keyframe_interval_s);
-  RequireFlag(FLAGS_learner_threads >= 1 && FLAGS_learner_threads <= 256, "learner_threads",
-              FLAGS_learner_threads, "must be in [1, 256]");
+  RequireFlag(FLAGS_learner_threads >= 1 && FLAGS_learner_threads <= WorkerPool::kMaxWorkers,
+              "learner_threads", FLAGS_learner_threads, "must be in [1, 256]");
   options->threads = FLAGS_learner_threads;
   options->wire_float32 = FLAGS_wire_float32;
   RequireFlag(FLAGS_delta_tolerance >= 0 && FLAGS_delta_tolerance <= 1e6, "delta_tolerance",

@@ -43,7 +43,8 @@ int Main(int argc, char** argv) {
   AgentTables tables((*setup)->layout());
   SnapshotInfo info;
   DropReason reason = DropReason::kDecode;
-  if (!DecodeSnapshot(c->tables().SerializeAsString(), &tables, &info, &reason)) {
+  if (!DecodeSnapshot(c->tables().SerializeAsString(), &tables, &info, &reason,
+                      kMaxCheckpointTablesBytes)) {
     ExitBadInput(absl::InvalidArgumentError(
         absl::StrCat(FLAGS_checkpoint, ": its tables do not fit its configuration (",
                      DropReasonName(reason), ")")));

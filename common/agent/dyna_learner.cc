@@ -41,6 +41,8 @@ void DynaLearner::LearnBatch(std::span<const Transition> batch, WorkerPool* pool
   while (static_cast<int>(worker_rngs_.size()) < workers - 1) {
     worker_rngs_.emplace_back(rng_.Next(), Rng::kLearnerOwner, Stream::kPlanning);
   }
+  // Each worker counts the planning steps it took (what the stats report is what was done).
+  uint64_t steps[WorkerPool::kMaxWorkers] = {};
   pool->Run([&](int w) {
     Rng& rng = w == 0 ? rng_ : worker_rngs_[w - 1];
     // Contiguous shares, the first ones one longer when the batch does not divide.
@@ -50,9 +52,10 @@ void DynaLearner::LearnBatch(std::span<const Transition> batch, WorkerPool* pool
     for (size_t i = begin; i < end; ++i) {
       UpdateWith<SharedAccess>(batch[i]);
       for (int n = 0; n < planning_steps_; ++n) PlanWith<SharedAccess>(rng);
+      steps[w] += planning_steps_;
     }
   });
-  planning_updates_ += static_cast<uint64_t>(planning_steps_) * batch.size();
+  for (int w = 0; w < workers; ++w) planning_updates_ += steps[w];
 }
 
 void DynaLearner::LearnInserted(const Transition& real) {
@@ -96,11 +99,13 @@ void DynaLearner::UpdateWith(const Transition& t) {
         r.risk +
         (t.events.success ? 0 : gamma * QTable::MaxOf<Access>(tables_.risk.Row(t.next_risk, 0), n));
     double& q = tables_.risk.Row(t.risk, 0)[t.action];
-    Access::Store(q, Access::Load(q) + alpha * (target - Access::Load(q)));
+    const double old = Access::Load(q);
+    Access::Store(q, old + alpha * (target - old));
     if (t.risk != 0) {
       double& qj =
           tables_.risk_by_behaviour.Row(t.risk, t.events.approached ? kTrack : kPatrol)[t.action];
-      Access::Store(qj, Access::Load(qj) + alpha * (target - Access::Load(qj)));
+      const double old_j = Access::Load(qj);
+      Access::Store(qj, old_j + alpha * (target - old_j));
     }
   }
 }

@@ -4,7 +4,8 @@
 //
 // Run hands work over through one atomic generation counter that the workers wait on
 // (std::atomic::wait: a short spin, then a futex), and the caller waits on the count of
-// workers still busy: about a microsecond each way when the cores are free, no lock taken.
+// workers still busy, no lock taken. A hand-over costs 10-20 us on this 2-core machine
+// (docs/performance.md "Learner threads").
 #ifndef MNDQ_COMMON_UTIL_WORKER_POOL_H_
 #define MNDQ_COMMON_UTIL_WORKER_POOL_H_
 
@@ -19,7 +20,9 @@ namespace mndq {
 
 class WorkerPool {
  public:
-  // workers >= 1: workers - 1 threads are started.
+  static constexpr int kMaxWorkers = 256;  // --learner_threads at most
+
+  // 1 <= workers <= kMaxWorkers: workers - 1 threads are started.
   explicit WorkerPool(int workers);
   ~WorkerPool();
   WorkerPool(const WorkerPool&) = delete;

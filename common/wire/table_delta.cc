@@ -92,7 +92,7 @@ std::string DeltaEncoder::Encode(const AgentTables& tables, const SnapshotInfo& 
       for (size_t k = at; k < at + width; ++k) {
         b[k] = AsSent(v[k], precision_);
         if (precision_ == ValuePrecision::kFloat32) {
-          out->add_values_f32(static_cast<float>(v[k]));
+          out->add_values_f32(ToFloat(v[k]));
         } else {
           out->add_values(v[k]);
         }

@@ -22,8 +22,8 @@ namespace mndq {
 // With a tolerance t > 0 a row goes out only when one of its values moved by more than t times
 // its magnitude from what the actors hold (the base): the tables an actor holds at version V
 // are then exactly the base of V, each value within a fraction t of the learner's of V, and
-// equal to them at each keyframe. t = 0: every row whose values changed at all, so that the
-// actors hold the learner's tables exactly.
+// equal to them at each keyframe. t = 0: every row whose values changed at all (as sent), so
+// that the actors hold the learner's tables exactly, or rounded to float32 with kFloat32.
 class DeltaEncoder {
  public:
   // With kFloat32 the base holds the values as the actors get them (rounded to float32), and

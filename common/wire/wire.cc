@@ -86,7 +86,7 @@ void AddValues(const std::vector<double>& values, ValuePrecision precision,
     return;
   }
   f32->Reserve(static_cast<int>(values.size()));
-  for (double v : values) f32->AddAlreadyReserved(static_cast<float>(v));
+  for (double v : values) f32->AddAlreadyReserved(ToFloat(v));
 }
 
 }  // namespace
@@ -282,8 +282,8 @@ std::string EncodeSnapshot(const AgentTables& tables, const SnapshotInfo& info,
 }
 
 bool DecodeSnapshot(const std::string& payload, AgentTables* tables, SnapshotInfo* info,
-                    DropReason* reason) {
-  if (payload.size() > kMaxPayloadBytes) return Fail(reason, DropReason::kDecode);
+                    DropReason* reason, size_t max_bytes) {
+  if (payload.size() > max_bytes) return Fail(reason, DropReason::kDecode);
   proto::TableSnapshot s;
   if (!s.ParseFromString(payload)) return Fail(reason, DropReason::kDecode);
   if (s.schema() != kWireSchema) return Fail(reason, DropReason::kSchema);

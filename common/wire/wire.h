@@ -4,7 +4,9 @@
 #ifndef MNDQ_COMMON_WIRE_WIRE_H_
 #define MNDQ_COMMON_WIRE_WIRE_H_
 
+#include <algorithm>
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <optional>
 #include <string>
@@ -135,16 +137,28 @@ struct SnapshotInfo {
 // the learner's --wire_float32). Checkpoints hold float64 always.
 enum class ValuePrecision { kFloat64, kFloat32 };
 
+// A finite double as a float: clamped to the float range first (a cast of a value outside it
+// is undefined; Q values stay far inside it, bounded by the rewards over 1 - gamma).
+inline float ToFloat(double v) {
+  return static_cast<float>(std::clamp(v, -static_cast<double>(std::numeric_limits<float>::max()),
+                                       static_cast<double>(std::numeric_limits<float>::max())));
+}
+
 // A value as it arrives at the other end with `precision`.
 inline double AsSent(double v, ValuePrecision precision) {
-  return precision == ValuePrecision::kFloat32 ? static_cast<double>(static_cast<float>(v)) : v;
+  return precision == ValuePrecision::kFloat32 ? static_cast<double>(ToFloat(v)) : v;
 }
 
 std::string EncodeSnapshot(const AgentTables& tables, const SnapshotInfo& info,
                            ValuePrecision precision = ValuePrecision::kFloat64);
-// Parses and checks a snapshot; only when it is valid are `tables` overwritten.
+// Tables in a checkpoint file are not a DDS sample: they may be larger than one (float64
+// tables of 256x256 with 26 targets: 70.8 MB), up to what protobuf parses.
+inline constexpr size_t kMaxCheckpointTablesBytes = size_t{2000} << 20;
+
+// Parses and checks a snapshot of at most `max_bytes` (kDecode above); only when it is valid
+// are `tables` overwritten.
 bool DecodeSnapshot(const std::string& payload, AgentTables* tables, SnapshotInfo* info,
-                    DropReason* reason);
+                    DropReason* reason, size_t max_bytes = kMaxPayloadBytes);
 // The (epoch, version) of a serialized TableSnapshot without parsing its tables: false when the
 // payload is not a well-formed message (DecodeSnapshot then says why). Lets a receiver that
 // holds newer tables skip an old keyframe's megabytes.

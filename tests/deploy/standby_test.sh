@@ -119,13 +119,15 @@ wait_for actors_alive == 2 15 > /dev/null
 progress "two standbys, kill -9 of the active one: one took over, the other stays a standby"
 lost=$(stat lost_total); lost=${lost:-0}
 [[ $lost == 0 ]] || fail "$lost batches lost across the takeover"
+sleep 3  # past the 2 s of keyframes that welcome the other standby (counted below)
 deploy/stop.sh "$run" > "$MNDQ_RUNS_DIR/stop.log" 2>&1 || fail "stop.sh: $(cat "$MNDQ_RUNS_DIR/stop.log")"
 # With a standby alive the active learner still sends deltas: keyframes at least every second
-# (what a standby follows), not at every broadcast.
+# (what a standby follows), not at every broadcast. (A keyframe's version goes out as a delta
+# too, so a keyframe at every broadcast would give about as many deltas as keyframes.)
 winner=$(grep -l "taking over" "$dir/logs/standby-3.log" "$dir/logs/standby-by-hand.log" | head -1)
 sent=$(grep -ho 'tables sent: .*' "$winner" | tail -1)
 keyframes=$(grep -o '[0-9]* keyframes' <<< "$sent" | awk '{print $1}')
 deltas=$(grep -o '[0-9]* deltas' <<< "$sent" | awk '{print $1}')
-((${deltas:-0} > 2 * ${keyframes:-0})) || fail "with a standby alive: ${sent:-no tables sent line in $winner}"
+((2 * ${deltas:-0} > 3 * ${keyframes:-0})) || fail "with a standby alive: ${sent:-no tables sent line in $winner}"
 echo "with a standby alive: $sent"
 echo "PASS"

@@ -333,6 +333,10 @@ TEST(DecodeSnapshotTest, Float32ValuesAreHalfTheBytesAndReadBackRounded) {
   s.add_risk(1.0);  // Q_e in both fields
   EXPECT_FALSE(DecodeSnapshot(s.SerializeAsString(), &got, &info, &reason));
   EXPECT_EQ(reason, DropReason::kDims);
+  // A payload above the limit is refused before it is parsed (checkpoints pass a larger one).
+  EXPECT_FALSE(DecodeSnapshot(f32, &got, &info, &reason, f32.size() - 1));
+  EXPECT_EQ(reason, DropReason::kDecode);
+  EXPECT_TRUE(DecodeSnapshot(f32, &got, &info, &reason, f32.size()));
   ASSERT_TRUE(s.ParseFromString(f32));
   s.set_patrol_f32(3, std::numeric_limits<float>::infinity());
   EXPECT_FALSE(DecodeSnapshot(s.SerializeAsString(), &got, &info, &reason));
