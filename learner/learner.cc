@@ -510,8 +510,9 @@ absl::Status Learner::Broadcast(bool done, bool keyframe) {
     // map), and only one that missed a delta needs the keyframe.
     size_t rows = 0;
     payload = delta_.Encode(dyna_.tables(), info, &rows, &dyna_.dirty());
-    // A delta as big as the tables (early in a run, or a big planning sweep) saves nothing.
-    if (payload.size() < snapshot_bytes_ / 2) {
+    // A delta of most of the tables' rows (early in a run, or a big planning sweep) saves
+    // nothing (DeltaEncoder::Saves).
+    if (delta_.Saves(rows)) {
       tables_sent_.set_deltas(tables_sent_.deltas() + 1);
       tables_sent_.set_delta_bytes(tables_sent_.delta_bytes() + payload.size());
       tables_sent_.set_delta_rows(tables_sent_.delta_rows() + rows);

@@ -48,6 +48,12 @@ bool Fail(DropReason* reason, DropReason why) {
 
 }  // namespace
 
+size_t DeltaEncoder::TotalRows(const AgentTables& tables) {
+  size_t n = 0;
+  for (const QTable* t : Tables(tables)) n += Rows(*t);
+  return n;
+}
+
 void DeltaEncoder::Keyframe(const AgentTables& tables) {
   const auto from = Tables(tables);
   const auto to = Tables(&base_);

@@ -30,12 +30,20 @@ class DeltaEncoder {
   // a row counts as changed when its rounded values changed.
   explicit DeltaEncoder(const TableLayout& layout, double tolerance = 0,
                         ValuePrecision precision = ValuePrecision::kFloat64)
-      : base_(layout), tolerance_(tolerance), precision_(precision) {}
+      : base_(layout),
+        total_rows_(TotalRows(base_)),
+        tolerance_(tolerance),
+        precision_(precision) {}
 
   // `tables` went out whole (a keyframe): the base of the next delta.
   void Keyframe(const AgentTables& tables);
   // Whether a keyframe (or a delta since one) was recorded.
   bool has_base() const { return has_base_; }
+  // Whether a delta of `rows` rows saves enough over a keyframe to be sent instead: it holds
+  // fewer than half of the tables' rows. Judged by the rows, not the bytes: the metadata both
+  // carry (up to kMaxAcks acknowledgements, tens of kilobytes) says nothing of what a delta
+  // saves, and would turn every broadcast of a small map into a keyframe.
+  bool Saves(size_t rows) const { return 2 * rows < total_rows_; }
   // A TableDelta from the last broadcast (of version info.version - 1) to `tables`, which
   // become the base of the next; `rows` is set to the rows it holds. Needs has_base().
   // With `dirty`, only the main-table rows of its marked states are compared (the others
@@ -44,7 +52,10 @@ class DeltaEncoder {
                      DirtyStates* dirty = nullptr);
 
  private:
+  static size_t TotalRows(const AgentTables& tables);
+
   AgentTables base_;
+  size_t total_rows_;  // of the tables a delta may carry
   double tolerance_;
   ValuePrecision precision_;
   bool has_base_ = false;

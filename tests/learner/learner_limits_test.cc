@@ -15,6 +15,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
+#include "absl/synchronization/mutex.h"
 #include "actor/actor.h"
 #include "common/agent/episode.h"
 #include "common/run/run_files.h"
@@ -371,60 +372,97 @@ TEST(LearnerStatsLogTest, StaysBoundedOverManyStatsIntervals) {
   EXPECT_TRUE((*learner)->stats_log().back().done());
 }
 
+// A learner and one honest actor (id 0) training over the in-process transport, the
+// attacker's side of the bus beside them; the newest stats are kept.
+class HonestRunTest : public testing::Test {
+ protected:
+  HonestRunTest()
+      : learner_side_(&bus_, "run"), actor_side_(&bus_, "run"), attacker_side_(&bus_, "run") {}
+  ~HonestRunTest() override { Stop(); }
+
+  // Starts both and waits until the actor has had `transitions` applied.
+  void Start(int max_in_flight, uint64_t transitions) {
+    LearnerOptions lo;
+    lo.run_id = "run";
+    lo.max_episodes = 1 << 30;
+    lo.max_time = absl::Seconds(60);
+    lo.broadcast_interval = absl::Milliseconds(20);
+    lo.stats_interval = absl::Milliseconds(50);
+    lo.on_stats = [this](const proto::Stats& s) {
+      absl::MutexLock lock(&mu_);
+      stats_ = s;
+    };
+    auto learner = Learner::Create(Config(10), &learner_side_, lo);
+    ASSERT_TRUE(learner.ok());
+    learner_ = std::move(*learner);
+    learner_thread_ = std::thread([this] { learner_status_ = learner_->Run(stop_); });
+    actor_thread_ = std::thread([this, max_in_flight] {
+      ActorOptions ao;
+      ao.run_id = "run";
+      ao.actor_id = 0;
+      ao.max_in_flight = max_in_flight;
+      auto actor = Actor::Connect(&actor_side_, ao, stop_);
+      ASSERT_TRUE(actor.ok()) << actor.status();
+      EXPECT_TRUE((*actor)->Run(stop_).ok());
+    });
+    const absl::Time deadline = absl::Now() + absl::Seconds(20);
+    while (HonestTransitions() < transitions && absl::Now() < deadline) {
+      absl::SleepFor(absl::Milliseconds(20));
+    }
+    ASSERT_GE(HonestTransitions(), transitions) << "the actor never trained";
+  }
+  void Stop() {
+    stop_ = true;
+    if (learner_thread_.joinable()) learner_thread_.join();
+    if (actor_thread_.joinable()) actor_thread_.join();
+  }
+  proto::Stats NewestStats() {
+    absl::MutexLock lock(&mu_);
+    return stats_;
+  }
+  uint64_t HonestTransitions() {
+    const proto::Stats s = NewestStats();
+    for (const proto::ActorStats& a : s.actors()) {
+      if (a.actor_id() == 0) return a.transitions();
+    }
+    return 0;
+  }
+  // Waits until the actor has had `more` transitions applied since `since`.
+  bool TrainsOn(uint64_t since, uint64_t more) {
+    const absl::Time deadline = absl::Now() + absl::Seconds(20);
+    while (HonestTransitions() < since + more && absl::Now() < deadline) {
+      absl::SleepFor(absl::Milliseconds(20));
+    }
+    return HonestTransitions() >= since + more;
+  }
+
+  InprocBus bus_;
+  InprocTransport learner_side_, actor_side_, attacker_side_;
+  std::unique_ptr<Learner> learner_;
+  absl::Status learner_status_;
+  std::atomic<bool> stop_{false};
+  std::thread learner_thread_, actor_thread_;
+  absl::Mutex mu_;
+  proto::Stats stats_;
+};
+
 // The flood over the transport while a real actor trains: its snapshots stay within what
 // actors take, so the honest actor goes on getting its acknowledgements (flow control) and
 // training.
-TEST(LearnerFloodRunTest, AnHonestActorKeepsTrainingThroughAFlood) {
-  InprocBus bus;
-  InprocTransport learner_side(&bus, "run"), actor_side(&bus, "run"), attacker_side(&bus, "run");
-  LearnerOptions lo;
-  lo.run_id = "run";
-  lo.max_episodes = 1 << 30;
-  lo.max_time = absl::Seconds(60);
-  lo.broadcast_interval = absl::Milliseconds(20);
-  std::atomic<uint64_t> honest_transitions{0};
-  lo.on_stats = [&](const proto::Stats& s) {
-    for (const proto::ActorStats& a : s.actors()) {
-      if (a.actor_id() == 0) honest_transitions = a.transitions();
-    }
-  };
-  lo.stats_interval = absl::Milliseconds(50);
-  auto learner = Learner::Create(Config(10), &learner_side, lo);
-  ASSERT_TRUE(learner.ok());
-  std::atomic<bool> stop{false};
-  absl::Status learner_status;
-  std::thread learner_thread([&] { learner_status = (*learner)->Run(stop); });
-  std::thread actor_thread([&] {
-    ActorOptions ao;
-    ao.run_id = "run";
-    ao.actor_id = 0;
-    ao.max_in_flight = 8;  // waits for acknowledgements often
-    auto actor = Actor::Connect(&actor_side, ao, stop);
-    ASSERT_TRUE(actor.ok()) << actor.status();
-    EXPECT_TRUE((*actor)->Run(stop).ok());
-  });
+TEST_F(HonestRunTest, AnHonestActorKeepsTrainingThroughAFlood) {
   // Acknowledgement counts of the snapshots the learner publishes, as an actor would read them.
-  auto tables_reader = *attacker_side.CreateReader(Topic::kTables);
-  const absl::Time deadline = absl::Now() + absl::Seconds(20);
-  while (honest_transitions.load() == 0 && absl::Now() < deadline) {
-    absl::SleepFor(absl::Milliseconds(20));
-  }
-  ASSERT_GT(honest_transitions.load(), 0u) << "the actor never trained";
-  const Transition first = RealSteps((*learner)->setup(), 1)[0];
+  auto tables_reader = *attacker_side_.CreateReader(Topic::kTables);
+  Start(/*max_in_flight=*/8, 1);  // waits for acknowledgements often
+  const Transition first = RealSteps(learner_->setup(), 1)[0];
   for (uint32_t id = 1; id <= 64000; ++id) {
     // One writer per made-up actor, as DDS would need (each speaks for one actor only).
-    auto writer = *attacker_side.CreateTransitionsWriter(id);
+    auto writer = *attacker_side_.CreateTransitionsWriter(id);
     for (uint64_t incarnation : {1, 2}) {
       ASSERT_TRUE(writer->Write(Batch(id, 1, incarnation, first), absl::Seconds(5)).ok());
     }
   }
   // After the flood: the actor goes on training.
-  const uint64_t after_flood = honest_transitions.load();
-  while (honest_transitions.load() < after_flood + 5000 &&
-         absl::Now() < deadline + absl::Seconds(20)) {
-    absl::SleepFor(absl::Milliseconds(20));
-  }
-  EXPECT_GE(honest_transitions.load(), after_flood + 5000) << "the actor stopped training";
+  EXPECT_TRUE(TrainsOn(HonestTransitions(), 5000)) << "the actor stopped training";
   std::vector<Envelope> snapshots;
   ASSERT_TRUE(tables_reader->Take(&snapshots, 1 << 16).ok());
   ASSERT_FALSE(snapshots.empty());
@@ -433,12 +471,40 @@ TEST(LearnerFloodRunTest, AnHonestActorKeepsTrainingThroughAFlood) {
     ASSERT_TRUE(s.ParseFromString(e.payload));
     EXPECT_LE(s.acks_size(), kMaxActors * kMaxIncarnations);
   }
-  stop = true;
-  learner_thread.join();
-  actor_thread.join();
-  EXPECT_TRUE(learner_status.ok()) << learner_status;
-  EXPECT_LE((*learner)->actors_tracked(), static_cast<size_t>(kMaxActors));
-  EXPECT_GT((*learner)->dropped().at("identities"), 0u);
+  Stop();
+  EXPECT_TRUE(learner_status_.ok()) << learner_status_;
+  EXPECT_LE(learner_->actors_tracked(), static_cast<size_t>(kMaxActors));
+  EXPECT_GT(learner_->dropped().at("identities"), 0u);
+}
+
+// The acknowledgements of many processes (up to kMaxActors * kMaxIncarnations, tens of
+// kilobytes in every broadcast) leave deltas deltas: judged by their bytes, every broadcast
+// of a small map became a keyframe (attack_test: after the `identities` attack, a rogue
+// learner's flood then displaced the keyframes an actor's flow control waited for).
+TEST_F(HonestRunTest, ManyAcknowledgedProcessesLeaveTheTablesAsDeltas) {
+  Start(ActorOptions{}.max_in_flight, 20000);
+  const Transition first = RealSteps(learner_->setup(), 1)[0];
+  constexpr int kIds = 200;
+  for (uint32_t id = 1; id <= kIds; ++id) {
+    auto writer = *attacker_side_.CreateTransitionsWriter(id);
+    for (uint64_t k = 1; k <= static_cast<uint64_t>(kMaxIncarnations); ++k) {
+      // Incarnations are random 64-bit numbers: ten bytes each on the wire.
+      ASSERT_TRUE(
+          writer->Write(Batch(id, 1, k * 0x9E3779B97F4A7C15ull, first), absl::Seconds(5)).ok());
+    }
+  }
+  absl::SleepFor(absl::Milliseconds(300));  // they are applied, and acknowledged from now on
+  ASSERT_GE(learner_->Acks(absl::Now()).size(), static_cast<size_t>(kIds * kMaxIncarnations));
+  const proto::TableTraffic before = NewestStats().tables_sent();
+  const uint64_t trained = HonestTransitions();
+  absl::SleepFor(absl::Seconds(1));
+  const proto::TableTraffic after = NewestStats().tables_sent();
+  EXPECT_TRUE(TrainsOn(trained, 1)) << "the actor stopped training";
+  Stop();
+  EXPECT_TRUE(learner_status_.ok()) << learner_status_;
+  // About 50 broadcasts in that second; the keyframe interval is 10 s.
+  EXPECT_GE(after.deltas() - before.deltas(), 10u);
+  EXPECT_LE(after.keyframes() - before.keyframes(), 1u);
 }
 
 // mndq_learner writes each stats row to stats.csv as it publishes it: a learner killed with
