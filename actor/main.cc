@@ -71,7 +71,7 @@ int Main(int argc, char** argv) {
     return 1;
   }
   LOG(INFO) << "actor " << FLAGS_actor_id << " joined run " << FLAGS_run_id << " ("
-            << (*actor)->config().algo() << " on " << (*actor)->config().map_path()
+            << (*actor)->config().algo() << " on " << DescribeMap((*actor)->setup().map())
             << "), table version " << (*actor)->table_version();
   const absl::Status s = (*actor)->Run(stop);
   const ActorCounters& c = (*actor)->counters();

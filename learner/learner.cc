@@ -554,6 +554,7 @@ proto::Stats Learner::MakeStats(absl::Time now) {
   s.set_run_id(options_.run_id);
   s.set_elapsed_s(absl::ToDoubleSeconds(now - start_));
   s.set_epoch(epoch_);
+  s.set_unix_time(absl::ToDoubleSeconds(now - absl::UnixEpoch()));
   *s.mutable_tables_sent() = tables_sent_;
   s.set_table_version(version_);
   s.set_transitions_total(transitions_total_);

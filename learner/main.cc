@@ -2,6 +2,7 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -308,14 +309,32 @@ void LogStats(const proto::Stats& s) {
 // its rows to the earlier ones, a new one starts the file. Exits 1 when it cannot be written.
 void OpenStatsCsvOrExit(bool resumed, const std::string& path, std::ofstream* csv) {
   std::error_code error;
-  const bool append = resumed && std::filesystem::file_size(path, error) > 0 && !error;
+  bool append = resumed && std::filesystem::file_size(path, error) > 0 && !error;
+  if (append) {
+    // Written by an older learner: under today's header, or kept aside when it is not a start
+    // of it.
+    absl::StatusOr<std::string> text = ReadFile(path);
+    ExitOnError(text.status(), "stats.csv");
+    if (std::optional<std::string> upgraded = StatsCsvUpgraded(*text); !upgraded) {
+      const std::string aside = path + ".before-resume";
+      std::filesystem::rename(path, aside, error);
+      if (error)
+        ExitOnError(
+            absl::UnavailableError(absl::StrCat("cannot move ", path, " aside: ", error.message())),
+            "stats.csv");
+      LOG(WARNING) << path << ": its header is not this learner's; kept as " << aside;
+      append = false;
+    } else if (*upgraded != *text) {
+      ExitOnError(WriteFileAtomically(path, *upgraded), "stats.csv");
+    }
+  }
   csv->open(path, append ? std::ios::app : std::ios::trunc);
   if (!append) *csv << StatsCsvHeader() << std::flush;
   if (!*csv) ExitOnError(absl::UnavailableError(absl::StrCat("cannot write ", path)), "stats.csv");
 }
 
-// What the run leaves at its end: the greedy evaluation, eval.json and trajectory.csv. Exits 1
-// on a file not written.
+// What the run leaves at its end: the greedy evaluation, eval.json, trajectory.csv and risk.csv.
+// Exits 1 on a file not written.
 EvalResult WriteRunEndOrExit(const Learner& learner, const std::string& out,
                              const proto::RunConfig& config) {
   std::vector<TrajectoryStep> trajectory;
@@ -323,6 +342,7 @@ EvalResult WriteRunEndOrExit(const Learner& learner, const std::string& out,
       learner.setup().Evaluate(learner.tables(), config.seed(), FLAGS_eval_episodes, &trajectory);
   ExitOnError(WriteEvalJson(out, eval), "eval.json");
   ExitOnError(WriteTrajectoryCsv(out, trajectory, learner.setup().map()), "trajectory.csv");
+  ExitOnError(WriteRiskCsv(out, learner.tables(), learner.setup().risk_states()), "risk.csv");
   return eval;
 }
 
@@ -408,8 +428,10 @@ int Main(int argc, char** argv) {
     if (absl::Status s = episodes_csv.Flush(); !s.ok()) LOG(ERROR) << s.message();
   };
   std::ofstream stats_csv;  // opened once the learner exists (a refused one writes no stats)
+  int actors_alive_most = config.actors();  // config.json's "actors", written at the end
   options.on_stats = [&](const proto::Stats& s) {
     LogStats(s);
+    actors_alive_most = std::max(actors_alive_most, static_cast<int>(s.actors_alive()));
     if (!(stats_csv << StatsCsvRow(s) << std::flush)) {
       LOG_EVERY_T(ERROR, 10) << out << "/stats.csv: a row not written";
     }
@@ -442,6 +464,8 @@ int Main(int argc, char** argv) {
   ExitOnError(episodes_csv.Close(), "episodes.csv");
   stats_csv.close();
   if (!stats_csv) ExitOnError(absl::DataLossError("rows not written"), "stats.csv");
+  config.set_actors(actors_alive_most);
+  ExitOnError(WriteConfigJson(out, config), "config.json");
   const EvalResult eval = WriteRunEndOrExit(**learner, out, config);
   PrintSummary(**learner, eval, stop.load(), out);
   return 0;

@@ -40,6 +40,7 @@ int Main(int argc, char** argv) {
   if (!setup.ok())
     ExitBadInput(absl::InvalidArgumentError(
         absl::StrCat(FLAGS_checkpoint, ": its configuration: ", setup.status().message())));
+  PrintMapLine((*setup)->map());
   AgentTables tables((*setup)->layout());
   SnapshotInfo info;
   DropReason reason = DropReason::kDecode;
@@ -61,24 +62,34 @@ int Main(int argc, char** argv) {
       (*setup)->Evaluate(tables, c->config().seed(), FLAGS_episodes, &trajectory);
   ExitOnError(WriteEvalJson(dir, eval));
   ExitOnError(WriteTrajectoryCsv(dir, trajectory, (*setup)->map()));
+  bool risk = false;
+  ExitOnError(WriteRiskCsv(dir, tables, (*setup)->risk_states(), &risk));
   if (FLAGS_plot) {
     // The plot reads the map from config.json beside the trajectory; a failure is reported, not
     // fatal (the evaluation is written).
     if (absl::Status s = WriteConfigJson(dir, c->config()); !s.ok()) {
       std::fprintf(stderr, "mndq_eval: %s\n", std::string(s.message()).c_str());
-    } else if (absl::Status p = RunPlot("trajectory", dir); !p.ok()) {
-      std::fprintf(stderr, "mndq_eval: --plot: %s\n", std::string(p.message()).c_str());
+    } else {
+      for (const std::string what : {"trajectory", "risk"}) {
+        if (what == "risk" && !risk) continue;
+        if (absl::Status p = RunPlot(what, dir); !p.ok()) {
+          std::fprintf(stderr, "mndq_eval: --plot: %s\n", std::string(p.message()).c_str());
+        }
+      }
     }
   }
+  std::string wrote = absl::StrCat(dir, "/eval.json, ", dir, "/trajectory.csv");
+  if (risk) absl::StrAppend(&wrote, ", ", dir, "/risk.csv");
+  if (FLAGS_plot) absl::StrAppend(&wrote, " (and their plots, .png and .svg)");
   std::printf(
       "checkpoint of run %s: %s on %s, table version %llu, %llu transitions\n"
       "greedy evaluation, %d episodes: success %.1f%%, collisions %.3f, steps %.1f, reward %.2f\n"
-      "wrote %s/eval.json and %s/trajectory.csv%s\n",
+      "wrote %s\n",
       c->run_id().c_str(), c->config().algo().c_str(), c->config().map_path().c_str(),
       static_cast<unsigned long long>(info.version),
       static_cast<unsigned long long>(c->transitions_total()), eval.episodes,
-      100 * eval.success_rate, eval.mean_collisions, eval.mean_steps, eval.mean_reward, dir.c_str(),
-      dir.c_str(), FLAGS_plot ? " (and trajectory.png, .svg)" : "");
+      100 * eval.success_rate, eval.mean_collisions, eval.mean_steps, eval.mean_reward,
+      wrote.c_str());
   return 0;
 }
 

@@ -355,6 +355,7 @@ Maps LoadMapsOrExit(const std::vector<SuitePart>& parts, const Params& params) {
       m.text = *text;
       m.map = *map;
     }
+    PrintMapLine(m.map);
     m.params = ConditionParams(Condition(part.map), params);
     maps[part.map] = std::move(m);
   }

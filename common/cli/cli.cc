@@ -47,6 +47,10 @@ void ExitBadInput(const absl::Status& status) {
   std::exit(kExitBadInput);
 }
 
+void PrintMapLine(const GridMap& map) {
+  std::fprintf(stderr, "map %s\n", DescribeMap(map).c_str());
+}
+
 void ExitOnError(const absl::Status& status, absl::string_view what) {
   if (status.ok()) return;
   std::fprintf(stderr, "%s: %s%s%s\n", ProgramName().c_str(), std::string(what).c_str(),

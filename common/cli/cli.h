@@ -9,6 +9,7 @@
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/string_view.h"
+#include "common/env/map.h"
 
 namespace mndq {
 
@@ -36,6 +37,11 @@ void ExitOnError(const absl::Status& status, absl::string_view what = "");
 // Creates the folder `--<flag>=<dir>` names, and its parents; when it cannot, exits through
 // ExitBadInput with "--<flag>=<dir>: cannot create folder: <why>".
 void CreateFolderOrExit(absl::string_view flag, const std::string& dir);
+
+// Prints "map <what it holds>" (DescribeMap: size, targets, patrolmen, obstacles, start, exit)
+// to stderr: every tool that loads a map says what it parsed, so that a typo shows (any
+// letter a-z in a row is a target).
+void PrintMapLine(const GridMap& map);
 
 // Unless `ok`, exits through ExitBadInput with "--<flag>=<value>: <rule>".
 template <typename T>

@@ -52,6 +52,7 @@ proto::RunConfig RunConfigFromFlagsOrExit(int episodes) {
   }
   absl::StatusOr<GridMap> map = ParseMap(*text, map_path);
   if (!map.ok()) ExitBadInput(map.status());
+  PrintMapLine(*map);
   absl::StatusOr<std::unique_ptr<RunSetup>> setup =
       RunSetup::Create(*map, ParamsFromFlags(), FLAGS_algo);
   if (!setup.ok()) ExitBadInput(setup.status());

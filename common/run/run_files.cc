@@ -7,9 +7,11 @@
 
 #include <algorithm>
 #include "absl/strings/escaping.h"
+#include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_split.h"
 #include "common/util/files.h"
 #include "google/protobuf/util/json_util.h"
 
@@ -107,7 +109,7 @@ std::string StatsCsvHeader() {
   return "elapsed_s,table_version,transitions_total,transitions_per_s,planning_updates_per_s,"
          "episodes_total,mean_reward,mean_steps,mean_collisions,success_rate,actors_alive,"
          "dropped_total,lost_total,epoch,eval_elapsed_s,eval_table_version,eval_episodes,"
-         "eval_success_rate,eval_mean_collisions,eval_mean_steps,eval_mean_reward\n";
+         "eval_success_rate,eval_mean_collisions,eval_mean_steps,eval_mean_reward,unix_time\n";
 }
 
 std::string StatsCsvRow(const proto::Stats& s) {
@@ -116,11 +118,32 @@ std::string StatsCsvRow(const proto::Stats& s) {
       s.transitions_total(), s.transitions_per_s(), s.planning_updates_per_s(), s.episodes_total(),
       s.mean_reward(), s.mean_steps(), s.mean_collisions(), s.success_rate(), s.actors_alive(),
       s.dropped_total(), s.lost_total(), s.epoch());
-  if (!s.has_eval()) return row + ",,,,,,\n";  // no background evaluation (yet)
-  const proto::GreedyEval& g = s.eval();
-  return row + absl::StrFormat("%.3f,%d,%d,%.4f,%.4f,%.2f,%.4f\n", g.elapsed_s(), g.table_version(),
-                               g.episodes(), g.success_rate(), g.mean_collisions(), g.mean_steps(),
-                               g.mean_reward());
+  if (!s.has_eval()) {
+    row += ",,,,,,";  // no background evaluation (yet)
+  } else {
+    const proto::GreedyEval& g = s.eval();
+    absl::StrAppendFormat(&row, "%.3f,%d,%d,%.4f,%.4f,%.2f,%.4f", g.elapsed_s(), g.table_version(),
+                          g.episodes(), g.success_rate(), g.mean_collisions(), g.mean_steps(),
+                          g.mean_reward());
+  }
+  return row + absl::StrFormat(",%.3f\n", s.unix_time());
+}
+
+std::optional<std::string> StatsCsvUpgraded(absl::string_view text) {
+  const std::string header = StatsCsvHeader();  // with its '\n'
+  const absl::string_view now = absl::string_view(header).substr(0, header.size() - 1);
+  const size_t eol = text.find('\n');
+  const absl::string_view old = text.substr(0, eol);
+  if (old == now) return std::string(text);
+  if (old.empty() || !absl::StartsWith(now, absl::StrCat(old, ","))) return std::nullopt;
+  const std::string pad(
+      std::count(now.begin(), now.end(), ',') - std::count(old.begin(), old.end(), ','), ',');
+  std::string out = header;
+  if (eol == absl::string_view::npos) return out;
+  for (absl::string_view row : absl::StrSplit(text.substr(eol + 1), '\n', absl::SkipEmpty())) {
+    absl::StrAppend(&out, row, pad, "\n");
+  }
+  return out;
 }
 
 std::string StatsCsv(const std::vector<proto::Stats>& stats) {
@@ -131,13 +154,14 @@ std::string StatsCsv(const std::vector<proto::Stats>& stats) {
 
 std::string StatsJson(const proto::Stats& s) {
   std::string out = absl::StrFormat(
-      "{\"run_id\": \"%s\", \"elapsed_s\": %.3f, \"epoch\": %d, \"table_version\": %d, "
+      "{\"run_id\": \"%s\", \"elapsed_s\": %.3f, \"unix_time\": %.3f, \"epoch\": %d, "
+      "\"table_version\": %d, "
       "\"transitions_total\": %d, \"transitions_per_s\": %.1f, "
       "\"planning_updates_per_s\": %.1f, \"episodes_total\": %d, \"actors_alive\": %d, "
       "\"dropped_total\": %d, \"lost_total\": %d, \"mean_reward\": %.4f, "
       "\"mean_steps\": %.2f, \"mean_collisions\": %.4f, \"success_rate\": %.4f, "
       "\"done\": %s, \"dropped\": ",
-      absl::CHexEscape(s.run_id()), s.elapsed_s(), s.epoch(), s.table_version(),
+      absl::CHexEscape(s.run_id()), s.elapsed_s(), s.unix_time(), s.epoch(), s.table_version(),
       s.transitions_total(), s.transitions_per_s(), s.planning_updates_per_s(), s.episodes_total(),
       s.actors_alive(), s.dropped_total(), s.lost_total(), s.mean_reward(), s.mean_steps(),
       s.mean_collisions(), s.success_rate(), s.done() ? "true" : "false");

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <fstream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -54,6 +55,10 @@ class EpisodesCsv {
 std::string StatsCsvHeader();
 std::string StatsCsvRow(const proto::Stats& stats);
 std::string StatsCsv(const std::vector<proto::Stats>& stats);
+// The text of a stats.csv that a resumed run appends to, under today's header: a file written
+// before columns were added at the end (unix_time) gets them, empty in its rows; nullopt for a
+// header that is not a start of today's (a file that is not a stats.csv of this project).
+std::optional<std::string> StatsCsvUpgraded(absl::string_view text);
 // One JSON object on one line: the stats a monitor prints with --json.
 std::string StatsJson(const proto::Stats& stats);
 

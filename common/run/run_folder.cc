@@ -32,6 +32,13 @@ absl::Status WriteTrajectoryCsv(const std::string& dir, const std::vector<Trajec
   return WriteTextFile(dir + "/trajectory.csv", TrajectoryCsv(steps, map));
 }
 
+absl::Status WriteRiskCsv(const std::string& dir, const AgentTables& tables,
+                          const RiskStates& risk_states, bool* written) {
+  const std::string csv = RiskCsv(&tables, risk_states);
+  if (written != nullptr) *written = !csv.empty();
+  return csv.empty() ? absl::OkStatus() : WriteTextFile(dir + "/risk.csv", csv);
+}
+
 absl::Status WriteRunResults(const std::string& dir, const GridMap& map,
                              const std::vector<EpisodeSummary>& episodes, const EvalResult& eval,
                              const std::vector<TrajectoryStep>& trajectory,

@@ -29,6 +29,11 @@ absl::Status WriteEvalJson(const std::string& dir, const EvalResult& eval);
 absl::Status WriteTrajectoryCsv(const std::string& dir, const std::vector<TrajectoryStep>& steps,
                                 const GridMap& map);
 
+// <dir>/risk.csv (RiskCsv) of `tables`; nothing when their algorithm has no risk table.
+// `written` (may be null) says whether it wrote one.
+absl::Status WriteRiskCsv(const std::string& dir, const AgentTables& tables,
+                          const RiskStates& risk_states, bool* written = nullptr);
+
 // What training in one process leaves besides config.json: episodes.csv (episodes numbered
 // from 1), eval.json, trajectory.csv and, unless `risk_csv` is empty (no risk table), risk.csv.
 absl::Status WriteRunResults(const std::string& dir, const GridMap& map,

@@ -553,6 +553,13 @@ TEST_F(StatsCsvTest, HasEveryRowEvenWhenTheLearnerIsKilled) {
   const CommandResult done = RunCommand(LearnerCommand("--stats_interval_ms=50 --max_seconds=1"));
   ASSERT_EQ(done.exit_code, 0) << done.output;
   EXPECT_GE(Rows().size(), 1u + 10) << done.output;
+  // Issue 15: what it loaded, and the risk table as mndq_train writes it (tools/plot.py risk).
+  EXPECT_NE(done.output.find("map " MNDQ_SOURCE_DIR "/deploy/maps/scene2_10x10.txt: 10x10"),
+            std::string::npos)
+      << done.output;
+  absl::StatusOr<std::string> risk = ReadFile(dir_ + "/risk.csv");
+  ASSERT_TRUE(risk.ok()) << risk.status();
+  EXPECT_TRUE(risk->starts_with("dx,dy,state,max_q\n")) << risk->substr(0, 100);
 }
 
 }  // namespace

@@ -50,12 +50,18 @@ TEST_F(CheckpointToolsTest, EvalWritesEvalJson) {
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_THAT(r.output, testing::HasSubstr("greedy evaluation, 5 episodes"));
   EXPECT_TRUE(std::filesystem::exists(dir_ + "/checkpoint_eval/eval.json"));
+  // Issue 15: what it loaded, and the risk table as mndq_train writes it (tools/plot.py risk).
+  EXPECT_THAT(r.output, testing::HasSubstr("map " MNDQ_SOURCE_DIR
+                                           "/deploy/maps/scene2_10x10.txt: 10x10, 3 targets"));
+  EXPECT_THAT(Slurp(dir_ + "/checkpoint_eval/risk.csv"),
+              testing::StartsWith("dx,dy,state,max_q\n"));
   const CommandResult plot =
       RunCommand(std::string(MNDQ_BINARY_DIR "/bin/mndq_eval --episodes=2 --plot --checkpoint=") +
                  Checkpoint());
   EXPECT_EQ(plot.exit_code, 0) << plot.output;
-  EXPECT_GT(std::filesystem::file_size(dir_ + "/checkpoint_eval/trajectory.png"), 1000u)
-      << plot.output;
+  for (const char* png : {"/checkpoint_eval/trajectory.png", "/checkpoint_eval/risk.png"}) {
+    EXPECT_GT(std::filesystem::file_size(dir_ + png), 1000u) << png << ": " << plot.output;
+  }
 }
 
 TEST_F(CheckpointToolsTest, ADamagedCheckpointIsRefusedWithExitCode2) {

@@ -67,6 +67,22 @@ TEST(MndqTrainTest, WritesEveryRunFile) {
   EXPECT_EQ(recorded, rows);
 }
 
+// Issue 15: a typo in a row (any letter is a target) trained silently; every tool that loads
+// a map now says what it parsed.
+TEST(MndqTrainTest, SaysWhatItParsedOfTheMap) {
+  const std::string out = TempDir("map_line");
+  std::filesystem::create_directories(out);
+  std::string text = Slurp(MNDQ_SOURCE_DIR "/deploy/maps/scene2_10x10.txt");
+  text.replace(text.find("R........."), 10, "R...x.....");
+  const std::string map = out + "/typo.txt";
+  std::ofstream(map) << text;
+  const mndq::CommandResult r = RunTrain("--map=" + map + " --episodes=1 --out=" + out);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, testing::HasSubstr("map " + map +
+                                           ": 10x10, 4 targets (a b c x), 1 patrolman, 14 "
+                                           "obstacles, R (0,0), E (9,9)"));
+}
+
 TEST(MndqTrainTest, SameSeedSameRun) {
   const std::string a = TempDir("seed_a"), b = TempDir("seed_b");
   ASSERT_EQ(RunTrain(kMap + " --episodes=30 --eval_episodes=3 --seed=7 --out=" + a).exit_code, 0);

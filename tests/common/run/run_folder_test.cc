@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "common/run/run_files.h"
 #include "common/util/files.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
@@ -99,6 +100,33 @@ TEST(RunFolderTest, AFileThatCannotBeWrittenIsAnErrorNamingIt) {
   EXPECT_THAT(std::string(s.message()), HasSubstr(dir + "/episodes.csv"));
   EXPECT_FALSE(WriteEvalJson(dir, EvalResult{}).ok());
   EXPECT_FALSE(WriteTrajectoryCsv(dir, {}, TestMap()).ok());
+}
+
+// stats.csv: wall-clock time and epoch on every row; a resumed run's older file (before the
+// unix_time column) is taken under today's header, its rows with the new column empty.
+TEST(StatsCsvTest, EveryRowHasItsWallClockTimeAndEpoch) {
+  proto::Stats s;
+  s.set_elapsed_s(2.5);
+  s.set_epoch(3);
+  s.set_unix_time(1766188800.25);
+  const std::string row = StatsCsvRow(s);
+  const std::string header = StatsCsvHeader();
+  EXPECT_EQ(std::count(row.begin(), row.end(), ','), std::count(header.begin(), header.end(), ','));
+  EXPECT_THAT(header, testing::EndsWith(",unix_time\n"));
+  EXPECT_THAT(row, testing::EndsWith(",1766188800.250\n"));
+  EXPECT_THAT(row, HasSubstr(",3,,"));  // the epoch, then no background evaluation yet
+  EXPECT_THAT(StatsJson(s), HasSubstr("\"unix_time\": 1766188800.250, \"epoch\": 3"));
+}
+
+TEST(StatsCsvTest, AnOlderFileIsTakenUnderTodaysHeader) {
+  const std::string header = StatsCsvHeader();
+  const std::string old_header = header.substr(0, header.rfind(",unix_time")) + "\n";
+  const std::optional<std::string> up = StatsCsvUpgraded(old_header + "1.000,1,2\n2.000,3,4\n");
+  ASSERT_TRUE(up.has_value());
+  EXPECT_EQ(*up, header + "1.000,1,2,\n2.000,3,4,\n");
+  EXPECT_EQ(StatsCsvUpgraded(header + "5,6\n"), header + "5,6\n");  // today's: as it is
+  EXPECT_FALSE(StatsCsvUpgraded("episode,reward\n1,2\n").has_value());
+  EXPECT_FALSE(StatsCsvUpgraded("").has_value());
 }
 
 }  // namespace
