@@ -64,23 +64,26 @@ int Main(int argc, char** argv) {
   ExitOnError(WriteTrajectoryCsv(dir, trajectory, (*setup)->map()));
   bool risk = false;
   ExitOnError(WriteRiskCsv(dir, tables, (*setup)->risk_states(), &risk));
+  bool plotted = true;
   if (FLAGS_plot) {
-    // The plot reads the map from config.json beside the trajectory; a failure is reported, not
-    // fatal (the evaluation is written).
+    // The plot reads the map from config.json beside the trajectory; a failure is reported,
+    // and ends it with exit 1 once the evaluation is written.
     if (absl::Status s = WriteConfigJson(dir, c->config()); !s.ok()) {
       std::fprintf(stderr, "mndq_eval: %s\n", std::string(s.message()).c_str());
+      plotted = false;
     } else {
       for (const std::string what : {"trajectory", "risk"}) {
         if (what == "risk" && !risk) continue;
         if (absl::Status p = RunPlot(what, dir); !p.ok()) {
           std::fprintf(stderr, "mndq_eval: --plot: %s\n", std::string(p.message()).c_str());
+          plotted = false;
         }
       }
     }
   }
   std::string wrote = absl::StrCat(dir, "/eval.json, ", dir, "/trajectory.csv");
   if (risk) absl::StrAppend(&wrote, ", ", dir, "/risk.csv");
-  if (FLAGS_plot) absl::StrAppend(&wrote, " (and their plots, .png and .svg)");
+  if (FLAGS_plot && plotted) absl::StrAppend(&wrote, " (and their plots, .png and .svg)");
   std::printf(
       "checkpoint of run %s: %s on %s, table version %llu, %llu transitions\n"
       "greedy evaluation, %d episodes: success %.1f%%, collisions %.3f, steps %.1f, reward %.2f\n"
@@ -90,7 +93,7 @@ int Main(int argc, char** argv) {
       static_cast<unsigned long long>(c->transitions_total()), eval.episodes,
       100 * eval.success_rate, eval.mean_collisions, eval.mean_steps, eval.mean_reward,
       wrote.c_str());
-  return 0;
+  return plotted ? 0 : kExitFailure;
 }
 
 }  // namespace

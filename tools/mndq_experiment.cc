@@ -783,16 +783,18 @@ int Main(int argc, char** argv) {
   ExitOnError(WriteTextFile(FLAGS_out + "/robustness.md", robustness.md));
   ExitOnError(
       WriteTextFile(FLAGS_out + "/experiment.json", ExperimentJson(threads, jobs.size(), total_s)));
-  if (FLAGS_plot) {
-    if (absl::Status s = RunPlot("experiment", FLAGS_out); !s.ok()) {
-      std::fprintf(stderr, "mndq_experiment: --plot: %s\n", std::string(s.message()).c_str());
-    }
-  }
+  // A plot that fails is said, and ends the run with exit 1 (after every file is written).
+  const absl::Status plotted = FLAGS_plot ? RunPlot("experiment", FLAGS_out) : absl::OkStatus();
   std::printf(
       "%s\n%s%zu runs in %.1f s with %d job%s; files in %s/ (curves.csv table2.csv "
       "table2.md robustness.csv robustness.md runs.csv seed1/%s)\n",
       table.md.c_str(), robustness.md.c_str(), jobs.size(), total_s, threads,
-      threads == 1 ? "" : "s", FLAGS_out.c_str(), FLAGS_plot ? ", plots in plots/" : "");
+      threads == 1 ? "" : "s", FLAGS_out.c_str(),
+      FLAGS_plot && plotted.ok() ? ", plots in plots/" : "");
+  if (!plotted.ok()) {
+    std::fprintf(stderr, "mndq_experiment: --plot: %s\n", std::string(plotted.message()).c_str());
+    return kExitFailure;
+  }
   return 0;
 }
 

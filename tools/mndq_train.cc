@@ -227,16 +227,19 @@ void CheckProcessFlagsOrExit() {
 }
 
 // trajectory.png, curves.png and, with a risk table, risk.png, with layers values.png; a plot
-// that fails is reported, not fatal.
-void Plot(const std::string& out, const TrainResult& r) {
+// that fails is reported, and the others are still made. Whether all were.
+bool Plot(const std::string& out, const TrainResult& r) {
+  bool all = true;
   std::vector<const char*> plots = {"trajectory", "curves"};
   if (!r.risk_csv.empty()) plots.push_back("risk");
   if (!r.values_csv.empty()) plots.push_back("values");
   for (const char* what : plots) {
     if (absl::Status s = RunPlot(what, out); !s.ok()) {
       std::fprintf(stderr, "mndq_train: --plot: %s\n", std::string(s.message()).c_str());
+      all = false;
     }
   }
+  return all;
 }
 
 void PrintSummary(const proto::RunConfig& config, const TrainResult& r, double train_s,
@@ -298,9 +301,10 @@ int Main(int argc, char** argv) {
   absl::StatusOr<GridMap> map = ParseMap(config.map_text(), config.map_path());
   ExitOnError(WriteRunResults(out, *map, r.episodes, r.eval, r.trajectory, r.risk_csv));
   if (!r.values_csv.empty()) ExitOnError(WriteTextFile(out + "/values.csv", r.values_csv));
-  if (FLAGS_plot) Plot(out, r);
+  const bool plotted = !FLAGS_plot || Plot(out, r);
   PrintSummary(config, r, train_s, out);
-  return 0;
+  // A plot that failed: the run's files are written, the exit code says it.
+  return plotted ? 0 : kExitFailure;
 }
 
 }  // namespace

@@ -29,7 +29,12 @@ import math
 import os
 import sys
 
-import matplotlib
+try:
+    import matplotlib
+except ImportError:
+    print("plot.py: python3-matplotlib is not installed (deploy/setup.sh installs it)",
+          file=sys.stderr)
+    sys.exit(3)
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -396,9 +401,11 @@ SUITE_FIGURE = {"ablation": "Fig. 10", "scene1": "Fig. 13", "scene2": "Fig. 15"}
 
 
 def plot_experiment(out_dir, smooth=10):
+    # Each suite plots what it has: table2 and robustness write no curves, only seed1/ runs.
     rows = read_csv(os.path.join(out_dir, "curves.csv"))
-    if not rows:
-        fail(f"{out_dir}/curves.csv: no rows")
+    seed1 = os.path.join(out_dir, "seed1")
+    if not rows and not os.path.isdir(seed1):
+        fail(f"{out_dir}: nothing to plot (curves.csv has no rows, and there is no seed1/)")
     plots = os.path.join(out_dir, "plots")
     os.makedirs(plots, exist_ok=True)
     seeds = "?"
@@ -437,7 +444,6 @@ def plot_experiment(out_dir, smooth=10):
                      f"seeds ± 1 std (moving average over {smooth} episodes)", fontsize=10)
         fig.tight_layout()
         save(fig, plots, f"curves_{suite}_{map_name}")
-    seed1 = os.path.join(out_dir, "seed1")
     if not os.path.isdir(seed1):
         return
     for map_name in sorted(os.listdir(seed1)):

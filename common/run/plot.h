@@ -9,7 +9,9 @@
 
 namespace mndq {
 
-// `what`: "trajectory" or "curves". The error says what failed and how to run it by hand.
+// `what`: plot.py's command ("trajectory", "curves", "risk", "values", "experiment"). The
+// error is the command, to run it by hand, and what plot.py said on stderr (its own reason:
+// a file with no rows, matplotlib missing).
 absl::Status RunPlot(const std::string& what, const std::string& run_dir);
 
 }  // namespace mndq

@@ -278,6 +278,34 @@ TEST_F(MndqExperimentTest, PlotRendersTheExperiment) {
   EXPECT_GT(Slurp(*out_ + "/seed1/scene2_10x10/mndq/risk.png").size(), 1000u);
 }
 
+// Issue 15: --suite=table2 --plot said "plotting failed ... is python3-matplotlib installed?",
+// exited 0 and "plots in plots/" with none (its curves.csv has no rows). Each suite plots what
+// it has; a plot that fails says plot.py's reason and exits 1.
+TEST(MndqExperimentPlotTest, Table2PlotsItsSeedOneRuns) {
+  const std::string out = TempDir("table2_plot");
+  const mndq::CommandResult r = RunExperiment(
+      "--suite=table2 --seeds=1 --episodes=5 --sizes=10x10 --eval_episodes=2 --plot --out=" + out);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, testing::HasSubstr("plots in plots/"));
+  EXPECT_GT(Slurp(out + "/plots/trajectories_scene2_10x10.png").size(), 1000u) << r.output;
+}
+
+TEST(MndqExperimentPlotTest, AFailedPlotExitsOneWithPlotPysReason) {
+  const std::string out = TempDir("failed_plot");
+  const std::string fake = TempDir("no_matplotlib");
+  std::filesystem::create_directories(fake + "/matplotlib");
+  std::ofstream(fake + "/matplotlib/__init__.py") << "raise ImportError('not here')\n";
+  const mndq::CommandResult r = mndq::RunCommand(
+      "cd " MNDQ_SOURCE_DIR " && PYTHONPATH=" + fake + " " MNDQ_BINARY_DIR
+      "/bin/mndq_experiment --suite=scene2 --seeds=1 --episodes=5 --sizes=10x10 "
+      "--eval_episodes=2 --plot --out=" +
+      out);
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_THAT(r.output, testing::HasSubstr("python3-matplotlib is not installed"));
+  EXPECT_THAT(r.output, testing::Not(testing::HasSubstr("plots in plots/")));
+  EXPECT_TRUE(std::filesystem::exists(out + "/curves.csv"));  // the results are written
+}
+
 // The plotting tool on the committed fixture (tests/tools/fixtures/experiment).
 TEST(PlotToolTest, RendersTheFixtureIntoPngs) {
   const std::string dir = TempDir("fixture");
