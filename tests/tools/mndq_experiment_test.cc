@@ -295,11 +295,12 @@ TEST(MndqExperimentPlotTest, AFailedPlotExitsOneWithPlotPysReason) {
   const std::string fake = TempDir("no_matplotlib");
   std::filesystem::create_directories(fake + "/matplotlib");
   std::ofstream(fake + "/matplotlib/__init__.py") << "raise ImportError('not here')\n";
-  const mndq::CommandResult r = mndq::RunCommand(
-      "cd " MNDQ_SOURCE_DIR " && PYTHONPATH=" + fake + " " MNDQ_BINARY_DIR
-      "/bin/mndq_experiment --suite=scene2 --seeds=1 --episodes=5 --sizes=10x10 "
-      "--eval_episodes=2 --plot --out=" +
-      out);
+  const mndq::CommandResult r =
+      mndq::RunCommand("cd " MNDQ_SOURCE_DIR " && PYTHONPATH=" + fake +
+                       " " MNDQ_BINARY_DIR
+                       "/bin/mndq_experiment --suite=scene2 --seeds=1 --episodes=5 --sizes=10x10 "
+                       "--eval_episodes=2 --plot --out=" +
+                       out);
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_THAT(r.output, testing::HasSubstr("python3-matplotlib is not installed"));
   EXPECT_THAT(r.output, testing::Not(testing::HasSubstr("plots in plots/")));
