@@ -13,7 +13,10 @@
 # in its checkpoint): it starts what of the run is not alive, the learner if it is gone and each
 # of actors 0 … N-1 that is not running (--actors=0: the learner only). The learner's run folder is runs/X/ (its
 # --out); logs go to runs/X/logs/, pids to
-# runs/X/pids (MNDQ_RUNS_DIR replaces runs/). --follow shows the live monitor until the run ends, then the learner's summary.
+# runs/X/pids (MNDQ_RUNS_DIR replaces runs/). --follow shows the live monitor until the run ends, then the learner's summary;
+# a Ctrl-C leaves the monitor (exit 0) and prints the watch and stop commands again: the run goes on.
+# A learner that exits at once, or an actor that exits at once with a code other than 0 (a bad
+# flag), stops what this started: exit 2.
 # ACTOR_FLAGS (environment) adds flags to every actor, e.g. ACTOR_FLAGS="--batch_size=512"; a
 # --dds_domain among the learner flags goes to the actors and the monitor as well.
 # --secure turns DDS Security on (README "Security"): deploy/security/make_certs.sh makes the CAs,
@@ -122,7 +125,7 @@ fi
 mkdir -p "$dir/logs"
 # The pids file: what of the run is alive now, and what this starts.
 echo -n "$alive${alive:+$'\n'}" > "$dir/pids"
-started=()
+started=() actor_pids=()  # what this starts: names; the actors' pids (children of this script)
 
 # start_standby OUT LOG: a standby learner (mndq_learner --standby) into run folder OUT, its
 # output appended to LOG; returns once it took the active learner's tables (up to 10 s).
@@ -198,21 +201,29 @@ for ((i = 0; i < actors; i++)); do
   # shellcheck disable=SC2086
   setsid "${uri_actor[@]}" "$bin/mndq_actor" --run_id="$run_id" --actor_id="$i" "${domain_flag[@]}" ${ACTOR_FLAGS:-} \
     >> "$dir/logs/actor_$i.log" 2>&1 < /dev/null &
+  # $! is the actor's: setsid execs it in place (this script's child leads no process group).
   echo "actor_$i $!" >> "$dir/pids"
   started+=("actor_$i")
+  actor_pids+=("actor_$i $!")
 done
 
-# A bad flag in ACTOR_FLAGS shows at once: the actors exit with code 2.
+# A bad flag in ACTOR_FLAGS shows at once: the actors exit with code 2. An actor that is gone
+# with exit code 0 did not fail (the run ended already).
 sleep 0.3
-while read -r name pid; do
-  [[ $name == learner || $name == supervisor || $name == standby ]] && continue
-  if ! kill -0 "$pid" 2>/dev/null; then
-    echo "launch.sh: $name exited at once:" >&2
-    cat "$dir/logs/$name.log" >&2
-    while read -r _ other; do kill -TERM "$other" 2>/dev/null || true; done < "$dir/pids"
-    exit 2
+for name_pid in "${actor_pids[@]}"; do
+  name=${name_pid% *} pid=${name_pid#* }
+  kill -0 "$pid" 2>/dev/null && continue
+  rc=0
+  wait "$pid" || rc=$?
+  if ((rc == 0)); then
+    echo "$name (pid $pid) ended already, exit code 0 (log $dir/logs/$name.log)"
+    continue
   fi
-done < "$dir/pids"
+  echo "launch.sh: $name exited at once (exit code $rc):" >&2
+  cat "$dir/logs/$name.log" >&2
+  while read -r _ other; do kill -TERM "$other" 2>/dev/null || true; done < "$dir/pids"
+  exit 2
+done
 
 if ((${#started[@]} == 0)); then
   echo "run $run_id: everything asked for is alive; nothing started"
@@ -222,11 +233,28 @@ fi
 # The commands to watch and stop this run, as given: its DDS domain, its runs folder.
 runs_env=""
 [[ $runs != runs ]] && runs_env="MNDQ_RUNS_DIR=$runs "
-echo "  watch:  ${sec:+CYCLONEDDS_URI=file://$sec/monitor.xml }$bin/mndq_monitor --run_id=$run_id${domain_flag:+ ${domain_flag[0]}}"
-echo "  stop:   ${runs_env}deploy/stop.sh $run_id"
+watch_stop="  watch:  ${sec:+CYCLONEDDS_URI=file://$sec/monitor.xml }$bin/mndq_monitor --run_id=$run_id${domain_flag:+ ${domain_flag[0]}}
+  stop:   ${runs_env}deploy/stop.sh $run_id"
+echo "$watch_stop"
 if ((follow)); then
+  # A Ctrl-C (SIGINT to this terminal's foreground group: this script and the monitor) leaves the
+  # monitor and this script; the run goes on: its processes are in sessions of their own.
+  interrupted=0
+  trap 'interrupted=1' INT
   "${uri_monitor[@]}" "$bin/mndq_monitor" --run_id="$run_id" "${domain_flag[@]}" --timeout_s=30 || true
+  if ((interrupted)); then
+    echo "launch.sh: left the monitor; run $run_id goes on (a Ctrl-C reaches neither its learner nor its actors)"
+    echo "$watch_stop"
+    exit 0
+  fi
+  # The monitor ended by itself (the run is done): wait for the learner's files and summary.
   learner_pid=$(awk '$1=="supervisor" || $1=="learner" {print $2; exit}' "$dir/pids")
-  while kill -0 "$learner_pid" 2>/dev/null; do sleep 0.2; done
+  while ((!interrupted)) && kill -0 "$learner_pid" 2>/dev/null; do sleep 0.2 || true; done  # (a Ctrl-C ends the sleep)
+  trap - INT
+  if ((interrupted)); then
+    echo "launch.sh: left before the learner ended; it goes on (its summary: $dir/logs/learner.log)"
+    echo "$watch_stop"
+    exit 0
+  fi
   grep -v '^[IWEF][0-9]' "$dir/logs/learner.log" || true
 fi

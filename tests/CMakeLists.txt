@@ -28,6 +28,7 @@ add_dependencies(mndq_train_test mndq_train)
 mndq_cc_test(NAME mndq_experiment_test SRCS tools/mndq_experiment_test.cc DEPS mndq_run absl::strings)
 add_dependencies(mndq_experiment_test mndq_experiment)
 mndq_cc_test(NAME mndq_mapgen_test SRCS tools/mndq_mapgen_test.cc DEPS mndq_env)
+mndq_cc_test(NAME monitor_view_test SRCS tools/monitor_view_test.cc DEPS mndq_monitor_view)
 add_dependencies(mndq_mapgen_test mndq_mapgen)
 # Every .h and .cc formatted as .clang-format says.
 add_test(NAME format_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/format_test.sh)
@@ -104,6 +105,10 @@ mndq_cc_test(NAME fuzz_regression_test SRCS fuzz/fuzz_regression_test.cc DEPS mn
 # Multi-process: mndq_inject's every kind on every topic against a learner and an actor.
 add_test(NAME inject_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy/inject_test.sh)
 set_tests_properties(inject_test PROPERTIES TIMEOUT 300 LABELS "multiprocess")
+# Multi-process: mndq_monitor on a live run: a mistyped run id, --list, a learner killed (said
+# silent, waited for) and a new one followed.
+add_test(NAME monitor_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy/monitor_test.sh)
+set_tests_properties(monitor_test PROPERTIES TIMEOUT 120 LABELS "multiprocess")
 # Multi-process: the attacks of issue 11 against a learner and two actors, with their throughput.
 add_test(NAME attack_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy/attack_test.sh)
 set_tests_properties(attack_test PROPERTIES TIMEOUT 400 LABELS "multiprocess" RUN_SERIAL TRUE)

@@ -7,8 +7,9 @@ mndq_cc_binary(NAME mndq_train INSTALL SRCS mndq_train.cc
 mndq_cc_binary(NAME mndq_experiment INSTALL SRCS mndq_experiment.cc
   DEPS mndq_cli mndq_run gflags glog::glog)
 
+mndq_cc_library(NAME mndq_monitor_view SRCS monitor_view.cc DEPS mndq_wire absl::strings absl::time)
 mndq_cc_binary(NAME mndq_monitor INSTALL SRCS mndq_monitor.cc
-  DEPS mndq_cli mndq_wire mndq_transport gflags glog::glog)
+  DEPS mndq_monitor_view mndq_cli mndq_wire mndq_transport gflags glog::glog)
 
 mndq_cc_binary(NAME mndq_eval INSTALL SRCS mndq_eval.cc
   DEPS mndq_learner_lib mndq_cli mndq_run gflags glog::glog)

@@ -1,10 +1,13 @@
 // mndq_monitor: watches a run's stats topic. A live one-screen view that refreshes with each
-// stats message; --json prints one JSON object a line; --once prints one and exits.
+// stats message (tools/monitor_view.h), and says when the learner has gone silent; --json
+// prints one JSON object a line; --once prints one and exits; --list lists the runs on the
+// DDS domain.
 #include <unistd.h>
 
 #include <cstdio>
 #include <map>
 #include <optional>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -16,99 +19,17 @@
 #include "common/wire/wire.h"
 #include "gflags/gflags.h"
 #include "glog/logging.h"
+#include "tools/monitor_view.h"
 
 DEFINE_bool(json, false, "print each stats message as one JSON object on one line");
 DEFINE_bool(once, false, "print the first stats message and exit");
-DEFINE_double(timeout_s, 10, "give up when no stats come for this many seconds");
+DEFINE_double(timeout_s, 10,
+              "give up (exit 1) when no stats of the run come within this many seconds of the "
+              "start; once they have, a learner gone silent is waited for");
+DEFINE_bool(list, false, "list the runs on the DDS domain (their learners and actors) and exit");
 
 namespace mndq {
 namespace {
-
-// Stats messages this monitor dropped, by reason (proto/README.md "Validation").
-std::string DroppedHere(const DropCounts& dropped) {
-  uint64_t total = 0;
-  std::string out;
-  for (const auto& [reason, n] : dropped) {
-    if (__builtin_add_overflow(total, n, &total)) total = ~uint64_t{0};
-    absl::StrAppend(&out, " ", reason, " ", n);
-  }
-  return absl::StrCat(total, out);
-}
-
-std::string Screen(const proto::Stats& s, const DropCounts& dropped_here, uint64_t foreign) {
-  std::string out = absl::StrFormat(
-      "run %s%s   %.1f s\n"
-      "table version       %d  (learner epoch %d)\n"
-      "transitions         %d  (%.0f/s)\n"
-      "planning updates    %.0f/s\n"
-      "episodes            %d\n"
-      "last %3d episodes   reward %.2f  steps %.1f  collisions %.3f  success %.1f%%\n"
-      "actors alive        %d\n"
-      "dropped             %d  lost %d  (stats messages dropped here: %s)\n",
-      s.run_id(), s.done() ? "  (done)" : "", s.elapsed_s(), s.table_version(), s.epoch(),
-      s.transitions_total(), s.transitions_per_s(), s.planning_updates_per_s(), s.episodes_total(),
-      s.window_episodes(), s.mean_reward(), s.mean_steps(), s.mean_collisions(),
-      100 * s.success_rate(), s.actors_alive(), s.dropped_total(), s.lost_total(),
-      DroppedHere(dropped_here));
-  for (const auto& [reason, count] : s.dropped()) {
-    absl::StrAppendFormat(&out, "  %-12s %d\n", reason, count);
-  }
-  if (s.has_eval()) {
-    const proto::GreedyEval& g = s.eval();
-    absl::StrAppendFormat(&out,
-                          "greedy policy       success %.1f%%  collisions %.3f  steps %.1f  (%d "
-                          "episodes on version %d, taken at %.1f s)\n",
-                          100 * g.success_rate(), g.mean_collisions(), g.mean_steps(), g.episodes(),
-                          g.table_version(), g.elapsed_s());
-  }
-  if (s.sends_refused() > 0) {
-    absl::StrAppendFormat(&out,
-                          "not sent            %d  (snapshots and stats larger than their limit)\n",
-                          s.sends_refused());
-  }
-  if (s.episodes_unverified() > 0) {
-    absl::StrAppendFormat(&out,
-                          "unverified          %d  (episode records not counted: their start was "
-                          "not seen)\n",
-                          s.episodes_unverified());
-  }
-  if (s.quarantined_size() > 0) {
-    absl::StrAppendFormat(&out,
-                          "quarantined         %d process(es): 20 of their batches refused "
-                          "within 1 s; their batches are dropped unread for 30 s\n",
-                          s.quarantined_size());
-  }
-  for (const proto::ActorStats& a : s.actors()) {
-    if (a.foreign_readers() == 0) continue;
-    absl::StrAppendFormat(&out,
-                          "WARNING             actor %d: %d reader(s) of its transitions are not "
-                          "the learner's (without DDS Security one that never reads holds its "
-                          "writes: see blocked)\n",
-                          a.actor_id(), a.foreign_readers());
-  }
-  if (s.other_learners() > 0) {
-    absl::StrAppendFormat(&out,
-                          "WARNING             the learner sees %d other learner(s) of this run "
-                          "(a second one started by mistake, or a rogue): actors follow one\n",
-                          s.other_learners());
-  }
-  if (const auto it = dropped_here.find(std::string(DropReasonName(DropReason::kForeign)));
-      it != dropped_here.end()) {
-    absl::StrAppendFormat(&out,
-                          "WARNING             %d stats messages of another process (DDS "
-                          "participant %d) dropped: a second learner, or forged\n",
-                          it->second, foreign);
-  }
-  out += "actor  alive  last seen  lag  transitions  episodes  lost  blocked  dropped\n";
-  for (const proto::ActorStats& a : s.actors()) {
-    absl::StrAppendFormat(&out, "%5d  %-5s  %7.1f s  %3d  %11d  %8d  %4d  %6.1f s  %s%s\n",
-                          a.actor_id(), a.alive() ? "yes" : "no", a.last_seen_s(), a.policy_lag(),
-                          a.transitions(), a.episodes(), a.lost(), a.blocked_s(),
-                          DroppedHere(DropCounts(a.dropped().begin(), a.dropped().end())),
-                          a.processes() > 1 ? "  (id used by several processes)" : "");
-  }
-  return out;
-}
 
 // A learner that comes back (resumed) starts its sequence again; it cannot do so sooner than
 // DDS notices the old one is gone (deploy/cyclonedds.xml's lease is 3 s).
@@ -163,6 +84,8 @@ class StatsFilter {
   }
 
   const DropCounts& dropped() const { return dropped_; }
+  // The process followed as the learner (0: none yet).
+  uint64_t learner() const { return learner_; }
   // The last process whose stats were dropped as foreign (0: none).
   uint64_t foreign() const { return foreign_; }
 
@@ -183,16 +106,57 @@ class StatsFilter {
   std::map<uint64_t, std::pair<uint64_t, absl::Time>> newest_;
 };
 
-// One stats message on stdout: a JSON line (--json), or the screen (cleared first on a tty).
-void PrintStats(const proto::Stats& s, const StatsFilter& filter, bool tty) {
+// The learner's configuration, by the process that published it: the header and the limits
+// of the screen.
+class ConfigWatch {
+ public:
+  explicit ConfigWatch(Reader* reader) : reader_(reader) {}  // null: none
+  void Poll() {
+    std::vector<Envelope> got;
+    if (reader_ == nullptr || !reader_->Take(&got, 16).ok()) return;
+    for (const Envelope& e : got) {
+      proto::RunConfig config;
+      DropReason reason = DropReason::kDecode;
+      if (CheckLearnerEnvelope(e, FLAGS_run_id) || !DecodeConfig(e.payload, &config, &reason)) {
+        continue;
+      }
+      if (configs_.size() >= 16 && !configs_.contains(e.origin)) configs_.clear();
+      configs_[e.origin] = std::move(config);
+    }
+  }
+  std::optional<proto::RunConfig> Of(uint64_t origin) const {
+    const auto it = configs_.find(origin);
+    return it == configs_.end() ? std::nullopt : std::optional(it->second);
+  }
+
+ private:
+  Reader* reader_;
+  std::map<uint64_t, proto::RunConfig> configs_;
+};
+
+// One screen on stdout (cleared first on a tty), or the stats as a JSON line (--json).
+void Print(const MonitorInput& in, bool tty) {
   if (FLAGS_json) {
-    std::printf("%s\n", StatsJson(s).c_str());
+    std::printf("%s\n", StatsJson(in.stats).c_str());
   } else {
-    std::printf("%s%s", tty ? "\033[H\033[2J" : "",
-                Screen(s, filter.dropped(), filter.foreign()).c_str());
+    std::printf("%s%s", tty ? "\033[H\033[2J" : "", MonitorScreen(in).c_str());
     if (!tty) std::printf("\n");
   }
   std::fflush(stdout);
+}
+
+int List(DdsTransport* transport) {
+  absl::StatusOr<std::vector<RunOnDomain>> runs = transport->ListRuns(absl::Seconds(2));
+  if (!runs.ok()) {
+    std::fprintf(stderr, "mndq_monitor: %s\n", std::string(runs.status().message()).c_str());
+    return 1;
+  }
+  std::printf("runs on DDS domain %d: %zu\n", FLAGS_dds_domain, runs->size());
+  for (const RunOnDomain& r : *runs) {
+    std::printf("  %s  (%d learner process%s, %d actor%s)\n", r.run_id.c_str(), r.learners,
+                r.learners == 1 ? "" : "es", r.actors, r.actors == 1 ? "" : "s");
+  }
+  return 0;
 }
 
 int Main(int argc, char** argv) {
@@ -200,43 +164,94 @@ int Main(int argc, char** argv) {
   SetFlagHelp("run_id", "the run to watch");
   ParseFlagsOrExit(argc, argv,
                    "watches the stats of a distributed MNDQ run.\n"
-                   "  mndq_monitor --run_id=X [--json] [--once] [--timeout_s=10]");
+                   "  mndq_monitor --run_id=X [--json] [--once] [--timeout_s=10]\n"
+                   "  mndq_monitor --list [--dds_domain=N]");
   google::InitGoogleLogging(argv[0]);
-  ValidateRunAddressFlagsOrExit();
+  if (FLAGS_list) {
+    ValidateDdsDomainFlagOrExit();
+  } else {
+    ValidateRunAddressFlagsOrExit();
+  }
   RequireFlag(FLAGS_timeout_s > 0, "timeout_s", FLAGS_timeout_s, "must be > 0");
   const std::atomic<bool>& stop = StopFlag();
   absl::StatusOr<std::unique_ptr<DdsTransport>> transport =
-      DdsTransport::Create(FLAGS_dds_domain, FLAGS_run_id);
+      DdsTransport::Create(FLAGS_dds_domain, FLAGS_list ? "" : FLAGS_run_id);
   if (!transport.ok()) {
     std::fprintf(stderr, "mndq_monitor: %s\n", std::string(transport.status().message()).c_str());
     return 1;
   }
   const ShutdownWatchdog watchdog;  // after the transport: it goes first
+  if (FLAGS_list) return List(transport->get());
   absl::StatusOr<std::unique_ptr<Reader>> reader = (*transport)->CreateReader(Topic::kStats);
   if (!reader.ok()) {
     std::fprintf(stderr, "mndq_monitor: %s\n", std::string(reader.status().message()).c_str());
     return 1;
   }
+  // The configuration only makes the screen's header and limits: a monitor whose DDS Security
+  // permissions predate it (stats only) goes on without.
+  absl::StatusOr<std::unique_ptr<Reader>> config_reader =
+      (*transport)->CreateReader(Topic::kConfig);
+  if (!config_reader.ok()) {
+    LOG(WARNING) << "no run configuration on the screen: " << config_reader.status().message();
+  }
   const bool tty = isatty(fileno(stdout)) && !FLAGS_json;
   StatsFilter filter(reader->get());
-  absl::Time last = absl::Now();
+  ConfigWatch configs(config_reader.ok() ? config_reader->get() : nullptr);
+  const absl::Time start = absl::Now();
+  absl::Time last = start, said_silent = absl::InfinitePast();
+  std::optional<MonitorInput> shown;  // the newest screen's input
   std::vector<Envelope> got;
   while (!stop.load()) {
-    if (absl::Now() - last > absl::Seconds(FLAGS_timeout_s)) {
-      std::fprintf(stderr, "mndq_monitor: no stats within %g s on %s\n", FLAGS_timeout_s,
-                   (*transport)->Describe().c_str());
+    const absl::Time now = absl::Now();
+    if (!shown && now - start > absl::Seconds(FLAGS_timeout_s)) {
+      std::fprintf(stderr,
+                   "mndq_monitor: no stats of run %s within %g s on %s: is the run id or the "
+                   "domain mistyped? (mndq_monitor --list --dds_domain=%d lists the runs)\n",
+                   FLAGS_run_id.c_str(), FLAGS_timeout_s, (*transport)->Describe().c_str(),
+                   FLAGS_dds_domain);
       return 1;
     }
+    // Silent: three stats intervals without a message (at least 3 s, DDS's lease). Redrawn
+    // every second on a terminal, said every 5 s otherwise.
+    const double interval_ms =
+        shown && shown->config ? shown->config->settings().stats_interval_ms() : 0;
+    const absl::Duration quiet = now - last;
+    if (shown && quiet > std::max(absl::Seconds(3), absl::Milliseconds(3 * interval_ms)) &&
+        now - said_silent >= (tty ? absl::Seconds(1) : absl::Seconds(5))) {
+      said_silent = now;
+      shown->silent = quiet;
+      shown->learner_gone = !(*reader)->OriginAlive(filter.learner());
+      if (FLAGS_json) {
+        std::fprintf(stderr,
+                     "mndq_monitor: the learner of run %s has sent no stats for %s (%s); "
+                     "waiting\n",
+                     FLAGS_run_id.c_str(), ShortDuration(quiet).c_str(),
+                     shown->learner_gone ? "its DDS participant is gone" : "it is still there");
+      } else {
+        Print(*shown, tty);
+      }
+    }
     (*reader)->Wait(absl::Milliseconds(100));
+    configs.Poll();
     got.clear();
     if (!(*reader)->Take(&got, 16).ok()) continue;
     for (const Envelope& e : got) {
-      const std::optional<proto::Stats> s = filter.Take(e);
+      std::optional<proto::Stats> s = filter.Take(e);
       if (!s) continue;
       last = absl::Now();
-      PrintStats(*s, filter, tty);
+      MonitorInput in;
+      if (shown && shown->stats.epoch() == s->epoch() &&
+          shown->stats.elapsed_s() < s->elapsed_s()) {
+        in.previous = std::move(shown->stats);
+      }
+      in.stats = std::move(*s);
+      in.config = configs.Of(filter.learner());
+      in.dropped_here = filter.dropped();
+      in.foreign = filter.foreign();
+      shown = std::move(in);
+      Print(*shown, tty);
       if (FLAGS_once) return 0;
-      if (s->done()) {
+      if (shown->stats.done()) {
         if (!FLAGS_json) std::printf("run %s is done.\n", FLAGS_run_id.c_str());
         return 0;
       }

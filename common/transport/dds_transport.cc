@@ -5,7 +5,9 @@
 #include <cstddef>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
 #include <optional>
+#include <set>
 #include <unordered_map>
 #include <vector>
 
@@ -384,6 +386,55 @@ absl::StatusOr<std::unique_ptr<Reader>> DdsTransport::CreateReader(Topic topic) 
   if (r < 0) return DdsError(r, "dds_create_reader");
   return std::make_unique<DdsReader>(participant_, r,
                                      transitions ? std::optional(run_id_) : std::nullopt);
+}
+
+absl::StatusOr<std::vector<RunOnDomain>> DdsTransport::ListRuns(absl::Duration wait) {
+  const Entity reader(
+      dds_create_reader(participant_, DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr));
+  if (reader.get() < 0) return DdsError(reader.get(), "dds_create_reader DCPSPublication");
+  absl::SleepFor(wait);  // discovery: remote participants' endpoints come within it
+  std::map<std::string, std::set<uint64_t>> learners;   // run id -> participants
+  std::map<std::string, std::set<uint32_t>> actor_ids;  // run id -> actor ids
+  constexpr int kBatch = 64;
+  void* samples[kBatch] = {};
+  dds_sample_info_t infos[kBatch];
+  while (true) {
+    const dds_return_t n = dds_take(reader.get(), samples, infos, kBatch, kBatch);
+    if (n <= 0) break;
+    for (int i = 0; i < n; ++i) {
+      const auto* e = static_cast<const dds_builtintopic_endpoint_t*>(samples[i]);
+      uint32_t count = 0;
+      char** names = nullptr;
+      if (!infos[i].valid_data || e->topic_name == nullptr || e->qos == nullptr ||
+          !dds_qget_partition(e->qos, &count, &names)) {
+        continue;
+      }
+      const std::string topic = e->topic_name;
+      for (uint32_t k = 0; k < count; ++k) {
+        const std::string partition = names[k];
+        if (topic == TopicName(Topic::kConfig)) {
+          learners[partition].insert(OriginOf(e->participant_key));
+        } else if (const size_t at = partition.rfind(".actor-");
+                   topic == TopicName(Topic::kTransitions) && at != std::string::npos) {
+          const std::string run = partition.substr(0, at);
+          if (std::optional<uint32_t> id = ActorOfPartition(run, partition)) {
+            actor_ids[run].insert(*id);
+          }
+        }
+        dds_free(names[k]);
+      }
+      dds_free(names);
+    }
+    dds_return_loan(reader.get(), samples, n);
+  }
+  std::vector<RunOnDomain> runs;
+  for (const auto& [run, who] : learners) {
+    const auto it = actor_ids.find(run);
+    runs.push_back({.run_id = run,
+                    .learners = static_cast<int>(who.size()),
+                    .actors = it == actor_ids.end() ? 0 : static_cast<int>(it->second.size())});
+  }
+  return runs;
 }
 
 uint64_t DdsTransport::origin() const {

@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "absl/status/statusor.h"
 #include "common/transport/run_address.h"
@@ -34,6 +35,13 @@ inline constexpr int32_t kDdsTransitionsDepth = 4096;
 // Returns the configuration in use (a file URI or the user's setting).
 absl::StatusOr<std::string> UseProjectDdsConfig();
 
+// A run on a DDS domain, as discovery tells it (DdsTransport::ListRuns).
+struct RunOnDomain {
+  std::string run_id;
+  int learners = 0;  // processes that write its configuration: its learner, and standbys
+  int actors = 0;    // actor ids with a transitions writer in their partition
+};
+
 class DdsTransport : public Transport {
  public:
   static absl::StatusOr<std::unique_ptr<DdsTransport>> Create(uint32_t domain,
@@ -47,6 +55,11 @@ class DdsTransport : public Transport {
   absl::StatusOr<std::unique_ptr<Reader>> CreateReader(Topic topic) override;
   std::string Describe() const override;
   uint64_t origin() const override;
+
+  // The runs whose writers DDS has discovered on the domain within `wait` (the partitions of
+  // the configuration topic's writers, and of the transitions writers in them), by run id.
+  // Needs nothing of the run this transport was made for.
+  absl::StatusOr<std::vector<RunOnDomain>> ListRuns(absl::Duration wait);
 
  private:
   DdsTransport(uint32_t domain, std::string run_id) : domain_(domain), run_id_(std::move(run_id)) {}

@@ -145,13 +145,13 @@ role() {  # name grant...: each grant "publish|subscribe partition topic..." (to
 # configuration, tables and stats and reads transitions (and configuration and tables: the
 # run's other learners, a standby's state); actor i writes transitions in its own partition of the run only (<run>.actor-<i>,
 # so that the learner knows from DDS which actor a writer speaks for) and reads configuration
-# and tables; the monitor only reads stats.
+# and tables; the monitor only reads stats and the configuration (its screen's header and limits).
 role learner "publish $partition mndq_config mndq_tables mndq_table_deltas mndq_stats" \
   "subscribe $partition mndq_config mndq_tables" "subscribe $partition.actor-* mndq_transitions"
 for ((i = 0; i < actors; i++)); do
   role "actor-$i" "publish $partition.actor-$i mndq_transitions" \
     "subscribe $partition mndq_config mndq_tables mndq_table_deltas"
 done
-role monitor "subscribe $partition mndq_stats"
+role monitor "subscribe $partition mndq_stats mndq_config"
 chmod 644 "$out"/*.pem "$out"/*.xml "$out"/*.p7s
 echo "make_certs.sh: $out: CAs, governance, learner, $actors actor(s), monitor (partition $partition)"

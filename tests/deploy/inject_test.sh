@@ -36,7 +36,7 @@ stats() { $bin/mndq_monitor --run_id="$run" --json --once --timeout_s=10 2>/dev/
 count() {
   if [[ $1 == monitor ]]; then
     grep 'stats messages dropped here' "$tmp/monitor.log" | tail -1 |
-      python3 -c "import re,sys; m=re.search(r' $2 (\d+)', sys.stdin.read()); print(m.group(1) if m else 0)"
+      python3 -c "import re,sys; m=re.search(r' $2 ([\d,]+)', sys.stdin.read()); print(m.group(1).replace(',', '') if m else 0)"
   else
     stats | python3 -c "
 import json, sys
