@@ -354,12 +354,28 @@ std::string QualityReached(const Learner& learner) {
       100 * s.eval().success_rate(), s.eval().mean_collisions(), s.eval().elapsed_s());
 }
 
+// " (ended at --max_episodes=1000, the default: ...)" when the run ended by its episodes; the
+// default suits a first try, not a distributed run that others attach to.
+std::string EndedByEpisodes(const Learner& learner, bool stopped) {
+  const int64_t limit = learner.config().episodes();
+  if (stopped || learner.quality_reached() || limit <= 0 ||
+      learner.episodes_total() < static_cast<uint64_t>(limit)) {
+    return "";
+  }
+  return absl::StrCat(" (ended at --max_episodes=", limit,
+                      Given("max_episodes") || !FLAGS_resume.empty()
+                          ? ""
+                          : ", the default: give --max_episodes=N or --max_seconds=S for a "
+                            "longer run",
+                      ")");
+}
+
 void PrintSummary(const Learner& learner, const EvalResult& eval, bool stopped,
                   const std::string& out) {
   struct rusage usage;
   getrusage(RUSAGE_SELF, &usage);
   std::printf(
-      "run %s: %llu episodes, %llu transitions, table version %llu%s%s\n"
+      "run %s: %llu episodes, %llu transitions, table version %llu%s%s%s\n"
       "snapshot %llu bytes; learner peak RSS %.1f MB\n%s\n"
       "greedy evaluation, %d episodes: success %.1f%%, collisions %.3f, steps %.1f, reward %.2f\n"
       "run folder: %s\n",
@@ -368,6 +384,7 @@ void PrintSummary(const Learner& learner, const EvalResult& eval, bool stopped,
       static_cast<unsigned long long>(learner.table_version()),
       stopped ? " (stopped by a signal)" : "",
       learner.quality_reached() ? QualityReached(learner).c_str() : "",
+      EndedByEpisodes(learner, stopped).c_str(),
       static_cast<unsigned long long>(learner.snapshot_bytes()), usage.ru_maxrss / 1024.0,
       DescribeTraffic(learner.stats_log().empty() ? proto::TableTraffic()
                                                   : learner.stats_log().back().tables_sent())

@@ -66,4 +66,16 @@ wait_gone 20 "$monitor" "$json" || fail "the monitors did not end with the run"
 wait "$monitor"; rc=$?
 ((rc == 0)) || fail "the monitor exited $rc after the run was done"
 grep -q "run $run is done." "$tmp/screen.txt" || fail "the monitor did not say the run is done"
+
+# A learner left at the default --max_episodes (1000, a first try's) says so when it ends.
+dds=(--run_id="$run-default" --dds_domain=$domain)
+$bin/mndq_learner "${dds[@]}" --map=deploy/maps/scene2_10x10.txt --out="$tmp/default" \
+  > "$tmp/default.log" 2>&1 &
+learner_pid=$!; started "$learner_pid"
+$bin/mndq_actor "${dds[@]}" --actor_id=0 > "$tmp/actor_default.log" 2>&1 &
+started $!
+wait_gone 60 "$learner_pid" || fail "the learner did not end at its 1000 episodes"
+grep -q "(ended at --max_episodes=1000, the default: give --max_episodes=N or --max_seconds=S" \
+  "$tmp/default.log" || fail "the learner did not say it ended at the default: $(grep '^run ' "$tmp/default.log")"
+echo "default limit: $(grep -o 'ended at --max_episodes=1000, the default' "$tmp/default.log")"
 echo "PASS"
