@@ -49,6 +49,9 @@ find_package(glog REQUIRED)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+# mndq_dashboard's HTTP server: Debian's cpp-httplib, a compiled library with a pkg-config file.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
 include(GNUInstallDirs)
 enable_testing()
@@ -120,7 +123,7 @@ file(MAKE_DIRECTORY ${MNDQ_DATA_DIR})
 foreach(pair
     "deploy/cyclonedds.xml;cyclonedds.xml" "deploy/cyclonedds-secure.xml;cyclonedds-secure.xml"
     "deploy/cyclonedds-hosts.xml.template;cyclonedds-hosts.xml.template"
-    "deploy/maps;maps" "tools/plot.py;plot.py")
+    "deploy/maps;maps" "tools/plot.py;plot.py" "tools/dashboard;dashboard")
   list(GET pair 0 from)
   list(GET pair 1 to)
   file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${from} ${MNDQ_DATA_DIR}/${to} SYMBOLIC)
@@ -129,7 +132,7 @@ install(FILES deploy/cyclonedds.xml deploy/cyclonedds-secure.xml
               deploy/cyclonedds-hosts.xml.template
         DESTINATION ${CMAKE_INSTALL_DATADIR}/mndq)
 install(PROGRAMS tools/plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/mndq)
-install(DIRECTORY deploy/maps DESTINATION ${CMAKE_INSTALL_DATADIR}/mndq)
+install(DIRECTORY deploy/maps tools/dashboard DESTINATION ${CMAKE_INSTALL_DATADIR}/mndq)
 
 add_subdirectory(proto)
 add_subdirectory(common)

@@ -555,6 +555,7 @@ proto::Stats Learner::MakeStats(absl::Time now) {
   s.set_elapsed_s(absl::ToDoubleSeconds(now - start_));
   s.set_epoch(epoch_);
   s.set_unix_time(absl::ToDoubleSeconds(now - absl::UnixEpoch()));
+  s.set_planning_updates_total(dyna_.planning_updates());
   *s.mutable_tables_sent() = tables_sent_;
   s.set_table_version(version_);
   s.set_transitions_total(transitions_total_);

@@ -29,6 +29,7 @@ mndq_cc_test(NAME mndq_experiment_test SRCS tools/mndq_experiment_test.cc DEPS m
 add_dependencies(mndq_experiment_test mndq_experiment)
 mndq_cc_test(NAME mndq_mapgen_test SRCS tools/mndq_mapgen_test.cc DEPS mndq_env)
 mndq_cc_test(NAME monitor_view_test SRCS tools/monitor_view_test.cc DEPS mndq_monitor_view)
+mndq_cc_test(NAME dashboard_state_test SRCS tools/dashboard_state_test.cc DEPS mndq_dashboard_state)
 add_dependencies(mndq_mapgen_test mndq_mapgen)
 # Every .h and .cc formatted as .clang-format says.
 add_test(NAME format_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/format_test.sh)
@@ -109,6 +110,11 @@ set_tests_properties(inject_test PROPERTIES TIMEOUT 300 LABELS "multiprocess")
 # silent, waited for) and a new one followed.
 add_test(NAME monitor_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy/monitor_test.sh)
 set_tests_properties(monitor_test PROPERTIES TIMEOUT 120 LABELS "multiprocess")
+# Multi-process: mndq_dashboard on a live run in headless Chromium (its figures against
+# mndq_monitor --json, its charts and map drawn, the learner killed and resumed) and scraped by
+# a real Prometheus server.
+add_test(NAME dashboard_test COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/deploy/dashboard_test.py)
+set_tests_properties(dashboard_test PROPERTIES TIMEOUT 240 LABELS "multiprocess" RUN_SERIAL TRUE)
 # Multi-process: the attacks of issue 11 against a learner and two actors, with their throughput.
 add_test(NAME attack_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy/attack_test.sh)
 set_tests_properties(attack_test PROPERTIES TIMEOUT 400 LABELS "multiprocess" RUN_SERIAL TRUE)

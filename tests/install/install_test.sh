@@ -62,10 +62,11 @@ cd "$tmp/cwd" || fail "cd $tmp/cwd"
 clean() { exec env -i PATH="$1:/usr/bin:/bin" HOME="$tmp/home" LANG=C.UTF-8 "${@:2}"; }
 
 # The layout.
-binaries=(mndq_train mndq_experiment mndq_learner mndq_actor mndq_monitor mndq_eval mndq_inject mndq_mapgen)
+binaries=(mndq_train mndq_experiment mndq_learner mndq_actor mndq_monitor mndq_dashboard mndq_eval mndq_inject mndq_mapgen)
 for b in "${binaries[@]}"; do [[ -x $prefix/bin/$b && ! -L $prefix/bin/$b ]] || fail "bin/$b"; done
 for f in cyclonedds.xml cyclonedds-secure.xml cyclonedds-hosts.xml.template maps/scene2_10x10.txt \
-  maps/scene2_20x20.txt maps/scene1_10x10.txt maps/scene1_20x20.txt maps/dyna_maze.txt; do
+  maps/scene2_20x20.txt maps/scene1_10x10.txt maps/scene1_20x20.txt maps/dyna_maze.txt \
+  dashboard/index.html; do
   [[ -f $prefix/share/mndq/$f && ! -L $prefix/share/mndq/$f ]] || fail "share/mndq/$f"
 done
 [[ -x $prefix/share/mndq/plot.py ]] || fail "share/mndq/plot.py is not executable"

@@ -1,0 +1,291 @@
+// mndq_dashboard: a live web page of a run (docs/dashboard.md), read-only. It follows the run's
+// learner as mndq_monitor does (its stats, its configuration, and its keyframes, on which it
+// plays one greedy episode for the map view), and serves on 127.0.0.1 unless told otherwise:
+//   /             the page (tools/dashboard/index.html, its charts drawn with Debian's Chart.js)
+//   /api/state    everything the page shows, as one JSON document (DashboardState::Json)
+//   /events       server-sent events: "update" with the state's update number at each change
+//   /metrics      Prometheus's text format (DashboardState::Metrics)
+//   /js/chart.min.js   /usr/share/javascript/chart.js/chart.min.js (libjs-chart.js)
+// --run_dir=DIR serves a finished run from its folder (stats.csv, config.json, trajectory.csv,
+// risk.csv, values.csv) instead. A bind address other than loopback needs the token it prints.
+#include <unistd.h>
+
+#include <atomic>
+#include <cstdio>
+#include <filesystem>
+#include <random>
+#include <thread>
+
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
+#include "common/agent/agent_tables.h"
+#include "common/cli/cli.h"
+#include "common/cli/run_address_flags.h"
+#include "common/run/run_files.h"
+#include "common/run/run_setup.h"
+#include "common/transport/dds_transport.h"
+#include "common/util/data_files.h"
+#include "common/util/files.h"
+#include "common/util/signals.h"
+#include "common/wire/wire.h"
+#include "gflags/gflags.h"
+#include "glog/logging.h"
+#include "google/protobuf/util/json_util.h"
+#include "httplib.h"
+#include "tools/dashboard_state.h"
+#include "tools/stats_watch.h"
+
+DEFINE_int32(port, 8080, "the HTTP port (0: any free one, printed)");
+DEFINE_string(bind, "127.0.0.1", "the address to serve on; any other than loopback needs a token");
+DEFINE_string(run_dir, "", "serve a finished run from its folder instead of a live one");
+DEFINE_double(policy_interval_s, 2,
+              "play the greedy episode on the newest keyframe at most this often");
+
+namespace mndq {
+namespace {
+
+constexpr const char* kChartJs = "/usr/share/javascript/chart.js/chart.min.js";
+
+// A live run: the learner's stats, configuration and keyframes into `state`, until `stop`.
+void FollowRun(DdsTransport* transport, DashboardState* state, const std::atomic<bool>& stop) {
+  auto stats_reader = transport->CreateReader(Topic::kStats);
+  auto config_reader = transport->CreateReader(Topic::kConfig);
+  auto tables_reader = transport->CreateReader(Topic::kTables);
+  if (!stats_reader.ok() || !config_reader.ok() || !tables_reader.ok()) {
+    LOG(ERROR) << "cannot read the run's topics: "
+               << (!stats_reader.ok()    ? stats_reader.status()
+                   : !config_reader.ok() ? config_reader.status()
+                                         : tables_reader.status());
+    return;
+  }
+  StatsFilter filter(stats_reader->get(), FLAGS_run_id);
+  ConfigWatch configs(config_reader->get(), FLAGS_run_id);
+  std::optional<proto::RunConfig> config;
+  std::unique_ptr<RunSetup> setup;
+  absl::Time last_stats = absl::InfiniteFuture(), last_policy = absl::InfinitePast();
+  std::vector<Envelope> got;
+  while (!stop.load()) {
+    (*stats_reader)->Wait(absl::Milliseconds(100));
+    configs.Poll();
+    if (std::optional<proto::RunConfig> c = configs.Of(filter.learner());
+        c && (!config || c->SerializeAsString() != config->SerializeAsString())) {
+      absl::StatusOr<std::unique_ptr<RunSetup>> s = RunSetup::FromConfig(*c);
+      if (s.ok()) {
+        config = c;
+        setup = std::move(*s);
+        state->SetConfig(*c);
+      }
+    }
+    got.clear();
+    if ((*stats_reader)->Take(&got, 16).ok()) {
+      for (const Envelope& e : got) {
+        if (std::optional<proto::Stats> s = filter.Take(e)) {
+          last_stats = absl::Now();
+          state->AddStats(*s);
+          state->SetSilent(absl::ZeroDuration(), false);
+        }
+      }
+    }
+    const absl::Duration quiet = absl::Now() - last_stats;
+    if (quiet > absl::Seconds(3)) {
+      state->SetSilent(absl::Trunc(quiet, absl::Seconds(1)),
+                       !(*stats_reader)->OriginAlive(filter.learner()));
+    }
+    // The newest keyframe of the learner followed: one greedy episode on it, now and then.
+    // (Left in the reader until then: it keeps the newest.)
+    if (setup == nullptr || absl::Now() - last_policy < absl::Seconds(FLAGS_policy_interval_s)) {
+      continue;
+    }
+    got.clear();
+    if (!(*tables_reader)->Take(&got, 16).ok()) continue;
+    for (auto e = got.rbegin(); e != got.rend(); ++e) {
+      if (e->origin != filter.learner() || CheckLearnerEnvelope(*e, FLAGS_run_id)) continue;
+      AgentTables tables(setup->layout());
+      SnapshotInfo info;
+      DropReason reason = DropReason::kDecode;
+      if (!DecodeSnapshot(e->payload, &tables, &info, &reason)) continue;
+      std::vector<TrajectoryStep> steps;
+      setup->Evaluate(tables, config->seed() + info.version, 1, &steps);
+      state->SetPolicy(info.version, TrajectoryCsv(steps, setup->map()),
+                       RiskCsv(&tables, setup->risk_states()), ValuesCsv(&tables, setup->map()));
+      last_policy = absl::Now();
+      break;
+    }
+  }
+}
+
+// A finished run from its folder: stats.csv's rows, config.json, and the greedy episode,
+// risk table and value maps its learner wrote at its end.
+absl::Status LoadRunDir(const std::string& dir, DashboardState* state) {
+  absl::StatusOr<std::string> config_json = ReadFile(dir + "/config.json");
+  if (!config_json.ok()) return config_json.status();
+  proto::RunConfig config;
+  if (!google::protobuf::util::JsonStringToMessage(*config_json, &config).ok()) {
+    return absl::InvalidArgumentError(absl::StrCat(dir, "/config.json: not a run configuration"));
+  }
+  state->SetConfig(config);
+  absl::StatusOr<std::string> csv = ReadFile(dir + "/stats.csv");
+  if (csv.ok()) {
+    std::vector<std::string> lines = absl::StrSplit(*csv, '\n', absl::SkipEmpty());
+    const std::vector<std::string> names =
+        lines.empty() ? std::vector<std::string>{} : absl::StrSplit(lines[0], ',');
+    for (size_t i = 1; i < lines.size(); ++i) {
+      const std::vector<std::string> v = absl::StrSplit(lines[i], ',');
+      std::map<std::string, double> row;
+      for (size_t c = 0; c < names.size() && c < v.size(); ++c) {
+        double x = 0;
+        if (absl::SimpleAtod(v[c], &x)) row[names[c]] = x;
+      }
+      proto::Stats s;
+      s.set_run_id(config.settings().run_id());
+      s.set_elapsed_s(row["elapsed_s"]);
+      s.set_epoch(static_cast<uint64_t>(row["epoch"]));
+      s.set_unix_time(row["unix_time"]);
+      s.set_table_version(static_cast<uint64_t>(row["table_version"]));
+      s.set_transitions_total(static_cast<uint64_t>(row["transitions_total"]));
+      s.set_transitions_per_s(row["transitions_per_s"]);
+      s.set_planning_updates_per_s(row["planning_updates_per_s"]);
+      s.set_episodes_total(static_cast<uint64_t>(row["episodes_total"]));
+      s.set_mean_reward(row["mean_reward"]);
+      s.set_mean_steps(row["mean_steps"]);
+      s.set_mean_collisions(row["mean_collisions"]);
+      s.set_success_rate(row["success_rate"]);
+      s.set_actors_alive(static_cast<uint32_t>(row["actors_alive"]));
+      s.set_dropped_total(static_cast<uint64_t>(row["dropped_total"]));
+      s.set_lost_total(static_cast<uint64_t>(row["lost_total"]));
+      if (row.contains("eval_success_rate")) {
+        s.mutable_eval()->set_success_rate(row["eval_success_rate"]);
+        s.mutable_eval()->set_mean_collisions(row["eval_mean_collisions"]);
+        s.mutable_eval()->set_table_version(static_cast<uint64_t>(row["eval_table_version"]));
+      }
+      state->AddStats(s);
+    }
+  }
+  auto text = [&](const char* name) {
+    absl::StatusOr<std::string> t = ReadFile(dir + "/" + name);
+    return t.ok() ? *t : std::string();
+  };
+  state->SetPolicy(0, text("trajectory.csv"), text("risk.csv"), text("values.csv"));
+  return absl::OkStatus();
+}
+
+bool Loopback(const std::string& address) {
+  return address == "127.0.0.1" || address == "::1" || address == "localhost";
+}
+
+int Main(int argc, char** argv) {
+  FLAGS_logtostderr = true;
+  SetFlagHelp("run_id", "the run to show");
+  ParseFlagsOrExit(argc, argv,
+                   "a live web page of a distributed MNDQ run (read-only).\n"
+                   "  mndq_dashboard --run_id=X [--port=8080]\n"
+                   "  mndq_dashboard --run_dir=runs/X [--port=8080]");
+  google::InitGoogleLogging(argv[0]);
+  RequireFlag(FLAGS_port >= 0 && FLAGS_port <= 65535, "port", FLAGS_port, "must be 0 to 65535");
+  RequireFlag(FLAGS_policy_interval_s > 0, "policy_interval_s", FLAGS_policy_interval_s,
+              "must be > 0");
+  if (FLAGS_run_dir.empty()) {
+    ValidateRunAddressFlagsOrExit();
+  } else if (!std::filesystem::is_directory(FLAGS_run_dir)) {
+    ExitBadInput(
+        absl::InvalidArgumentError(absl::StrCat("--run_dir=", FLAGS_run_dir, ": not a folder")));
+  }
+  absl::StatusOr<std::filesystem::path> page = FindDataFile("dashboard/index.html");
+  if (!page.ok()) ExitOnError(page.status(), "the page");
+  const std::atomic<bool>& stop = StopFlag();
+  DashboardState state;
+  std::unique_ptr<DdsTransport> transport;
+  if (!FLAGS_run_dir.empty()) {
+    if (absl::Status s = LoadRunDir(FLAGS_run_dir, &state); !s.ok()) ExitBadInput(s);
+  } else {
+    absl::StatusOr<std::unique_ptr<DdsTransport>> t =
+        DdsTransport::Create(FLAGS_dds_domain, FLAGS_run_id);
+    ExitOnError(t.status(), "DDS");
+    transport = std::move(*t);
+  }
+  // Off loopback, every request needs ?token=... (printed here, and in the page's links).
+  std::string token;
+  if (!Loopback(FLAGS_bind)) {
+    std::random_device device;
+    token = absl::StrCat(absl::Hex(uint64_t{device()} << 32 | device(), absl::kZeroPad16));
+  }
+  httplib::Server server;
+  server.set_pre_routing_handler([&](const httplib::Request& req, httplib::Response& res) {
+    if (token.empty() || req.get_param_value("token") == token) {
+      return httplib::Server::HandlerResponse::Unhandled;
+    }
+    res.status = 403;
+    res.set_content("a token is needed: ?token=<what mndq_dashboard printed>\n", "text/plain");
+    return httplib::Server::HandlerResponse::Handled;
+  });
+  const std::string page_path = page->string();
+  server.Get("/", [&](const httplib::Request&, httplib::Response& res) {
+    absl::StatusOr<std::string> html = ReadFile(page_path);
+    if (!html.ok()) {
+      res.status = 500;
+      res.set_content(std::string(html.status().message()), "text/plain");
+      return;
+    }
+    res.set_content(*html, "text/html; charset=utf-8");
+  });
+  server.Get("/js/chart.min.js", [](const httplib::Request&, httplib::Response& res) {
+    absl::StatusOr<std::string> js = ReadFile(kChartJs);
+    if (!js.ok()) {
+      res.status = 404;
+      res.set_content(absl::StrCat(kChartJs, ": install libjs-chart.js (deploy/setup.sh)"),
+                      "text/plain");
+      return;
+    }
+    res.set_header("Cache-Control", "max-age=3600");
+    res.set_content(*js, "application/javascript");
+  });
+  server.Get("/api/state", [&](const httplib::Request&, httplib::Response& res) {
+    res.set_header("Cache-Control", "no-store");
+    res.set_content(state.Json(), "application/json");
+  });
+  server.Get("/metrics", [&](const httplib::Request&, httplib::Response& res) {
+    res.set_content(state.Metrics(), "text/plain; version=0.0.4");
+  });
+  server.Get("/events", [&](const httplib::Request&, httplib::Response& res) {
+    res.set_header("Cache-Control", "no-store");
+    auto seen = std::make_shared<uint64_t>(~uint64_t{0});
+    res.set_chunked_content_provider("text/event-stream", [&state, &stop, seen](
+                                                              size_t, httplib::DataSink& sink) {
+      if (stop.load()) return false;
+      const uint64_t now = state.WaitForUpdate(*seen, absl::Seconds(1));
+      // An update, or a comment line every second that keeps the connection open.
+      const std::string event = now != *seen ? absl::StrCat("event: update\ndata: ", now, "\n\n")
+                                             : std::string(": idle\n\n");
+      *seen = now;
+      return sink.write(event.data(), event.size());
+    });
+  });
+  const int port = FLAGS_port == 0
+                       ? server.bind_to_any_port(FLAGS_bind)
+                       : (server.bind_to_port(FLAGS_bind, FLAGS_port) ? FLAGS_port : -1);
+  if (port < 0) {
+    std::fprintf(stderr, "mndq_dashboard: cannot listen on %s:%d (in use?)\n", FLAGS_bind.c_str(),
+                 FLAGS_port);
+    return kExitFailure;
+  }
+  std::printf(
+      "mndq_dashboard: %s on http://%s:%d/%s\n",
+      FLAGS_run_dir.empty() ? absl::StrCat("run ", FLAGS_run_id).c_str() : FLAGS_run_dir.c_str(),
+      FLAGS_bind.c_str(), port, token.empty() ? "" : absl::StrCat("?token=", token).c_str());
+  std::fflush(stdout);
+  std::thread http([&server] { server.listen_after_bind(); });
+  if (transport != nullptr) {
+    FollowRun(transport.get(), &state, stop);
+  } else {
+    while (!stop.load()) absl::SleepFor(absl::Milliseconds(100));
+  }
+  server.stop();
+  http.join();
+  return 0;
+}
+
+}  // namespace
+}  // namespace mndq
+
+int main(int argc, char** argv) { return mndq::Main(argc, argv); }
