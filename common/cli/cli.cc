@@ -6,10 +6,13 @@
 #include <map>
 #include <vector>
 
+#include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_split.h"
 #include "common/run/run_folder.h"
+#include "common/util/files.h"
 #include "gflags/gflags.h"
 
 namespace mndq {
@@ -96,6 +99,69 @@ void PrintHelp(const std::string& usage) {
   }
 }
 
+namespace {
+
+// Sets --name=value or exits 2; `where` prefixes the message ("f.flags:3: " in a flagfile).
+void SetFlagOrExit(const std::string& name, const std::string& value, const std::string& where,
+                   int depth);
+
+// --flagfile=FILE (gflags' own format: one --name=value a line, # comments): each line set as
+// if given on the command line, in order, its errors naming the file and line.
+void ReadFlagfileOrExit(const std::string& path, int depth) {
+  if (depth > 8) {
+    ExitBadInput(absl::InvalidArgumentError(
+        absl::StrCat("--flagfile=", path, ": flagfiles nested deeper than 8")));
+  }
+  absl::StatusOr<std::string> text = ReadFile(path);
+  if (!text.ok()) {
+    ExitBadInput(absl::InvalidArgumentError(
+        absl::StrCat("--flagfile=", path, ": ", text.status().message())));
+  }
+  int number = 0;
+  for (absl::string_view line : absl::StrSplit(*text, '\n')) {
+    ++number;
+    line = absl::StripAsciiWhitespace(line);
+    if (line.empty() || line[0] == '#') continue;
+    const std::string where = absl::StrCat(path, ":", number, ": ");
+    if (!absl::StartsWith(line, "-")) {
+      ExitBadInput(absl::InvalidArgumentError(
+          absl::StrCat(where, "'", line, "' is not a flag (one --name=value a line)")));
+    }
+    std::string body(line.substr(line[1] == '-' ? 2 : 1));
+    const size_t eq = body.find('=');
+    std::string name = body.substr(0, eq),
+                value = eq == std::string::npos ? "" : body.substr(eq + 1);
+    if (eq == std::string::npos) {
+      if (IsBoolFlag(name)) {
+        value = "true";
+      } else if (absl::StartsWith(name, "no") && IsBoolFlag(name.substr(2))) {
+        name = name.substr(2);
+        value = "false";
+      } else if (FlagExists(name)) {
+        ExitBadInput(absl::InvalidArgumentError(absl::StrCat(where, "--", name, " needs a value")));
+      }
+    }
+    SetFlagOrExit(name, value, where, depth);
+  }
+}
+
+void SetFlagOrExit(const std::string& name, const std::string& value, const std::string& where,
+                   int depth) {
+  if (name == "flagfile") return ReadFlagfileOrExit(value, depth + 1);
+  if (!FlagExists(name)) {
+    ExitBadInput(
+        absl::InvalidArgumentError(absl::StrCat(where, "unknown flag --", name, " (see --help)")));
+  }
+  if (google::SetCommandLineOption(name.c_str(), value.c_str()).empty()) {
+    google::CommandLineFlagInfo info;
+    google::GetCommandLineFlagInfo(name.c_str(), &info);
+    ExitBadInput(absl::InvalidArgumentError(
+        absl::StrCat(where, "--", name, "=", value, ": not a valid ", info.type)));
+  }
+}
+
+}  // namespace
+
 void ParseFlagsOrExit(int argc, char** argv, const std::string& usage) {
   std::string program = argv[0];
   if (const size_t slash = program.rfind('/'); slash != std::string::npos) {
@@ -126,22 +192,13 @@ void ParseFlagsOrExit(int argc, char** argv, const std::string& usage) {
       } else if (absl::StartsWith(name, "no") && IsBoolFlag(name.substr(2))) {
         name = name.substr(2);
         value = "false";
-      } else if (FlagExists(name) && i + 1 < argc) {
+      } else if ((FlagExists(name) || name == "flagfile") && i + 1 < argc) {
         value = argv[++i];
       } else if (FlagExists(name)) {
         ExitBadInput(absl::InvalidArgumentError(absl::StrCat("--", name, " needs a value")));
       }
     }
-    if (!FlagExists(name)) {
-      ExitBadInput(
-          absl::InvalidArgumentError(absl::StrCat("unknown flag --", name, " (see --help)")));
-    }
-    if (google::SetCommandLineOption(name.c_str(), value.c_str()).empty()) {
-      google::CommandLineFlagInfo info;
-      google::GetCommandLineFlagInfo(name.c_str(), &info);
-      ExitBadInput(absl::InvalidArgumentError(
-          absl::StrCat("--", name, "=", value, ": not a valid ", info.type)));
-    }
+    SetFlagOrExit(name, value, "", 0);
   }
 }
 

@@ -83,6 +83,32 @@ TEST(MndqTrainTest, SaysWhatItParsedOfTheMap) {
                                            "obstacles, R (0,0), E (9,9)"));
 }
 
+// Issue 15: --flagfile (gflags' format, read by the project's parser: a bad line exits 2
+// naming it), and a run run again from its config.json by tools/rerun_flags.py: the same
+// episodes, whatever became of its map file.
+TEST(MndqTrainTest, ARunRunsAgainFromItsConfigJson) {
+  const std::string first = TempDir("rerun_first"), again = TempDir("rerun_again");
+  const mndq::CommandResult r = RunTrain(kMap +
+                                         " --episodes=25 --seed=4 --alpha=0.2 "
+                                         "--patrolman=scripted --out=" +
+                                         first);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const mndq::CommandResult flags =
+      mndq::RunCommand("/usr/bin/python3 " MNDQ_SOURCE_DIR "/tools/rerun_flags.py " + first +
+                       "/config.json " + again);
+  ASSERT_EQ(flags.exit_code, 0) << flags.output;
+  EXPECT_THAT(Slurp(again + "/run.flags"), testing::HasSubstr("\n--alpha=0.2\n"));
+  const mndq::CommandResult rerun =
+      RunTrain("--flagfile=" + again + "/run.flags --out=" + again + "/run");
+  ASSERT_EQ(rerun.exit_code, 0) << rerun.output;
+  EXPECT_EQ(Slurp(again + "/run/episodes.csv"), Slurp(first + "/episodes.csv"));
+  const mndq::CommandResult bad =
+      mndq::RunCommand("/usr/bin/python3 " MNDQ_SOURCE_DIR "/tools/rerun_flags.py " + first +
+                       "/episodes.csv " + again);
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_THAT(bad.output, testing::HasSubstr("episodes.csv: not JSON"));
+}
+
 TEST(MndqTrainTest, SameSeedSameRun) {
   const std::string a = TempDir("seed_a"), b = TempDir("seed_b");
   ASSERT_EQ(RunTrain(kMap + " --episodes=30 --eval_episodes=3 --seed=7 --out=" + a).exit_code, 0);
