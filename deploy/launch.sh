@@ -221,7 +221,9 @@ for name_pid in "${actor_pids[@]}"; do
   fi
   echo "launch.sh: $name exited at once (exit code $rc):" >&2
   cat "$dir/logs/$name.log" >&2
-  while read -r _ other; do kill -TERM "$other" 2>/dev/null || true; done < "$dir/pids"
+  # What this started only: the pids file begins with what was alive before (--resume).
+  tail -n +$((${alive:+$(printf '%s\n' "$alive" | wc -l)} + 1)) "$dir/pids" |
+    while read -r _ other; do kill -TERM "$other" 2>/dev/null || true; done
   exit 2
 done
 

@@ -1,5 +1,6 @@
 #include "tools/dashboard_state.h"
 
+#include <cmath>
 #include <map>
 #include <utility>
 
@@ -68,7 +69,15 @@ std::string HistoryRow(const proto::Stats& s) {
       s.has_eval() ? absl::StrFormat("%.4f", s.eval().mean_collisions()) : "null");
 }
 
+// A JSON number: null for what JSON cannot hold (NaN, infinities).
+std::string Number(double v) { return std::isfinite(v) ? absl::StrFormat("%.17g", v) : "null"; }
+
 }  // namespace
+
+void DashboardState::SetRunId(const std::string& run_id) {
+  absl::MutexLock lock(&mu_);
+  run_id_ = run_id;
+}
 
 void DashboardState::AddStats(const proto::Stats& stats) {
   absl::MutexLock lock(&mu_);
@@ -101,11 +110,12 @@ void DashboardState::SetSilent(absl::Duration silent, bool gone) {
   ++update_;
 }
 
-void DashboardState::SetPolicy(uint64_t table_version, std::string trajectory_csv,
+void DashboardState::SetPolicy(std::optional<uint64_t> table_version, std::string trajectory_csv,
                                std::string risk_csv, std::string values_csv) {
   std::string json = absl::StrCat(
-      "{\"table_version\": ", table_version, ", \"trajectory_csv\": ", Quoted(trajectory_csv),
-      ", \"risk_csv\": ", Quoted(risk_csv), ", \"values_csv\": ", Quoted(values_csv), "}");
+      "{\"table_version\": ", table_version ? absl::StrCat(*table_version) : "null",
+      ", \"trajectory_csv\": ", Quoted(trajectory_csv), ", \"risk_csv\": ", Quoted(risk_csv),
+      ", \"values_csv\": ", Quoted(values_csv), "}");
   absl::MutexLock lock(&mu_);
   policy_ = std::move(json);
   ++update_;
@@ -119,8 +129,8 @@ std::string DashboardState::Json() const {
     config =
         absl::StrCat("{\"algo\": ", Quoted(c.algo()), ", \"map_path\": ", Quoted(c.map_path()),
                      ", \"map_text\": ", Quoted(c.map_text()), ", \"seed\": ", c.seed(),
-                     ", \"episodes\": ", c.episodes(), ", \"max_seconds\": ", c.max_seconds(),
-                     ", \"patrolman\": ",
+                     ", \"episodes\": ", c.episodes(),
+                     ", \"max_seconds\": ", Number(c.max_seconds()), ", \"patrolman\": ",
                      Quoted(c.params().patrolman().empty() ? "scripted" : c.params().patrolman()),
                      ", \"stats_interval_ms\": ", c.settings().stats_interval_ms(), "}");
   }

@@ -22,14 +22,16 @@ class DashboardState {
   // Rows of the history kept: past it, every other row of its older half goes.
   static constexpr size_t kMaxHistory = 4000;
 
+  // The run's id before its first stats (the metrics' label).
+  void SetRunId(const std::string& run_id);
   void AddStats(const proto::Stats& stats);
   void SetConfig(const proto::RunConfig& config);
   // The learner's silence (zero: none) and whether its DDS participant is gone.
   void SetSilent(absl::Duration silent, bool gone);
   // The greedy episode (trajectory.csv's text), risk.csv's and values.csv's, on the tables of
-  // `table_version`.
-  void SetPolicy(uint64_t table_version, std::string trajectory_csv, std::string risk_csv,
-                 std::string values_csv);
+  // `table_version` (none: a finished run's final tables).
+  void SetPolicy(std::optional<uint64_t> table_version, std::string trajectory_csv,
+                 std::string risk_csv, std::string values_csv);
 
   // {"run_id", "config": {algo, map_path, map_text, seed, episodes, max_seconds, patrolman} or
   // null, "stats": StatsJson or null, "history": {"columns": [...], "rows": [[...], ...]},

@@ -48,7 +48,8 @@ namespace {
 constexpr const char* kChartJs = "/usr/share/javascript/chart.js/chart.min.js";
 
 // A live run: the learner's stats, configuration and keyframes into `state`, until `stop`.
-void FollowRun(DdsTransport* transport, DashboardState* state, const std::atomic<bool>& stop) {
+// False when the run's topics cannot be read.
+bool FollowRun(DdsTransport* transport, DashboardState* state, const std::atomic<bool>& stop) {
   auto stats_reader = transport->CreateReader(Topic::kStats);
   auto config_reader = transport->CreateReader(Topic::kConfig);
   auto tables_reader = transport->CreateReader(Topic::kTables);
@@ -57,7 +58,7 @@ void FollowRun(DdsTransport* transport, DashboardState* state, const std::atomic
                << (!stats_reader.ok()    ? stats_reader.status()
                    : !config_reader.ok() ? config_reader.status()
                                          : tables_reader.status());
-    return;
+    return false;
   }
   StatsFilter filter(stats_reader->get(), FLAGS_run_id);
   ConfigWatch configs(config_reader->get(), FLAGS_run_id);
@@ -87,8 +88,10 @@ void FollowRun(DdsTransport* transport, DashboardState* state, const std::atomic
         }
       }
     }
+    // Silent: three stats intervals without a message (at least 3 s, DDS's lease).
     const absl::Duration quiet = absl::Now() - last_stats;
-    if (quiet > absl::Seconds(3)) {
+    const double interval_ms = config ? config->settings().stats_interval_ms() : 0;
+    if (quiet > std::max(absl::Seconds(3), absl::Milliseconds(3 * interval_ms))) {
       state->SetSilent(absl::Trunc(quiet, absl::Seconds(1)),
                        !(*stats_reader)->OriginAlive(filter.learner()));
     }
@@ -113,6 +116,7 @@ void FollowRun(DdsTransport* transport, DashboardState* state, const std::atomic
       break;
     }
   }
+  return true;
 }
 
 // A finished run from its folder: stats.csv's rows, config.json, and the greedy episode,
@@ -135,7 +139,7 @@ absl::Status LoadRunDir(const std::string& dir, DashboardState* state) {
       std::map<std::string, double> row;
       for (size_t c = 0; c < names.size() && c < v.size(); ++c) {
         double x = 0;
-        if (absl::SimpleAtod(v[c], &x)) row[names[c]] = x;
+        if (absl::SimpleAtod(v[c], &x) && std::isfinite(x)) row[names[c]] = x;
       }
       proto::Stats s;
       s.set_run_id(config.settings().run_id());
@@ -166,13 +170,25 @@ absl::Status LoadRunDir(const std::string& dir, DashboardState* state) {
     absl::StatusOr<std::string> t = ReadFile(dir + "/" + name);
     return t.ok() ? *t : std::string();
   };
-  state->SetPolicy(0, text("trajectory.csv"), text("risk.csv"), text("values.csv"));
+  // The final tables' (their version is not in the files).
+  state->SetPolicy(std::nullopt, text("trajectory.csv"), text("risk.csv"), text("values.csv"));
   return absl::OkStatus();
 }
 
 bool Loopback(const std::string& address) {
   return address == "127.0.0.1" || address == "::1" || address == "localhost";
 }
+
+// The token's check, in time that does not depend on where a guess first differs.
+bool SameToken(const std::string& given, const std::string& token) {
+  unsigned diff = given.size() != token.size();
+  for (size_t i = 0; i < token.size(); ++i) diff |= token[i] ^ (i < given.size() ? given[i] : 0);
+  return diff == 0;
+}
+
+// Pages open on /events at once: each holds one of the server's threads.
+constexpr int kMaxEventStreams = 8;
+constexpr int kServerThreads = 16;
 
 int Main(int argc, char** argv) {
   FLAGS_logtostderr = true;
@@ -195,6 +211,7 @@ int Main(int argc, char** argv) {
   if (!page.ok()) ExitOnError(page.status(), "the page");
   const std::atomic<bool>& stop = StopFlag();
   DashboardState state;
+  state.SetRunId(FLAGS_run_id);
   std::unique_ptr<DdsTransport> transport;
   if (!FLAGS_run_dir.empty()) {
     if (absl::Status s = LoadRunDir(FLAGS_run_dir, &state); !s.ok()) ExitBadInput(s);
@@ -204,6 +221,7 @@ int Main(int argc, char** argv) {
     ExitOnError(t.status(), "DDS");
     transport = std::move(*t);
   }
+  const ShutdownWatchdog watchdog;  // after the transport: it goes first
   // Off loopback, every request needs ?token=... (printed here, and in the page's links).
   std::string token;
   if (!Loopback(FLAGS_bind)) {
@@ -211,8 +229,10 @@ int Main(int argc, char** argv) {
     token = absl::StrCat(absl::Hex(uint64_t{device()} << 32 | device(), absl::kZeroPad16));
   }
   httplib::Server server;
+  server.new_task_queue = [] { return new httplib::ThreadPool(kServerThreads); };
+  server.set_keep_alive_timeout(1);  // an idle page connection frees its thread soon
   server.set_pre_routing_handler([&](const httplib::Request& req, httplib::Response& res) {
-    if (token.empty() || req.get_param_value("token") == token) {
+    if (token.empty() || SameToken(req.get_param_value("token"), token)) {
       return httplib::Server::HandlerResponse::Unhandled;
     }
     res.status = 403;
@@ -247,42 +267,63 @@ int Main(int argc, char** argv) {
   server.Get("/metrics", [&](const httplib::Request&, httplib::Response& res) {
     res.set_content(state.Metrics(), "text/plain; version=0.0.4");
   });
+  std::atomic<int> streams{0};
   server.Get("/events", [&](const httplib::Request&, httplib::Response& res) {
     res.set_header("Cache-Control", "no-store");
+    if (streams.fetch_add(1) >= kMaxEventStreams) {
+      streams.fetch_sub(1);
+      res.status = 503;
+      res.set_content(absl::StrCat(kMaxEventStreams, " pages follow this run already\n"),
+                      "text/plain");
+      return;
+    }
     auto seen = std::make_shared<uint64_t>(~uint64_t{0});
-    res.set_chunked_content_provider("text/event-stream", [&state, &stop, seen](
-                                                              size_t, httplib::DataSink& sink) {
-      if (stop.load()) return false;
-      const uint64_t now = state.WaitForUpdate(*seen, absl::Seconds(1));
-      // An update, or a comment line every second that keeps the connection open.
-      const std::string event = now != *seen ? absl::StrCat("event: update\ndata: ", now, "\n\n")
-                                             : std::string(": idle\n\n");
-      *seen = now;
-      return sink.write(event.data(), event.size());
-    });
+    res.set_chunked_content_provider(
+        "text/event-stream",
+        [&state, &stop, seen](size_t, httplib::DataSink& sink) {
+          if (stop.load()) return false;
+          const uint64_t now = state.WaitForUpdate(*seen, absl::Seconds(1));
+          // An update, or a comment line every second that keeps the connection open.
+          const std::string event = now != *seen
+                                        ? absl::StrCat("event: update\ndata: ", now, "\n\n")
+                                        : std::string(": idle\n\n");
+          *seen = now;
+          return sink.write(event.data(), event.size());
+        },
+        [&streams](bool) { streams.fetch_sub(1); });
   });
   const int port = FLAGS_port == 0
                        ? server.bind_to_any_port(FLAGS_bind)
                        : (server.bind_to_port(FLAGS_bind, FLAGS_port) ? FLAGS_port : -1);
   if (port < 0) {
-    std::fprintf(stderr, "mndq_dashboard: cannot listen on %s:%d (in use?)\n", FLAGS_bind.c_str(),
-                 FLAGS_port);
-    return kExitFailure;
+    ExitBadInput(absl::InvalidArgumentError(absl::StrCat(
+        "--bind=", FLAGS_bind, " --port=", FLAGS_port,
+        ": cannot listen there (not an address of this machine, or the port is in use)")));
   }
+  const std::string host = FLAGS_bind.find(':') != std::string::npos
+                               ? absl::StrCat("[", FLAGS_bind, "]")  // IPv6
+                               : FLAGS_bind;
   std::printf(
       "mndq_dashboard: %s on http://%s:%d/%s\n",
       FLAGS_run_dir.empty() ? absl::StrCat("run ", FLAGS_run_id).c_str() : FLAGS_run_dir.c_str(),
-      FLAGS_bind.c_str(), port, token.empty() ? "" : absl::StrCat("?token=", token).c_str());
+      host.c_str(), port, token.empty() ? "" : absl::StrCat("?token=", token).c_str());
   std::fflush(stdout);
-  std::thread http([&server] { server.listen_after_bind(); });
+  std::atomic<bool> http_done{false};
+  std::thread http([&] {
+    server.listen_after_bind();
+    http_done = true;
+  });
+  bool followed = true;
   if (transport != nullptr) {
-    FollowRun(transport.get(), &state, stop);
+    followed = FollowRun(transport.get(), &state, stop);
   } else {
     while (!stop.load()) absl::SleepFor(absl::Milliseconds(100));
   }
+  // stop() does nothing before the server runs: wait for that first.
+  while (!server.is_running() && !http_done.load()) absl::SleepFor(absl::Milliseconds(10));
   server.stop();
   http.join();
-  return 0;
+  return followed ? 0 : kExitFailure;
 }
 
 }  // namespace

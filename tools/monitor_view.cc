@@ -117,11 +117,10 @@ std::string MonitorScreen(const MonitorInput& in) {
                                    absl::StrFormat("%.0f s", s.elapsed_s()),
                                    absl::StrFormat("%.0f s", in.config->max_seconds())));
   }
-  absl::StrAppendFormat(&out,
-                        "last %s episodes   reward %.2f  steps %.1f  collisions %.3f  success "
-                        "%.1f%%\n",
-                        Thousands(s.window_episodes()), s.mean_reward(), s.mean_steps(),
-                        s.mean_collisions(), 100 * s.success_rate());
+  absl::StrAppendFormat(&out, "%-20sreward %.2f  steps %.1f  collisions %.3f  success %.1f%%\n",
+                        absl::StrCat("last ", Thousands(s.window_episodes()), " episodes"),
+                        s.mean_reward(), s.mean_steps(), s.mean_collisions(),
+                        100 * s.success_rate());
   absl::StrAppendFormat(&out, "actors alive        %d\n", s.actors_alive());
   absl::StrAppendFormat(
       &out, "dropped             %s  lost %s  (stats messages dropped here: %s)\n",

@@ -8,8 +8,9 @@
 Writes OUT_DIR/map.txt (the map as the run had it: config.json's map_text, whatever became of
 the file since) and OUT_DIR/run.flags (gflags' flagfile: one --name=value a line) with the
 algorithm, seed, episodes and every parameter; for a distributed run (config.json's settings)
-the learner's flags, its run id and DDS domain included. Flags given after --flagfile on the
-command line override the file's (another --seed, --out).
+the learner's flags, its run id and DDS domain included, and --out=OUT_DIR/run (never the
+run it repeats). Flags given after --flagfile on the command line override the file's
+(another --seed, --out).
 """
 import json
 import os
@@ -43,7 +44,8 @@ def main(argv):
     map_path = os.path.abspath(os.path.join(out, "map.txt"))
     with open(map_path, "w") as f:
         f.write(config["map_text"])
-    flags = [f"--map={map_path}"]
+    # Into OUT_DIR/run: never over the run it repeats (a learner's default is runs/<run id>).
+    flags = [f"--map={map_path}", f"--out={os.path.abspath(os.path.join(out, 'run'))}"]
     flags += [f"--{k}={config[k]}" for k in SINGLE if k in config]
     settings = config.get("settings") or {}
     if settings.get("run_id"):
@@ -63,6 +65,8 @@ def main(argv):
         if name == "ddpg":
             flags += [f"--ddpg_{k}={str(v).lower() if isinstance(v, bool) else v}"
                       for k, v in value.items()]
+        elif name == "patrolman" and not value:
+            flags.append("--patrolman=scripted")  # configurations before the flag: scripted
         else:
             flags.append(f"--{name}={str(value).lower() if isinstance(value, bool) else value}")
     with open(os.path.join(out, "run.flags"), "w") as f:

@@ -123,7 +123,7 @@ void ReadFlagfileOrExit(const std::string& path, int depth) {
     line = absl::StripAsciiWhitespace(line);
     if (line.empty() || line[0] == '#') continue;
     const std::string where = absl::StrCat(path, ":", number, ": ");
-    if (!absl::StartsWith(line, "-")) {
+    if (line.size() < 2 || line[0] != '-') {
       ExitBadInput(absl::InvalidArgumentError(
           absl::StrCat(where, "'", line, "' is not a flag (one --name=value a line)")));
     }

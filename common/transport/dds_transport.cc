@@ -405,7 +405,9 @@ absl::StatusOr<std::vector<RunOnDomain>> DdsTransport::ListRuns(absl::Duration w
       const auto* e = static_cast<const dds_builtintopic_endpoint_t*>(samples[i]);
       uint32_t count = 0;
       char** names = nullptr;
-      if (!infos[i].valid_data || e->topic_name == nullptr || e->qos == nullptr ||
+      // (A writer gone, as a learner killed: its instance is disposed.)
+      if (!infos[i].valid_data || infos[i].instance_state != DDS_IST_ALIVE ||
+          e->topic_name == nullptr || e->qos == nullptr ||
           !dds_qget_partition(e->qos, &count, &names)) {
         continue;
       }

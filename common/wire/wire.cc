@@ -412,8 +412,9 @@ bool DecodeStats(const std::string& payload, absl::string_view run_id, proto::St
   for (const proto::ActorStats& a : s.actors()) {
     if (!ReasonsFit(a.dropped())) return Fail(reason, DropReason::kDims);
   }
-  for (double v : {s.elapsed_s(), s.transitions_per_s(), s.planning_updates_per_s(),
-                   s.mean_reward(), s.mean_steps(), s.mean_collisions(), s.success_rate()}) {
+  for (double v :
+       {s.elapsed_s(), s.transitions_per_s(), s.planning_updates_per_s(), s.mean_reward(),
+        s.mean_steps(), s.mean_collisions(), s.success_rate(), s.unix_time()}) {
     if (!std::isfinite(v)) return Fail(reason, DropReason::kNonFinite);
   }
   for (const proto::ActorStats& a : s.actors()) {
@@ -422,9 +423,10 @@ bool DecodeStats(const std::string& payload, absl::string_view run_id, proto::St
     }
   }
   uint64_t dropped = 0;
-  if (s.elapsed_s() < 0 || s.transitions_per_s() < 0 || s.planning_updates_per_s() < 0 ||
-      s.mean_steps() < 0 || s.mean_collisions() < 0 || !InUnit(s.success_rate()) ||
-      s.window_episodes() < 0 || static_cast<uint64_t>(s.window_episodes()) > s.episodes_total() ||
+  if (s.elapsed_s() < 0 || s.unix_time() < 0 || s.transitions_per_s() < 0 ||
+      s.planning_updates_per_s() < 0 || s.mean_steps() < 0 || s.mean_collisions() < 0 ||
+      !InUnit(s.success_rate()) || s.window_episodes() < 0 ||
+      static_cast<uint64_t>(s.window_episodes()) > s.episodes_total() ||
       s.actors_alive() > static_cast<uint32_t>(s.actors_size()) ||
       !SumCounts(s.dropped(), &dropped) || dropped != s.dropped_total()) {
     return Fail(reason, DropReason::kRange);

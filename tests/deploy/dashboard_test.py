@@ -18,6 +18,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import urllib.error
 import urllib.parse
 import urllib.request
 
@@ -68,9 +69,11 @@ def monitor_rows():
 
 def matches_monitor(b):
     """The page's figures are those of one stats message the monitor printed."""
-    version = int(b.eval("document.body.dataset.tableVersion"))
-    shown = int(b.eval("document.getElementById('transitions_total').dataset.value"))
-    episodes = int(b.eval("document.getElementById('episodes_total').dataset.value"))
+    # One evaluation: the page re-renders at every stats message (every 250 ms).
+    version, shown, episodes = (int(v) for v in b.eval(
+        "[document.body.dataset.tableVersion, "
+        "document.getElementById('transitions_total').dataset.value, "
+        "document.getElementById('episodes_total').dataset.value]"))
     time.sleep(0.5)  # the monitor prints the same message within its poll
     same = [r for r in monitor_rows() if r["table_version"] == version]
     if not any(r["transitions_total"] == shown and r["episodes_total"] == episodes for r in same):
@@ -172,7 +175,7 @@ def main():
         b.screenshot(os.path.join(shots, "dashboard_silent.png"))
         if dashboard.poll() is not None:
             fail("the dashboard exited with the learner")
-        learner("resumed", f"--resume={tmp}/run")
+        resumed = learner("resumed", f"--resume={tmp}/run")
         b.wait("document.getElementById('table_version').textContent.includes('epoch 1') && "
                "+document.getElementById('banner').dataset.silent == 0", 40,
                "the page following the resumed learner")
@@ -181,8 +184,42 @@ def main():
         version, shown = matches_monitor(b)
         print(f"resumed: page at table version {version} (epoch 1), transitions {shown}: as the monitor")
 
+        # Stopped with the page still open on /events: it exits at once, with 0.
+        t0 = time.time()
+        dashboard.send_signal(signal.SIGTERM)
+        try:
+            rc = dashboard.wait(5)
+        except subprocess.TimeoutExpired:
+            fail("the dashboard did not stop within 5 s of SIGTERM with a page open")
+        if rc != 0:
+            fail(f"the dashboard exited {rc} on SIGTERM")
+        print(f"stopped: exit 0 {time.time() - t0:.1f} s after SIGTERM, a page open")
+
+        # Off loopback (127.0.0.2): every request needs the token it printed, the page too.
+        token_port = free_port()
+        start("token", os.path.join(BIN, "mndq_dashboard"), f"--run_id={run}",
+              f"--dds_domain={domain}", "--bind=127.0.0.2", f"--port={token_port}")
+        deadline = time.time() + 10
+        printed = ""
+        while "?token=" not in printed and time.time() < deadline:
+            time.sleep(0.2)
+            printed = open(os.path.join(tmp, "token.log")).read()
+        if "?token=" not in printed:
+            fail(f"the dashboard on 127.0.0.2 printed no token: {printed}")
+        token = printed.split("?token=")[1].split()[0]
+        for path in ("api/state", "metrics", "js/chart.min.js", ""):
+            try:
+                urllib.request.urlopen(f"http://127.0.0.2:{token_port}/{path}", timeout=5)
+                fail(f"/{path} answered without the token")
+            except urllib.error.HTTPError as e:
+                if e.code != 403:
+                    fail(f"/{path} without the token: HTTP {e.code}, not 403")
+        b.open(f"http://127.0.0.2:{token_port}/?token={token}")
+        b.wait("+document.getElementById('chart_rate').dataset.points > 0", 20,
+               "the page with the token drawing its charts")
+        print("token: 403 without it on every route; the page with it draws")
+
         # The finished run from its folder (--run_dir): its stats.csv, config and end files.
-        resumed = started[-1]
         resumed.send_signal(signal.SIGTERM)
         resumed.wait(30)
         folder_port = free_port()

@@ -137,6 +137,9 @@ TEST(DecodeStatsTest, DropsEachKindOfBadStats) {
        DropReason::kNonFinite},
       {[](proto::Stats& s) { s.set_success_rate(1.5); }, DropReason::kRange},
       {[](proto::Stats& s) { s.set_elapsed_s(-1); }, DropReason::kRange},
+      // The wall clock a watcher prints as JSON (issue 15).
+      {[](proto::Stats& s) { s.set_unix_time(std::nan("")); }, DropReason::kNonFinite},
+      {[](proto::Stats& s) { s.set_unix_time(-5); }, DropReason::kRange},
       {[](proto::Stats& s) { s.set_window_episodes(11); }, DropReason::kRange},
       {[](proto::Stats& s) { s.set_actors_alive(2); }, DropReason::kRange},
       {[](proto::Stats& s) { s.set_dropped_total(4); }, DropReason::kRange},
