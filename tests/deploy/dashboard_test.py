@@ -7,7 +7,9 @@ renders, its figures are those of the learner's stats message of the same table 
 `mndq_monitor --json` printed it), its charts, map, risk and value maps have drawn; Prometheus
 (Debian's, started here on loopback with a scrape configuration) has the run's series and they
 rise; the learner killed with SIGKILL, the page says it is silent and gone; resumed from its
-checkpoint, the page follows it (epoch 1) and matches its stats again. Screenshots in
+checkpoint, the page follows it (epoch 1) and matches its stats again; a standby of it that
+takes over when it is killed is followed too (epoch 2); SIGTERM with the page open stops the
+dashboard; off loopback every route needs the token; --run_dir shows the finished run. Screenshots in
 $MNDQ_SCREENSHOTS (default: the test's temporary folder).
 """
 import json
@@ -184,6 +186,24 @@ def main():
         version, shown = matches_monitor(b)
         print(f"resumed: page at table version {version} (epoch 1), transitions {shown}: as the monitor")
 
+        # A standby of the resumed learner; the resumed one killed: the standby takes over (a
+        # higher epoch) and the page follows it.
+        standby = learner("standby", "--standby", f"--out={tmp}/standby")
+        deadline = time.time() + 20
+        while "took the tables of learner" not in open(os.path.join(tmp, "standby.log")).read():
+            if time.time() > deadline:
+                fail("the standby took no tables")
+            time.sleep(0.2)
+        resumed.send_signal(signal.SIGKILL)
+        resumed.wait()
+        b.wait("document.getElementById('table_version').textContent.includes('epoch 2') && "
+               "+document.getElementById('banner').dataset.silent == 0", 40,
+               "the page following the standby that took over")
+        time.sleep(1)
+        version, shown = matches_monitor(b)
+        print(f"standby: took over, page at table version {version} (epoch 2), transitions {shown}: "
+              "as the monitor")
+
         # Stopped with the page still open on /events: it exits at once, with 0.
         t0 = time.time()
         dashboard.send_signal(signal.SIGTERM)
@@ -219,11 +239,11 @@ def main():
                "the page with the token drawing its charts")
         print("token: 403 without it on every route; the page with it draws")
 
-        # The finished run from its folder (--run_dir): its stats.csv, config and end files.
-        resumed.send_signal(signal.SIGTERM)
-        resumed.wait(30)
+        # The finished run from its folder (--run_dir): the standby's, which ended the run.
+        standby.send_signal(signal.SIGTERM)
+        standby.wait(30)
         folder_port = free_port()
-        start("folder", os.path.join(BIN, "mndq_dashboard"), f"--run_dir={tmp}/run",
+        start("folder", os.path.join(BIN, "mndq_dashboard"), f"--run_dir={tmp}/standby",
               f"--port={folder_port}")
         deadline = time.time() + 10
         while True:
@@ -237,13 +257,13 @@ def main():
                 time.sleep(0.2)
         rows = len(state["history"]["rows"])
         epochs = {r[1] for r in state["history"]["rows"]}
-        if rows < 10 or epochs != {0, 1} or not state["policy"]["trajectory_csv"].startswith("step,"):
+        if rows < 5 or 2 not in epochs or not state["policy"]["trajectory_csv"].startswith("step,"):
             fail(f"--run_dir: {rows} rows, epochs {epochs}, policy {str(state['policy'])[:80]}")
         b.open(f"http://127.0.0.1:{folder_port}/")
         b.wait("(document.getElementById('map').dataset.drawn || '').startsWith('20x20') && "
                "+document.getElementById('chart_rate').dataset.points > 0", 20,
                "the finished run's page")
-        print(f"--run_dir: {rows} stats rows of epochs 0 and 1, the final greedy episode drawn")
+        print(f"--run_dir: {rows} stats rows of epochs {sorted(epochs)}, the final greedy episode drawn")
     finally:
         b.close()
     print("PASS")
