@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # What watching a run costs the learner (issue 15: at most 2%): tools/throughput.sh without and
 # with --dashboard (mndq_dashboard and a client fetching its state and /metrics every 0.5 s),
-# alternated, PAIRS times; each run's transitions/s, then the means and their ratio.
+# alternated, PAIRS times (odd pairs without first, even ones with); each run's transitions/s,
+# then the means and their ratio.
 #
 #   tools/dashboard_cost.sh [--pairs=6] [--seconds=10] [throughput.sh flags...]
 set -euo pipefail
@@ -20,8 +21,14 @@ rate() { tools/throughput.sh --seconds="$seconds" "$@" | awk '/processed by the 
 echo "pair  without  with  change"
 sum_without=0 sum_with=0
 for ((i = 1; i <= pairs; i++)); do
-  a=$(rate "${flags[@]}")
-  b=$(rate --dashboard "${flags[@]}")
+  # Which goes first alternates too: the second run of a pair was seen to gain a few percent.
+  if ((i % 2)); then
+    a=$(rate "${flags[@]}")
+    b=$(rate --dashboard "${flags[@]}")
+  else
+    b=$(rate --dashboard "${flags[@]}")
+    a=$(rate "${flags[@]}")
+  fi
   awk -v i="$i" -v a="$a" -v b="$b" 'BEGIN {printf "%4d  %7d  %7d  %+.1f%%\n", i, a, b, 100 * (b - a) / a}'
   sum_without=$((sum_without + a)) sum_with=$((sum_with + b))
 done

@@ -35,15 +35,20 @@ learner=$(awk '$1=="learner"{print $2}' "$dir/pids")
 if ((dashboard)); then
   build/bin/mndq_dashboard --run_id="$run" --port=0 > "$MNDQ_RUNS_DIR/dashboard.log" 2>&1 &
   dashboard_pid=$!
-  trap 'kill "$dashboard_pid" "${client_pid:-}" 2> /dev/null; rm -rf "$MNDQ_RUNS_DIR"' EXIT
+  trap 'kill "$dashboard_pid" "${client_pid:-}" 2> /dev/null || true; [[ -n ${MNDQ_KEEP:-} ]] || rm -rf "$MNDQ_RUNS_DIR"' EXIT
   for ((t = 0; t < 50; t++)); do
     url=$(grep -o 'http://[0-9.:]*/' "$MNDQ_RUNS_DIR/dashboard.log" || true)
     [[ -n $url ]] && break
     sleep 0.1
   done
   [[ -n $url ]] || { echo "throughput.sh: mndq_dashboard did not start" >&2; exit 1; }
-  (while true; do curl -s "${url}api/state" > /dev/null; curl -s "${url}metrics" > /dev/null
-    sleep 0.5; done) &
+  # One process, as a page or a scraper is (not a curl per request: its start-up alone costs
+  # a few percent of this 2-core machine).
+  /usr/bin/python3 -c 'import sys, time, urllib.request
+while True:
+    for path in ("api/state", "metrics"):
+        urllib.request.urlopen(sys.argv[1] + path, timeout=5).read()
+    time.sleep(0.5)' "$url" > /dev/null 2>&1 &
   client_pid=$!
 fi
 while kill -0 "$learner" 2>/dev/null; do sleep 0.2; done
