@@ -8,6 +8,14 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+# The static libraries also go into the Python module (python/), a shared object: every target
+# is position-independent. -fno-semantic-interposition keeps gcc inlining the libraries' own
+# global functions as it does without -fPIC (nothing interposes them: they are linked
+# statically).
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  add_compile_options(-fno-semantic-interposition)
+endif()
 
 # Sanitizer builds (deploy/test.sh): MNDQ_SANITIZE=address,undefined (build-asan/) or thread
 # (build-tsan/). Applied to every target of the project, generated code included: ASan's
@@ -139,6 +147,11 @@ add_subdirectory(common)
 add_subdirectory(learner)
 add_subdirectory(actor)
 add_subdirectory(tools)
+# The Python module `mndq` (pybind11): not in the sanitizer builds, whose runtimes an
+# uninstrumented python3 cannot load.
+if(NOT MNDQ_SANITIZE)
+  add_subdirectory(python)
+endif()
 add_subdirectory(tests)
 if(MNDQ_FUZZ)
   add_subdirectory(tests/fuzz)

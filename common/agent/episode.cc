@@ -15,7 +15,7 @@ Transition MakeTransition(const Observation& obs, int action, int layer, const S
   t.action = action;
   t.layer = layer;
   t.events = events;
-  t.events.approached = Observer::Approached(obs, next, env.map().width);
+  t.events.approached = Observer::Approached(obs, next);
   t.next_cell = next.cell;
   t.next_mask = next.mask;
   t.next_risk = next.risk;

@@ -7,6 +7,7 @@ namespace mndq {
 Observation Observer::Observe(const GridWorld& env) const {
   Observation o;
   o.cell = env.robot();
+  o.at = env.robot_xy();
   o.mask = env.collected();
   if (!risk_enabled_) return o;
   int dx = 0, dy = 0;
@@ -17,11 +18,11 @@ Observation Observer::Observe(const GridWorld& env) const {
   return o;
 }
 
-bool Observer::Approached(const Observation& before, const Observation& after, int map_width) {
+bool Observer::Approached(const Observation& before, const Observation& after) {
   if (!before.seen || !after.seen) return false;
   // The patrolman's new position relative to the robot's old cell.
-  const int dx = after.cell % map_width + after.offset.dx - before.cell % map_width;
-  const int dy = after.cell / map_width + after.offset.dy - before.cell / map_width;
+  const int dx = after.at.x + after.offset.dx - before.at.x;
+  const int dy = after.at.y + after.offset.dy - before.at.y;
   return std::abs(dx) + std::abs(dy) < std::abs(before.offset.dx) + std::abs(before.offset.dy);
 }
 

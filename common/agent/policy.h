@@ -18,6 +18,7 @@ namespace mndq {
 
 struct Observation {
   int cell = 0;
+  Cell at;  // the cell's coordinates (set by Observer; Approached reads them)
   uint32_t mask = 0;
   int risk = 0;  // S_e; 0 when not seen or the variant has no risk monitoring
   bool seen = false;
@@ -33,7 +34,7 @@ class Observer {
   // The patrolman's behaviour as the robot sees it (StepEvents::approached): seen before and
   // after the step, it ended nearer the robot's cell before the step (which is where a tracking
   // patrolman heads: both move at once).
-  static bool Approached(const Observation& before, const Observation& after, int map_width);
+  static bool Approached(const Observation& before, const Observation& after);
 
  private:
   bool risk_enabled_;

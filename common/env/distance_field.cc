@@ -1,5 +1,7 @@
 #include "common/env/distance_field.h"
 
+#include <algorithm>
+
 namespace mndq {
 
 DistanceField::DistanceField(const GridMap& map, const std::vector<int>& sources)
@@ -23,21 +25,28 @@ DistanceField::DistanceField(const GridMap& map, const std::vector<int>& sources
       queue.push_back(ni);
     }
   }
+  const int offsets[5] = {-width_, width_, 1, -1, 0};
+  std::copy(offsets, offsets + 5, offset_);
+  step_.resize(dist_.size());
+  for (int c = 0; c < static_cast<int>(dist_.size()); ++c) {
+    step_[c] = static_cast<uint8_t>(ChooseStep(c));
+  }
 }
 
-int DistanceField::StepToward(int from) const {
-  int best = from;
+int DistanceField::ChooseStep(int from) const {
+  int best = 4;
   int best_dist = dist_[from];
-  if (best_dist == 0 || best_dist == kUnreachable) return from;
+  if (best_dist == 0 || best_dist == kUnreachable) return best;
   const int cells = static_cast<int>(dist_.size());
   const int x = from % width_;
   const int candidates[4] = {from - width_, from + width_, x + 1 < width_ ? from + 1 : -1,
                              x > 0 ? from - 1 : -1};
-  for (int n : candidates) {
+  for (int i = 0; i < 4; ++i) {
+    const int n = candidates[i];
     if (n < 0 || n >= cells) continue;
     if (dist_[n] < best_dist) {
       best_dist = dist_[n];
-      best = n;
+      best = i;
     }
   }
   return best;

@@ -24,11 +24,17 @@ class DistanceField {
   int at(int cell) const { return dist_[cell]; }
   // The neighbour of `from` one step nearer the sources (ties: N, S, E, W order); `from`
   // itself when it is a source or cannot reach one.
-  int StepToward(int from) const;
+  // Precomputed (one byte a cell): the patrolmen take this step every environment step.
+  int StepToward(int from) const { return from + offset_[step_[from]]; }
 
  private:
+  // The step of StepToward from the distances: 0..3 for N, S, E, W, 4 to stay.
+  int ChooseStep(int from) const;
+
   int width_ = 0;
   std::vector<uint16_t> dist_;
+  int offset_[5] = {0, 0, 0, 0, 0};  // cell index change of N, S, E, W, stay
+  std::vector<uint8_t> step_;        // [cell]: ChooseStep
 };
 
 }  // namespace mndq

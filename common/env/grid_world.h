@@ -48,7 +48,8 @@ class GridWorld {
   bool Done() const { return done_; }
 
   const GridMap& map() const { return terrain_->map(); }
-  int robot() const { return robot_; }  // cell index y·W + x
+  int robot() const { return robot_; }         // cell index y·W + x
+  Cell robot_xy() const { return robot_xy_; }  // the same as coordinates
   // The patrolmen's cells, in map order (empty when the map has none).
   const std::vector<int>& patrols() const { return patrols_; }
   uint32_t collected() const { return collected_; }
@@ -60,10 +61,11 @@ class GridWorld {
   bool SensePatrol(int* dx, int* dy) const;
 
  private:
-  // Whether a patrolman at `patrol` sees a robot at `robot`.
-  bool PatrolSeesRobot(int patrol, int robot) const;
-  // Patrolman i's decision when it sees the robot at `robot` (PatrolDecision::state > 0).
-  PatrolDecision Decide(int patrol, int robot);
+  // Whether a patrolman at cell `patrol` sees a robot at cell `robot`, (dx, dy) = robot −
+  // patrol. (The step keeps every position as a cell and as coordinates: no division.)
+  bool PatrolSeesRobot(int patrol, int robot, int dx, int dy) const;
+  // A patrolman's decision when it sees the robot at offset (dx, dy) = robot − patrolman.
+  PatrolDecision Decide(int dx, int dy);
 
   std::shared_ptr<const Terrain> terrain_;
   Params params_;
@@ -79,7 +81,9 @@ class GridWorld {
   PatrolDecision patrol_decision_;
 
   int robot_ = 0;
+  Cell robot_xy_;
   std::vector<int> patrols_;
+  std::vector<Cell> patrol_xy_;      // patrols_ as coordinates
   std::vector<int> patrol_targets_;  // each patrolman's current target, index into target_cells_
   uint32_t collected_ = 0;
   int steps_ = 0;

@@ -5,8 +5,27 @@
 
 namespace mndq {
 
-PathSearch::PathSearch(const GridMap& map, int limit)
+ObstacleSums::ObstacleSums(const GridMap& map)
+    : stride_(map.width + 1), sums_(static_cast<size_t>(stride_) * (map.height + 1), 0) {
+  for (int y = 0; y < map.height; ++y) {
+    for (int x = 0; x < map.width; ++x) {
+      sums_[(y + 1) * stride_ + x + 1] = map.obstacle[y * map.width + x] +
+                                         sums_[y * stride_ + x + 1] + sums_[(y + 1) * stride_ + x] -
+                                         sums_[y * stride_ + x];
+    }
+  }
+}
+
+int ObstacleSums::Count(Cell a, Cell b) const {
+  const int x0 = std::min(a.x, b.x), x1 = std::max(a.x, b.x) + 1;
+  const int y0 = std::min(a.y, b.y), y1 = std::max(a.y, b.y) + 1;
+  return sums_[y1 * stride_ + x1] - sums_[y0 * stride_ + x1] - sums_[y1 * stride_ + x0] +
+         sums_[y0 * stride_ + x0];
+}
+
+PathSearch::PathSearch(const GridMap& map, int limit, const ObstacleSums* sums)
     : map_(&map),
+      sums_(sums),
       limit_(std::clamp(limit, 0, map.NumCells())),
       reach_x_(std::min(limit_, map.width - 1)),
       reach_y_(std::min(limit_, map.height - 1)),
@@ -23,6 +42,11 @@ int PathSearch::Slot(int cell) const {
 }
 
 int PathSearch::Search(int from, int to) {
+  if (to == last_to_) {
+    const int slot = Slot(from);
+    if (slot >= 0 && stamp_[slot] == search_) return dist_[slot];
+  }
+  last_to_ = -1;
   if (++search_ == 0) {  // the stamps wrapped: forget every old label
     std::fill(stamp_.begin(), stamp_.end(), 0);
     search_ = 1;
@@ -35,6 +59,7 @@ int PathSearch::Search(int from, int to) {
   const int start = Slot(to);
   stamp_[start] = search_;
   dist_[start] = 0;
+  last_to_ = to;
   if (from == to) return 0;
   queue_.clear();
   queue_.push_back(start);
@@ -71,6 +96,16 @@ int PathSearch::Search(int from, int to) {
 int PathSearch::Distance(int from, int to) { return Search(from, to); }
 
 int PathSearch::StepToward(int from, int to) {
+  if (sums_ != nullptr) {
+    const Cell f = map_->CellAt(from), t = map_->CellAt(to);
+    const int manhattan = std::abs(t.x - f.x) + std::abs(t.y - f.y);
+    // An obstacle-free rectangle: the search's answer without searching (see the header).
+    if (manhattan <= limit_ && sums_->Count(f, t) == 0) {
+      if (t.y != f.y) return t.y < f.y ? from - map_->width : from + map_->width;
+      if (t.x != f.x) return t.x > f.x ? from + 1 : from - 1;
+      return from;
+    }
+  }
   const int d = Search(from, to);
   if (d <= 0) return from;
   const int w = map_->width;

@@ -34,7 +34,8 @@ Terrain::Terrain(const GridMap& map, int sight_radius)
       cells_(map.NumCells()),
       radius_(std::clamp(sight_radius, 0, std::max(map.width, map.height))),
       window_(2 * radius_ + 1),
-      words_per_cell_((window_ * window_ + 63) / 64) {
+      words_per_cell_((window_ * window_ + 63) / 64),
+      sums_(map_) {
   for (const Cell& t : map_.targets) targets_.emplace_back(map_, std::vector<int>{map_.Index(t)});
   std::vector<int> starts;
   for (const Cell& p : map_.patrol_starts) starts.push_back(map_.Index(p));
@@ -63,9 +64,7 @@ bool Terrain::TraceSight(int a, int b) const {
   return BresenhamClear(map_, ca, cb) && BresenhamClear(map_, cb, ca);
 }
 
-bool Terrain::LineOfSight(int a, int b) const {
-  const int dx = b % map_.width - a % map_.width;
-  const int dy = b / map_.width - a / map_.width;
+bool Terrain::LineOfSight(int a, int b, int dx, int dy) const {
   if (std::abs(dx) > radius_ || std::abs(dy) > radius_) return false;
   if (sight_.empty()) return TraceSight(a, b);
   const int bit = (dy + radius_) * window_ + (dx + radius_);
@@ -73,8 +72,8 @@ bool Terrain::LineOfSight(int a, int b) const {
 }
 
 size_t Terrain::MemoryBytes() const {
-  return (targets_.size() + 1) * static_cast<size_t>(cells_) * sizeof(uint16_t) +
-         sight_.size() * sizeof(uint64_t);
+  return (targets_.size() + 1) * static_cast<size_t>(cells_) * (sizeof(uint16_t) + 1) +
+         sight_.size() * sizeof(uint64_t) + sums_.MemoryBytes();
 }
 
 }  // namespace mndq

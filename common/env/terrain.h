@@ -18,6 +18,7 @@
 
 #include "common/env/distance_field.h"
 #include "common/env/map.h"
+#include "common/env/path_search.h"
 
 namespace mndq {
 
@@ -40,7 +41,14 @@ class Terrain {
   // Path length from the nearest patrolman start to `cell` (kUnreachable on a map without one).
   int StartDistance(int cell) const { return starts_.at(cell); }
   // Clear line of sight. False for cells further apart than sight_radius() on either axis.
-  bool LineOfSight(int a, int b) const;
+  bool LineOfSight(int a, int b) const {
+    return LineOfSight(a, b, b % map_.width - a % map_.width, b / map_.width - a / map_.width);
+  }
+  // The same, given the offset (dx, dy) of b from a (no division: the environment step knows
+  // its cells' coordinates).
+  bool LineOfSight(int a, int b, int dx, int dy) const;
+  // The obstacle counts of every rectangle: the tracking search's shortcut (path_search.h).
+  const ObstacleSums& obstacle_sums() const { return sums_; }
   // Bytes of what the terrain precomputed (the fields and the sight bitmap).
   size_t MemoryBytes() const;
 
@@ -54,6 +62,7 @@ class Terrain {
   int words_per_cell_;  // 64-bit words of the sight bitmap per cell
   std::vector<DistanceField> targets_;
   DistanceField starts_;
+  ObstacleSums sums_;
   std::vector<uint64_t> sight_;  // [cell][offset bit]; empty: traced per query
 };
 

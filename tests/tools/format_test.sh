@@ -8,7 +8,7 @@ if [[ -z "$format" ]]; then
   echo "format_test: clang-format not found (deploy/setup.sh installs it)" >&2
   exit 1
 fi
-mapfile -t files < <(find actor common learner tools tests -name '*.h' -o -name '*.cc' | sort)
+mapfile -t files < <(find actor common learner python tools tests -name '*.h' -o -name '*.cc' | sort)
 bad=()
 for f in "${files[@]}"; do
   "$format" --style=file --dry-run --Werror "$f" >/dev/null 2>&1 || bad+=("$f")

@@ -149,21 +149,20 @@ TEST_F(MneGameTest, Exp1PlaysNoGame) {
 
 // Observer::Approached: the patrolman's behaviour as the robot sees it.
 TEST(ObserverTest, ApproachedMeansNearerTheRobotsOldCell) {
-  constexpr int kWidth = 10;
   Observation before;
-  before.cell = 3 * kWidth + 3;  // robot at (3, 3)
+  before.at = {3, 3};  // the robot
   before.seen = true;
   before.offset = {3, 0};  // patrolman at (6, 3)
   Observation after = before;
-  after.cell = 3 * kWidth + 2;  // the robot went west
-  after.offset = {3, 0};        // patrolman at (5, 3): 2 from (3, 3), was 3
-  EXPECT_TRUE(Observer::Approached(before, after, kWidth));
+  after.at = {2, 3};      // the robot went west
+  after.offset = {3, 0};  // patrolman at (5, 3): 2 from (3, 3), was 3
+  EXPECT_TRUE(Observer::Approached(before, after));
   after.offset = {4, 0};  // patrolman stayed at (6, 3)
-  EXPECT_FALSE(Observer::Approached(before, after, kWidth));
+  EXPECT_FALSE(Observer::Approached(before, after));
   after.offset = {4, 1};  // patrolman went south to (6, 4): farther
-  EXPECT_FALSE(Observer::Approached(before, after, kWidth));
+  EXPECT_FALSE(Observer::Approached(before, after));
   after.seen = false;  // out of sight after the step: not seen to come nearer
-  EXPECT_FALSE(Observer::Approached(before, after, kWidth));
+  EXPECT_FALSE(Observer::Approached(before, after));
 }
 
 TEST_F(MneGameTest, Exp1ActsOnTheSumWithoutAGame) {

@@ -3,6 +3,7 @@
 
 #include <cstdlib>
 #include <string>
+#include <vector>
 
 #include "absl/status/statusor.h"
 #include "common/env/distance_field.h"
@@ -138,6 +139,50 @@ TEST(PathSearchTest, StepTowardFollowsAShortestPathEverywhere) {
         if (map.IsFree(n) && t.Distance(map.Index(n), to) == d - 1) {
           ASSERT_EQ(step, map.Index(n)) << from << " -> " << to;
           break;
+        }
+      }
+    }
+  }
+}
+
+// The obstacle-free-rectangle shortcut gives the search's step for every pair of cells
+// (obstacles, walls, cut-off regions, the limit) on the bundled maps and generated ones.
+TEST(PathSearchTest, TheRectangleShortcutStepsAsTheSearchDoes) {
+  std::vector<GridMap> maps = {Load("scene2_10x10.txt"), Load("scene2_20x20.txt"), Parse(kWallMap)};
+  for (uint64_t seed : {1, 2, 3}) {
+    MapSpec spec;
+    spec.width = 24;
+    spec.height = 18;
+    spec.density = 0.1 * static_cast<double>(seed);
+    spec.shape = seed == 3 ? "rooms" : "blocks";
+    spec.targets = 3;
+    spec.seed = seed;
+    absl::StatusOr<GridMap> m = GenerateMap(spec);
+    ASSERT_TRUE(m.ok()) << m.status();
+    maps.push_back(*m);
+  }
+  for (const GridMap& map : maps) {
+    const ObstacleSums sums(map);
+    for (int limit : {3, 8, 1000}) {
+      PathSearch plain(map, limit), fast(map, limit, &sums);
+      int shortcuts = 0;
+      for (int from = 0; from < map.NumCells(); ++from) {
+        for (int to = 0; to < map.NumCells(); ++to) {
+          const int want = plain.StepToward(from, to);
+          ASSERT_EQ(fast.StepToward(from, to), want)
+              << map.source << " limit " << limit << ": " << from << " -> " << to;
+          const Cell f = map.CellAt(from), t = map.CellAt(to);
+          shortcuts += sums.Count(f, t) == 0;
+        }
+      }
+      EXPECT_GT(shortcuts, 0) << map.source;
+      // Queried `to` by `to`, a search answers most queries from the labels of the one before
+      // (PathSearch's reuse): still the same steps.
+      PathSearch reusing(map, limit, &sums);
+      for (int to = 0; to < map.NumCells(); ++to) {
+        for (int from = map.NumCells() - 1; from >= 0; --from) {
+          ASSERT_EQ(reusing.StepToward(from, to), plain.StepToward(from, to))
+              << map.source << " limit " << limit << ": " << from << " -> " << to;
         }
       }
     }

@@ -1,0 +1,63 @@
+"""A run folder as numpy (docs/python.md): read_run."""
+import csv
+import json
+import os
+
+import numpy as np
+
+
+def _column(values):
+    """A CSV column as int64, float64 (empty cells NaN) or str, whichever holds every value."""
+    try:
+        return np.array([int(v) for v in values], dtype=np.int64)
+    except ValueError:
+        pass
+    try:
+        return np.array([float(v) if v != "" else np.nan for v in values], dtype=np.float64)
+    except ValueError:
+        return np.array(values, dtype=str)
+
+
+def read_csv(path):
+    """A CSV file with a header line as {column: numpy array}; ValueError naming the file and
+    line of a row whose field count is not the header's."""
+    with open(path, newline="", encoding="utf-8") as f:
+        rows = list(csv.reader(f))
+    if not rows:
+        raise ValueError(f"{path}: empty (no header line)")
+    header = rows[0]
+    for number, row in enumerate(rows[1:], 2):
+        if len(row) != len(header):
+            raise ValueError(f"{path}:{number}: {len(row)} fields, the header has {len(header)}")
+    return {name: _column([row[i] for row in rows[1:]]) for i, name in enumerate(header)}
+
+
+def _read_json(path):
+    with open(path, encoding="utf-8") as f:
+        try:
+            return json.load(f)
+        except json.JSONDecodeError as e:
+            raise ValueError(f"{path}:{e.lineno}:{e.colno}: not JSON: {e.msg}") from None
+
+
+def read_run(run_dir):
+    """The files of a run folder (docs/training.md "Run files", docs/distributed.md): each
+    *.json as a dict and each *.csv as {column: numpy array}, keyed by the file's name without
+    its extension ("config", "episodes", "stats", "eval", "trajectory", "risk", "values", ...).
+    A folder without config.json is no run folder: FileNotFoundError."""
+    run_dir = os.fspath(run_dir)
+    if not os.path.isdir(run_dir):
+        raise FileNotFoundError(f"{run_dir}: no such folder")
+    if not os.path.isfile(os.path.join(run_dir, "config.json")):
+        raise FileNotFoundError(f"{run_dir}: not a run folder (no config.json)")
+    run = {}
+    for name in sorted(os.listdir(run_dir)):
+        path = os.path.join(run_dir, name)
+        stem, ext = os.path.splitext(name)
+        if not os.path.isfile(path):
+            continue
+        if ext == ".json":
+            run[stem] = _read_json(path)
+        elif ext == ".csv":
+            run[stem] = read_csv(path)
+    return run

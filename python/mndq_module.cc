@@ -1,0 +1,826 @@
+// _mndq: the C++ side of the Python module `mndq` (python/mndq/, docs/python.md). The grid world
+// (one, and a vector of them stepped with the GIL released), maps, checkpoints and the greedy
+// policy, all as the C++ tools have them: this file converts, it decides nothing of its own.
+// The Python package adds the Gymnasium-style faces (spaces, render, read_run).
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/string_view.h"
+#include "common/agent/agent_tables.h"
+#include "common/agent/model.h"
+#include "common/agent/policy.h"
+#include "common/agent/rewards.h"
+#include "common/agent/risk_state.h"
+#include "common/env/grid_world.h"
+#include "common/env/map.h"
+#include "common/env/params.h"
+#include "common/run/proto_convert.h"
+#include "common/run/run_setup.h"
+#include "common/util/random.h"
+#include "google/protobuf/util/json_util.h"
+#include "learner/checkpoint.h"
+
+namespace py = pybind11;
+
+namespace mndq {
+namespace {
+
+// The observation's fields, in order (mndq.OBS_FIELDS).
+constexpr int kObsSize = 8;
+constexpr const char* kObsFields[kObsSize] = {"cell", "x",    "y",  "collected",
+                                              "risk", "seen", "dx", "dy"};
+
+// A ValueError carrying the status's message; the flag-style "--alpha=1.5: ..." of
+// ValidateParams reads "alpha=1.5: ..." in Python, where it is a keyword, not a flag.
+[[noreturn]] void ThrowValueError(const absl::Status& status) {
+  absl::string_view message = status.message();
+  if (absl::StartsWith(message, "--")) message.remove_prefix(2);
+  throw py::value_error(std::string(message));
+}
+
+// One keyword's value as a parameter of type T; a TypeError naming it otherwise.
+template <typename T>
+T ParamValue(py::handle value, const char* name) {
+  // bool is an int in Python: refuse it for numbers, and numbers for bools.
+  const bool is_bool = py::isinstance<py::bool_>(value) ||
+                       std::string(py::str(py::type::of(value).attr("__name__"))) == "bool_";
+  if constexpr (std::is_same_v<T, bool>) {
+    if (is_bool) return value.cast<bool>();
+  } else if (!is_bool) {
+    try {
+      return value.cast<T>();
+    } catch (const py::cast_error&) {
+    }
+  }
+  throw py::type_error(absl::StrCat(name, "=", std::string(py::repr(value)), ": must be ",
+                                    std::is_same_v<T, bool>  ? "a bool"
+                                    : std::is_same_v<T, int> ? "an int"
+                                                             : "a number"));
+}
+
+// The task parameters from keyword arguments (any subset; the rest keep their defaults),
+// checked and resolved for `map`. Unknown names: mndq/_params.py has already refused them.
+Params ParamsFromDict(const py::dict& kwargs, const GridMap& map) {
+  Params p;
+  for (const auto& [key, value] : kwargs) {
+    const std::string name = key.cast<std::string>();
+    if (name == "patrolman") {
+      if (!py::isinstance<py::str>(value))
+        throw py::type_error("patrolman: must be \"learned\" or \"scripted\"");
+      if (absl::Status s = ParsePatrolMode(value.cast<std::string>(), &p.patrolman); !s.ok())
+        ThrowValueError(s);
+      continue;
+    }
+#define MNDQ_SET_PARAM(type, param, ...)                        \
+  if (name == #param) {                                         \
+    p.param = ParamValue<MNDQ_PARAM_TYPE(type)>(value, #param); \
+    continue;                                                   \
+  }
+    MNDQ_TASK_PARAMS(MNDQ_SET_PARAM)
+#undef MNDQ_SET_PARAM
+    throw py::type_error(absl::StrCat("unknown parameter '", name, "'"));
+  }
+  if (absl::Status s = ValidateParams(p); !s.ok()) ThrowValueError(s);
+  return ResolveParams(p, map);
+}
+
+// The task parameters as the keywords GridWorld takes.
+py::dict ParamsToDict(const Params& p) {
+  py::dict d;
+#define MNDQ_GET_PARAM(type, param, ...) d[#param] = p.param;
+  MNDQ_TASK_PARAMS(MNDQ_GET_PARAM)
+#undef MNDQ_GET_PARAM
+  d["patrolman"] = PatrolModeName(p.patrolman);
+  return d;
+}
+
+// (name, type, default, help) of every task parameter, and the patrolman's.
+py::list ParameterTable() {
+  py::list out;
+#define MNDQ_PARAM_ROW(type, param, default_value, help, ...) \
+  out.append(py::make_tuple(#param, #type, MNDQ_PARAM_TYPE(type){default_value}, help));
+  MNDQ_TASK_PARAMS(MNDQ_PARAM_ROW)
+#undef MNDQ_PARAM_ROW
+  out.append(py::make_tuple("patrolman", "str", "learned",
+                            "learned (greedy on its table Q_p) or scripted (tracks with p_track)"));
+  return out;
+}
+
+py::tuple CellTuple(Cell c) { return py::make_tuple(c.x, c.y); }
+
+// What a step or a reset reports, beside the observation (docs/python.md "info").
+struct StepReport {
+  StepEvents events;
+  bool approached = false;
+};
+
+// The grid worlds of one map and parameters: the terrain, risk states and observer they share.
+class WorldKit {
+ public:
+  WorldKit(const GridMap& map, const Params& resolved)
+      : map_(map),
+        params_(resolved),
+        risk_states_(resolved.sensing_range, resolved.theta_bins),
+        observer_(/*risk_enabled=*/true, risk_states_),
+        terrain_(MakeTerrain(map_, params_)),
+        patrol_values_(static_cast<size_t>(PatrolStates(resolved.observation_radius).count()) *
+                           kNumPatrolBehaviours,
+                       0.0) {}
+  WorldKit(const WorldKit&) = delete;
+  WorldKit& operator=(const WorldKit&) = delete;
+
+  const GridMap& map() const { return map_; }
+  const Params& params() const { return params_; }
+  const RiskStates& risk_states() const { return risk_states_; }
+  const Observer& observer() const { return observer_; }
+  const std::vector<double>& patrol_values() const { return patrol_values_; }
+  int num_patrol_states() const { return PatrolStates(params_.observation_radius).count(); }
+
+  GridWorld MakeWorld(uint64_t seed) const {
+    GridWorld w(terrain_, params_, Rng(seed, 0, Stream::kEvaluationEnvironment));
+    w.SetPatrolValues(patrol_values_);
+    return w;
+  }
+  void SetPatrolValues(py::array_t<double, py::array::c_style | py::array::forcecast> q) {
+    if (static_cast<size_t>(q.size()) != patrol_values_.size()) {
+      throw py::value_error(absl::StrCat("patrol values: ", q.size(), " numbers, but this world's",
+                                         " patrolman has ", num_patrol_states(), " states × ",
+                                         kNumPatrolBehaviours,
+                                         " behaviours = ", patrol_values_.size()));
+    }
+    patrol_values_.assign(q.data(), q.data() + q.size());
+  }
+
+  // The observation of `w` into out[kObsSize].
+  Observation Observe(const GridWorld& w, int32_t* out) const {
+    const Observation o = observer_.Observe(w);
+    out[0] = o.cell;
+    out[1] = o.at.x;
+    out[2] = o.at.y;
+    out[3] = static_cast<int32_t>(o.mask);
+    out[4] = o.risk;
+    out[5] = o.seen;
+    out[6] = o.seen ? o.offset.dx : 0;
+    out[7] = o.seen ? o.offset.dy : 0;
+    return o;
+  }
+  double Reward(const StepEvents& e) const {
+    return RewardsFor(e, params_, map_.NumTargets()).task;
+  }
+
+ private:
+  GridMap map_;
+  Params params_;
+  RiskStates risk_states_;
+  Observer observer_;
+  std::shared_ptr<const Terrain> terrain_;
+  std::vector<double> patrol_values_;
+};
+
+// A new one-dimensional array of n values: numpy's PyArray_SimpleNew, without the shape and
+// stride vectors py::array_t's constructor allocates (VectorEnv.step makes six a call).
+// `columns` > 0: n rows of that many.
+template <typename T>
+py::array_t<T> NewArray(py::ssize_t n, py::ssize_t columns = 0) {
+  auto& api = py::detail::npy_api::get();
+  py::dtype dt = py::dtype::of<T>();
+  Py_intptr_t dims[2] = {n, columns};
+  PyObject* a = api.PyArray_NewFromDescr_(api.PyArray_Type_, dt.release().ptr(),
+                                          columns > 0 ? 2 : 1, dims, nullptr, nullptr, 0, nullptr);
+  if (a == nullptr) throw py::error_already_set();
+  return py::reinterpret_steal<py::array_t<T>>(a);
+}
+
+uint64_t EntropySeed() {
+  std::random_device rd;
+  return (uint64_t{rd()} << 32) | rd();
+}
+
+// mndq.GridWorld's C++ half.
+class PyGridWorld {
+ public:
+  PyGridWorld(const GridMap& map, const py::dict& params)
+      : kit_(std::make_unique<WorldKit>(map, ParamsFromDict(params, map))) {}
+
+  py::tuple Reset(std::optional<uint64_t> seed) {
+    if (seed || !world_) {
+      world_.emplace(kit_->MakeWorld(seed ? *seed : EntropySeed()));
+    } else {
+      world_->SetPatrolValues(kit_->patrol_values());
+    }
+    world_->Reset();
+    py::array_t<int32_t> obs(kObsSize);
+    last_ = kit_->Observe(*world_, obs.mutable_data());
+    return py::make_tuple(obs, Info({}));
+  }
+
+  py::tuple Step(int64_t action) {
+    if (!world_) throw py::value_error("step() before reset(): call reset() first");
+    if (world_->Done()) throw std::runtime_error("step() after the episode ended: call reset()");
+    if (action < 0 || action >= kit_->params().NumActions()) {
+      throw py::value_error(
+          absl::StrCat("action ", action, ": must be in [0, ", kit_->params().NumActions(), ")"));
+    }
+    StepReport r;
+    r.events = world_->Step(static_cast<int>(action));
+    py::array_t<int32_t> obs(kObsSize);
+    const Observation next = kit_->Observe(*world_, obs.mutable_data());
+    r.approached = Observer::Approached(last_, next);
+    last_ = next;
+    return py::make_tuple(obs, kit_->Reward(r.events), bool{r.events.success},
+                          bool{r.events.timeout}, Info(r));
+  }
+
+  void SetPatrolValues(py::array_t<double, py::array::c_style | py::array::forcecast> q) {
+    kit_->SetPatrolValues(q);
+    if (world_) world_->SetPatrolValues(kit_->patrol_values());
+  }
+  const WorldKit& kit() const { return *kit_; }
+  bool done() const { return world_ && world_->Done(); }
+  // Where everything is, for render(): (robot, patrols, collected).
+  py::tuple State() const {
+    if (!world_) throw py::value_error("no state before reset()");
+    return StateTuple();
+  }
+
+ private:
+  py::tuple StateTuple() const {
+    const GridMap& m = kit_->map();
+    py::list patrols;
+    for (int c : world_->patrols()) patrols.append(CellTuple(m.CellAt(c)));
+    return py::make_tuple(CellTuple(m.CellAt(world_->robot())), patrols, world_->collected());
+  }
+
+  py::dict Info(const StepReport& r) const {
+    const StepEvents& e = r.events;
+    py::dict info;
+    info["bump"] = bool{e.bump};
+    info["caught"] = bool{e.caught};
+    info["collected"] = bool{e.collected};
+    info["exit"] = bool{e.entered_exit};
+    info["success"] = bool{e.success};
+    info["timeout"] = bool{e.timeout};
+    info["approached"] = r.approached;
+    if (e.entered_target >= 0) {
+      info["target"] = std::string(1, kit_->map().target_letters[e.entered_target]);
+    } else {
+      info["target"] = py::none();
+    }
+    info["steps"] = world_->steps();
+    const PatrolDecision& d = world_->patrol_decision();
+    py::dict state;
+    const py::tuple s = StateTuple();
+    state["robot"] = s[0];
+    state["patrols"] = s[1];
+    state["collected"] = s[2];
+    py::object behaviour = py::none();
+    if (d.behaviour != kNoBehaviour) behaviour = py::str(kPatrolBehaviourNames[d.behaviour]);
+    state["patrol_decision"] = py::make_tuple(d.state, behaviour, d.next_state);
+    info["state"] = state;
+    return info;
+  }
+
+  std::unique_ptr<WorldKit> kit_;
+  std::optional<GridWorld> world_;
+  Observation last_;
+};
+
+// mndq.VectorEnv's C++ half: num_envs worlds stepped in one call, next-step auto-reset.
+class PyVectorEnv {
+ public:
+  PyVectorEnv(const GridMap& map, int num_envs, const py::dict& params) {
+    if (num_envs < 1 || num_envs > (1 << 20))
+      throw py::value_error(absl::StrCat("num_envs=", num_envs, ": must be in [1, 1048576]"));
+    kit_ = std::make_unique<WorldKit>(map, ParamsFromDict(params, map));
+    num_envs_ = num_envs;
+  }
+
+  int num_envs() const { return num_envs_; }
+  const WorldKit& kit() const { return *kit_; }
+
+  py::tuple Reset(std::optional<uint64_t> seed) {
+    if (seed || worlds_.empty()) {
+      const uint64_t base = seed ? *seed : EntropySeed();
+      worlds_.clear();
+      worlds_.reserve(num_envs_);
+      for (int i = 0; i < num_envs_; ++i) worlds_.push_back(kit_->MakeWorld(base + i));
+      last_.assign(num_envs_, Observation{});
+    }
+    py::array_t<int32_t> obs({num_envs_, kObsSize});
+    py::array_t<int32_t> steps(num_envs_);
+    int32_t* o = obs.mutable_data();
+    for (int i = 0; i < num_envs_; ++i) {
+      worlds_[i].SetPatrolValues(kit_->patrol_values());
+      worlds_[i].Reset();
+      last_[i] = kit_->Observe(worlds_[i], o + i * kObsSize);
+      steps.mutable_data()[i] = 0;
+    }
+    py::dict info;
+    info["steps"] = steps;
+    return py::make_tuple(obs, info);
+  }
+
+  py::tuple Step(const py::array& actions_in) {
+    if (worlds_.empty()) throw py::value_error("step() before reset(): call reset() first");
+    const char kind = actions_in.dtype().kind();
+    if (kind != 'i' && kind != 'u') {
+      throw py::type_error(absl::StrCat("actions: an array of integers, not of dtype ",
+                                        std::string(py::str(actions_in.dtype()))));
+    }
+    if (actions_in.ndim() != 1 || actions_in.shape(0) != num_envs_) {
+      throw py::value_error(absl::StrCat("actions: must have shape (", num_envs_, ",), not ",
+                                         std::string(py::str(actions_in.attr("shape")))));
+    }
+    // int64 in C order (what numpy makes by default) is read in place; any other integer
+    // array is converted first.
+    using Int64s = py::array_t<int64_t, py::array::c_style | py::array::forcecast>;
+    Int64s actions = Int64s::check_(actions_in) &&
+                             (actions_in.flags() & py::array::c_style) == py::array::c_style
+                         ? py::reinterpret_borrow<Int64s>(actions_in)
+                         : Int64s::ensure(actions_in);
+    const int64_t* a = actions.data();
+    const int n_actions = kit_->params().NumActions();
+    for (int i = 0; i < num_envs_; ++i) {
+      if (a[i] < 0 || a[i] >= n_actions) {
+        throw py::value_error(
+            absl::StrCat("actions[", i, "]=", a[i], ": must be in [0, ", n_actions, ")"));
+      }
+    }
+    const py::ssize_t n = num_envs_;
+    auto obs = NewArray<int32_t>(n, kObsSize);
+    auto reward = NewArray<double>(n);
+    auto terminated = NewArray<bool>(n), truncated = NewArray<bool>(n);
+    auto events = NewArray<uint8_t>(n);
+    auto target = NewArray<int8_t>(n);
+    auto steps = NewArray<int32_t>(n);
+    Outputs out{obs.mutable_data(),       reward.mutable_data(), terminated.mutable_data(),
+                truncated.mutable_data(), events.mutable_data(), target.mutable_data(),
+                steps.mutable_data()};
+    {
+      py::gil_scoped_release release;
+      StepAll(a, out);
+    }
+    py::dict info;
+    info["events"] = events;
+    info["target"] = target;
+    info["steps"] = steps;
+    return py::make_tuple(obs, reward, terminated, truncated, info);
+  }
+
+  // `steps` steps of every world with uniformly random actions, in C++ alone (no arrays to or
+  // from Python): the wall seconds, for tools/python_bench.py's split of the cost.
+  double BenchSteps(int steps, uint64_t seed) {
+    if (worlds_.empty()) throw py::value_error("_bench_steps() before reset()");
+    std::vector<int32_t> o(static_cast<size_t>(num_envs_) * kObsSize), st(num_envs_);
+    std::vector<double> rw(num_envs_);
+    std::vector<uint8_t> term(num_envs_), trunc(num_envs_), ev(num_envs_);
+    std::vector<int8_t> tg(num_envs_);
+    std::vector<int64_t> a(num_envs_);
+    Outputs out{o.data(),
+                rw.data(),
+                reinterpret_cast<bool*>(term.data()),
+                reinterpret_cast<bool*>(trunc.data()),
+                ev.data(),
+                tg.data(),
+                st.data()};
+    Rng rng(seed, 0, Stream::kPolicy);
+    const int n_actions = kit_->params().NumActions();
+    py::gil_scoped_release release;
+    const auto start = std::chrono::steady_clock::now();
+    for (int k = 0; k < steps; ++k) {
+      for (int64_t& x : a) x = rng.UniformInt(n_actions);
+      StepAll(a.data(), out);
+    }
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+
+ private:
+  struct Outputs {
+    int32_t* obs;
+    double* reward;
+    bool* terminated;
+    bool* truncated;
+    uint8_t* events;
+    int8_t* target;
+    int32_t* steps;
+  };
+
+  // One step of every world (without the GIL: touches no Python object).
+  void StepAll(const int64_t* a, const Outputs& out) {
+    for (int i = 0; i < num_envs_; ++i) {
+      GridWorld& w = worlds_[i];
+      int32_t* o = out.obs + i * kObsSize;
+      if (w.Done()) {  // ended in the previous step: this one resets it, its action unused
+        w.SetPatrolValues(kit_->patrol_values());
+        w.Reset();
+        last_[i] = kit_->Observe(w, o);
+        out.reward[i] = 0;
+        out.terminated[i] = out.truncated[i] = false;
+        out.events[i] = 0;
+        out.target[i] = -1;
+        out.steps[i] = 0;
+        continue;
+      }
+      const StepEvents e = w.Step(static_cast<int>(a[i]));
+      const Observation next = kit_->Observe(w, o);
+      const bool approached = Observer::Approached(last_[i], next);
+      last_[i] = next;
+      out.reward[i] = kit_->Reward(e);
+      out.terminated[i] = e.success;
+      out.truncated[i] = e.timeout;
+      out.events[i] = static_cast<uint8_t>(e.bump | e.caught << 1 | e.collected << 2 |
+                                           e.entered_exit << 3 | approached << 4);
+      out.target[i] = e.entered_target;
+      out.steps[i] = w.steps();
+    }
+  }
+
+ public:
+  void SetPatrolValues(py::array_t<double, py::array::c_style | py::array::forcecast> q) {
+    kit_->SetPatrolValues(q);
+    for (GridWorld& w : worlds_) w.SetPatrolValues(kit_->patrol_values());
+  }
+
+ private:
+  std::unique_ptr<WorldKit> kit_;
+  int num_envs_ = 0;
+  std::vector<GridWorld> worlds_;
+  std::vector<Observation> last_;
+};
+
+// A numpy copy of `values` with `shape`.
+py::array_t<double> ArrayOf(const std::vector<double>& values, std::vector<py::ssize_t> shape) {
+  py::array_t<double> a(shape);
+  std::copy(values.begin(), values.end(), a.mutable_data());
+  return a;
+}
+
+// Copies `a` into `values`, refusing another shape (naming the table).
+void CopyInto(const char* name, py::handle table, const std::vector<py::ssize_t>& shape,
+              std::vector<double>& values) {
+  using Doubles = py::array_t<double, py::array::c_style | py::array::forcecast>;
+  Doubles a;
+  try {
+    a = table.cast<Doubles>();
+  } catch (const py::cast_error&) {
+    throw py::type_error(absl::StrCat("tables[\"", name, "\"]: not an array of numbers"));
+  }
+  bool same = a.ndim() == static_cast<py::ssize_t>(shape.size());
+  for (size_t i = 0; same && i < shape.size(); ++i) same = a.shape(i) == shape[i];
+  if (!same) {
+    std::string want;
+    for (py::ssize_t s : shape) absl::StrAppend(&want, want.empty() ? "" : ", ", s);
+    throw py::value_error(absl::StrCat("tables[\"", name, "\"]: must have shape (", want,
+                                       ") for this checkpoint's layout, not ",
+                                       std::string(py::str(a.attr("shape")))));
+  }
+  values.assign(a.data(), a.data() + a.size());
+}
+
+py::object CheckpointErrorType() {
+  return py::module_::import("mndq._mndq").attr("CheckpointError");
+}
+[[noreturn]] void ThrowCheckpointError(const std::string& message) {
+  PyErr_SetString(CheckpointErrorType().ptr(), message.c_str());
+  throw py::error_already_set();
+}
+
+struct TableShapes {
+  std::vector<py::ssize_t> main, risk, risk_by_behaviour, patrol;
+  explicit TableShapes(const TableLayout& l)
+      : main{l.NumStates(), l.NumTables(), l.num_actions},
+        risk{l.num_risk_states, l.num_actions},
+        risk_by_behaviour{l.num_risk_states, kNumPatrolBehaviours, l.num_actions},
+        patrol{l.num_patrol_states, kNumPatrolBehaviours} {}
+};
+
+py::dict LayoutDict(const TableLayout& l, const GridMap& map) {
+  py::dict d;
+  d["layered"] = l.layered;
+  d["risk"] = l.risk;
+  d["num_cells"] = l.num_cells;
+  d["num_targets"] = l.num_targets;
+  d["num_actions"] = l.num_actions;
+  d["num_states"] = l.NumStates();
+  d["num_layers"] = l.NumTables();
+  d["num_risk_states"] = l.num_risk_states;
+  d["num_patrol_states"] = l.num_patrol_states;
+  py::list names;
+  if (l.layered) {
+    for (char c : map.target_letters) names.append(std::string(1, c));
+    names.append("exit");
+  } else {
+    names.append("flat");
+  }
+  d["layer_names"] = names;
+  return d;
+}
+
+// The Dyna model, one row per observed (S, S_e, A), in the model's order.
+py::dict ModelDict(const Model& model) {
+  const char* names[7] = {"state",     "risk",      "action",        "layer",
+                          "next_cell", "next_risk", "entered_target"};
+  const char* flag_names[7] = {"bump",    "caught",  "collected", "exit",
+                               "success", "timeout", "approached"};
+  std::vector<int32_t> cols[7];
+  std::vector<uint8_t> flags[7];
+  std::vector<uint32_t> masks;
+  for (const Model::Entry& e : model.entries()) {
+    for (int a = 0; a < kNumActions; ++a) {
+      const Model::Outcome* o = e.Find(a);
+      if (o == nullptr) continue;
+      const StepEvents& v = o->events;
+      const int32_t row[7] = {model.KeyState(e.key), model.KeyRisk(e.key), a, e.layer, o->next_cell,
+                              o->next_risk,          v.entered_target};
+      const bool f[7] = {v.bump,    v.caught,  v.collected, v.entered_exit,
+                         v.success, v.timeout, v.approached};
+      for (int i = 0; i < 7; ++i) {
+        cols[i].push_back(row[i]);
+        flags[i].push_back(f[i]);
+      }
+      masks.push_back(o->next_mask);
+    }
+  }
+  py::dict d;
+  for (int i = 0; i < 7; ++i) d[names[i]] = py::array_t<int32_t>(cols[i].size(), cols[i].data());
+  d["next_mask"] = py::array_t<uint32_t>(masks.size(), masks.data());
+  for (int i = 0; i < 7; ++i) {
+    py::array_t<bool> b(flags[i].size());
+    std::copy(flags[i].begin(), flags[i].end(), b.mutable_data());
+    d[flag_names[i]] = b;
+  }
+  return d;
+}
+
+// mndq.load_checkpoint's C++ half: everything as Python values, refusals as CheckpointError.
+py::dict LoadCheckpoint(const std::string& path) {
+  absl::StatusOr<proto::Checkpoint> c;
+  {
+    py::gil_scoped_release release;
+    c = ReadCheckpointFile(path);
+  }
+  if (!c.ok()) ThrowCheckpointError(std::string(c.status().message()));
+  absl::StatusOr<std::unique_ptr<RunSetup>> setup = RunSetup::FromConfig(c->config());
+  if (!setup.ok()) {
+    ThrowCheckpointError(absl::StrCat(path, ": its configuration: ", setup.status().message()));
+  }
+  absl::StatusOr<CheckpointLearningState> state = DecodeLearningState(*c, (*setup)->layout());
+  if (!state.ok()) ThrowCheckpointError(absl::StrCat(path, ": ", state.status().message()));
+  const TableShapes shapes((*setup)->layout());
+  py::dict tables;
+  tables["main"] = ArrayOf(state->tables.main.values(), shapes.main);
+  tables["risk"] = ArrayOf(state->tables.risk.values(), shapes.risk);
+  tables["risk_by_behaviour"] =
+      ArrayOf(state->tables.risk_by_behaviour.values(), shapes.risk_by_behaviour);
+  tables["patrol"] = ArrayOf(state->tables.patrol.values(), shapes.patrol);
+
+  google::protobuf::util::JsonPrintOptions options;
+  options.always_print_primitive_fields = true;
+  options.preserve_proto_field_names = true;
+  std::string config_json;
+  (void)google::protobuf::util::MessageToJsonString(c->config(), &config_json, options);
+
+  py::dict d;
+  d["path"] = path;
+  d["tables"] = tables;
+  d["model"] = ModelDict(state->model);
+  d["layout"] = LayoutDict((*setup)->layout(), (*setup)->map());
+  d["config_json"] = config_json;
+  d["config_bytes"] = py::bytes(c->config().SerializeAsString());
+  d["map"] = (*setup)->map();
+  d["params"] = ParamsToDict((*setup)->params());
+  d["algo"] = c->config().algo();
+  d["table_version"] = state->table_version;
+  d["planning_updates"] = state->planning_updates;
+  d["transitions_total"] = c->transitions_total();
+  d["episodes_total"] =
+      c->has_episodes_total() ? c->episodes_total() : static_cast<uint64_t>(c->episodes_size());
+  d["run_id"] = c->run_id();
+  d["epoch"] = c->epoch();
+  d["written_unix_ns"] = c->written_unix_ns();
+  return d;
+}
+
+// mndq.Policy's C++ half: the tables of a checkpoint and the policy of its algorithm.
+class PyPolicy {
+ public:
+  PyPolicy(const py::bytes& config_bytes, const py::dict& tables, double epsilon)
+      : epsilon_(CheckEpsilon(epsilon)) {
+    proto::RunConfig config;
+    if (!config.ParseFromString(std::string(config_bytes)))
+      throw py::value_error("policy: the configuration is not a RunConfig");
+    absl::StatusOr<std::unique_ptr<RunSetup>> setup = RunSetup::FromConfig(config);
+    if (!setup.ok()) ThrowValueError(setup.status());
+    setup_ = std::move(*setup);
+    tables_.emplace(setup_->layout());
+    const TableShapes shapes(setup_->layout());
+    for (const char* name : {"main", "risk", "risk_by_behaviour", "patrol"}) {
+      if (!tables.contains(name))
+        throw py::value_error(absl::StrCat("tables: no \"", name, "\" table"));
+    }
+    CopyInto("main", tables["main"], shapes.main, tables_->main.values());
+    CopyInto("risk", tables["risk"], shapes.risk, tables_->risk.values());
+    CopyInto("risk_by_behaviour", tables["risk_by_behaviour"], shapes.risk_by_behaviour,
+             tables_->risk_by_behaviour.values());
+    CopyInto("patrol", tables["patrol"], shapes.patrol, tables_->patrol.values());
+    Reset(std::nullopt);
+  }
+
+  // A new stream with a seed; without, the stream goes on (one from entropy at first).
+  void Reset(std::optional<uint64_t> seed) {
+    if (seed || !rng_) rng_.emplace(seed ? *seed : EntropySeed(), 0, Stream::kEvaluationPolicy);
+    layer_ = -1;
+  }
+
+  int Act(py::array_t<int64_t, py::array::c_style | py::array::forcecast> obs) {
+    if (obs.ndim() != 1 || obs.shape(0) != kObsSize)
+      throw py::value_error(absl::StrCat("obs: must have shape (", kObsSize, ",)"));
+    const int64_t* v = obs.data();
+    const TableLayout& l = setup_->layout();
+    auto field = [&](int i, int64_t lo, int64_t hi) {
+      if (v[i] < lo || v[i] >= hi) {
+        throw py::value_error(absl::StrCat("obs[", i, "] (", kObsFields[i], ")=", v[i],
+                                           ": must be in [", lo, ", ", hi,
+                                           ") on this checkpoint's map"));
+      }
+      return static_cast<int>(v[i]);
+    };
+    Observation o;
+    o.cell = field(0, 0, l.num_cells);
+    o.mask = static_cast<uint32_t>(field(3, 0, int64_t{1} << l.num_targets));
+    if (setup_->variant().risk) {  // as Observer with risk monitoring, else nothing seen
+      o.seen = field(5, 0, 2) != 0;
+      o.risk = o.seen ? field(4, 0, l.num_risk_states) : 0;
+      const int64_t reach = kMaxSenseRadius;
+      if (o.seen) o.offset = {field(6, -reach, reach + 1), field(7, -reach, reach + 1)};
+    }
+    const bool layer_done =
+        layer_ < 0 || (l.layered && layer_ != l.ExitLayer() && (o.mask >> layer_ & 1u));
+    if (layer_done) layer_ = setup_->policy().ChooseLayer(*tables_, o.cell, o.mask, *rng_);
+    return setup_->policy().Act(*tables_, o, layer_, epsilon_, *rng_, &tally_);
+  }
+
+  py::dict Evaluate(int episodes, uint64_t seed) const {
+    if (episodes < 1) throw py::value_error("episodes: must be >= 1");
+    EvalResult r;
+    {
+      py::gil_scoped_release release;
+      r = setup_->Evaluate(*tables_, seed, episodes, nullptr);
+    }
+    py::dict d;
+    d["episodes"] = r.episodes;
+    d["success_rate"] = r.success_rate;
+    d["mean_collisions"] = r.mean_collisions;
+    d["mean_steps"] = r.mean_steps;
+    d["mean_reward"] = r.mean_reward;
+    d["games"] = r.game.games;
+    d["mixed"] = r.game.mixed;
+    return d;
+  }
+
+  int layer() const { return layer_; }
+  double epsilon() const { return epsilon_; }
+  void set_epsilon(double e) { epsilon_ = CheckEpsilon(e); }
+  const RunSetup& setup() const { return *setup_; }
+  py::array_t<double> patrol_values() const {
+    return ArrayOf(tables_->patrol.values(),
+                   {static_cast<py::ssize_t>(tables_->patrol.values().size())});
+  }
+
+ private:
+  static double CheckEpsilon(double e) {
+    if (!(e >= 0 && e <= 1)) throw py::value_error("epsilon: must be in [0, 1]");
+    return e;
+  }
+
+  std::unique_ptr<RunSetup> setup_;
+  std::optional<AgentTables> tables_;
+  std::optional<Rng> rng_;
+  double epsilon_;
+  int layer_ = -1;
+  GameTally tally_;
+};
+
+GridMap ParseMapOrThrow(const std::string& text, const std::string& source) {
+  absl::StatusOr<GridMap> m = ParseMap(text, source);
+  if (!m.ok()) ThrowValueError(m.status());
+  return *std::move(m);
+}
+
+GridMap LoadMapOrThrow(const std::string& path) {
+  absl::StatusOr<GridMap> m = LoadMapFile(path);
+  if (!m.ok()) ThrowValueError(m.status());
+  return *std::move(m);
+}
+
+}  // namespace
+}  // namespace mndq
+
+PYBIND11_MODULE(_mndq, m) {
+  using namespace mndq;  // NOLINT: the module's body names the project's types
+  m.doc() = "The C++ side of mndq (docs/python.md); import mndq, not this.";
+  // CheckpointError: a ValueError, so `except ValueError` catches a refused file too.
+  py::object checkpoint_error = py::reinterpret_steal<py::object>(
+      PyErr_NewException("mndq._mndq.CheckpointError", PyExc_ValueError, nullptr));
+  m.attr("CheckpointError") = checkpoint_error;
+
+  py::list fields;
+  for (const char* f : kObsFields) fields.append(f);
+  m.attr("OBS_FIELDS") = py::tuple(fields);
+  m.attr("ACTION_NAMES") = std::string(kActionNames, kNumActions);
+  m.attr("MAX_MAP_CELLS") = kMaxMapCells;
+  m.def("parameter_table", &ParameterTable);
+
+  py::class_<GridMap>(m, "Map",
+                      "A parsed map (common/env/map.h): load_map(path) or parse_map(text).")
+      .def_readonly("width", &GridMap::width)
+      .def_readonly("height", &GridMap::height)
+      .def_readonly("source", &GridMap::source)
+      .def_property_readonly("obstacles",
+                             [](const GridMap& g) {
+                               py::array_t<bool> a({g.height, g.width});
+                               std::copy(g.obstacle.begin(), g.obstacle.end(), a.mutable_data());
+                               return a;
+                             })
+      .def_property_readonly("robot_start",
+                             [](const GridMap& g) { return CellTuple(g.robot_start); })
+      .def_property_readonly("exit", [](const GridMap& g) { return CellTuple(g.exit); })
+      .def_property_readonly("patrol_starts",
+                             [](const GridMap& g) {
+                               py::list l;
+                               for (Cell c : g.patrol_starts) l.append(CellTuple(c));
+                               return l;
+                             })
+      .def_property_readonly("targets",
+                             [](const GridMap& g) {
+                               py::list l;
+                               for (Cell c : g.targets) l.append(CellTuple(c));
+                               return l;
+                             })
+      .def_property_readonly("target_letters",
+                             [](const GridMap& g) {
+                               return std::string(g.target_letters.begin(), g.target_letters.end());
+                             })
+      .def("render",
+           [](const GridMap& g, std::pair<int, int> robot, std::vector<std::pair<int, int>> patrols,
+              uint32_t collected) {
+             std::vector<Cell> p;
+             for (auto [x, y] : patrols) p.push_back({x, y});
+             return RenderMap(g, {robot.first, robot.second}, p, collected);
+           })
+      .def("__repr__", [](const GridMap& g) { return "<mndq.Map " + DescribeMap(g) + ">"; });
+  m.def("parse_map", &ParseMapOrThrow, py::arg("text"), py::arg("source") = "<text>");
+  m.def("load_map", &LoadMapOrThrow, py::arg("path"));
+
+  py::class_<PyGridWorld>(m, "_GridWorld")
+      .def(py::init<const GridMap&, const py::dict&>())
+      .def("reset", &PyGridWorld::Reset, py::arg("seed") = py::none())
+      .def("step", &PyGridWorld::Step, py::arg("action"))
+      .def("set_patrol_values", &PyGridWorld::SetPatrolValues, py::arg("q"))
+      .def("_state", &PyGridWorld::State)
+      .def_property_readonly("_done", &PyGridWorld::done)
+      .def_property_readonly("map", [](const PyGridWorld& w) { return w.kit().map(); })
+      .def_property_readonly("params",
+                             [](const PyGridWorld& w) { return ParamsToDict(w.kit().params()); })
+      .def_property_readonly("num_risk_states",
+                             [](const PyGridWorld& w) { return w.kit().risk_states().count(); })
+      .def_property_readonly("num_patrol_states",
+                             [](const PyGridWorld& w) { return w.kit().num_patrol_states(); });
+
+  py::class_<PyVectorEnv>(m, "_VectorEnv")
+      .def(py::init<const GridMap&, int, const py::dict&>())
+      .def("reset", &PyVectorEnv::Reset, py::arg("seed") = py::none())
+      .def("step", &PyVectorEnv::Step, py::arg("actions"))
+      .def("set_patrol_values", &PyVectorEnv::SetPatrolValues, py::arg("q"))
+      .def("_bench_steps", &PyVectorEnv::BenchSteps, py::arg("steps"), py::arg("seed") = 1)
+      .def_property_readonly("num_envs", &PyVectorEnv::num_envs)
+      .def_property_readonly("map", [](const PyVectorEnv& v) { return v.kit().map(); })
+      .def_property_readonly("params",
+                             [](const PyVectorEnv& v) { return ParamsToDict(v.kit().params()); })
+      .def_property_readonly("num_risk_states",
+                             [](const PyVectorEnv& v) { return v.kit().risk_states().count(); })
+      .def_property_readonly("num_patrol_states",
+                             [](const PyVectorEnv& v) { return v.kit().num_patrol_states(); });
+
+  m.def("_load_checkpoint", &LoadCheckpoint, py::arg("path"));
+
+  py::class_<PyPolicy>(m, "_Policy")
+      .def(py::init<const py::bytes&, const py::dict&, double>())
+      .def("reset", &PyPolicy::Reset, py::arg("seed") = py::none())
+      .def("act", &PyPolicy::Act, py::arg("obs"))
+      .def("evaluate", &PyPolicy::Evaluate, py::arg("episodes"), py::arg("seed"))
+      .def_property_readonly("layer", &PyPolicy::layer)
+      .def_property("epsilon", &PyPolicy::epsilon, &PyPolicy::set_epsilon)
+      .def_property_readonly("_patrol_values", &PyPolicy::patrol_values);
+}
