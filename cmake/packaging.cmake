@@ -4,7 +4,8 @@
 # programs look (<their folder>/../share/mndq, common/util/data_files.h). Its Depends: the
 # shared libraries' packages as dpkg-shlibdeps (dpkg-dev) finds them in the binaries
 # (libddsc0debian, libprotobuf32, libabsl, libgflags, libgoogle-glog, libc6, libstdc++6, ...),
-# and what is run rather than linked: python3 with matplotlib for plot.py (--plot).
+# and what is run rather than linked: python3 with matplotlib for plot.py (--plot), numpy for
+# the Python module (/usr/lib/python3/dist-packages/mndq, python/CMakeLists.txt).
 # tests/install/install_test.sh builds it and checks both.
 set(CPACK_GENERATOR DEB)
 set(CPACK_PACKAGE_NAME mndq)
@@ -25,6 +26,6 @@ set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)  # mndq_0.1.0_amd64.deb
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)   # appended to the Depends below
-set(CPACK_DEBIAN_PACKAGE_DEPENDS "python3, python3-matplotlib")
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "python3, python3-matplotlib, python3-numpy")
 set(CPACK_STRIP_FILES ON)
 include(CPack)

@@ -27,6 +27,7 @@ packages=(
   clang-format  # tests/tools/format_test.sh
   dpkg-dev  # cpack -G DEB: dpkg-shlibdeps finds the .deb's Depends (tests/install)
   libcpp-httplib-dev libjs-chart.js  # mndq_dashboard: its HTTP server, the page's charts
+  pybind11-dev python3-dev python3-numpy python3-pytest  # the Python module (python/), its tests
   prometheus chromium python3-websocket  # tests/deploy/dashboard_test: a real scraper, a real browser
   clang-14 libclang-rt-14-dev llvm-14  # deploy/test.sh: libFuzzer targets, symbolized reports
 )

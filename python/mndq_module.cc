@@ -220,7 +220,7 @@ class PyGridWorld {
       world_->SetPatrolValues(kit_->patrol_values());
     }
     world_->Reset();
-    py::array_t<int32_t> obs(kObsSize);
+    auto obs = NewArray<int32_t>(kObsSize);
     last_ = kit_->Observe(*world_, obs.mutable_data());
     return py::make_tuple(obs, Info({}));
   }
@@ -234,7 +234,7 @@ class PyGridWorld {
     }
     StepReport r;
     r.events = world_->Step(static_cast<int>(action));
-    py::array_t<int32_t> obs(kObsSize);
+    auto obs = NewArray<int32_t>(kObsSize);
     const Observation next = kit_->Observe(*world_, obs.mutable_data());
     r.approached = Observer::Approached(last_, next);
     last_ = next;
@@ -262,34 +262,96 @@ class PyGridWorld {
     return py::make_tuple(CellTuple(m.CellAt(world_->robot())), patrols, world_->collected());
   }
 
+  // Built with the C API and interned keys: the step's cost from Python is mostly this dict
+  // (docs/performance.md "Python").
   py::dict Info(const StepReport& r) const {
+    const InfoKeys& k = InfoKeys::Get();
     const StepEvents& e = r.events;
-    py::dict info;
-    info["bump"] = bool{e.bump};
-    info["caught"] = bool{e.caught};
-    info["collected"] = bool{e.collected};
-    info["exit"] = bool{e.entered_exit};
-    info["success"] = bool{e.success};
-    info["timeout"] = bool{e.timeout};
-    info["approached"] = r.approached;
+    const GridMap& m = kit_->map();
+    PyObject* info = PyDict_New();
+    if (info == nullptr) throw py::error_already_set();
+    py::dict out = py::reinterpret_steal<py::dict>(info);
+    auto set = [](PyObject* d, PyObject* key, PyObject* value) {  // value: a new reference
+      if (value == nullptr || PyDict_SetItem(d, key, value) != 0) {
+        Py_XDECREF(value);
+        throw py::error_already_set();
+      }
+      Py_DECREF(value);
+    };
+    auto flag = [](bool b) {
+      PyObject* v = b ? Py_True : Py_False;
+      Py_INCREF(v);
+      return v;
+    };
+    set(info, k.bump, flag(e.bump));
+    set(info, k.caught, flag(e.caught));
+    set(info, k.collected, flag(e.collected));
+    set(info, k.exit, flag(e.entered_exit));
+    set(info, k.success, flag(e.success));
+    set(info, k.timeout, flag(e.timeout));
+    set(info, k.approached, flag(r.approached));
     if (e.entered_target >= 0) {
-      info["target"] = std::string(1, kit_->map().target_letters[e.entered_target]);
+      PyObject* letter = k.letters[m.target_letters[e.entered_target] - 'a'];
+      Py_INCREF(letter);
+      set(info, k.target, letter);
     } else {
-      info["target"] = py::none();
+      Py_INCREF(Py_None);
+      set(info, k.target, Py_None);
     }
-    info["steps"] = world_->steps();
+    set(info, k.steps, PyLong_FromLong(world_->steps()));
+    PyObject* state = PyDict_New();
+    set(info, k.state, state);  // `state` stays valid: `info` holds it
+    const Cell robot = world_->robot_xy();
+    set(state, k.robot, Py_BuildValue("(ii)", robot.x, robot.y));
+    PyObject* patrols = PyList_New(static_cast<Py_ssize_t>(world_->patrols().size()));
+    if (patrols == nullptr) throw py::error_already_set();
+    for (size_t i = 0; i < world_->patrols().size(); ++i) {
+      const Cell c = m.CellAt(world_->patrols()[i]);
+      PyList_SET_ITEM(patrols, static_cast<Py_ssize_t>(i), Py_BuildValue("(ii)", c.x, c.y));
+    }
+    set(state, k.patrols, patrols);
+    set(state, k.collected, PyLong_FromUnsignedLong(world_->collected()));
     const PatrolDecision& d = world_->patrol_decision();
-    py::dict state;
-    const py::tuple s = StateTuple();
-    state["robot"] = s[0];
-    state["patrols"] = s[1];
-    state["collected"] = s[2];
-    py::object behaviour = py::none();
-    if (d.behaviour != kNoBehaviour) behaviour = py::str(kPatrolBehaviourNames[d.behaviour]);
-    state["patrol_decision"] = py::make_tuple(d.state, behaviour, d.next_state);
-    info["state"] = state;
-    return info;
+    PyObject* behaviour = d.behaviour == kNoBehaviour ? Py_None : k.behaviours[d.behaviour];
+    set(state, k.patrol_decision, Py_BuildValue("(iOi)", d.state, behaviour, d.next_state));
+    return out;
   }
+
+  // The info dict's keys and values made once (interned, never freed: they outlive no
+  // interpreter, the module is never unloaded).
+  struct InfoKeys {
+    PyObject *bump, *caught, *collected, *exit, *success, *timeout, *approached, *target, *steps,
+        *state, *robot, *patrols, *patrol_decision;
+    PyObject* letters[26];
+    PyObject* behaviours[kNumPatrolBehaviours];
+    static const InfoKeys& Get() {
+      static const InfoKeys* keys = [] {
+        auto* k = new InfoKeys;
+        auto s = [](const char* text) { return PyUnicode_InternFromString(text); };
+        k->bump = s("bump");
+        k->caught = s("caught");
+        k->collected = s("collected");
+        k->exit = s("exit");
+        k->success = s("success");
+        k->timeout = s("timeout");
+        k->approached = s("approached");
+        k->target = s("target");
+        k->steps = s("steps");
+        k->state = s("state");
+        k->robot = s("robot");
+        k->patrols = s("patrols");
+        k->patrol_decision = s("patrol_decision");
+        for (int i = 0; i < 26; ++i) {
+          const char letter[2] = {static_cast<char>('a' + i), 0};
+          k->letters[i] = s(letter);
+        }
+        for (int b = 0; b < kNumPatrolBehaviours; ++b)
+          k->behaviours[b] = s(kPatrolBehaviourNames[b]);
+        return k;
+      }();
+      return *keys;
+    }
+  };
 
   std::unique_ptr<WorldKit> kit_;
   std::optional<GridWorld> world_;

@@ -125,3 +125,13 @@ set_tests_properties(attack_test PROPERTIES TIMEOUT 400 LABELS "multiprocess" RU
 add_test(NAME install_test
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(install_test PROPERTIES TIMEOUT 120 LABELS "install;multiprocess")
+# The Python module mndq (python/, docs/python.md) under pytest: the Gymnasium API, VectorEnv's
+# auto-reset and released GIL, checkpoints and policies against mndq_eval, read_run, and the
+# C++ world step for step against tools/pure_grid_world.py. Not in the sanitizer builds (no
+# module there: python/CMakeLists.txt).
+if(NOT MNDQ_SANITIZE)
+  add_test(NAME python_test
+    COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python_test PROPERTIES TIMEOUT 300 ENVIRONMENT
+    "PYTHONPATH=${CMAKE_BINARY_DIR}/python;MNDQ_BINARY_DIR=${CMAKE_BINARY_DIR};PYTHONDONTWRITEBYTECODE=1")
+endif()

@@ -32,6 +32,7 @@
 #include "common/wire/table_delta.h"
 #include "gflags/gflags.h"
 #include "glog/logging.h"
+#include "learner/checkpoint.h"
 #include "learner/learner.h"
 #include "learner/learner_flags.h"
 
@@ -120,7 +121,10 @@ TrainResult TrainDirect(const proto::RunConfig& config) {
   return r;
 }
 
-TrainResult TrainDistributed(const proto::RunConfig& config, const std::atomic<bool>& stop) {
+// The learner writes its checkpoint into `out` when the run ends (and every 30 s): what
+// mndq_eval, mndq_learner --resume and Python's mndq.load_checkpoint read.
+TrainResult TrainDistributed(const proto::RunConfig& config, const std::string& out,
+                             const std::atomic<bool>& stop) {
   const std::string run_id = absl::StrCat("train-", getpid(), "-", absl::ToUnixMillis(absl::Now()));
   InprocBus bus;
   std::vector<std::unique_ptr<Transport>> transports;
@@ -139,6 +143,7 @@ TrainResult TrainDistributed(const proto::RunConfig& config, const std::atomic<b
   lo.run_id = run_id;
   lo.max_episodes = config.episodes();
   lo.lockstep = FLAGS_lockstep;
+  lo.checkpoint_path = out + "/" + kCheckpointFile;
   ApplyLearnerFlagsOrExit(&lo);
   Progress progress(config.episodes());
   lo.on_episode = [&progress](const EpisodeLogRow& row) { progress.Add(row.summary); };
@@ -257,6 +262,7 @@ void PrintSummary(const proto::RunConfig& config, const TrainResult& r, double t
   std::string files = " config.json episodes.csv eval.json trajectory.csv";
   if (!r.risk_csv.empty()) files += " risk.csv";
   if (!r.values_csv.empty()) files += " values.csv";
+  if (FLAGS_actors > 0) files += " checkpoint.pb";
   if (FLAGS_plot) {
     files += " trajectory.png curves.png";
     if (!r.risk_csv.empty()) files += " risk.png";
@@ -295,7 +301,7 @@ int Main(int argc, char** argv) {
 
   const auto start = std::chrono::steady_clock::now();
   const TrainResult r =
-      FLAGS_actors == 0 ? TrainDirect(config) : TrainDistributed(config, StopFlag());
+      FLAGS_actors == 0 ? TrainDirect(config) : TrainDistributed(config, out, StopFlag());
   const double train_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   absl::StatusOr<GridMap> map = ParseMap(config.map_text(), config.map_path());

@@ -2,16 +2,24 @@
 import csv
 import json
 import os
+import re
 
 import numpy as np
 
 
-def _column(values):
-    """A CSV column as int64, float64 (empty cells NaN) or str, whichever holds every value."""
-    try:
-        return np.array([int(v) for v in values], dtype=np.int64)
-    except ValueError:
-        pass
+# Columns of real numbers whatever their values look like (a reward column of a run whose
+# rewards happen to be whole is still float64): rewards, values, rates, means, seconds.
+_REAL = re.compile(r"reward|max_q|rate|^mean_|_s$|time")
+
+
+def _column(name, values):
+    """A CSV column as int64 (counts), float64 (empty cells NaN) or str, whichever holds every
+    value."""
+    if not _REAL.search(name):
+        try:
+            return np.array([int(v) for v in values], dtype=np.int64)
+        except ValueError:
+            pass
     try:
         return np.array([float(v) if v != "" else np.nan for v in values], dtype=np.float64)
     except ValueError:
@@ -29,7 +37,8 @@ def read_csv(path):
     for number, row in enumerate(rows[1:], 2):
         if len(row) != len(header):
             raise ValueError(f"{path}:{number}: {len(row)} fields, the header has {len(header)}")
-    return {name: _column([row[i] for row in rows[1:]]) for i, name in enumerate(header)}
+    return {name: _column(name, [row[i] for row in rows[1:]])
+            for i, name in enumerate(header)}
 
 
 def _read_json(path):

@@ -147,7 +147,7 @@ depends=$(sed -n 's/^ Depends: //p' <<< "$info")
 [[ -n $depends ]] || fail "dpkg-deb -I: no Depends: $info"
 names=$(tr ',|' '\n\n' <<< "$depends" | awk '{print $1}')
 for p in libddsc0debian libprotobuf libabsl libgflags libgoogle-glog libstdc++6 libc6 python3 \
-  python3-matplotlib; do
+  python3-matplotlib python3-numpy; do
   grep -qxE "$(sed 's/[+.]/\\&/g' <<< "$p")[0-9a-z.]*" <<< "$names" || fail "Depends lacks $p: $depends"
 done
 echo "$(basename "$deb"): Depends: $depends"
@@ -163,4 +163,21 @@ train "$tmp/cwd/from_deb" "$tmp/root/usr/bin" scene2_10x10.txt \
   "$tmp/root/usr/share/mndq/maps/scene2_10x10.txt" --plot
 [[ -s $tmp/cwd/from_deb/trajectory.png ]] || fail "the .deb's mndq_train --plot drew nothing"
 echo "the .deb extracted: its mndq_train found its map and plot.py under $tmp/root/usr/share/mndq"
+
+# The Python module (docs/python.md), from the prefix and from the extracted .deb, with the
+# trees hidden: imported from there (not the build tree), a world stepped. After the file lists
+# are compared: PYTHONDONTWRITEBYTECODE keeps __pycache__ out of them anyway.
+for root in "$prefix" "$tmp/root/usr"; do
+  pypath=$root/lib/python3/dist-packages
+  ls "$pypath"/mndq/_mndq*.so > /dev/null 2>&1 || fail "no $pypath/mndq/_mndq*.so"
+  (clean "$root/bin" env PYTHONDONTWRITEBYTECODE=1 PYTHONPATH="$pypath" /usr/bin/python3 -c "
+import mndq
+env = mndq.GridWorld('$root/share/mndq/maps/scene2_10x10.txt')
+obs, info = env.reset(seed=1)
+print(mndq.__file__, env.step(0)[0].tolist())") > "$tmp/python.log" 2>&1 ||
+    fail "import mndq from $pypath: $(tail -3 "$tmp/python.log")"
+  grep -q "^$pypath/mndq/__init__.py" "$tmp/python.log" ||
+    fail "mndq came from elsewhere: $(cat "$tmp/python.log")"
+done
+echo "import mndq: from the prefix and from the .deb (PYTHONPATH=<prefix>/lib/python3/dist-packages)"
 echo "PASS"

@@ -1,0 +1,37 @@
+"""Shared fixtures of the Python module's tests (ctest's python_test: /usr/bin/python3 -m pytest
+tests/python with PYTHONPATH=build/python and MNDQ_BINARY_DIR=build)."""
+import os
+import subprocess
+
+import pytest
+
+ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
+MAPS = os.path.join(ROOT, "deploy", "maps")
+BIN = os.path.join(os.environ.get("MNDQ_BINARY_DIR", os.path.join(ROOT, "build")), "bin")
+
+
+def map_path(name):
+    return os.path.join(MAPS, name)
+
+
+def run(args, **kwargs):
+    """A project binary from build/bin; fails the test with its output when it fails."""
+    r = subprocess.run([os.path.join(BIN, args[0])] + args[1:], capture_output=True, text=True,
+                       timeout=300, **kwargs)
+    assert r.returncode == 0, f"{' '.join(args)}: exit {r.returncode}\n{r.stdout}\n{r.stderr}"
+    return r
+
+
+@pytest.fixture(scope="session")
+def trained(tmp_path_factory):
+    """A run of mndq_train with the learner and one actor (it writes checkpoint.pb) on
+    scene2_10x10, and mndq_eval's evaluation of its checkpoint: (run folder, eval folder)."""
+    base = tmp_path_factory.mktemp("trained")
+    run_dir = str(base / "run")
+    run(["mndq_train", "--map=" + map_path("scene2_10x10.txt"), "--actors=1",
+         "--transport=inproc", "--episodes=150", "--eval_episodes=20", "--seed=3",
+         "--out=" + run_dir])
+    eval_dir = str(base / "eval")
+    run(["mndq_eval", "--checkpoint=" + os.path.join(run_dir, "checkpoint.pb"),
+         "--episodes=25", "--out=" + eval_dir])
+    return run_dir, eval_dir
