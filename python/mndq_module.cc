@@ -6,6 +6,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <memory>
@@ -358,6 +359,23 @@ class PyGridWorld {
   Observation last_;
 };
 
+// Holds `busy` for one call; a RuntimeError when another thread holds it.
+class Exclusive {
+ public:
+  explicit Exclusive(std::atomic<bool>& busy) : busy_(busy) {
+    if (busy_.exchange(true)) {
+      throw std::runtime_error(
+          "VectorEnv: used by two threads at once (another call on it is running)");
+    }
+  }
+  ~Exclusive() { busy_ = false; }
+  Exclusive(const Exclusive&) = delete;
+  Exclusive& operator=(const Exclusive&) = delete;
+
+ private:
+  std::atomic<bool>& busy_;
+};
+
 // mndq.VectorEnv's C++ half: num_envs worlds stepped in one call, next-step auto-reset.
 class PyVectorEnv {
  public:
@@ -372,6 +390,7 @@ class PyVectorEnv {
   const WorldKit& kit() const { return *kit_; }
 
   py::tuple Reset(std::optional<uint64_t> seed) {
+    const Exclusive exclusive(busy_);
     if (seed || worlds_.empty()) {
       const uint64_t base = seed ? *seed : EntropySeed();
       worlds_.clear();
@@ -394,6 +413,7 @@ class PyVectorEnv {
   }
 
   py::tuple Step(const py::array& actions_in) {
+    const Exclusive exclusive(busy_);
     if (worlds_.empty()) throw py::value_error("step() before reset(): call reset() first");
     const char kind = actions_in.dtype().kind();
     if (kind != 'i' && kind != 'u') {
@@ -443,6 +463,7 @@ class PyVectorEnv {
   // `steps` steps of every world with uniformly random actions, in C++ alone (no arrays to or
   // from Python): the wall seconds, for tools/python_bench.py's split of the cost.
   double BenchSteps(int steps, uint64_t seed) {
+    const Exclusive exclusive(busy_);
     if (worlds_.empty()) throw py::value_error("_bench_steps() before reset()");
     std::vector<int32_t> o(static_cast<size_t>(num_envs_) * kObsSize), st(num_envs_);
     std::vector<double> rw(num_envs_);
@@ -510,6 +531,7 @@ class PyVectorEnv {
 
  public:
   void SetPatrolValues(py::array_t<double, py::array::c_style | py::array::forcecast> q) {
+    const Exclusive exclusive(busy_);
     kit_->SetPatrolValues(q);
     for (GridWorld& w : worlds_) w.SetPatrolValues(kit_->patrol_values());
   }
@@ -517,6 +539,9 @@ class PyVectorEnv {
  private:
   std::unique_ptr<WorldKit> kit_;
   int num_envs_ = 0;
+  // step() runs without the GIL: a second thread's call on the same VectorEnv meanwhile is
+  // refused (RuntimeError), never run on the same worlds at once.
+  std::atomic<bool> busy_{false};
   std::vector<GridWorld> worlds_;
   std::vector<Observation> last_;
 };
@@ -786,6 +811,20 @@ GridMap LoadMapOrThrow(const std::string& path) {
   return *std::move(m);
 }
 
+// What GridWorld and VectorEnv share: reset, the patrolman's table, the map and its sizes.
+template <typename World>
+void DefineWorldFace(py::class_<World>& c) {
+  c.def("reset", &World::Reset, py::arg("seed") = py::none())
+      .def("set_patrol_values", &World::SetPatrolValues, py::arg("q"))
+      .def_property_readonly("map", [](const World& w) { return w.kit().map(); })
+      .def_property_readonly("params",
+                             [](const World& w) { return ParamsToDict(w.kit().params()); })
+      .def_property_readonly("num_risk_states",
+                             [](const World& w) { return w.kit().risk_states().count(); })
+      .def_property_readonly("num_patrol_states",
+                             [](const World& w) { return w.kit().num_patrol_states(); });
+}
+
 }  // namespace
 }  // namespace mndq
 
@@ -845,35 +884,19 @@ PYBIND11_MODULE(_mndq, m) {
   m.def("parse_map", &ParseMapOrThrow, py::arg("text"), py::arg("source") = "<text>");
   m.def("load_map", &LoadMapOrThrow, py::arg("path"));
 
-  py::class_<PyGridWorld>(m, "_GridWorld")
-      .def(py::init<const GridMap&, const py::dict&>())
-      .def("reset", &PyGridWorld::Reset, py::arg("seed") = py::none())
+  py::class_<PyGridWorld> world(m, "_GridWorld");
+  world.def(py::init<const GridMap&, const py::dict&>())
       .def("step", &PyGridWorld::Step, py::arg("action"))
-      .def("set_patrol_values", &PyGridWorld::SetPatrolValues, py::arg("q"))
       .def("_state", &PyGridWorld::State)
-      .def_property_readonly("_done", &PyGridWorld::done)
-      .def_property_readonly("map", [](const PyGridWorld& w) { return w.kit().map(); })
-      .def_property_readonly("params",
-                             [](const PyGridWorld& w) { return ParamsToDict(w.kit().params()); })
-      .def_property_readonly("num_risk_states",
-                             [](const PyGridWorld& w) { return w.kit().risk_states().count(); })
-      .def_property_readonly("num_patrol_states",
-                             [](const PyGridWorld& w) { return w.kit().num_patrol_states(); });
+      .def_property_readonly("_done", &PyGridWorld::done);
+  DefineWorldFace(world);
 
-  py::class_<PyVectorEnv>(m, "_VectorEnv")
-      .def(py::init<const GridMap&, int, const py::dict&>())
-      .def("reset", &PyVectorEnv::Reset, py::arg("seed") = py::none())
+  py::class_<PyVectorEnv> vector(m, "_VectorEnv");
+  vector.def(py::init<const GridMap&, int, const py::dict&>())
       .def("step", &PyVectorEnv::Step, py::arg("actions"))
-      .def("set_patrol_values", &PyVectorEnv::SetPatrolValues, py::arg("q"))
       .def("_bench_steps", &PyVectorEnv::BenchSteps, py::arg("steps"), py::arg("seed") = 1)
-      .def_property_readonly("num_envs", &PyVectorEnv::num_envs)
-      .def_property_readonly("map", [](const PyVectorEnv& v) { return v.kit().map(); })
-      .def_property_readonly("params",
-                             [](const PyVectorEnv& v) { return ParamsToDict(v.kit().params()); })
-      .def_property_readonly("num_risk_states",
-                             [](const PyVectorEnv& v) { return v.kit().risk_states().count(); })
-      .def_property_readonly("num_patrol_states",
-                             [](const PyVectorEnv& v) { return v.kit().num_patrol_states(); });
+      .def_property_readonly("num_envs", &PyVectorEnv::num_envs);
+  DefineWorldFace(vector);
 
   m.def("_load_checkpoint", &LoadCheckpoint, py::arg("path"));
 

@@ -137,3 +137,30 @@ def test_the_gil_is_released_while_the_worlds_step():
         t.join()
         sys.setswitchinterval(old)
     assert inside > 0, "no Python ran in the middle of step(): the GIL was held"
+
+
+def test_two_threads_on_one_vector_env_are_refused_not_raced():
+    # step() runs without the GIL: a call from a second thread meanwhile must be refused
+    # (RuntimeError), not run on the same worlds at once.
+    n = 30_000
+    vec = mndq.VectorEnv(map_path("scene2_10x10.txt"), n, observation_radius=1)
+    vec.reset(seed=1)
+    actions = np.random.default_rng(0).integers(5, size=n)
+    refused = []
+
+    def hammer():
+        for _ in range(30):
+            try:
+                vec.step(actions)
+            except RuntimeError as e:
+                assert "two threads" in str(e)
+                refused.append(e)
+
+    threads = [threading.Thread(target=hammer) for _ in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert refused, "the threads never overlapped"
+    obs, *_ = vec.step(actions)  # and it goes on
+    assert obs.shape == (n, 8)
