@@ -35,3 +35,30 @@ def trained(tmp_path_factory):
     run(["mndq_eval", "--checkpoint=" + os.path.join(run_dir, "checkpoint.pb"),
          "--episodes=25", "--out=" + eval_dir])
     return run_dir, eval_dir
+
+
+@pytest.fixture(scope="session")
+def distributed(tmp_path_factory):
+    """A run of mndq_learner and one mndq_actor over DDS on loopback (their own configuration:
+    deploy/cyclonedds.xml, a domain away from the other tests'), to its --max_episodes: the run
+    folder, with stats.csv. Kills only what it started."""
+    out = str(tmp_path_factory.mktemp("distributed") / "run")
+    domain = 220 + os.getpid() % 10
+    run_id = f"pytest-{os.getpid()}"
+    common = [f"--run_id={run_id}", f"--dds_domain={domain}"]
+    learner = subprocess.Popen(
+        [os.path.join(BIN, "mndq_learner"), *common, "--map=" + map_path("scene2_10x10.txt"),
+         "--max_episodes=400", "--stats_interval_ms=100", "--out=" + out],
+        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    actor = subprocess.Popen([os.path.join(BIN, "mndq_actor"), *common, "--actor_id=0"],
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        output, _ = learner.communicate(timeout=120)
+        assert learner.returncode == 0, output
+        actor.wait(timeout=30)
+    finally:
+        for p in (learner, actor):
+            if p.poll() is None:
+                p.kill()
+                p.wait()
+    return out

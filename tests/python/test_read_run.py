@@ -36,3 +36,15 @@ def test_what_is_not_a_run_folder(tmp_path):
     (tmp_path / "eval.json").write_text("{broken")
     with pytest.raises(ValueError, match=r"eval.json:1:2: not JSON"):
         mndq.read_run(tmp_path)
+
+
+def test_a_distributed_run_folder_has_its_stats(distributed):
+    run = mndq.read_run(distributed)
+    stats = run["stats"]
+    rows = len(stats["elapsed_s"])
+    assert rows >= 2 and all(len(v) == rows for v in stats.values())
+    assert stats["elapsed_s"].dtype == np.float64 and stats["unix_time"].dtype == np.float64
+    assert stats["table_version"].dtype == np.int64
+    assert np.all(np.diff(stats["transitions_total"]) >= 0)
+    assert run["episodes"]["episode"][-1] >= 400 and "actor" in run["episodes"]
+    assert mndq.load_checkpoint(os.path.join(distributed, "checkpoint.pb")).episodes_total >= 400
