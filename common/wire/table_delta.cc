@@ -70,15 +70,8 @@ void DeltaEncoder::Keyframe(const AgentTables& tables) {
 std::string DeltaEncoder::Encode(const AgentTables& tables, const SnapshotInfo& info, size_t* rows,
                                  DirtyStates* dirty) {
   proto::TableDelta d;
-  d.set_schema(kWireSchema);
-  d.set_epoch(info.epoch);
+  SetSnapshotInfo(info, &d);
   d.set_base_version(info.version - 1);
-  d.set_version(info.version);
-  d.set_done(info.done);
-  d.set_transitions_applied(info.transitions_applied);
-  d.set_published_unix_ns(info.published_unix_ns);
-  d.set_episodes_total(info.episodes_total);
-  AcksToProto(info.acks, d.mutable_acks());
   *rows = 0;
   const auto now = Tables(tables);
   const auto base = Tables(&base_);
@@ -152,12 +145,7 @@ bool DecodeDelta(const std::string& payload, const AgentTables& shape, proto::Ta
   }
   if (d->base_version() >= d->version()) return Fail(reason, DropReason::kRange);
   if (!AcksFromProto(d->acks(), &info->acks)) return Fail(reason, DropReason::kRange);
-  info->version = d->version();
-  info->transitions_applied = d->transitions_applied();
-  info->episodes_total = d->episodes_total();
-  info->done = d->done();
-  info->published_unix_ns = d->published_unix_ns();
-  info->epoch = d->epoch();
+  GetSnapshotInfo(*d, info);
   *base_version = d->base_version();
   return true;
 }

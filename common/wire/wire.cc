@@ -260,14 +260,7 @@ bool DecodeBatch(const std::string& payload, const GridMap& map, const Params& p
 std::string EncodeSnapshot(const AgentTables& tables, const SnapshotInfo& info,
                            ValuePrecision precision) {
   proto::TableSnapshot s;
-  s.set_schema(kWireSchema);
-  s.set_version(info.version);
-  s.set_transitions_applied(info.transitions_applied);
-  s.set_episodes_total(info.episodes_total);
-  s.set_done(info.done);
-  s.set_published_unix_ns(info.published_unix_ns);
-  s.set_epoch(info.epoch);
-  AcksToProto(info.acks, s.mutable_acks());
+  SetSnapshotInfo(info, &s);
   s.set_num_states(tables.main.states());
   s.set_num_tables(tables.main.tables());
   s.set_num_actions(tables.main.actions());
@@ -303,12 +296,7 @@ bool DecodeSnapshot(const std::string& payload, AgentTables* tables, SnapshotInf
   values[0].CopyTo(tables->main.values());
   values[1].CopyTo(tables->risk.values());
   CopyExtraTables(s, tables);
-  info->version = s.version();
-  info->transitions_applied = s.transitions_applied();
-  info->episodes_total = s.episodes_total();
-  info->done = s.done();
-  info->published_unix_ns = s.published_unix_ns();
-  info->epoch = s.epoch();
+  GetSnapshotInfo(s, info);
   info->acks = std::move(acks);
   return true;
 }

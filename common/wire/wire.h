@@ -133,6 +133,30 @@ struct SnapshotInfo {
   uint64_t episodes_total = 0;  // episodes the run has counted
 };
 
+// Writes `info` and the schema into a TableSnapshot or a TableDelta: the fields both carry, of
+// the same names (one place for what a keyframe and a delta say about their tables).
+template <typename TableMessage>
+void SetSnapshotInfo(const SnapshotInfo& info, TableMessage* m) {
+  m->set_schema(kWireSchema);
+  m->set_version(info.version);
+  m->set_transitions_applied(info.transitions_applied);
+  m->set_episodes_total(info.episodes_total);
+  m->set_done(info.done);
+  m->set_published_unix_ns(info.published_unix_ns);
+  m->set_epoch(info.epoch);
+  AcksToProto(info.acks, m->mutable_acks());
+}
+// The other way, but for the acknowledgements (the decoders check those first).
+template <typename TableMessage>
+void GetSnapshotInfo(const TableMessage& m, SnapshotInfo* info) {
+  info->version = m.version();
+  info->transitions_applied = m.transitions_applied();
+  info->episodes_total = m.episodes_total();
+  info->done = m.done();
+  info->published_unix_ns = m.published_unix_ns();
+  info->epoch = m.epoch();
+}
+
 // How table values travel: exactly (float64), or as float32, half the bytes (DESIGN.md §8;
 // the learner's --wire_float32). Checkpoints hold float64 always.
 enum class ValuePrecision { kFloat64, kFloat32 };

@@ -16,3 +16,15 @@ def check_names(where, params):
             hint = f" (did you mean '{near[0]}'?)" if near else ""
             raise TypeError(f"{where}: unknown parameter '{name}'{hint}; "
                             f"mndq.PARAMETERS lists them")
+
+
+def check_seed(seed):
+    """None, or an int in [0, 2^64) (numpy integers too): the seed of a random stream."""
+    if seed is None:
+        return None
+    if isinstance(seed, bool) or not hasattr(seed, "__index__"):
+        raise TypeError(f"seed={seed!r}: must be an int (or None)")
+    value = seed.__index__()
+    if not 0 <= value < 1 << 64:
+        raise ValueError(f"seed={value}: must be in [0, 2^64)")
+    return value

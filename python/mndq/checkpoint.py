@@ -6,6 +6,7 @@ import os
 import numpy as np
 
 from . import _mndq
+from ._params import check_seed
 from .env import GridWorld
 
 
@@ -105,7 +106,7 @@ class Policy:
             checkpoint = load_checkpoint(checkpoint)
         self.checkpoint = checkpoint
         self._core = _mndq._Policy(checkpoint._config_bytes, checkpoint.tables, float(epsilon))
-        self._core.reset(seed)
+        self._core.reset(check_seed(seed))
 
     @property
     def epsilon(self):
@@ -122,7 +123,7 @@ class Policy:
         return self._core.layer
 
     def reset(self, seed=None):
-        self._core.reset(seed)
+        self._core.reset(check_seed(seed))
 
     def act(self, obs):
         return self._core.act(obs)
@@ -155,4 +156,5 @@ class Policy:
     def evaluate(self, episodes=100, seed=None):
         """Greedy evaluation in C++ (RunSetup::Evaluate, whatever epsilon is): the figures of
         mndq_eval's eval.json for the same seed (default: the run's)."""
+        seed = check_seed(seed)
         return self._core.evaluate(int(episodes), self.checkpoint.seed if seed is None else seed)

@@ -10,7 +10,7 @@ import os
 import numpy as np
 
 from . import _mndq
-from ._params import check_names
+from ._params import check_names, check_seed
 from .spaces import Box, Discrete, MultiDiscrete
 
 OBS_FIELDS = _mndq.OBS_FIELDS
@@ -76,6 +76,7 @@ class GridWorld(_mndq._GridWorld):
         self.spec = None
 
     def reset(self, seed=None, options=None):
+        seed = check_seed(seed)
         if seed is not None:
             self.action_space.seed(seed)
         return super().reset(seed)
@@ -150,6 +151,7 @@ class VectorEnv(_mndq._VectorEnv):
             dtype=np.int32, names=OBS_FIELDS)
 
     def reset(self, seed=None, options=None):
+        seed = check_seed(seed)
         if seed is not None:
             self.action_space.seed(seed)
         return super().reset(seed)

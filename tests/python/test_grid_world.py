@@ -173,3 +173,16 @@ def test_parameters_are_listed_with_their_defaults():
     env = mndq.GridWorld(SCENE)
     assert env.params["max_steps"] == 4 * 20 * 20  # resolved: 0 means 4·W·H
     assert env.params["sensing_range"] == 5
+
+
+def test_seeds_are_ints_from_0_to_2_to_the_64():
+    env = mndq.GridWorld(SCENE)
+    for seed in (0, np.int64(7), np.uint64(2**64 - 1), 2**64 - 1):
+        env.reset(seed=seed)
+    with pytest.raises(ValueError, match=r"seed=-1: must be in \[0, 2\^64\)"):
+        env.reset(seed=-1)
+    with pytest.raises(ValueError, match="seed="):
+        env.reset(seed=2**64)
+    for bad in (1.5, "1", True):
+        with pytest.raises(TypeError, match="seed="):
+            env.reset(seed=bad)
