@@ -8,6 +8,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -62,6 +63,12 @@ T ParamValue(py::handle value, const char* name) {
     try {
       return value.cast<T>();
     } catch (const py::cast_error&) {
+    }
+    if constexpr (std::is_same_v<T, int>) {
+      if (py::isinstance<py::int_>(value)) {  // an int, but beyond 32 bits
+        throw py::value_error(absl::StrCat(name, "=", std::string(py::repr(value)),
+                                           ": must be an int in [-2^31, 2^31)"));
+      }
     }
   }
   throw py::type_error(absl::StrCat(name, "=", std::string(py::repr(value)), ": must be ",
@@ -120,6 +127,43 @@ py::list ParameterTable() {
 
 py::tuple CellTuple(Cell c) { return py::make_tuple(c.x, c.y); }
 
+// Copies the table `table` into `values`: an array of real numbers (ints convert) of `shape`
+// (or, with flat_too, the same values flat), every one finite; ValueError or TypeError naming
+// `name` otherwise.
+void CopyTable(const std::string& name, const py::handle& table,
+               const std::vector<py::ssize_t>& shape, std::vector<double>& values,
+               bool flat_too = false) {
+  std::string want;
+  py::ssize_t count = 1;
+  for (py::ssize_t s : shape) {
+    absl::StrAppend(&want, want.empty() ? "" : ", ", s);
+    count *= s;
+  }
+  const py::array any = py::isinstance<py::array>(table) ? py::reinterpret_borrow<py::array>(table)
+                                                         : py::array::ensure(table);
+  const char kind = any ? any.dtype().kind() : '?';
+  if (kind != 'f' && kind != 'i' && kind != 'u') {
+    throw py::type_error(absl::StrCat(name, ": an array of numbers of shape (", want, "), not ",
+                                      std::string(py::str(py::type::of(table).attr("__name__")))));
+  }
+  bool same = any.ndim() == static_cast<py::ssize_t>(shape.size());
+  for (size_t i = 0; same && i < shape.size(); ++i) same = any.shape(i) == shape[i];
+  if (!same && !(flat_too && any.ndim() == 1 && any.shape(0) == count)) {
+    throw py::value_error(absl::StrCat(name, ": must have shape (", want, ")",
+                                       flat_too ? absl::StrCat(" or (", count, ",)") : "", ", not ",
+                                       std::string(py::str(any.attr("shape")))));
+  }
+  using Doubles = py::array_t<double, py::array::c_style | py::array::forcecast>;
+  const Doubles a = Doubles::ensure(any);
+  for (py::ssize_t i = 0; i < a.size(); ++i) {
+    if (!std::isfinite(a.data()[i])) {
+      throw py::value_error(
+          absl::StrCat(name, ": value ", i, " is ", a.data()[i], ": must be finite"));
+    }
+  }
+  values.assign(a.data(), a.data() + a.size());
+}
+
 // What a step or a reset reports, beside the observation (docs/python.md "info").
 struct StepReport {
   StepEvents events;
@@ -153,14 +197,13 @@ class WorldKit {
     w.SetPatrolValues(patrol_values_);
     return w;
   }
-  void SetPatrolValues(py::array_t<double, py::array::c_style | py::array::forcecast> q) {
-    if (static_cast<size_t>(q.size()) != patrol_values_.size()) {
-      throw py::value_error(absl::StrCat("patrol values: ", q.size(), " numbers, but this world's",
-                                         " patrolman has ", num_patrol_states(), " states × ",
-                                         kNumPatrolBehaviours,
-                                         " behaviours = ", patrol_values_.size()));
-    }
-    patrol_values_.assign(q.data(), q.data() + q.size());
+  // Q_p as (patrol states, 2), or flat in that order; finite numbers.
+  void SetPatrolValues(const py::object& values) {
+    std::vector<double> q;
+    CopyTable("patrol values", values,
+              {static_cast<py::ssize_t>(num_patrol_states()), kNumPatrolBehaviours}, q,
+              /*flat_too=*/true);
+    patrol_values_ = std::move(q);
   }
 
   // The observation of `w` into out[kObsSize].
@@ -243,7 +286,7 @@ class PyGridWorld {
                           bool{r.events.timeout}, Info(r));
   }
 
-  void SetPatrolValues(py::array_t<double, py::array::c_style | py::array::forcecast> q) {
+  void SetPatrolValues(const py::object& q) {
     kit_->SetPatrolValues(q);
     if (world_) world_->SetPatrolValues(kit_->patrol_values());
   }
@@ -376,14 +419,20 @@ class Exclusive {
   std::atomic<bool>& busy_;
 };
 
+constexpr int kMaxEnvs = 1 << 16;
+
 // mndq.VectorEnv's C++ half: num_envs worlds stepped in one call, next-step auto-reset.
 class PyVectorEnv {
  public:
-  PyVectorEnv(const GridMap& map, int num_envs, const py::dict& params) {
-    if (num_envs < 1 || num_envs > (1 << 20))
-      throw py::value_error(absl::StrCat("num_envs=", num_envs, ": must be in [1, 1048576]"));
+  PyVectorEnv(const GridMap& map, int64_t num_envs, const py::dict& params) {
+    // Each world holds its own search scratch and patrolman table (several kB, more on maps
+    // with a large r_o): 65,536 of them take about 1 GB.
+    if (num_envs < 1 || num_envs > kMaxEnvs) {
+      throw py::value_error(
+          absl::StrCat("num_envs=", num_envs, ": must be in [1, ", kMaxEnvs, "]"));
+    }
     kit_ = std::make_unique<WorldKit>(map, ParamsFromDict(params, map));
-    num_envs_ = num_envs;
+    num_envs_ = static_cast<int>(num_envs);
   }
 
   int num_envs() const { return num_envs_; }
@@ -412,9 +461,14 @@ class PyVectorEnv {
     return py::make_tuple(obs, info);
   }
 
-  py::tuple Step(const py::array& actions_in) {
+  py::tuple Step(const py::object& actions_obj) {
     const Exclusive exclusive(busy_);
     if (worlds_.empty()) throw py::value_error("step() before reset(): call reset() first");
+    // A list (or any sequence) becomes an array first.
+    const py::array actions_in = py::isinstance<py::array>(actions_obj)
+                                     ? py::reinterpret_borrow<py::array>(actions_obj)
+                                     : py::array::ensure(actions_obj);
+    if (!actions_in) throw py::type_error("actions: an array of integers");
     const char kind = actions_in.dtype().kind();
     if (kind != 'i' && kind != 'u') {
       throw py::type_error(absl::StrCat("actions: an array of integers, not of dtype ",
@@ -431,7 +485,10 @@ class PyVectorEnv {
                              (actions_in.flags() & py::array::c_style) == py::array::c_style
                          ? py::reinterpret_borrow<Int64s>(actions_in)
                          : Int64s::ensure(actions_in);
-    const int64_t* a = actions.data();
+    // Copied, then checked: another thread may write the caller's array once the GIL is
+    // released, and the worlds must step on the actions that were checked.
+    actions_.assign(actions.data(), actions.data() + num_envs_);
+    const int64_t* a = actions_.data();
     const int n_actions = kit_->params().NumActions();
     for (int i = 0; i < num_envs_; ++i) {
       if (a[i] < 0 || a[i] >= n_actions) {
@@ -530,7 +587,7 @@ class PyVectorEnv {
   }
 
  public:
-  void SetPatrolValues(py::array_t<double, py::array::c_style | py::array::forcecast> q) {
+  void SetPatrolValues(const py::object& q) {
     const Exclusive exclusive(busy_);
     kit_->SetPatrolValues(q);
     for (GridWorld& w : worlds_) w.SetPatrolValues(kit_->patrol_values());
@@ -543,6 +600,7 @@ class PyVectorEnv {
   // refused (RuntimeError), never run on the same worlds at once.
   std::atomic<bool> busy_{false};
   std::vector<GridWorld> worlds_;
+  std::vector<int64_t> actions_;  // the last step's, copied from the caller's array
   std::vector<Observation> last_;
 };
 
@@ -551,28 +609,6 @@ py::array_t<double> ArrayOf(const std::vector<double>& values, std::vector<py::s
   py::array_t<double> a(shape);
   std::copy(values.begin(), values.end(), a.mutable_data());
   return a;
-}
-
-// Copies `a` into `values`, refusing another shape (naming the table).
-void CopyInto(const char* name, py::handle table, const std::vector<py::ssize_t>& shape,
-              std::vector<double>& values) {
-  using Doubles = py::array_t<double, py::array::c_style | py::array::forcecast>;
-  Doubles a;
-  try {
-    a = table.cast<Doubles>();
-  } catch (const py::cast_error&) {
-    throw py::type_error(absl::StrCat("tables[\"", name, "\"]: not an array of numbers"));
-  }
-  bool same = a.ndim() == static_cast<py::ssize_t>(shape.size());
-  for (size_t i = 0; same && i < shape.size(); ++i) same = a.shape(i) == shape[i];
-  if (!same) {
-    std::string want;
-    for (py::ssize_t s : shape) absl::StrAppend(&want, want.empty() ? "" : ", ", s);
-    throw py::value_error(absl::StrCat("tables[\"", name, "\"]: must have shape (", want,
-                                       ") for this checkpoint's layout, not ",
-                                       std::string(py::str(a.attr("shape")))));
-  }
-  values.assign(a.data(), a.data() + a.size());
 }
 
 py::object CheckpointErrorType() {
@@ -716,11 +752,11 @@ class PyPolicy {
       if (!tables.contains(name))
         throw py::value_error(absl::StrCat("tables: no \"", name, "\" table"));
     }
-    CopyInto("main", tables["main"], shapes.main, tables_->main.values());
-    CopyInto("risk", tables["risk"], shapes.risk, tables_->risk.values());
-    CopyInto("risk_by_behaviour", tables["risk_by_behaviour"], shapes.risk_by_behaviour,
-             tables_->risk_by_behaviour.values());
-    CopyInto("patrol", tables["patrol"], shapes.patrol, tables_->patrol.values());
+    CopyTable("tables[\"main\"]", tables["main"], shapes.main, tables_->main.values());
+    CopyTable("tables[\"risk\"]", tables["risk"], shapes.risk, tables_->risk.values());
+    CopyTable("tables[\"risk_by_behaviour\"]", tables["risk_by_behaviour"],
+              shapes.risk_by_behaviour, tables_->risk_by_behaviour.values());
+    CopyTable("tables[\"patrol\"]", tables["patrol"], shapes.patrol, tables_->patrol.values());
     Reset(std::nullopt);
   }
 
@@ -730,11 +766,22 @@ class PyPolicy {
     layer_ = -1;
   }
 
-  int Act(py::array_t<int64_t, py::array::c_style | py::array::forcecast> obs) {
-    if (obs.ndim() != 1 || obs.shape(0) != kObsSize)
+  // An observation of a GridWorld of the checkpoint's map: its fields in range and agreeing
+  // with each other (x, y the cell's; the risk state the offset's), else a ValueError.
+  int Act(const py::object& obs_in) {
+    const py::array any = py::isinstance<py::array>(obs_in)
+                              ? py::reinterpret_borrow<py::array>(obs_in)
+                              : py::array::ensure(obs_in);
+    const char kind = any ? any.dtype().kind() : '?';
+    if (kind != 'i' && kind != 'u')
+      throw py::type_error("obs: an array of integers (GridWorld's observation)");
+    if (any.ndim() != 1 || any.shape(0) != kObsSize)
       throw py::value_error(absl::StrCat("obs: must have shape (", kObsSize, ",)"));
+    const auto obs = py::array_t<int64_t, py::array::c_style | py::array::forcecast>::ensure(any);
     const int64_t* v = obs.data();
     const TableLayout& l = setup_->layout();
+    const GridMap& m = setup_->map();
+    const int d_max = setup_->params().sensing_range;
     auto field = [&](int i, int64_t lo, int64_t hi) {
       if (v[i] < lo || v[i] >= hi) {
         throw py::value_error(absl::StrCat("obs[", i, "] (", kObsFields[i], ")=", v[i],
@@ -743,14 +790,29 @@ class PyPolicy {
       }
       return static_cast<int>(v[i]);
     };
+    auto agree = [&](bool ok, const char* what) {
+      if (!ok)
+        throw py::value_error(absl::StrCat("obs: ", what,
+                                           " (not a GridWorld observation "
+                                           "of this checkpoint's map)"));
+    };
     Observation o;
     o.cell = field(0, 0, l.num_cells);
+    agree(v[1] == o.cell % m.width && v[2] == o.cell / m.width, "x, y are not the cell's");
     o.mask = static_cast<uint32_t>(field(3, 0, int64_t{1} << l.num_targets));
+    const bool seen = field(5, 0, 2) != 0;
+    const int dx = field(6, -d_max, d_max + 1), dy = field(7, -d_max, d_max + 1);
+    const int risk = field(4, 0, setup_->risk_states().count());
+    if (seen) {
+      agree(std::abs(dx) + std::abs(dy) <= d_max, "the offset is beyond the sensing range");
+      agree(risk == setup_->risk_states().Encode(dx, dy), "the risk state is not the offset's");
+    } else {
+      agree(risk == 0 && dx == 0 && dy == 0, "risk, dx, dy must be 0 when nothing is seen");
+    }
     if (setup_->variant().risk) {  // as Observer with risk monitoring, else nothing seen
-      o.seen = field(5, 0, 2) != 0;
-      o.risk = o.seen ? field(4, 0, l.num_risk_states) : 0;
-      const int64_t reach = kMaxSenseRadius;
-      if (o.seen) o.offset = {field(6, -reach, reach + 1), field(7, -reach, reach + 1)};
+      o.seen = seen;
+      o.risk = risk;
+      o.offset = {dx, dy};
     }
     const bool layer_done =
         layer_ < 0 || (l.layered && layer_ != l.ExitLayer() && (o.mask >> layer_ & 1u));
@@ -758,12 +820,13 @@ class PyPolicy {
     return setup_->policy().Act(*tables_, o, layer_, epsilon_, *rng_, &tally_);
   }
 
-  py::dict Evaluate(int episodes, uint64_t seed) const {
-    if (episodes < 1) throw py::value_error("episodes: must be >= 1");
+  py::dict Evaluate(int64_t episodes, uint64_t seed) const {
+    if (episodes < 1 || episodes > (int64_t{1} << 30))
+      throw py::value_error(absl::StrCat("episodes=", episodes, ": must be in [1, 2^30]"));
     EvalResult r;
     {
       py::gil_scoped_release release;
-      r = setup_->Evaluate(*tables_, seed, episodes, nullptr);
+      r = setup_->Evaluate(*tables_, seed, static_cast<int>(episodes), nullptr);
     }
     py::dict d;
     d["episodes"] = r.episodes;
@@ -771,8 +834,11 @@ class PyPolicy {
     d["mean_collisions"] = r.mean_collisions;
     d["mean_steps"] = r.mean_steps;
     d["mean_reward"] = r.mean_reward;
+    // eval.json's names (proto EvalSummary).
     d["games"] = r.game.games;
-    d["mixed"] = r.game.mixed;
+    d["games_mixed"] = r.game.mixed;
+    d["games_same_action"] = r.game.same_action;
+    d["games_avoid"] = r.game.avoid;
     return d;
   }
 
@@ -892,7 +958,7 @@ PYBIND11_MODULE(_mndq, m) {
   DefineWorldFace(world);
 
   py::class_<PyVectorEnv> vector(m, "_VectorEnv");
-  vector.def(py::init<const GridMap&, int, const py::dict&>())
+  vector.def(py::init<const GridMap&, int64_t, const py::dict&>())
       .def("step", &PyVectorEnv::Step, py::arg("actions"))
       .def("_bench_steps", &PyVectorEnv::BenchSteps, py::arg("steps"), py::arg("seed") = 1)
       .def_property_readonly("num_envs", &PyVectorEnv::num_envs);

@@ -60,6 +60,8 @@ class Checkpoint:
             raise ValueError(f"layer {layer}: must be in [0, {len(names)})")
         q = self.tables["main"]
         if self.layout["layered"]:
+            if collected != 0:
+                raise ValueError("collected: only for flat variants (a layered state has no mask)")
             values = q[:, layer, :].max(axis=1)
         else:
             t = self.layout["num_targets"]
@@ -85,9 +87,13 @@ class Checkpoint:
 
 
 def load_checkpoint(path):
-    """Reads a checkpoint.pb (mndq_learner's or mndq_train's); CheckpointError (a ValueError)
-    naming the reason for a file that is not one, truncated, damaged or of another schema."""
-    return Checkpoint(_mndq._load_checkpoint(os.fspath(path)))
+    """Reads a checkpoint.pb (mndq_learner's or mndq_train's); FileNotFoundError for a path that
+    is no file, CheckpointError (a ValueError) naming the reason for a file that is not a
+    checkpoint, truncated, damaged or of another schema."""
+    path = os.fspath(path)
+    if not os.path.isfile(path):
+        raise FileNotFoundError(f"{path}: no such checkpoint file")
+    return Checkpoint(_mndq._load_checkpoint(path))
 
 
 class Policy:
@@ -157,4 +163,6 @@ class Policy:
         """Greedy evaluation in C++ (RunSetup::Evaluate, whatever epsilon is): the figures of
         mndq_eval's eval.json for the same seed (default: the run's)."""
         seed = check_seed(seed)
+        if isinstance(episodes, bool) or not isinstance(episodes, (int, np.integer)):
+            raise TypeError(f"episodes={episodes!r}: must be an int")
         return self._core.evaluate(int(episodes), self.checkpoint.seed if seed is None else seed)

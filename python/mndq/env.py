@@ -31,7 +31,10 @@ def _as_map(map):
     if isinstance(map, _mndq.Map):
         return map
     if isinstance(map, (str, os.PathLike)):
-        return _mndq.load_map(os.fspath(map))
+        path = os.fspath(map)
+        if not os.path.isfile(path):
+            raise FileNotFoundError(f"{path}: no such map file")
+        return _mndq.load_map(path)
     raise TypeError(f"map: a path or an mndq.Map (load_map, parse_map), not {type(map).__name__}")
 
 
@@ -76,15 +79,14 @@ class GridWorld(_mndq._GridWorld):
         self.spec = None
 
     def reset(self, seed=None, options=None):
-        seed = check_seed(seed)
-        if seed is not None:
-            self.action_space.seed(seed)
-        return super().reset(seed)
+        return super().reset(check_seed(seed))
 
     def render(self):
-        """The world as text (render_mode "ansi": `#` obstacle, letters the targets not yet
+        """None without a render_mode (Gymnasium's rule); the world as text (render_mode "ansi": `#` obstacle, letters the targets not yet
         collected, E exit, R robot, P patrolman, X both on one cell) or as an RGB array
         (height·cell_px, width·cell_px, 3) uint8 (render_mode "rgb_array", 8 pixels a cell)."""
+        if self.render_mode is None:
+            return None
         robot, patrols, collected = self._state()
         if self.render_mode == "rgb_array":
             return render_rgb(self.map, robot, patrols, collected)
@@ -149,15 +151,17 @@ class VectorEnv(_mndq._VectorEnv):
             np.broadcast_to(self.single_observation_space.low, (self.num_envs, 8)),
             np.broadcast_to(self.single_observation_space.high, (self.num_envs, 8)),
             dtype=np.int32, names=OBS_FIELDS)
+        self.spec = None
 
     def reset(self, seed=None, options=None):
-        seed = check_seed(seed)
-        if seed is not None:
-            self.action_space.seed(seed)
-        return super().reset(seed)
+        return super().reset(check_seed(seed))
 
     def close(self):
         pass
+
+    @property
+    def unwrapped(self):
+        return self
 
     def __enter__(self):
         return self

@@ -29,8 +29,11 @@ def _column(name, values):
 def read_csv(path):
     """A CSV file with a header line as {column: numpy array}; ValueError naming the file and
     line of a row whose field count is not the header's."""
-    with open(path, newline="", encoding="utf-8") as f:
-        rows = list(csv.reader(f))
+    try:
+        with open(path, newline="", encoding="utf-8") as f:
+            rows = [row for row in csv.reader(f) if row]  # blank lines (a trailing one) skipped
+    except UnicodeDecodeError as e:
+        raise ValueError(f"{path}: not UTF-8 text ({e.reason} at byte {e.start})") from None
     if not rows:
         raise ValueError(f"{path}: empty (no header line)")
     header = rows[0]
@@ -47,6 +50,8 @@ def _read_json(path):
             return json.load(f)
         except json.JSONDecodeError as e:
             raise ValueError(f"{path}:{e.lineno}:{e.colno}: not JSON: {e.msg}") from None
+        except UnicodeDecodeError as e:
+            raise ValueError(f"{path}: not UTF-8 text ({e.reason} at byte {e.start})") from None
 
 
 def read_run(run_dir):
@@ -55,6 +60,8 @@ def read_run(run_dir):
     its extension ("config", "episodes", "stats", "eval", "trajectory", "risk", "values", ...).
     A folder without config.json is no run folder: FileNotFoundError."""
     run_dir = os.fspath(run_dir)
+    if os.path.isfile(run_dir):
+        raise NotADirectoryError(f"{run_dir}: a file, not a run folder")
     if not os.path.isdir(run_dir):
         raise FileNotFoundError(f"{run_dir}: no such folder")
     if not os.path.isfile(os.path.join(run_dir, "config.json")):

@@ -24,11 +24,12 @@ class Discrete:
         return int(self.np_random.integers(self.n))
 
     def contains(self, x):
-        try:
-            v = int(x)
-        except (TypeError, ValueError):
+        """An int (numpy's, or a 0-d integer array, too; not a bool or a float) in range."""
+        if isinstance(x, np.ndarray) and x.shape == () and np.issubdtype(x.dtype, np.integer):
+            x = int(x)
+        if isinstance(x, bool) or not isinstance(x, (int, np.integer)):
             return False
-        return v == x and 0 <= v < self.n
+        return 0 <= int(x) < self.n
 
     __contains__ = contains
 
@@ -90,9 +91,11 @@ class Box:
         return self.np_random.uniform(self.low, self.high).astype(self.dtype)
 
     def contains(self, x):
-        x = np.asarray(x)
-        return (x.shape == self.shape and bool(np.all(x >= self.low))
-                and bool(np.all(x <= self.high)))
+        """Of a dtype that casts safely to the box's, of its shape, within its bounds."""
+        if not isinstance(x, np.ndarray):
+            x = np.asarray(x, dtype=self.dtype)
+        return bool(np.can_cast(x.dtype, self.dtype) and x.shape == self.shape
+                    and np.all(x >= self.low) and np.all(x <= self.high))
 
     __contains__ = contains
 

@@ -80,6 +80,9 @@ def test_policy_plays_mndq_evals_episodes(trained):
     mine = policy.evaluate(25)
     for key in ("success_rate", "mean_collisions", "mean_steps", "mean_reward"):
         assert mine[key] == pytest.approx(eval_json[key], abs=1e-12), key
+    for key in ("games", "games_mixed", "games_same_action", "games_avoid"):
+        # eval.json: protobuf's JSON, 64-bit counts as strings, omitted when 0.
+        assert mine[key] == int(eval_json.get(key, 0)), key
     # And the Python loop over 25 episodes, the streams going on between them, gives it too.
     env = policy.make_env()
     steps = []
@@ -101,13 +104,38 @@ def test_policy_refuses_what_does_not_fit(trained):
             policy.act(bad)
     with pytest.raises(ValueError, match="shape"):
         policy.act(obs[:5])
+    with pytest.raises(TypeError, match="integers"):
+        policy.act(obs.astype(float))
+    d_max = c.params["sensing_range"]
+    for i, value, what in ((1, (int(obs[1]) + 1) % 10, "x, y"),
+                           (6, d_max + 1, "obs\\[6\\]"),
+                           (4, 3, "risk, dx, dy must be 0")):
+        bad = obs.copy()
+        bad[i] = value
+        with pytest.raises(ValueError, match=what):
+            policy.act(bad)
+    seen = obs.copy()
+    seen[5], seen[6], seen[7], seen[4] = 1, 1, 0, 0  # seen at (1, 0), but risk state 0
+    with pytest.raises(ValueError, match="risk state is not the offset's"):
+        policy.act(seen)
     with pytest.raises(ValueError, match="epsilon"):
         mndq.Policy(c, epsilon=1.5)
-    tables = dict(c.tables)
+    good = c.tables
+    tables = dict(good)
     tables["main"] = tables["main"][:10]
     c.tables = tables
     with pytest.raises(ValueError, match=r'tables\["main"\]: must have shape'):
         mndq.Policy(c)
+    tables["main"] = good["main"].copy()
+    tables["main"][3, 0, 1] = np.nan
+    with pytest.raises(ValueError, match="must be finite"):
+        mndq.Policy(c)
+    tables["main"] = good["main"].astype(str)
+    with pytest.raises(TypeError, match="an array of numbers"):
+        mndq.Policy(c)
+    c.tables = good
+    with pytest.raises(TypeError, match="episodes="):
+        mndq.Policy(c).evaluate(2.5)
 
 
 def damaged(tmp_path, name, data):
@@ -120,15 +148,16 @@ def test_a_damaged_checkpoint_is_refused_with_its_reason(trained, tmp_path):
     good = open(checkpoint_of(trained), "rb").read()
     flipped = bytearray(good)
     flipped[len(good) // 2] ^= 0x40
+    with pytest.raises(FileNotFoundError, match="missing.pb: no such checkpoint file"):
+        mndq.load_checkpoint(tmp_path / "missing.pb")
     cases = [
-        ("missing.pb", None, "missing.pb"),
         ("empty.pb", b"", "empty.pb"),
         ("garbage.pb", b"not a checkpoint at all, just text\n" * 4, "no MNDQCKPT header"),
         ("truncated.pb", good[:len(good) - 100], "truncated"),
         ("flipped.pb", bytes(flipped), "checksum"),
     ]
     for name, data, reason in cases:
-        path = str(tmp_path / name) if data is None else damaged(tmp_path, name, data)
+        path = damaged(tmp_path, name, data)
         with pytest.raises(mndq.CheckpointError, match=reason):
             mndq.load_checkpoint(path)
     assert issubclass(mndq.CheckpointError, ValueError)

@@ -130,6 +130,9 @@ def test_render_as_text_and_as_rgb():
     a = img.render()
     assert a.shape == (env.map.height * 8, env.map.width * 8, 3) and a.dtype == np.uint8
     assert len({tuple(p) for p in a.reshape(-1, 3)}) >= 4  # free, obstacle, targets, robot...
+    none = mndq.GridWorld(SCENE, render_mode=None)
+    none.reset(seed=1)
+    assert none.render() is None  # Gymnasium: no render_mode, nothing rendered
 
 
 def test_bad_input_gets_a_clear_error(tmp_path):
@@ -147,8 +150,10 @@ def test_bad_input_gets_a_clear_error(tmp_path):
     bad.write_text("R..\n.Q.\n..E\n")
     with pytest.raises(ValueError, match=r"bad.txt:2:2"):
         mndq.GridWorld(str(bad))
-    with pytest.raises(ValueError, match="nope.txt"):
+    with pytest.raises(FileNotFoundError, match="nope.txt: no such map file"):
         mndq.GridWorld(os.path.join(str(tmp_path), "nope.txt"))
+    with pytest.raises(ValueError, match=r"max_steps=2147483648: must be an int in"):
+        mndq.GridWorld(SCENE, max_steps=2**31)
     with pytest.raises(TypeError):
         mndq.GridWorld(42)
     with pytest.raises(ValueError, match="render_mode"):
@@ -164,6 +169,16 @@ def test_bad_input_gets_a_clear_error(tmp_path):
         env.step("north")
     with pytest.raises(ValueError, match="patrol values"):
         env.set_patrol_values(np.zeros(3))
+    n = env.num_patrol_states
+    with pytest.raises(ValueError, match=rf"must have shape \({n}, 2\) or \({2 * n},\)"):
+        env.set_patrol_values(np.zeros((2, n)))  # transposed: refused, not read in C order
+    q = np.zeros((n, 2))
+    q[0, 0] = np.nan
+    with pytest.raises(ValueError, match="must be finite"):
+        env.set_patrol_values(q)
+    with pytest.raises(TypeError, match="an array of numbers"):
+        env.set_patrol_values(None)
+    env.set_patrol_values(np.zeros(2 * n))  # flat, in [state][behaviour] order
     env.step(np.int64(1))  # numpy integers are actions too
 
 
@@ -186,3 +201,18 @@ def test_seeds_are_ints_from_0_to_2_to_the_64():
     for bad in (1.5, "1", True):
         with pytest.raises(TypeError, match="seed="):
             env.reset(seed=bad)
+
+
+def test_spaces_contain_what_gymnasium_s_do():
+    env = mndq.GridWorld(SCENE)
+    a = env.action_space
+    assert a.contains(3) and a.contains(np.int64(4)) and a.contains(np.array(2))
+    assert not a.contains(1.0) and not a.contains(True) and not a.contains(5)
+    assert not a.contains(-1) and not a.contains("1")
+    obs, _ = env.reset(seed=1)
+    o = env.observation_space
+    assert o.contains(obs) and not o.contains(obs.astype(float) + 0.5)
+    assert not o.contains(obs[:7])
+    big = obs.copy()
+    big[0] = 10**6
+    assert not o.contains(big)

@@ -30,9 +30,17 @@ def test_what_is_not_a_run_folder(tmp_path):
     (tmp_path / "episodes.csv").write_text("episode,reward\n1,0.5\n2\n")
     with pytest.raises(ValueError, match=r"episodes.csv:3: 1 fields, the header has 2"):
         mndq.read_run(tmp_path)
-    (tmp_path / "episodes.csv").write_text("episode,reward\n1,0.5\n2,\n")
+    (tmp_path / "episodes.csv").write_text("episode,reward\n1,0.5\n2,\n\n")  # a blank line
     ep = mndq.read_run(tmp_path)["episodes"]
     assert ep["episode"].tolist() == [1, 2] and np.isnan(ep["reward"][1])
+    (tmp_path / "episodes.csv").write_text("episode,reward\n1,2\n")  # whole rewards: real
+    assert mndq.read_run(tmp_path)["episodes"]["reward"].dtype == np.float64
+    with pytest.raises(NotADirectoryError, match="a file, not a run folder"):
+        mndq.read_run(tmp_path / "episodes.csv")
+    (tmp_path / "risk.csv").write_bytes(b"dx,dy\n\xff\xfe,1\n")
+    with pytest.raises(ValueError, match=r"risk.csv: not UTF-8"):
+        mndq.read_run(tmp_path)
+    (tmp_path / "risk.csv").unlink()
     (tmp_path / "eval.json").write_text("{broken")
     with pytest.raises(ValueError, match=r"eval.json:1:2: not JSON"):
         mndq.read_run(tmp_path)

@@ -79,6 +79,9 @@ def test_bad_actions_are_refused_and_the_worlds_go_on():
         vec.step(np.array([0, 0, -1], dtype=np.int8))
     obs, *_ = vec.step(np.array([1, 2, 4], dtype=np.int32))  # other integer dtypes convert
     assert obs.shape == (3, 8)
+    obs, *_ = vec.step([0, 1, 2])  # and lists
+    with pytest.raises(TypeError, match="integers"):
+        vec.step([0.5, 1, 2])
     with pytest.raises(ValueError, match="num_envs"):
         mndq.VectorEnv(SCENE, 0)
     with pytest.raises(TypeError, match="num_envs"):
@@ -164,3 +167,36 @@ def test_two_threads_on_one_vector_env_are_refused_not_raced():
     assert refused, "the threads never overlapped"
     obs, *_ = vec.step(actions)  # and it goes on
     assert obs.shape == (n, 8)
+
+
+def test_an_actions_array_written_during_the_step_is_no_danger():
+    # The caller's array is read once, checked, and the worlds step on that copy: a thread that
+    # writes out-of-range actions into it while step() runs without the GIL cannot make a world
+    # take them (before the copy, this crashed the interpreter).
+    n = 30_000
+    vec = mndq.VectorEnv(map_path("scene2_10x10.txt"), n, observation_radius=1)
+    vec.reset(seed=1)
+    actions = np.zeros(n, dtype=np.int64)
+    stop = threading.Event()
+
+    def scribble():
+        while not stop.is_set():
+            np.copyto(actions, 2**31 - 1)
+            np.copyto(actions, 0)
+
+    t = threading.Thread(target=scribble)
+    t.start()
+    stepped = refused = 0
+    try:
+        for _ in range(40):
+            try:
+                obs, *_ = vec.step(actions)
+                assert obs.shape == (n, 8)
+                stepped += 1
+            except ValueError as e:
+                assert "must be in [0, 5)" in str(e)
+                refused += 1
+    finally:
+        stop.set()
+        t.join()
+    assert stepped + refused == 40
