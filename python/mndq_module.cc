@@ -327,70 +327,75 @@ class PyGridWorld {
       Py_INCREF(v);
       return v;
     };
-    set(info, k.bump, flag(e.bump));
-    set(info, k.caught, flag(e.caught));
-    set(info, k.collected, flag(e.collected));
-    set(info, k.exit, flag(e.entered_exit));
-    set(info, k.success, flag(e.success));
-    set(info, k.timeout, flag(e.timeout));
-    set(info, k.approached, flag(r.approached));
+    set(info, k.key[kBump], flag(e.bump));
+    set(info, k.key[kCaught], flag(e.caught));
+    set(info, k.key[kCollected], flag(e.collected));
+    set(info, k.key[kExit], flag(e.entered_exit));
+    set(info, k.key[kSuccess], flag(e.success));
+    set(info, k.key[kTimeout], flag(e.timeout));
+    set(info, k.key[kApproached], flag(r.approached));
     if (e.entered_target >= 0) {
       PyObject* letter = k.letters[m.target_letters[e.entered_target] - 'a'];
       Py_INCREF(letter);
-      set(info, k.target, letter);
+      set(info, k.key[kTarget], letter);
     } else {
       Py_INCREF(Py_None);
-      set(info, k.target, Py_None);
+      set(info, k.key[kTarget], Py_None);
     }
-    set(info, k.steps, PyLong_FromLong(world_->steps()));
+    set(info, k.key[kSteps], PyLong_FromLong(world_->steps()));
     PyObject* state = PyDict_New();
-    set(info, k.state, state);  // `state` stays valid: `info` holds it
+    set(info, k.key[kState], state);  // `state` stays valid: `info` holds it
     const Cell robot = world_->robot_xy();
-    set(state, k.robot, Py_BuildValue("(ii)", robot.x, robot.y));
+    set(state, k.key[kRobot], Py_BuildValue("(ii)", robot.x, robot.y));
     PyObject* patrols = PyList_New(static_cast<Py_ssize_t>(world_->patrols().size()));
     if (patrols == nullptr) throw py::error_already_set();
     for (size_t i = 0; i < world_->patrols().size(); ++i) {
       const Cell c = m.CellAt(world_->patrols()[i]);
       PyList_SET_ITEM(patrols, static_cast<Py_ssize_t>(i), Py_BuildValue("(ii)", c.x, c.y));
     }
-    set(state, k.patrols, patrols);
-    set(state, k.collected, PyLong_FromUnsignedLong(world_->collected()));
+    set(state, k.key[kPatrols], patrols);
+    set(state, k.key[kCollected], PyLong_FromUnsignedLong(world_->collected()));
     const PatrolDecision& d = world_->patrol_decision();
     PyObject* behaviour = d.behaviour == kNoBehaviour ? Py_None : k.behaviours[d.behaviour];
-    set(state, k.patrol_decision, Py_BuildValue("(iOi)", d.state, behaviour, d.next_state));
+    set(state, k.key[kPatrolDecision], Py_BuildValue("(iOi)", d.state, behaviour, d.next_state));
     return out;
   }
 
   // The info dict's keys and values made once (interned, never freed: they outlive no
   // interpreter, the module is never unloaded).
+  enum Key {
+    kBump,
+    kCaught,
+    kCollected,
+    kExit,
+    kSuccess,
+    kTimeout,
+    kApproached,
+    kTarget,
+    kSteps,
+    kState,
+    kRobot,
+    kPatrols,
+    kPatrolDecision,
+    kNumKeys
+  };
   struct InfoKeys {
-    PyObject *bump, *caught, *collected, *exit, *success, *timeout, *approached, *target, *steps,
-        *state, *robot, *patrols, *patrol_decision;
+    PyObject* key[kNumKeys];
     PyObject* letters[26];
     PyObject* behaviours[kNumPatrolBehaviours];
     static const InfoKeys& Get() {
       static const InfoKeys* keys = [] {
+        static constexpr const char* kNames[kNumKeys] = {
+            "bump",   "caught", "collected", "exit",  "success", "timeout",        "approached",
+            "target", "steps",  "state",     "robot", "patrols", "patrol_decision"};
         auto* k = new InfoKeys;
-        auto s = [](const char* text) { return PyUnicode_InternFromString(text); };
-        k->bump = s("bump");
-        k->caught = s("caught");
-        k->collected = s("collected");
-        k->exit = s("exit");
-        k->success = s("success");
-        k->timeout = s("timeout");
-        k->approached = s("approached");
-        k->target = s("target");
-        k->steps = s("steps");
-        k->state = s("state");
-        k->robot = s("robot");
-        k->patrols = s("patrols");
-        k->patrol_decision = s("patrol_decision");
+        for (int i = 0; i < kNumKeys; ++i) k->key[i] = PyUnicode_InternFromString(kNames[i]);
         for (int i = 0; i < 26; ++i) {
           const char letter[2] = {static_cast<char>('a' + i), 0};
-          k->letters[i] = s(letter);
+          k->letters[i] = PyUnicode_InternFromString(letter);
         }
         for (int b = 0; b < kNumPatrolBehaviours; ++b)
-          k->behaviours[b] = s(kPatrolBehaviourNames[b]);
+          k->behaviours[b] = PyUnicode_InternFromString(kPatrolBehaviourNames[b]);
         return k;
       }();
       return *keys;

@@ -50,7 +50,25 @@ def _spaces(core):
     return Discrete(n), Box(low, high, dtype=np.int32, names=OBS_FIELDS)
 
 
-class GridWorld(_mndq._GridWorld):
+class _Env:
+    """What both environments have of Gymnasium's Env besides reset and step."""
+
+    def close(self):
+        pass
+
+    @property
+    def unwrapped(self):
+        return self
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+        return False
+
+
+class GridWorld(_Env, _mndq._GridWorld):
     """The search-and-rescue grid world (paper §4), one episode at a time.
 
     GridWorld(map, render_mode="ansi", **params): `map` a map file or an mndq.Map; `params`
@@ -92,20 +110,6 @@ class GridWorld(_mndq._GridWorld):
             return render_rgb(self.map, robot, patrols, collected)
         return self.map.render(robot, patrols, collected)
 
-    def close(self):
-        pass
-
-    @property
-    def unwrapped(self):
-        return self
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-        return False
-
 
 def render_rgb(map, robot, patrols, collected, cell_px=8):
     """An RGB picture of a world state: uint8 (H·cell_px, W·cell_px, 3)."""
@@ -124,7 +128,7 @@ def render_rgb(map, robot, patrols, collected, cell_px=8):
     return np.repeat(np.repeat(img, cell_px, axis=0), cell_px, axis=1)
 
 
-class VectorEnv(_mndq._VectorEnv):
+class VectorEnv(_Env, _mndq._VectorEnv):
     """num_envs grid worlds of one map stepped together in C++, the GIL released while they step.
 
     VectorEnv(map, num_envs, **params); reset(seed=None) -> (obs, info) with obs int32
@@ -155,20 +159,6 @@ class VectorEnv(_mndq._VectorEnv):
 
     def reset(self, seed=None, options=None):
         return super().reset(check_seed(seed))
-
-    def close(self):
-        pass
-
-    @property
-    def unwrapped(self):
-        return self
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-        return False
 
 
 def decode_events(events):

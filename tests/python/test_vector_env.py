@@ -106,13 +106,19 @@ def test_patrol_values_reach_every_world():
             break
 
 
+def big_vector():
+    """Worlds enough for one step() to take milliseconds (small ones: r_o = 1, 10x10)."""
+    n = 30_000
+    vec = mndq.VectorEnv(map_path("scene2_10x10.txt"), n, observation_radius=1)
+    vec.reset(seed=1)
+    return vec, n
+
+
 def test_the_gil_is_released_while_the_worlds_step():
     # A Python thread records when it runs while the main thread is inside step(). Holding the
     # GIL, step() would let it run only at the call's edges (a switch interval, set to 50 µs
     # here); without it, the thread runs in the middle of the call.
-    n = 30_000
-    vec = mndq.VectorEnv(map_path("scene2_10x10.txt"), n, observation_radius=1)
-    vec.reset(seed=1)
+    vec, n = big_vector()
     actions = np.random.default_rng(0).integers(5, size=n)
     stamps = []
     stop = threading.Event()
@@ -145,9 +151,7 @@ def test_the_gil_is_released_while_the_worlds_step():
 def test_two_threads_on_one_vector_env_are_refused_not_raced():
     # step() runs without the GIL: a call from a second thread meanwhile must be refused
     # (RuntimeError), not run on the same worlds at once.
-    n = 30_000
-    vec = mndq.VectorEnv(map_path("scene2_10x10.txt"), n, observation_radius=1)
-    vec.reset(seed=1)
+    vec, n = big_vector()
     actions = np.random.default_rng(0).integers(5, size=n)
     refused = []
 
@@ -173,9 +177,7 @@ def test_an_actions_array_written_during_the_step_is_no_danger():
     # The caller's array is read once, checked, and the worlds step on that copy: a thread that
     # writes out-of-range actions into it while step() runs without the GIL cannot make a world
     # take them (before the copy, this crashed the interpreter).
-    n = 30_000
-    vec = mndq.VectorEnv(map_path("scene2_10x10.txt"), n, observation_radius=1)
-    vec.reset(seed=1)
+    vec, n = big_vector()
     actions = np.zeros(n, dtype=np.int64)
     stop = threading.Event()
 
