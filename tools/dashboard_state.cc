@@ -4,6 +4,7 @@
 #include <map>
 #include <utility>
 
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
@@ -218,6 +219,27 @@ uint64_t DashboardState::WaitForUpdate(uint64_t seen, absl::Duration timeout) co
   auto changed = [this, seen]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) { return update_ != seen; };
   mu_.AwaitWithTimeout(absl::Condition(&changed), timeout);
   return update_;
+}
+
+bool LoopbackHost(absl::string_view host) {
+  if (host.empty()) return true;
+  absl::string_view name = host, port;
+  if (absl::StartsWith(host, "[")) {  // [v6 address]:port
+    const size_t end = host.find(']');
+    if (end == absl::string_view::npos) return false;
+    name = host.substr(0, end + 1);
+    port = host.substr(end + 1);
+  } else if (const size_t colon = host.rfind(':'); colon != absl::string_view::npos) {
+    name = host.substr(0, colon);
+    port = host.substr(colon);
+  }
+  if (!port.empty()) {
+    if (port.size() < 2 || port.size() > 6 || port[0] != ':') return false;
+    for (char c : port.substr(1)) {
+      if (c < '0' || c > '9') return false;
+    }
+  }
+  return name == "127.0.0.1" || absl::EqualsIgnoreCase(name, "localhost") || name == "[::1]";
 }
 
 }  // namespace mndq

@@ -11,6 +11,7 @@
 #include <optional>
 #include <string>
 
+#include "absl/strings/string_view.h"
 #include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
 #include "proto/mndq.pb.h"
@@ -57,6 +58,12 @@ class DashboardState {
   std::string policy_ ABSL_GUARDED_BY(mu_);  // its JSON object, or empty
   uint64_t update_ ABSL_GUARDED_BY(mu_) = 0;
 };
+
+// Whether an HTTP Host header names this machine's loopback: 127.0.0.1, localhost or [::1],
+// with or without a port (empty: a client that sent none, which no browser is). On loopback the
+// dashboard serves only these: a page of another site whose name has been made to resolve to
+// 127.0.0.1 (DNS rebinding) sends its own name, and is refused.
+bool LoopbackHost(absl::string_view host);
 
 }  // namespace mndq
 

@@ -232,11 +232,15 @@ int Main(int argc, char** argv) {
   server.new_task_queue = [] { return new httplib::ThreadPool(kServerThreads); };
   server.set_keep_alive_timeout(1);  // an idle page connection frees its thread soon
   server.set_pre_routing_handler([&](const httplib::Request& req, httplib::Response& res) {
-    if (token.empty() || SameToken(req.get_param_value("token"), token)) {
+    if (token.empty() ? LoopbackHost(req.get_header_value("Host"))
+                      : SameToken(req.get_param_value("token"), token)) {
       return httplib::Server::HandlerResponse::Unhandled;
     }
     res.status = 403;
-    res.set_content("a token is needed: ?token=<what mndq_dashboard printed>\n", "text/plain");
+    res.set_content(token.empty() ? "only for pages of this machine's loopback (Host "
+                                    "127.0.0.1, localhost or [::1])\n"
+                                  : "a token is needed: ?token=<what mndq_dashboard printed>\n",
+                    "text/plain");
     return httplib::Server::HandlerResponse::Handled;
   });
   const std::string page_path = page->string();

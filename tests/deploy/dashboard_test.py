@@ -113,6 +113,18 @@ def main():
             time.sleep(0.2)
     else:
         fail("the dashboard did not answer within 20 s")
+    # DNS rebinding: a request naming another host (a page of another site whose name
+    # resolves to 127.0.0.1) is refused on every route; localhost is served.
+    for path in ("", "api/state", "events", "metrics"):
+        try:
+            urllib.request.urlopen(urllib.request.Request(
+                url + path, headers={"Host": f"rebind.example:{port}"}), timeout=5)
+            fail(f"/{path} answered a request for Host rebind.example")
+        except urllib.error.HTTPError as e:
+            if e.code != 403:
+                fail(f"/{path} for Host rebind.example: HTTP {e.code}, not 403")
+    urllib.request.urlopen(f"http://localhost:{port}/api/state", timeout=5).read()
+    print("Host: another name refused (403) on every route, localhost served")
 
     b = Browser()
     try:

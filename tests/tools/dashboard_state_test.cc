@@ -90,5 +90,19 @@ TEST(DashboardStateTest, WaitForUpdateReturnsAtAChange) {
   t.join();
 }
 
+// DNS rebinding: a page of another site whose name resolves to 127.0.0.1 sends its own name.
+TEST(LoopbackHostTest, OnlyLoopbackNamesWithOrWithoutAPort) {
+  for (const char* host :
+       {"127.0.0.1", "127.0.0.1:8080", "localhost", "LocalHost:80", "[::1]", "[::1]:8080", ""}) {
+    EXPECT_TRUE(LoopbackHost(host)) << host;
+  }
+  for (const char* host :
+       {"evil.example", "evil.example:8080", "127.0.0.1.evil.example", "localhost.evil.example",
+        "127.0.0.2", "127.0.0.1:", "127.0.0.1:80x", "127.0.0.1:1234567", "[::1", "[::1]x",
+        "[::2]:80", "0.0.0.0:8080", "localhost:8080:80"}) {
+    EXPECT_FALSE(LoopbackHost(host)) << host;
+  }
+}
+
 }  // namespace
 }  // namespace mndq
