@@ -11,6 +11,7 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 #include "common/util/files.h"
 #include "google/protobuf/util/json_util.h"
@@ -160,11 +161,15 @@ std::string StatsJson(const proto::Stats& s) {
       "\"planning_updates_per_s\": %.1f, \"episodes_total\": %d, \"actors_alive\": %d, "
       "\"dropped_total\": %d, \"lost_total\": %d, \"mean_reward\": %.4f, "
       "\"mean_steps\": %.2f, \"mean_collisions\": %.4f, \"success_rate\": %.4f, "
-      "\"done\": %s, \"dropped\": ",
+      "\"done\": %s, \"window_episodes\": %d, \"planning_updates_total\": %d, "
+      "\"sends_refused\": %d, \"episodes_unverified\": %d, \"other_learners\": %d, "
+      "\"quarantined\": [%s], \"dropped\": ",
       absl::CHexEscape(s.run_id()), s.elapsed_s(), s.unix_time(), s.epoch(), s.table_version(),
       s.transitions_total(), s.transitions_per_s(), s.planning_updates_per_s(), s.episodes_total(),
       s.actors_alive(), s.dropped_total(), s.lost_total(), s.mean_reward(), s.mean_steps(),
-      s.mean_collisions(), s.success_rate(), s.done() ? "true" : "false");
+      s.mean_collisions(), s.success_rate(), s.done() ? "true" : "false", s.window_episodes(),
+      s.planning_updates_total(), s.sends_refused(), s.episodes_unverified(), s.other_learners(),
+      absl::StrJoin(s.quarantined(), ", "));
   // Drop counts by reason, sorted: {"decode": 3, …}.
   auto append_counts = [&out](const google::protobuf::Map<std::string, uint64_t>& counts) {
     std::vector<std::pair<std::string, uint64_t>> sorted(counts.begin(), counts.end());
@@ -184,14 +189,23 @@ std::string StatsJson(const proto::Stats& s) {
                           "%s{\"actor_id\": %d, \"alive\": %s, \"last_seen_s\": %.2f, "
                           "\"policy_lag\": %d, \"transitions\": %d, \"lost\": %d, "
                           "\"episodes\": %d, \"processes\": %d, \"blocked_s\": %.3f, "
+                          "\"batches\": %d, \"duplicates\": %d, \"foreign_readers\": %d, "
                           "\"dropped\": ",
                           i ? ", " : "", a.actor_id(), a.alive() ? "true" : "false",
                           a.last_seen_s(), a.policy_lag(), a.transitions(), a.lost(), a.episodes(),
-                          a.processes(), a.blocked_s());
+                          a.processes(), a.blocked_s(), a.batches(), a.duplicates(),
+                          a.foreign_readers());
     append_counts(a.dropped());
     out += "}";
   }
   out += "]";
+  const proto::TableTraffic& t = s.tables_sent();
+  absl::StrAppendFormat(&out,
+                        ", \"tables_sent\": {\"keyframes\": %d, \"keyframe_bytes\": %d, "
+                        "\"deltas\": %d, \"delta_bytes\": %d, \"delta_rows\": %d, "
+                        "\"full_bytes\": %d}",
+                        t.keyframes(), t.keyframe_bytes(), t.deltas(), t.delta_bytes(),
+                        t.delta_rows(), t.full_bytes());
   if (s.has_eval()) {
     const proto::GreedyEval& g = s.eval();
     absl::StrAppendFormat(&out,

@@ -13,6 +13,8 @@
 #include "common/run/run_files.h"
 #include "common/util/files.h"
 #include "gmock/gmock.h"
+#include "google/protobuf/struct.pb.h"
+#include "google/protobuf/util/json_util.h"
 #include "gtest/gtest.h"
 #include "tests/common/test_config.h"
 
@@ -116,6 +118,30 @@ TEST(StatsCsvTest, EveryRowHasItsWallClockTimeAndEpoch) {
   EXPECT_THAT(row, testing::EndsWith(",1766188800.250\n"));
   EXPECT_THAT(row, HasSubstr(",3,,"));  // the epoch, then no background evaluation yet
   EXPECT_THAT(StatsJson(s), HasSubstr("\"unix_time\": 1766188800.250, \"epoch\": 3"));
+}
+
+// mndq_monitor --json says every field of the stats, by its proto name: a field added to
+// proto::Stats (or to what it holds) and not to StatsJson fails here.
+TEST(StatsJsonTest, EveryFieldOfTheStatsIsInTheJson) {
+  proto::Stats s;
+  s.add_actors()->mutable_dropped()->insert({"decode", 1});
+  s.mutable_eval();
+  s.add_quarantined(7);
+  s.add_quarantined(9);
+  const std::string json = StatsJson(s);
+  const google::protobuf::Descriptor* messages[] = {
+      proto::Stats::descriptor(), proto::ActorStats::descriptor(),
+      proto::TableTraffic::descriptor(), proto::GreedyEval::descriptor()};
+  for (const google::protobuf::Descriptor* d : messages) {
+    for (int i = 0; i < d->field_count(); ++i) {
+      const std::string name = d->field(i)->name();
+      if (name == "schema") continue;  // the wire's, not a figure
+      EXPECT_THAT(json, HasSubstr("\"" + name + "\": ")) << d->name() << "." << name;
+    }
+  }
+  EXPECT_THAT(json, HasSubstr("\"quarantined\": [7, 9]"));
+  google::protobuf::Struct parsed;  // and it is JSON
+  EXPECT_TRUE(google::protobuf::util::JsonStringToMessage(json, &parsed).ok()) << json;
 }
 
 TEST(StatsCsvTest, AnOlderFileIsTakenUnderTodaysHeader) {
