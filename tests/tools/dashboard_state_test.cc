@@ -9,6 +9,8 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
 #include "gmock/gmock.h"
+#include "google/protobuf/struct.pb.h"
+#include "google/protobuf/util/json_util.h"
 #include "gtest/gtest.h"
 
 namespace mndq {
@@ -69,8 +71,11 @@ TEST(DashboardStateTest, TheHistoryStaysBoundedAndKeepsItsSpan) {
   for (int i = 0; i < 3 * static_cast<int>(DashboardState::kMaxHistory); ++i)
     state.AddStats(Stats(i));
   const std::string json = state.Json();
-  // Less the columns', the rows' and the newest stats' actors' arrays.
-  const size_t rows = std::count(json.begin(), json.end(), '[') - 3;
+  google::protobuf::Struct parsed;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(json, &parsed).ok());
+  const size_t rows =
+      parsed.fields().at("history").struct_value().fields().at("rows").list_value().values_size();
+  EXPECT_GT(rows, DashboardState::kMaxHistory / 2);
   EXPECT_LE(rows, DashboardState::kMaxHistory);
   EXPECT_THAT(json, HasSubstr("[0.000, "));  // the first row is still there
   EXPECT_THAT(json, HasSubstr(absl::StrFormat("[%d.000, ", 3 * DashboardState::kMaxHistory - 1)));
