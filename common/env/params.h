@@ -64,7 +64,7 @@ inline constexpr int kMaxPlanningSteps = 1000;
   X(double, target_reward, 1, "reward of collecting a target", std::isfinite(v), "must be finite") \
   X(double, exit_reward, 1, "reward of reaching the exit with every target", std::isfinite(v),     \
     "must be finite")                                                                              \
-  X(double, step_reward, 0, "reward of every step (a layer's: of every step but a bump)",         \
+  X(double, step_reward, 0, "reward of every step (a layer's: of every step but a bump)",          \
     std::isfinite(v), "must be finite")                                                            \
   X(int32, max_steps, 0, "steps before an episode times out; 0: 4·W·H", v >= 0,                    \
     "must be >= 0 (0: 4·W·H)")                                                                     \
