@@ -502,9 +502,16 @@ TEST_F(HonestRunTest, ManyAcknowledgedProcessesLeaveTheTablesAsDeltas) {
   EXPECT_TRUE(TrainsOn(trained, 1)) << "the actor stopped training";
   Stop();
   EXPECT_TRUE(learner_status_.ok()) << learner_status_;
-  // About 50 broadcasts in that second; the keyframe interval is 10 s.
-  EXPECT_GE(after.deltas() - before.deltas(), 10u);
-  EXPECT_LE(after.keyframes() - before.keyframes(), 1u);
+  // About 50 broadcasts in that second; the keyframe interval is 10 s. Judged by bytes every
+  // broadcast was a keyframe and none a delta. Judged by rows, most are deltas; a delta that
+  // holds half the rows of this small map's tables still goes out whole, and how often that
+  // happens depends on how many transitions a broadcast interval holds (the actor's speed
+  // against the learner's: under ASan, 5 keyframes in the second), so the test asks for most,
+  // not all.
+  const uint64_t deltas = after.deltas() - before.deltas();
+  const uint64_t keyframes = after.keyframes() - before.keyframes();
+  EXPECT_GE(deltas, 10u);
+  EXPECT_LE(4 * keyframes, deltas) << keyframes << " keyframes, " << deltas << " deltas";
 }
 
 // mndq_learner writes each stats row to stats.csv as it publishes it: a learner killed with
