@@ -493,8 +493,13 @@ TEST_F(HonestRunTest, ManyAcknowledgedProcessesLeaveTheTablesAsDeltas) {
           writer->Write(Batch(id, 1, k * 0x9E3779B97F4A7C15ull, first), absl::Seconds(5)).ok());
     }
   }
-  absl::SleepFor(absl::Milliseconds(300));  // they are applied, and acknowledged from now on
-  ASSERT_GE(learner_->Acks(absl::Now()).size(), static_cast<size_t>(kIds * kMaxIncarnations));
+  // Until they are applied, and acknowledged from then on (a slow build takes its time).
+  const size_t want = static_cast<size_t>(kIds * kMaxIncarnations);
+  for (const absl::Time deadline = absl::Now() + absl::Seconds(20);
+       learner_->Acks(absl::Now()).size() < want && absl::Now() < deadline;) {
+    absl::SleepFor(absl::Milliseconds(20));
+  }
+  ASSERT_GE(learner_->Acks(absl::Now()).size(), want);
   const proto::TableTraffic before = NewestStats().tables_sent();
   const uint64_t trained = HonestTransitions();
   absl::SleepFor(absl::Seconds(1));
