@@ -8,13 +8,16 @@
 if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
   set(Python3_EXECUTABLE /usr/bin/python3)
 endif()
-find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
+find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module NumPy)
 set(PYBIND11_FINDPYTHON ON)
 find_package(pybind11 CONFIG REQUIRED)
 
 set(MNDQ_PYTHON_DIR ${CMAKE_BINARY_DIR}/python/mndq)
-pybind11_add_module(_mndq MODULE mndq_module.cc)
+pybind11_add_module(_mndq MODULE mndq_module.cc step_info.cc)
 target_include_directories(_mndq PRIVATE ${PROJECT_SOURCE_DIR})
+# numpy's headers for the array's fields (python/obs_pool.h); the module uses numpy through
+# pybind11 otherwise.
+target_include_directories(_mndq SYSTEM PRIVATE ${Python3_NumPy_INCLUDE_DIRS})
 target_compile_options(_mndq PRIVATE ${MNDQ_WARNINGS})
 target_link_libraries(_mndq PRIVATE mndq_learner_lib mndq_run)
 set_target_properties(_mndq PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${MNDQ_PYTHON_DIR})

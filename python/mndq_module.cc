@@ -32,6 +32,8 @@
 #include "common/util/random.h"
 #include "google/protobuf/util/json_util.h"
 #include "learner/checkpoint.h"
+#include "python/obs_pool.h"
+#include "python/step_info.h"
 
 namespace py = pybind11;
 
@@ -251,6 +253,87 @@ uint64_t EntropySeed() {
   return (uint64_t{rd()} << 32) | rd();
 }
 
+// C-API helpers of the step paths, which set Python's error and return nullptr or false
+// instead of throwing.
+PyObject* SetError(PyObject* type, const char* message) {
+  PyErr_SetString(type, message);
+  return nullptr;
+}
+PyObject* Flag(bool b) { return Py_NewRef(b ? Py_True : Py_False); }
+
+// A new observation array, int32[kObsSize]; nullptr with the error set.
+PyObject* NewObs() {
+  static PyObject* const descr = py::dtype::of<int32_t>().release().ptr();  // kept forever
+  auto& api = py::detail::npy_api::get();
+  Py_intptr_t dims[1] = {kObsSize};
+  Py_INCREF(descr);  // PyArray_NewFromDescr takes a reference
+  return api.PyArray_NewFromDescr_(api.PyArray_Type_, descr, 1, dims, nullptr, nullptr, 0, nullptr);
+}
+
+// step()'s 5-tuple (obs, reward, terminated, truncated, info). The last one is reused when its
+// caller has dropped it (unpacked: the usual loop), as CPython's zip reuses its result; the
+// rewards, a few values a task, are kept as floats. ~30 ns of the ~300 a step costs from Python.
+class ResultTuple {
+ public:
+  ResultTuple() = default;
+  ResultTuple(const ResultTuple&) = delete;
+  ResultTuple& operator=(const ResultTuple&) = delete;
+  ~ResultTuple() {
+    Py_XDECREF(tuple_);
+    for (PyObject* f : floats_) Py_XDECREF(f);
+  }
+
+  // Takes the references of obs and info; a new reference, nullptr with the error set.
+  PyObject* Make(PyObject* obs, double reward, bool terminated, bool truncated, PyObject* info) {
+    PyObject* items[5] = {obs, Float(reward), Flag(terminated), Flag(truncated), info};
+    if (items[1] == nullptr) {
+      Py_DECREF(obs);
+      Py_DECREF(info);
+      return nullptr;
+    }
+    if (tuple_ != nullptr && Py_REFCNT(tuple_) == 1) {
+      for (int i = 0; i < 5; ++i) {
+        PyObject* old = PyTuple_GET_ITEM(tuple_, i);
+        PyTuple_SET_ITEM(tuple_, i, items[i]);
+        Py_DECREF(old);
+      }
+      if (!PyObject_GC_IsTracked(tuple_)) PyObject_GC_Track(tuple_);  // zip's care: the
+      return Py_NewRef(tuple_);  // collector untracks tuples of untracked items, as it was
+    }
+    PyObject* t = PyTuple_New(5);
+    if (t == nullptr) {
+      for (PyObject* item : items) Py_DECREF(item);
+      return nullptr;
+    }
+    for (int i = 0; i < 5; ++i) PyTuple_SET_ITEM(t, i, items[i]);
+    Py_XDECREF(tuple_);
+    tuple_ = Py_NewRef(t);
+    return t;
+  }
+
+ private:
+  // A new reference to `value` as a float, from the last few made.
+  PyObject* Float(double value) {
+    for (int i = 0; i < kFloats; ++i) {
+      if (floats_[i] != nullptr && PyFloat_AS_DOUBLE(floats_[i]) == value &&
+          std::signbit(PyFloat_AS_DOUBLE(floats_[i])) == std::signbit(value)) {
+        return Py_NewRef(floats_[i]);
+      }
+    }
+    PyObject* f = PyFloat_FromDouble(value);
+    if (f == nullptr) return nullptr;
+    Py_XDECREF(floats_[next_float_]);
+    floats_[next_float_] = Py_NewRef(f);
+    next_float_ = (next_float_ + 1) % kFloats;
+    return f;
+  }
+
+  static constexpr int kFloats = 8;
+  PyObject* tuple_ = nullptr;
+  PyObject* floats_[kFloats] = {};
+  int next_float_ = 0;
+};
+
 // mndq.GridWorld's C++ half.
 class PyGridWorld {
  public:
@@ -264,26 +347,53 @@ class PyGridWorld {
       world_->SetPatrolValues(kit_->patrol_values());
     }
     world_->Reset();
-    auto obs = NewArray<int32_t>(kObsSize);
-    last_ = kit_->Observe(*world_, obs.mutable_data());
-    return py::make_tuple(obs, Info({}));
+    py::object obs = py::reinterpret_steal<py::object>(obs_pool_.Take());
+    if (!obs) throw py::error_already_set();
+    last_ = kit_->Observe(*world_, ObsPool::Data(obs.ptr()));
+    py::object info = py::reinterpret_steal<py::object>(NewInfo({}));
+    if (!info) throw py::error_already_set();
+    return py::make_tuple(obs, info);
   }
 
-  py::tuple Step(int64_t action) {
-    if (!world_) throw py::value_error("step() before reset(): call reset() first");
-    if (world_->Done()) throw std::runtime_error("step() after the episode ended: call reset()");
-    if (action < 0 || action >= kit_->params().NumActions()) {
-      throw py::value_error(
-          absl::StrCat("action ", action, ": must be in [0, ", kit_->params().NumActions(), ")"));
+  // step(action) -> (obs, reward, terminated, truncated, info), with the C API: it is called
+  // once a step from Python, where pybind11's dispatch alone would cost several times the
+  // world's step (docs/performance.md "Python"). A new reference; nullptr with the error set.
+  PyObject* Step(PyObject* action) {
+    if (!world_) return SetError(PyExc_ValueError, "step() before reset(): call reset() first");
+    if (world_->Done())
+      return SetError(PyExc_RuntimeError, "step() after the episode ended: call reset()");
+    const int n = kit_->params().NumActions();
+    long a = -1;  // NOLINT(runtime/int): PyLong_AsLongAndOverflow's type
+    int overflow = 0;
+    if (PyLong_Check(action)) {
+      a = PyLong_AsLongAndOverflow(action, &overflow);
+    } else {  // numpy's integers and anything else with __index__
+      PyObject* index = PyNumber_Index(action);
+      if (index == nullptr) return nullptr;
+      a = PyLong_AsLongAndOverflow(index, &overflow);
+      Py_DECREF(index);
+    }
+    if (a == -1 && PyErr_Occurred()) return nullptr;
+    if (overflow != 0 || a < 0 || a >= n) {
+      PyObject* r = PyObject_Repr(action);
+      if (r == nullptr) return nullptr;
+      PyErr_Format(PyExc_ValueError, "action %U: must be in [0, %d)", r, n);
+      Py_DECREF(r);
+      return nullptr;
     }
     StepReport r;
-    r.events = world_->Step(static_cast<int>(action));
-    auto obs = NewArray<int32_t>(kObsSize);
-    const Observation next = kit_->Observe(*world_, obs.mutable_data());
+    r.events = world_->Step(static_cast<int>(a));
+    PyObject* obs = obs_pool_.Take();
+    if (obs == nullptr) return nullptr;
+    const Observation next = kit_->Observe(*world_, ObsPool::Data(obs));
     r.approached = Observer::Approached(last_, next);
     last_ = next;
-    return py::make_tuple(obs, kit_->Reward(r.events), bool{r.events.success},
-                          bool{r.events.timeout}, Info(r));
+    PyObject* info = NewInfo(r);
+    if (info == nullptr) {
+      Py_DECREF(obs);
+      return nullptr;
+    }
+    return result_.Make(obs, kit_->Reward(r.events), r.events.success, r.events.timeout, info);
   }
 
   void SetPatrolValues(const py::object& q) {
@@ -306,106 +416,48 @@ class PyGridWorld {
     return py::make_tuple(CellTuple(m.CellAt(world_->robot())), patrols, world_->collected());
   }
 
-  // Built with the C API and interned keys: the step's cost from Python is mostly this dict
-  // (docs/performance.md "Python").
-  py::dict Info(const StepReport& r) const {
-    const InfoKeys& k = InfoKeys::Get();
-    const StepEvents& e = r.events;
+  // The info of the step (or reset) just made: a lazy mndq.Info (python/step_info.h).
+  PyObject* NewInfo(const StepReport& r) const {
     const GridMap& m = kit_->map();
-    PyObject* info = PyDict_New();
-    if (info == nullptr) throw py::error_already_set();
-    py::dict out = py::reinterpret_steal<py::dict>(info);
-    auto set = [](PyObject* d, PyObject* key, PyObject* value) {  // value: a new reference
-      if (value == nullptr || PyDict_SetItem(d, key, value) != 0) {
-        Py_XDECREF(value);
-        throw py::error_already_set();
-      }
-      Py_DECREF(value);
-    };
-    auto flag = [](bool b) {
-      PyObject* v = b ? Py_True : Py_False;
-      Py_INCREF(v);
-      return v;
-    };
-    set(info, k.key[kBump], flag(e.bump));
-    set(info, k.key[kCaught], flag(e.caught));
-    set(info, k.key[kCollected], flag(e.collected));
-    set(info, k.key[kExit], flag(e.entered_exit));
-    set(info, k.key[kSuccess], flag(e.success));
-    set(info, k.key[kTimeout], flag(e.timeout));
-    set(info, k.key[kApproached], flag(r.approached));
-    if (e.entered_target >= 0) {
-      PyObject* letter = k.letters[m.target_letters[e.entered_target] - 'a'];
-      Py_INCREF(letter);
-      set(info, k.key[kTarget], letter);
-    } else {
-      Py_INCREF(Py_None);
-      set(info, k.key[kTarget], Py_None);
-    }
-    set(info, k.key[kSteps], PyLong_FromLong(world_->steps()));
-    PyObject* state = PyDict_New();
-    set(info, k.key[kState], state);  // `state` stays valid: `info` holds it
-    const Cell robot = world_->robot_xy();
-    set(state, k.key[kRobot], Py_BuildValue("(ii)", robot.x, robot.y));
-    PyObject* patrols = PyList_New(static_cast<Py_ssize_t>(world_->patrols().size()));
-    if (patrols == nullptr) throw py::error_already_set();
-    for (size_t i = 0; i < world_->patrols().size(); ++i) {
-      const Cell c = m.CellAt(world_->patrols()[i]);
-      PyList_SET_ITEM(patrols, static_cast<Py_ssize_t>(i), Py_BuildValue("(ii)", c.x, c.y));
-    }
-    set(state, k.key[kPatrols], patrols);
-    set(state, k.key[kCollected], PyLong_FromUnsignedLong(world_->collected()));
-    const PatrolDecision& d = world_->patrol_decision();
-    PyObject* behaviour = d.behaviour == kNoBehaviour ? Py_None : k.behaviours[d.behaviour];
-    set(state, k.key[kPatrolDecision], Py_BuildValue("(iOi)", d.state, behaviour, d.next_state));
-    return out;
+    StepRecord record;
+    record.events = r.events;
+    record.approached = r.approached;
+    if (r.events.entered_target >= 0) record.target = m.target_letters[r.events.entered_target];
+    record.steps = world_->steps();
+    record.collected = world_->collected();
+    record.robot = world_->robot_xy();
+    const std::vector<int>& patrols = world_->patrols();
+    record.num_patrols = static_cast<int>(patrols.size());
+    for (int i = 0; i < record.num_patrols; ++i) record.patrols[i] = m.CellAt(patrols[i]);
+    record.decision = world_->patrol_decision();
+    return NewStepInfo(record);
   }
-
-  // The info dict's keys and values made once (interned, never freed: they outlive no
-  // interpreter, the module is never unloaded).
-  enum Key {
-    kBump,
-    kCaught,
-    kCollected,
-    kExit,
-    kSuccess,
-    kTimeout,
-    kApproached,
-    kTarget,
-    kSteps,
-    kState,
-    kRobot,
-    kPatrols,
-    kPatrolDecision,
-    kNumKeys
-  };
-  struct InfoKeys {
-    PyObject* key[kNumKeys];
-    PyObject* letters[26];
-    PyObject* behaviours[kNumPatrolBehaviours];
-    static const InfoKeys& Get() {
-      static const InfoKeys* keys = [] {
-        static constexpr const char* kNames[kNumKeys] = {
-            "bump",   "caught", "collected", "exit",  "success", "timeout",        "approached",
-            "target", "steps",  "state",     "robot", "patrols", "patrol_decision"};
-        auto* k = new InfoKeys;
-        for (int i = 0; i < kNumKeys; ++i) k->key[i] = PyUnicode_InternFromString(kNames[i]);
-        for (int i = 0; i < 26; ++i) {
-          const char letter[2] = {static_cast<char>('a' + i), 0};
-          k->letters[i] = PyUnicode_InternFromString(letter);
-        }
-        for (int b = 0; b < kNumPatrolBehaviours; ++b)
-          k->behaviours[b] = PyUnicode_InternFromString(kPatrolBehaviourNames[b]);
-        return k;
-      }();
-      return *keys;
-    }
-  };
 
   std::unique_ptr<WorldKit> kit_;
   std::optional<GridWorld> world_;
   Observation last_;
+  ObsPool obs_pool_{kObsSize, &NewObs};
+  ResultTuple result_;
 };
+
+// GridWorld.step's entry from Python, without pybind11's dispatch: step(action) or
+// step(action=a). The method descriptor has checked that `self` is a _GridWorld.
+PyObject* GridWorldStep(PyObject* self, PyObject* const* args, Py_ssize_t nargs,
+                        PyObject* kwnames) {
+  const Py_ssize_t nkw = kwnames == nullptr ? 0 : PyTuple_GET_SIZE(kwnames);
+  if (nargs + nkw != 1 ||
+      (nkw == 1 && PyUnicode_CompareWithASCIIString(PyTuple_GET_ITEM(kwnames, 0), "action"))) {
+    return SetError(PyExc_TypeError, "step(action): one argument, the action");
+  }
+  auto vh = reinterpret_cast<py::detail::instance*>(self)->get_value_and_holder();
+  if (!vh.holder_constructed())  // made with __new__ and no __init__
+    return SetError(PyExc_TypeError, "GridWorld.__init__ was not called");
+  try {
+    return vh.value_ptr<PyGridWorld>()->Step(args[0]);
+  } catch (const std::exception& e) {  // a bad_alloc, say: Step's own errors do not throw
+    return SetError(PyExc_RuntimeError, e.what());
+  }
+}
 
 // Holds `busy` for one call; a RuntimeError when another thread holds it.
 class Exclusive {
@@ -902,6 +954,7 @@ void DefineWorldFace(py::class_<World>& c) {
 PYBIND11_MODULE(_mndq, m) {
   using namespace mndq;  // NOLINT: the module's body names the project's types
   m.doc() = "The C++ side of mndq (docs/python.md); import mndq, not this.";
+  if (!AddStepInfoType(m.ptr())) throw py::error_already_set();
   // CheckpointError: a ValueError, so `except ValueError` catches a refused file too.
   py::object checkpoint_error = py::reinterpret_steal<py::object>(
       PyErr_NewException("mndq._mndq.CheckpointError", PyExc_ValueError, nullptr));
@@ -956,8 +1009,12 @@ PYBIND11_MODULE(_mndq, m) {
   m.def("load_map", &LoadMapOrThrow, py::arg("path"));
 
   py::class_<PyGridWorld> world(m, "_GridWorld");
+  static PyMethodDef step_def = {
+      "step", reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)()>(&GridWorldStep)),
+      METH_FASTCALL | METH_KEYWORDS, "step(action) -> (obs, reward, terminated, truncated, info)"};
+  world.attr("step") = py::reinterpret_steal<py::object>(
+      PyDescr_NewMethod(reinterpret_cast<PyTypeObject*>(world.ptr()), &step_def));
   world.def(py::init<const GridMap&, const py::dict&>())
-      .def("step", &PyGridWorld::Step, py::arg("action"))
       .def("_state", &PyGridWorld::State)
       .def_property_readonly("_done", &PyGridWorld::done);
   DefineWorldFace(world);

@@ -180,6 +180,14 @@ def test_bad_input_gets_a_clear_error(tmp_path):
         env.set_patrol_values(None)
     env.set_patrol_values(np.zeros(2 * n))  # flat, in [state][behaviour] order
     env.step(np.int64(1))  # numpy integers are actions too
+    env.step(action=1)
+    for args, kwargs in (((), {}), ((1, 2), {}), ((), {"act": 1})):
+        with pytest.raises(TypeError, match=r"step\(action\)"):
+            env.step(*args, **kwargs)
+    with pytest.raises(TypeError):
+        env.step(1.0)
+    with pytest.raises(TypeError, match="__init__ was not called"):
+        mndq.GridWorld.__new__(mndq.GridWorld).step(0)
 
 
 def test_parameters_are_listed_with_their_defaults():

@@ -1,0 +1,224 @@
+#include "python/step_info.h"
+
+#include <array>
+#include <utility>
+#include <vector>
+
+namespace mndq {
+namespace {
+
+struct InfoObject {
+  PyDictObject dict;  // the items, once filled
+  bool lazy;          // record not yet in the items (tp_alloc zeroes it: Python's Infos are not)
+  StepRecord record;
+};
+
+// The items' keys and the values shared by every Info, made once and kept (interned).
+enum Key {
+  kBump,
+  kCaught,
+  kCollected,
+  kExit,
+  kSuccess,
+  kTimeout,
+  kApproached,
+  kTarget,
+  kSteps,
+  kState,
+  kRobot,
+  kPatrols,
+  kPatrolDecision,
+  kNumKeys
+};
+constexpr const char* kKeyNames[kNumKeys] = {
+    "bump",   "caught", "collected", "exit",  "success", "timeout",        "approached",
+    "target", "steps",  "state",     "robot", "patrols", "patrol_decision"};
+PyObject* keys[kNumKeys];
+PyObject* letters[26];
+PyObject* behaviours[kNumPatrolBehaviours];
+PyObject* no_args;  // ()
+
+PyTypeObject info_type;  // zeroes, set by AddStepInfoType
+
+bool IsLazy(PyObject* o) {
+  return Py_IS_TYPE(o, &info_type) && reinterpret_cast<InfoObject*>(o)->lazy;
+}
+
+// d[key] = value, taking value's reference; false, the error set, if value is nullptr (its
+// maker failed) or the set fails.
+bool SetNew(PyObject* d, PyObject* key, PyObject* value) {
+  if (value == nullptr) return false;
+  const int rc = PyDict_SetItem(d, key, value);
+  Py_DECREF(value);
+  return rc == 0;
+}
+PyObject* Flag(bool b) { return Py_NewRef(b ? Py_True : Py_False); }
+PyObject* Pair(Cell c) { return Py_BuildValue("(ii)", c.x, c.y); }
+
+PyObject* PatrolList(const StepRecord& r) {
+  PyObject* list = PyList_New(r.num_patrols);
+  if (list == nullptr) return nullptr;
+  for (int i = 0; i < r.num_patrols; ++i) {
+    PyObject* xy = Pair(r.patrols[i]);
+    if (xy == nullptr) {
+      Py_DECREF(list);
+      return nullptr;
+    }
+    PyList_SET_ITEM(list, i, xy);
+  }
+  return list;
+}
+
+// The record as items of `self` (a no-op for an Info that is not lazy); false with the error set.
+bool Fill(PyObject* self) {
+  if (!IsLazy(self)) return true;
+  auto* o = reinterpret_cast<InfoObject*>(self);
+  o->lazy = false;
+  const StepRecord& r = o->record;
+  const StepEvents& e = r.events;
+  PyObject* state = PyDict_New();
+  if (state == nullptr) return false;
+  const PatrolDecision& d = r.decision;
+  PyObject* behaviour = d.behaviour == kNoBehaviour ? Py_None : behaviours[d.behaviour];
+  PyObject* target = r.target != 0 ? letters[r.target - 'a'] : Py_None;
+  const bool ok =  // steps is in already (NewStepInfo)
+      SetNew(self, keys[kBump], Flag(e.bump)) && SetNew(self, keys[kCaught], Flag(e.caught)) &&
+      SetNew(self, keys[kCollected], Flag(e.collected)) &&
+      SetNew(self, keys[kExit], Flag(e.entered_exit)) &&
+      SetNew(self, keys[kSuccess], Flag(e.success)) &&
+      SetNew(self, keys[kTimeout], Flag(e.timeout)) &&
+      SetNew(self, keys[kApproached], Flag(r.approached)) &&
+      SetNew(self, keys[kTarget], Py_NewRef(target)) &&
+      SetNew(self, keys[kState], Py_NewRef(state)) && SetNew(state, keys[kRobot], Pair(r.robot)) &&
+      SetNew(state, keys[kPatrols], PatrolList(r)) &&
+      SetNew(state, keys[kCollected], PyLong_FromUnsignedLong(r.collected)) &&
+      SetNew(state, keys[kPatrolDecision],
+             Py_BuildValue("(iOi)", d.state, behaviour, d.next_state));
+  Py_DECREF(state);
+  return ok;
+}
+
+// The slots: fill, then dict's own.
+PyObject* Repr(PyObject* self) { return Fill(self) ? PyDict_Type.tp_repr(self) : nullptr; }
+PyObject* Iter(PyObject* self) { return Fill(self) ? PyDict_Type.tp_iter(self) : nullptr; }
+Py_ssize_t Length(PyObject* self) {
+  return Fill(self) ? PyDict_Type.tp_as_mapping->mp_length(self) : -1;
+}
+PyObject* Subscript(PyObject* self, PyObject* key) {
+  return Fill(self) ? PyDict_Type.tp_as_mapping->mp_subscript(self, key) : nullptr;
+}
+int AssSubscript(PyObject* self, PyObject* key, PyObject* value) {
+  return Fill(self) ? PyDict_Type.tp_as_mapping->mp_ass_subscript(self, key, value) : -1;
+}
+int Contains(PyObject* self, PyObject* key) {
+  return Fill(self) ? PyDict_Type.tp_as_sequence->sq_contains(self, key) : -1;
+}
+// Either operand may be the Info.
+PyObject* Compare(PyObject* a, PyObject* b, int op) {
+  return Fill(a) && Fill(b) ? PyDict_Type.tp_richcompare(a, b, op) : nullptr;
+}
+PyObject* Or(PyObject* a, PyObject* b) {
+  return Fill(a) && Fill(b) ? PyDict_Type.tp_as_number->nb_or(a, b) : nullptr;
+}
+PyObject* InplaceOr(PyObject* a, PyObject* b) {
+  return Fill(a) && Fill(b) ? PyDict_Type.tp_as_number->nb_inplace_or(a, b) : nullptr;
+}
+
+// dict's methods that read or write the items: fill, then call dict's with the same arguments.
+constexpr const char* kMethods[] = {"keys",       "items", "values",       "get",
+                                    "setdefault", "pop",   "popitem",      "update",
+                                    "copy",       "clear", "__reversed__", "__sizeof__"};
+constexpr int kNumMethods = sizeof(kMethods) / sizeof(kMethods[0]);
+PyObject* dict_methods[kNumMethods];  // dict's method descriptors
+
+template <int I>
+PyObject* Forward(PyObject* self, PyObject* const* args, Py_ssize_t nargs, PyObject* kwnames) {
+  if (!Fill(self)) return nullptr;
+  const Py_ssize_t n = PyVectorcall_NARGS(nargs);
+  const Py_ssize_t total = n + (kwnames == nullptr ? 0 : PyTuple_GET_SIZE(kwnames));
+  std::vector<PyObject*> stack(static_cast<size_t>(total) + 1);
+  stack[0] = self;
+  for (Py_ssize_t i = 0; i < total; ++i) stack[i + 1] = args[i];
+  return PyObject_Vectorcall(dict_methods[I], stack.data(), n + 1, kwnames);
+}
+
+template <int... I>
+constexpr auto MethodTable(std::integer_sequence<int, I...>) {
+  return std::array<PyMethodDef, sizeof...(I) + 1>{
+      PyMethodDef{kMethods[I],
+                  reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)()>(&Forward<I>)),
+                  METH_FASTCALL | METH_KEYWORDS, nullptr}...,
+      PyMethodDef{nullptr, nullptr, 0, nullptr}};
+}
+auto methods = MethodTable(std::make_integer_sequence<int, kNumMethods>());
+
+PyMappingMethods as_mapping = {Length, Subscript, AssSubscript};
+PySequenceMethods as_sequence = {};
+PyNumberMethods as_number = {};
+
+}  // namespace
+
+bool AddStepInfoType(PyObject* module) {
+  for (int i = 0; i < kNumKeys; ++i) {
+    if ((keys[i] = PyUnicode_InternFromString(kKeyNames[i])) == nullptr) return false;
+  }
+  for (int i = 0; i < 26; ++i) {
+    const char letter[2] = {static_cast<char>('a' + i), 0};
+    if ((letters[i] = PyUnicode_InternFromString(letter)) == nullptr) return false;
+  }
+  for (int b = 0; b < kNumPatrolBehaviours; ++b) {
+    if ((behaviours[b] = PyUnicode_InternFromString(kPatrolBehaviourNames[b])) == nullptr)
+      return false;
+  }
+  if ((no_args = PyTuple_New(0)) == nullptr) return false;
+  for (int i = 0; i < kNumMethods; ++i) {
+    dict_methods[i] = PyDict_GetItemString(PyDict_Type.tp_dict, kMethods[i]);  // borrowed
+    if (dict_methods[i] == nullptr) {
+      PyErr_Format(PyExc_SystemError, "dict has no method %s", kMethods[i]);
+      return false;
+    }
+    Py_INCREF(dict_methods[i]);
+  }
+  as_sequence.sq_contains = Contains;
+  as_number.nb_or = Or;
+  as_number.nb_inplace_or = InplaceOr;
+  Py_SET_REFCNT(&info_type, 1);  // static: never freed (PyType_Ready sets its type)
+  info_type.tp_name = "mndq.Info";
+  info_type.tp_basicsize = sizeof(InfoObject);
+  info_type.tp_flags = Py_TPFLAGS_DEFAULT;  // dict's GC support is inherited
+  info_type.tp_doc = PyDoc_STR(
+      "GridWorld's info: a dict whose items are made when it is first used (docs/python.md)");
+  info_type.tp_base = &PyDict_Type;
+  info_type.tp_repr = Repr;
+  info_type.tp_iter = Iter;
+  info_type.tp_richcompare = Compare;
+  info_type.tp_hash = PyObject_HashNotImplemented;
+  info_type.tp_as_mapping = &as_mapping;
+  info_type.tp_as_sequence = &as_sequence;
+  info_type.tp_as_number = &as_number;
+  info_type.tp_methods = methods.data();
+  if (PyType_Ready(&info_type) < 0) return false;
+  Py_INCREF(&info_type);
+  if (PyModule_AddObject(module, "Info", reinterpret_cast<PyObject*>(&info_type)) < 0) {
+    Py_DECREF(&info_type);
+    return false;
+  }
+  return true;
+}
+
+PyObject* NewStepInfo(const StepRecord& record) {
+  PyObject* self = info_type.tp_new(&info_type, no_args, nullptr);
+  if (self == nullptr) return nullptr;
+  auto* o = reinterpret_cast<InfoObject*>(self);
+  o->record = record;
+  // One item made at once: C code that reads a dict's table without its methods and takes an
+  // empty one as {} (json's encoder, for one) then asks the methods, which fill it.
+  if (!SetNew(self, keys[kSteps], PyLong_FromLong(record.steps))) {
+    Py_DECREF(self);
+    return nullptr;
+  }
+  o->lazy = true;
+  return self;
+}
+
+}  // namespace mndq
