@@ -279,26 +279,32 @@ class ResultTuple {
   ResultTuple(const ResultTuple&) = delete;
   ResultTuple& operator=(const ResultTuple&) = delete;
   ~ResultTuple() {
-    Py_XDECREF(tuple_);
+    Clear();
     for (PyObject* f : floats_) Py_XDECREF(f);
   }
 
   // Takes the references of obs and info; a new reference, nullptr with the error set.
   PyObject* Make(PyObject* obs, double reward, bool terminated, bool truncated, PyObject* info) {
-    PyObject* items[5] = {obs, Float(reward), Flag(terminated), Flag(truncated), info};
-    if (items[1] == nullptr) {
+    PyObject* r = Float(reward);
+    if (r == nullptr) {
       Py_DECREF(obs);
       Py_DECREF(info);
       return nullptr;
     }
+    PyObject* items[5] = {obs, r, Flag(terminated), Flag(truncated), info};
     if (tuple_ != nullptr && Py_REFCNT(tuple_) == 1) {
+      // Ours first, then every item set, then the old ones dropped: that can run any code (a
+      // __del__, a weakref's callback), which may step again and must find the tuple held.
+      PyObject* t = Py_NewRef(tuple_);
+      PyObject* old[5];
       for (int i = 0; i < 5; ++i) {
-        PyObject* old = PyTuple_GET_ITEM(tuple_, i);
-        PyTuple_SET_ITEM(tuple_, i, items[i]);
-        Py_DECREF(old);
+        old[i] = PyTuple_GET_ITEM(t, i);
+        PyTuple_SET_ITEM(t, i, items[i]);
       }
-      if (!PyObject_GC_IsTracked(tuple_)) PyObject_GC_Track(tuple_);  // zip's care: the
-      return Py_NewRef(tuple_);  // collector untracks tuples of untracked items, as it was
+      // zip's care: the collector untracks a tuple of untracked items, as it may have been.
+      if (!PyObject_GC_IsTracked(t)) PyObject_GC_Track(t);
+      for (PyObject* o : old) Py_DECREF(o);
+      return t;
     }
     PyObject* t = PyTuple_New(5);
     if (t == nullptr) {
@@ -306,10 +312,18 @@ class ResultTuple {
       return nullptr;
     }
     for (int i = 0; i < 5; ++i) PyTuple_SET_ITEM(t, i, items[i]);
-    Py_XDECREF(tuple_);
+    PyObject* old = tuple_;
     tuple_ = Py_NewRef(t);
+    Py_XDECREF(old);
     return t;
   }
+
+  // For the collector: the kept tuple holds the last info, which may hold anything.
+  int Traverse(visitproc visit, void* arg) const {
+    Py_VISIT(tuple_);
+    return 0;
+  }
+  void Clear() { Py_CLEAR(tuple_); }
 
  private:
   // A new reference to `value` as a float, from the last few made.
@@ -359,9 +373,8 @@ class PyGridWorld {
   // once a step from Python, where pybind11's dispatch alone would cost several times the
   // world's step (docs/performance.md "Python"). A new reference; nullptr with the error set.
   PyObject* Step(PyObject* action) {
-    if (!world_) return SetError(PyExc_ValueError, "step() before reset(): call reset() first");
-    if (world_->Done())
-      return SetError(PyExc_RuntimeError, "step() after the episode ended: call reset()");
+    // What may run Python code (the action's __index__, the pool dropping an array with a
+    // weak reference's callback) comes first: the world is checked after it, then stepped.
     const int n = kit_->params().NumActions();
     long a = -1;  // NOLINT(runtime/int): PyLong_AsLongAndOverflow's type
     int overflow = 0;
@@ -381,10 +394,15 @@ class PyGridWorld {
       Py_DECREF(r);
       return nullptr;
     }
-    StepReport r;
-    r.events = world_->Step(static_cast<int>(a));
     PyObject* obs = obs_pool_.Take();
     if (obs == nullptr) return nullptr;
+    if (!world_ || world_->Done()) {
+      Py_DECREF(obs);
+      return !world_ ? SetError(PyExc_ValueError, "step() before reset(): call reset() first")
+                     : SetError(PyExc_RuntimeError, "step() after the episode ended: call reset()");
+    }
+    StepReport r;
+    r.events = world_->Step(static_cast<int>(a));
     const Observation next = kit_->Observe(*world_, ObsPool::Data(obs));
     r.approached = Observer::Approached(last_, next);
     last_ = next;
@@ -438,7 +456,37 @@ class PyGridWorld {
   Observation last_;
   ObsPool obs_pool_{kObsSize, &NewObs};
   ResultTuple result_;
+
+ public:
+  // For the collector (the _GridWorld type has GC support: the kept result holds an info).
+  int Traverse(visitproc visit, void* arg) const { return result_.Traverse(visit, arg); }
+  void Clear() { result_.Clear(); }
 };
+
+// The PyGridWorld of a _GridWorld (or subclass) instance; nullptr when __init__ was not called.
+PyGridWorld* WorldOf(PyObject* self) {
+  auto vh = reinterpret_cast<py::detail::instance*>(self)->get_value_and_holder();
+  return vh.holder_constructed() ? vh.value_ptr<PyGridWorld>() : nullptr;
+}
+
+// _GridWorld's GC support, for py::custom_type_setup (pybind11's own dealloc does not untrack).
+void GridWorldTypeSetup(PyHeapTypeObject* heap_type) {
+  PyTypeObject* type = &heap_type->ht_type;
+  type->tp_flags |= Py_TPFLAGS_HAVE_GC;
+  type->tp_traverse = [](PyObject* self, visitproc visit, void* arg) {
+    Py_VISIT(Py_TYPE(self));
+    const PyGridWorld* w = WorldOf(self);
+    return w == nullptr ? 0 : w->Traverse(visit, arg);
+  };
+  type->tp_clear = [](PyObject* self) {
+    if (PyGridWorld* w = WorldOf(self)) w->Clear();
+    return 0;
+  };
+  type->tp_dealloc = [](PyObject* self) {
+    PyObject_GC_UnTrack(self);
+    py::detail::pybind11_object_dealloc(self);
+  };
+}
 
 // GridWorld.step's entry from Python, without pybind11's dispatch: step(action) or
 // step(action=a). The method descriptor has checked that `self` is a _GridWorld.
@@ -449,11 +497,11 @@ PyObject* GridWorldStep(PyObject* self, PyObject* const* args, Py_ssize_t nargs,
       (nkw == 1 && PyUnicode_CompareWithASCIIString(PyTuple_GET_ITEM(kwnames, 0), "action"))) {
     return SetError(PyExc_TypeError, "step(action): one argument, the action");
   }
-  auto vh = reinterpret_cast<py::detail::instance*>(self)->get_value_and_holder();
-  if (!vh.holder_constructed())  // made with __new__ and no __init__
+  PyGridWorld* world = WorldOf(self);
+  if (world == nullptr)  // made with __new__ and no __init__
     return SetError(PyExc_TypeError, "GridWorld.__init__ was not called");
   try {
-    return vh.value_ptr<PyGridWorld>()->Step(args[0]);
+    return world->Step(args[0]);
   } catch (const std::exception& e) {  // a bad_alloc, say: Step's own errors do not throw
     return SetError(PyExc_RuntimeError, e.what());
   }
@@ -1008,7 +1056,7 @@ PYBIND11_MODULE(_mndq, m) {
   m.def("parse_map", &ParseMapOrThrow, py::arg("text"), py::arg("source") = "<text>");
   m.def("load_map", &LoadMapOrThrow, py::arg("path"));
 
-  py::class_<PyGridWorld> world(m, "_GridWorld");
+  py::class_<PyGridWorld> world(m, "_GridWorld", py::custom_type_setup(&GridWorldTypeSetup));
   static PyMethodDef step_def = {
       "step", reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)()>(&GridWorldStep)),
       METH_FASTCALL | METH_KEYWORDS, "step(action) -> (obs, reward, terminated, truncated, info)"};

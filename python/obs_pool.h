@@ -34,9 +34,10 @@ class ObsPool {
     if (a == nullptr) return nullptr;
     Slot& s = slots_[next_];
     next_ = (next_ + 1) % kSlots;
-    Py_XDECREF(s.array);  // its holder keeps it
-    const auto* f = Fields(a);
+    PyObject* old = s.array;    // its holder keeps it; dropped last (it may run a weak
+    const auto* f = Fields(a);  // reference's callback, which may step again)
     s = {a, f->data, f->descr, f->flags};
+    Py_XDECREF(old);
     return Py_NewRef(a);
   }
 

@@ -55,6 +55,10 @@ bool SetNew(PyObject* d, PyObject* key, PyObject* value) {
 PyObject* Flag(bool b) { return Py_NewRef(b ? Py_True : Py_False); }
 PyObject* Pair(Cell c) { return Py_BuildValue("(ii)", c.x, c.y); }
 
+PyObject* Target(const StepRecord& r) {  // borrowed
+  return r.target != 0 ? letters[r.target - 'a'] : Py_None;
+}
+
 PyObject* PatrolList(const StepRecord& r) {
   PyObject* list = PyList_New(r.num_patrols);
   if (list == nullptr) return nullptr;
@@ -69,32 +73,34 @@ PyObject* PatrolList(const StepRecord& r) {
   return list;
 }
 
-// The record as items of `self` (a no-op for an Info that is not lazy); false with the error set.
+// The record as items of `self` (a no-op for an Info that is not lazy); false with the error set,
+// the Info then still lazy (the items set again by the next try: they overwrite).
 bool Fill(PyObject* self) {
   if (!IsLazy(self)) return true;
   auto* o = reinterpret_cast<InfoObject*>(self);
-  o->lazy = false;
   const StepRecord& r = o->record;
   const StepEvents& e = r.events;
-  PyObject* state = PyDict_New();
-  if (state == nullptr) return false;
   const PatrolDecision& d = r.decision;
   PyObject* behaviour = d.behaviour == kNoBehaviour ? Py_None : behaviours[d.behaviour];
-  PyObject* target = r.target != 0 ? letters[r.target - 'a'] : Py_None;
-  const bool ok =  // steps is in already (NewStepInfo)
+  PyObject* state = PyDict_New();  // whole before the info holds it
+  if (state == nullptr || !(SetNew(state, keys[kRobot], Pair(r.robot)) &&
+                            SetNew(state, keys[kPatrols], PatrolList(r)) &&
+                            SetNew(state, keys[kCollected], PyLong_FromUnsignedLong(r.collected)) &&
+                            SetNew(state, keys[kPatrolDecision],
+                                   Py_BuildValue("(iOi)", d.state, behaviour, d.next_state)))) {
+    Py_XDECREF(state);
+    return false;
+  }
+  o->lazy = false;  // from here its own items, as a dict's
+  const bool ok =   // steps is in already (NewStepInfo)
       SetNew(self, keys[kBump], Flag(e.bump)) && SetNew(self, keys[kCaught], Flag(e.caught)) &&
       SetNew(self, keys[kCollected], Flag(e.collected)) &&
       SetNew(self, keys[kExit], Flag(e.entered_exit)) &&
       SetNew(self, keys[kSuccess], Flag(e.success)) &&
       SetNew(self, keys[kTimeout], Flag(e.timeout)) &&
       SetNew(self, keys[kApproached], Flag(r.approached)) &&
-      SetNew(self, keys[kTarget], Py_NewRef(target)) &&
-      SetNew(self, keys[kState], Py_NewRef(state)) && SetNew(state, keys[kRobot], Pair(r.robot)) &&
-      SetNew(state, keys[kPatrols], PatrolList(r)) &&
-      SetNew(state, keys[kCollected], PyLong_FromUnsignedLong(r.collected)) &&
-      SetNew(state, keys[kPatrolDecision],
-             Py_BuildValue("(iOi)", d.state, behaviour, d.next_state));
-  Py_DECREF(state);
+      SetNew(self, keys[kTarget], Py_NewRef(Target(r))) && SetNew(self, keys[kState], state);
+  if (!ok) o->lazy = true;
   return ok;
 }
 
@@ -104,7 +110,22 @@ PyObject* Iter(PyObject* self) { return Fill(self) ? PyDict_Type.tp_iter(self) :
 Py_ssize_t Length(PyObject* self) {
   return Fill(self) ? PyDict_Type.tp_as_mapping->mp_length(self) : -1;
 }
+// An event read as info["caught"] (the key the interned literal of Python code) is answered
+// from the record without filling: the event values are shared objects (True, False, None,
+// the interned letters), the same whenever made, so nothing tells the two ways apart.
 PyObject* Subscript(PyObject* self, PyObject* key) {
+  if (IsLazy(self)) {
+    const StepRecord& r = reinterpret_cast<InfoObject*>(self)->record;
+    const StepEvents& e = r.events;
+    if (key == keys[kBump]) return Flag(e.bump);
+    if (key == keys[kCaught]) return Flag(e.caught);
+    if (key == keys[kCollected]) return Flag(e.collected);
+    if (key == keys[kExit]) return Flag(e.entered_exit);
+    if (key == keys[kSuccess]) return Flag(e.success);
+    if (key == keys[kTimeout]) return Flag(e.timeout);
+    if (key == keys[kApproached]) return Flag(r.approached);
+    if (key == keys[kTarget]) return Py_NewRef(Target(r));
+  }
   return Fill(self) ? PyDict_Type.tp_as_mapping->mp_subscript(self, key) : nullptr;
 }
 int AssSubscript(PyObject* self, PyObject* key, PyObject* value) {
@@ -122,6 +143,18 @@ PyObject* Or(PyObject* a, PyObject* b) {
 }
 PyObject* InplaceOr(PyObject* a, PyObject* b) {
   return Fill(a) && Fill(b) ? PyDict_Type.tp_as_number->nb_inplace_or(a, b) : nullptr;
+}
+
+int Init(PyObject* self, PyObject* args, PyObject* kwargs) {  // info.__init__(...) updates it
+  return Fill(self) ? PyDict_Type.tp_init(self, args, kwargs) : -1;
+}
+// pickle (every protocol) and copy: a plain dict of the items, which loads without mndq.
+PyObject* Reduce(PyObject* self, PyObject*) {
+  if (!Fill(self)) return nullptr;
+  PyObject* items = PyDict_Copy(self);
+  return items == nullptr
+             ? nullptr
+             : Py_BuildValue("(O(N))", reinterpret_cast<PyObject*>(&PyDict_Type), items);
 }
 
 // dict's methods that read or write the items: fill, then call dict's with the same arguments.
@@ -144,10 +177,11 @@ PyObject* Forward(PyObject* self, PyObject* const* args, Py_ssize_t nargs, PyObj
 
 template <int... I>
 constexpr auto MethodTable(std::integer_sequence<int, I...>) {
-  return std::array<PyMethodDef, sizeof...(I) + 1>{
+  return std::array<PyMethodDef, sizeof...(I) + 2>{
       PyMethodDef{kMethods[I],
                   reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)()>(&Forward<I>)),
                   METH_FASTCALL | METH_KEYWORDS, nullptr}...,
+      PyMethodDef{"__reduce__", Reduce, METH_NOARGS, nullptr},
       PyMethodDef{nullptr, nullptr, 0, nullptr}};
 }
 auto methods = MethodTable(std::make_integer_sequence<int, kNumMethods>());
@@ -178,6 +212,7 @@ bool AddStepInfoType(PyObject* module) {
       return false;
     }
     Py_INCREF(dict_methods[i]);
+    methods[i].ml_doc = reinterpret_cast<PyMethodDescrObject*>(dict_methods[i])->d_method->ml_doc;
   }
   as_sequence.sq_contains = Contains;
   as_number.nb_or = Or;
@@ -191,6 +226,7 @@ bool AddStepInfoType(PyObject* module) {
   info_type.tp_base = &PyDict_Type;
   info_type.tp_repr = Repr;
   info_type.tp_iter = Iter;
+  info_type.tp_init = Init;
   info_type.tp_richcompare = Compare;
   info_type.tp_hash = PyObject_HashNotImplemented;
   info_type.tp_as_mapping = &as_mapping;

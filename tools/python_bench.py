@@ -3,7 +3,8 @@
 
   1. mndq.GridWorld.step called from Python, against tools/pure_grid_world.py, a pure-Python
      grid world of the same rules (tests/python/test_pure_grid_world.py: the same episodes), the
-     same loop around both (random actions, reset at each episode's end), alternated;
+     same loop around both (random actions, reset at each episode's end), alternated; then the
+     same with the loop reading the info each step (the C++ world's info is made when used);
   2. mndq.VectorEnv with --envs (64) worlds, numpy arrays in and out, random actions (drawn
      before the timing, cycled), on one core; and the same worlds stepped in C++ alone
      (VectorEnv._bench_steps: no arrays to or from Python), to show the split.
@@ -25,8 +26,9 @@ sys.path.insert(0, HERE)
 import pure_grid_world  # noqa: E402
 
 
-def loop_rate(env, seconds, seed):
-    """Steps per second of env.step in a plain Python loop, for about `seconds`."""
+def loop_rate(env, seconds, seed, read_info=False):
+    """Steps per second of env.step in a plain Python loop, for about `seconds`; read_info: the
+    loop reads info["caught"] each step (GridWorld's info makes its items only when used)."""
     actions = np.random.default_rng(seed).integers(5, size=1 << 16).tolist()
     env.reset(seed=seed)
     steps = 0
@@ -34,6 +36,8 @@ def loop_rate(env, seconds, seed):
     while True:
         for a in actions[:4096]:
             obs, reward, terminated, truncated, info = env.step(a)
+            if read_info and info["caught"]:
+                reward -= 1.0
             if terminated or truncated:
                 env.reset()
         steps += 4096
@@ -78,7 +82,16 @@ def main():
     c, p = statistics.median(cpp), statistics.median(pure)
     print(f"GridWorld.step from Python      {c / 1e3:9.1f} k steps/s")
     print(f"pure-Python grid world          {p / 1e3:9.1f} k steps/s")
-    print(f"ratio                           {c / p:9.1f} x   (goal: >= 20 x)")
+    print(f"ratio                           {c / p:9.1f} x   (goal: >= 20 x; runs "
+          f"{', '.join(f'{a / b:.1f}' for a, b in zip(cpp, pure))})")
+    cpp, pure = [], []
+    for r in range(args.repeats):
+        cpp.append(loop_rate(mndq.GridWorld(mp), args.seconds, r + 1, read_info=True))
+        pure.append(loop_rate(pure_grid_world.PureGridWorld(mp), args.seconds, r + 1,
+                              read_info=True))
+    c, p = statistics.median(cpp), statistics.median(pure)
+    print(f"the same, info read each step   {c / 1e3:9.1f} k against {p / 1e3:.1f} k steps/s: "
+          f"{c / p:.1f} x")
 
     vec = mndq.VectorEnv(mp, args.envs)
     rates = [vector_rate(vec, args.seconds, r + 1) for r in range(args.repeats)]

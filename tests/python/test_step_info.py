@@ -17,19 +17,28 @@ ACTIONS = [2, 2, 1, 1, 4, 3, 0, 2, 2, 2, 1, 1, 1, 0, 3]
 
 
 def infos():
-    """The reset's and each step's info of one episode, untouched."""
+    """The reset's and each step's info of two episodes, untouched: a wander on scene2 (bumps,
+    the patrolman) and one through every event (bump, target a, the exit: success)."""
     env = mndq.GridWorld(SCENE)
     out = [env.reset(seed=7)[1]]
     for a in ACTIONS:
         out.append(env.step(a)[4])
+    tiny = mndq.GridWorld(mndq.parse_map("Ra.E..........P\n", "tiny"), observation_radius=1)
+    out.append(tiny.reset(seed=1)[1])
+    for a in (0, 2, 2, 2):  # off the map, onto a, on, onto the exit
+        out.append(tiny.step(a)[4])
     return out
 
 
-PLAIN = [dict(i) for i in infos()]  # what each should read as
+PLAIN = [dict(i) for i in infos()]
+EVENT_KEYS = ("bump", "caught", "collected", "exit", "success", "timeout", "approached", "target",
+              "steps")  # what each should read as
 
 # First uses: each is applied to an untouched Info and to its plain twin, results compared.
 READS = {
     "getitem": lambda d: d["bump"],
+    "events": lambda d: [d[k] for k in EVENT_KEYS],  # answered without filling
+    "made key": lambda d: d["".join(["cau", "ght"])],  # an equal key that is not the literal
     "nested": lambda d: d["state"]["patrols"],
     "missing": lambda d: pytest.raises(KeyError, lambda: d["nope"]).type,
     "len": len,
@@ -170,3 +179,36 @@ def test_dropped_observations_are_reused_and_altered_ones_are_not():
     for ref, was in kept:  # gone with the pool's reference, or as it was
         assert ref() is None or np.array_equal(ref(), was)
     assert any(ref() is not None for ref, _ in kept)
+
+
+def test_an_env_its_last_info_refers_to_is_collected():
+    import gc
+
+    class Tag:
+        pass
+
+    env = mndq.GridWorld(SCENE)
+    env.reset(seed=1)
+    info = env.step(4)[4]
+    info["env"] = env  # a cycle through the result the world keeps
+    alive = weakref.ref(env)
+    del env, info
+    gc.collect()
+    assert alive() is None
+
+
+def test_a_step_inside_a_step_gets_its_own_result():
+    env = mndq.GridWorld(SCENE)
+    env.reset(seed=1)
+    inner = []
+
+    class Bomb:
+        def __del__(self):  # runs while the outer step drops the last info
+            inner.append(env.step(4))
+
+    info = env.step(4)[4]
+    info["bomb"] = Bomb()
+    del info
+    outer = env.step(4)
+    assert inner and inner[0] is not outer
+    assert outer[4]["steps"] == 2 and inner[0][4]["steps"] == 3
