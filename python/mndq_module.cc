@@ -32,7 +32,7 @@
 #include "common/util/random.h"
 #include "google/protobuf/util/json_util.h"
 #include "learner/checkpoint.h"
-#include "python/obs_pool.h"
+#include "python/array_pool.h"
 #include "python/step_info.h"
 
 namespace py = pybind11;
@@ -234,18 +234,17 @@ class WorldKit {
   std::vector<double> patrol_values_;
 };
 
-// A new one-dimensional array of n values: numpy's PyArray_SimpleNew, without the shape and
-// stride vectors py::array_t's constructor allocates (VectorEnv.step makes six a call).
-// `columns` > 0: n rows of that many.
+// A new array of T, `rows` long (columns 0) or (rows, columns): numpy's PyArray_NewFromDescr
+// with the dtype made once (py::array_t's constructor also allocates shape and stride vectors).
+// A new reference; nullptr with the error set. The makers of python/array_pool.h's pools.
 template <typename T>
-py::array_t<T> NewArray(py::ssize_t n, py::ssize_t columns = 0) {
+PyObject* NewArray(Py_ssize_t rows, Py_ssize_t columns) {
+  static PyObject* const descr = py::dtype::of<T>().release().ptr();  // kept forever
   auto& api = py::detail::npy_api::get();
-  py::dtype dt = py::dtype::of<T>();
-  Py_intptr_t dims[2] = {n, columns};
-  PyObject* a = api.PyArray_NewFromDescr_(api.PyArray_Type_, dt.release().ptr(),
-                                          columns > 0 ? 2 : 1, dims, nullptr, nullptr, 0, nullptr);
-  if (a == nullptr) throw py::error_already_set();
-  return py::reinterpret_steal<py::array_t<T>>(a);
+  Py_intptr_t dims[2] = {rows, columns};
+  Py_INCREF(descr);  // PyArray_NewFromDescr takes a reference
+  return api.PyArray_NewFromDescr_(api.PyArray_Type_, descr, columns > 0 ? 2 : 1, dims, nullptr,
+                                   nullptr, 0, nullptr);
 }
 
 uint64_t EntropySeed() {
@@ -261,13 +260,51 @@ PyObject* SetError(PyObject* type, const char* message) {
 }
 PyObject* Flag(bool b) { return Py_NewRef(b ? Py_True : Py_False); }
 
-// A new observation array, int32[kObsSize]; nullptr with the error set.
-PyObject* NewObs() {
-  static PyObject* const descr = py::dtype::of<int32_t>().release().ptr();  // kept forever
-  auto& api = py::detail::npy_api::get();
-  Py_intptr_t dims[1] = {kObsSize};
-  Py_INCREF(descr);  // PyArray_NewFromDescr takes a reference
-  return api.PyArray_NewFromDescr_(api.PyArray_Type_, descr, 1, dims, nullptr, nullptr, 0, nullptr);
+// The T of a pybind11 instance of T's class (or of a Python subclass); nullptr when __init__
+// was not called.
+template <typename T>
+T* InstanceOf(PyObject* self) {
+  auto vh = reinterpret_cast<py::detail::instance*>(self)->get_value_and_holder();
+  return vh.holder_constructed() ? vh.value_ptr<T>() : nullptr;
+}
+
+// The step method of _GridWorld and _VectorEnv, without pybind11's dispatch (several times the
+// world's step, docs/performance.md "Python"): one argument, positionally or as T::kStepArg;
+// T::Step returns a new reference or nullptr with the error set, or throws. The method
+// descriptor has checked self's type.
+template <typename T>
+PyObject* StepEntry(PyObject* self, PyObject* const* args, Py_ssize_t nargs, PyObject* kwnames) {
+  const Py_ssize_t nkw = kwnames == nullptr ? 0 : PyTuple_GET_SIZE(kwnames);
+  if (nargs + nkw != 1 ||
+      (nkw == 1 && PyUnicode_CompareWithASCIIString(PyTuple_GET_ITEM(kwnames, 0), T::kStepArg))) {
+    PyErr_Format(PyExc_TypeError, "step(%s): one argument, the %s", T::kStepArg, T::kStepArg);
+    return nullptr;
+  }
+  T* t = InstanceOf<T>(self);
+  if (t == nullptr) {  // made with __new__ and no __init__
+    PyErr_Format(PyExc_TypeError, "%s.__init__ was not called", T::kPythonName);
+    return nullptr;
+  }
+  try {
+    return t->Step(args[0]);
+  } catch (py::error_already_set& e) {
+    e.restore();
+  } catch (const py::builtin_exception& e) {
+    e.set_error();
+  } catch (const std::exception& e) {
+    PyErr_SetString(PyExc_RuntimeError, e.what());
+  }
+  return nullptr;
+}
+
+// Adds StepEntry<T> to T's class as "step".
+template <typename T>
+void DefineStep(py::class_<T>& c, const char* doc) {
+  static PyMethodDef def = {
+      "step", reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)()>(&StepEntry<T>)),
+      METH_FASTCALL | METH_KEYWORDS, doc};
+  c.attr("step") = py::reinterpret_steal<py::object>(
+      PyDescr_NewMethod(reinterpret_cast<PyTypeObject*>(c.ptr()), &def));
 }
 
 // step()'s 5-tuple (obs, reward, terminated, truncated, info). The last one is reused when its
@@ -351,6 +388,8 @@ class ResultTuple {
 // mndq.GridWorld's C++ half.
 class PyGridWorld {
  public:
+  static constexpr const char* kStepArg = "action";
+  static constexpr const char* kPythonName = "GridWorld";
   PyGridWorld(const GridMap& map, const py::dict& params)
       : kit_(std::make_unique<WorldKit>(map, ParamsFromDict(params, map))) {}
 
@@ -363,7 +402,7 @@ class PyGridWorld {
     world_->Reset();
     py::object obs = py::reinterpret_steal<py::object>(obs_pool_.Take());
     if (!obs) throw py::error_already_set();
-    last_ = kit_->Observe(*world_, ObsPool::Data(obs.ptr()));
+    last_ = kit_->Observe(*world_, ArrayPool::Data<int32_t>(obs.ptr()));
     py::object info = py::reinterpret_steal<py::object>(NewInfo({}));
     if (!info) throw py::error_already_set();
     return py::make_tuple(obs, info);
@@ -403,7 +442,7 @@ class PyGridWorld {
     }
     StepReport r;
     r.events = world_->Step(static_cast<int>(a));
-    const Observation next = kit_->Observe(*world_, ObsPool::Data(obs));
+    const Observation next = kit_->Observe(*world_, ArrayPool::Data<int32_t>(obs));
     r.approached = Observer::Approached(last_, next);
     last_ = next;
     PyObject* info = NewInfo(r);
@@ -454,7 +493,7 @@ class PyGridWorld {
   std::unique_ptr<WorldKit> kit_;
   std::optional<GridWorld> world_;
   Observation last_;
-  ObsPool obs_pool_{kObsSize, &NewObs};
+  ArrayPool obs_pool_{&NewArray<int32_t>, kObsSize};
   ResultTuple result_;
 
  public:
@@ -463,48 +502,23 @@ class PyGridWorld {
   void Clear() { result_.Clear(); }
 };
 
-// The PyGridWorld of a _GridWorld (or subclass) instance; nullptr when __init__ was not called.
-PyGridWorld* WorldOf(PyObject* self) {
-  auto vh = reinterpret_cast<py::detail::instance*>(self)->get_value_and_holder();
-  return vh.holder_constructed() ? vh.value_ptr<PyGridWorld>() : nullptr;
-}
-
 // _GridWorld's GC support, for py::custom_type_setup (pybind11's own dealloc does not untrack).
 void GridWorldTypeSetup(PyHeapTypeObject* heap_type) {
   PyTypeObject* type = &heap_type->ht_type;
   type->tp_flags |= Py_TPFLAGS_HAVE_GC;
   type->tp_traverse = [](PyObject* self, visitproc visit, void* arg) {
     Py_VISIT(Py_TYPE(self));
-    const PyGridWorld* w = WorldOf(self);
+    const PyGridWorld* w = InstanceOf<PyGridWorld>(self);
     return w == nullptr ? 0 : w->Traverse(visit, arg);
   };
   type->tp_clear = [](PyObject* self) {
-    if (PyGridWorld* w = WorldOf(self)) w->Clear();
+    if (PyGridWorld* w = InstanceOf<PyGridWorld>(self)) w->Clear();
     return 0;
   };
   type->tp_dealloc = [](PyObject* self) {
     PyObject_GC_UnTrack(self);
     py::detail::pybind11_object_dealloc(self);
   };
-}
-
-// GridWorld.step's entry from Python, without pybind11's dispatch: step(action) or
-// step(action=a). The method descriptor has checked that `self` is a _GridWorld.
-PyObject* GridWorldStep(PyObject* self, PyObject* const* args, Py_ssize_t nargs,
-                        PyObject* kwnames) {
-  const Py_ssize_t nkw = kwnames == nullptr ? 0 : PyTuple_GET_SIZE(kwnames);
-  if (nargs + nkw != 1 ||
-      (nkw == 1 && PyUnicode_CompareWithASCIIString(PyTuple_GET_ITEM(kwnames, 0), "action"))) {
-    return SetError(PyExc_TypeError, "step(action): one argument, the action");
-  }
-  PyGridWorld* world = WorldOf(self);
-  if (world == nullptr)  // made with __new__ and no __init__
-    return SetError(PyExc_TypeError, "GridWorld.__init__ was not called");
-  try {
-    return world->Step(args[0]);
-  } catch (const std::exception& e) {  // a bad_alloc, say: Step's own errors do not throw
-    return SetError(PyExc_RuntimeError, e.what());
-  }
 }
 
 // Holds `busy` for one call; a RuntimeError when another thread holds it.
@@ -529,6 +543,8 @@ constexpr int kMaxEnvs = 1 << 16;
 // mndq.VectorEnv's C++ half: num_envs worlds stepped in one call, next-step auto-reset.
 class PyVectorEnv {
  public:
+  static constexpr const char* kStepArg = "actions";
+  static constexpr const char* kPythonName = "VectorEnv";
   PyVectorEnv(const GridMap& map, int64_t num_envs, const py::dict& params) {
     // Each world holds its own search scratch and patrolman table (several kB, more on maps
     // with a large r_o): 65,536 of them take about 1 GB.
@@ -538,6 +554,7 @@ class PyVectorEnv {
     }
     kit_ = std::make_unique<WorldKit>(map, ParamsFromDict(params, map));
     num_envs_ = static_cast<int>(num_envs);
+    pools_ = std::make_unique<Pools>(num_envs_);
   }
 
   int num_envs() const { return num_envs_; }
@@ -566,60 +583,46 @@ class PyVectorEnv {
     return py::make_tuple(obs, info);
   }
 
-  py::tuple Step(const py::object& actions_obj) {
+  // step(actions) -> (obs, reward, terminated, truncated, info), with the C API as GridWorld's
+  // (StepEntry is its entry). A new reference; nullptr with the error set, or a C++
+  // exception for the entry to turn into one.
+  PyObject* Step(PyObject* actions) {
     const Exclusive exclusive(busy_);
-    if (worlds_.empty()) throw py::value_error("step() before reset(): call reset() first");
-    // A list (or any sequence) becomes an array first.
-    const py::array actions_in = py::isinstance<py::array>(actions_obj)
-                                     ? py::reinterpret_borrow<py::array>(actions_obj)
-                                     : py::array::ensure(actions_obj);
-    if (!actions_in) throw py::type_error("actions: an array of integers");
-    const char kind = actions_in.dtype().kind();
-    if (kind != 'i' && kind != 'u') {
-      throw py::type_error(absl::StrCat("actions: an array of integers, not of dtype ",
-                                        std::string(py::str(actions_in.dtype()))));
+    if (worlds_.empty())
+      return SetError(PyExc_ValueError, "step() before reset(): call reset() first");
+    ReadActions(actions);
+    py::object arrays[kNumResults];
+    for (int i = 0; i < kNumResults; ++i) {
+      arrays[i] = py::reinterpret_steal<py::object>(pools_->of[i].Take());
+      if (!arrays[i]) return nullptr;
     }
-    if (actions_in.ndim() != 1 || actions_in.shape(0) != num_envs_) {
-      throw py::value_error(absl::StrCat("actions: must have shape (", num_envs_, ",), not ",
-                                         std::string(py::str(actions_in.attr("shape")))));
-    }
-    // int64 in C order (what numpy makes by default) is read in place; any other integer
-    // array is converted first.
-    using Int64s = py::array_t<int64_t, py::array::c_style | py::array::forcecast>;
-    Int64s actions = Int64s::check_(actions_in) &&
-                             (actions_in.flags() & py::array::c_style) == py::array::c_style
-                         ? py::reinterpret_borrow<Int64s>(actions_in)
-                         : Int64s::ensure(actions_in);
-    // Copied, then checked: another thread may write the caller's array once the GIL is
-    // released, and the worlds must step on the actions that were checked.
-    actions_.assign(actions.data(), actions.data() + num_envs_);
-    const int64_t* a = actions_.data();
-    const int n_actions = kit_->params().NumActions();
-    for (int i = 0; i < num_envs_; ++i) {
-      if (a[i] < 0 || a[i] >= n_actions) {
-        throw py::value_error(
-            absl::StrCat("actions[", i, "]=", a[i], ": must be in [0, ", n_actions, ")"));
+    const Outputs out{
+        ArrayPool::Data<int32_t>(arrays[0].ptr()), ArrayPool::Data<double>(arrays[1].ptr()),
+        ArrayPool::Data<bool>(arrays[2].ptr()),    ArrayPool::Data<bool>(arrays[3].ptr()),
+        ArrayPool::Data<uint8_t>(arrays[4].ptr()), ArrayPool::Data<int8_t>(arrays[5].ptr()),
+        ArrayPool::Data<int32_t>(arrays[6].ptr())};
+    Py_BEGIN_ALLOW_THREADS;
+    StepAll(actions_.data(), out);
+    Py_END_ALLOW_THREADS;
+    static PyObject* const keys[3] = {PyUnicode_InternFromString("events"),
+                                      PyUnicode_InternFromString("target"),
+                                      PyUnicode_InternFromString("steps")};  // kept forever
+    PyObject* info = PyDict_New();
+    if (info == nullptr) return nullptr;
+    for (int k = 0; k < 3; ++k) {
+      if (keys[k] == nullptr || PyDict_SetItem(info, keys[k], arrays[4 + k].ptr()) != 0) {
+        Py_DECREF(info);
+        return nullptr;
       }
     }
-    const py::ssize_t n = num_envs_;
-    auto obs = NewArray<int32_t>(n, kObsSize);
-    auto reward = NewArray<double>(n);
-    auto terminated = NewArray<bool>(n), truncated = NewArray<bool>(n);
-    auto events = NewArray<uint8_t>(n);
-    auto target = NewArray<int8_t>(n);
-    auto steps = NewArray<int32_t>(n);
-    Outputs out{obs.mutable_data(),       reward.mutable_data(), terminated.mutable_data(),
-                truncated.mutable_data(), events.mutable_data(), target.mutable_data(),
-                steps.mutable_data()};
-    {
-      py::gil_scoped_release release;
-      StepAll(a, out);
+    PyObject* t = PyTuple_New(5);
+    if (t == nullptr) {
+      Py_DECREF(info);
+      return nullptr;
     }
-    py::dict info;
-    info["events"] = events;
-    info["target"] = target;
-    info["steps"] = steps;
-    return py::make_tuple(obs, reward, terminated, truncated, info);
+    for (int i = 0; i < 4; ++i) PyTuple_SET_ITEM(t, i, arrays[i].release().ptr());
+    PyTuple_SET_ITEM(t, 4, info);
+    return t;
   }
 
   // `steps` steps of every world with uniformly random actions, in C++ alone (no arrays to or
@@ -662,6 +665,64 @@ class PyVectorEnv {
   };
 
   // One step of every world (without the GIL: touches no Python object).
+  // The caller's actions into actions_, checked: a list (or any sequence) or an array of
+  // integers, num_envs of them. Copied, then checked: another thread may write the caller's
+  // array once the GIL is released, and the worlds must step on the actions that were checked.
+  // Throws pybind11's errors.
+  void ReadActions(PyObject* actions_obj) {
+    auto& api = py::detail::npy_api::get();
+    // numpy's own int64 dtype object, in the machine's byte order (a swapped one is another)
+    static PyArray_Descr* const native_int64 =
+        reinterpret_cast<PyArray_Descr*>(py::dtype::of<int64_t>().release().ptr());
+    const auto* f = reinterpret_cast<const PyArrayObject_fields*>(actions_obj);
+    if (Py_TYPE(actions_obj) == api.PyArray_Type_ && f->nd == 1 && f->dimensions[0] == num_envs_ &&
+        f->descr == native_int64 && (f->flags & NPY_ARRAY_CARRAY_RO) == NPY_ARRAY_CARRAY_RO) {
+      // numpy's default integers: read in place
+      const auto* a = reinterpret_cast<const int64_t*>(f->data);
+      actions_.assign(a, a + num_envs_);
+    } else {
+      const py::handle h(actions_obj);
+      const py::array in = py::isinstance<py::array>(h) ? py::reinterpret_borrow<py::array>(h)
+                                                        : py::array::ensure(h);
+      if (!in) throw py::type_error("actions: an array of integers");
+      const char kind = in.dtype().kind();
+      if (kind != 'i' && kind != 'u') {
+        throw py::type_error(absl::StrCat("actions: an array of integers, not of dtype ",
+                                          std::string(py::str(in.dtype()))));
+      }
+      if (in.ndim() != 1 || in.shape(0) != num_envs_) {
+        throw py::value_error(absl::StrCat("actions: must have shape (", num_envs_, ",), not ",
+                                           std::string(py::str(in.attr("shape")))));
+      }
+      using Int64s = py::array_t<int64_t, py::array::c_style | py::array::forcecast>;
+      const Int64s a = Int64s::ensure(in);
+      if (!a) throw py::error_already_set();
+      actions_.assign(a.data(), a.data() + num_envs_);
+    }
+    const int n_actions = kit_->params().NumActions();
+    for (int i = 0; i < num_envs_; ++i) {
+      if (actions_[i] < 0 || actions_[i] >= n_actions) {
+        throw py::value_error(
+            absl::StrCat("actions[", i, "]=", actions_[i], ": must be in [0, ", n_actions, ")"));
+      }
+    }
+  }
+
+  // step()'s arrays, in the tuple's order then info's: obs, reward, terminated, truncated,
+  // events, target, steps.
+  static constexpr int kNumResults = 7;
+  struct Pools {
+    explicit Pools(Py_ssize_t n)
+        : of{{&NewArray<int32_t>, n, kObsSize},
+             {&NewArray<double>, n},
+             {&NewArray<bool>, n},
+             {&NewArray<bool>, n},
+             {&NewArray<uint8_t>, n},
+             {&NewArray<int8_t>, n},
+             {&NewArray<int32_t>, n}} {}
+    ArrayPool of[kNumResults];
+  };
+
   void StepAll(const int64_t* a, const Outputs& out) {
     for (int i = 0; i < num_envs_; ++i) {
       GridWorld& w = worlds_[i];
@@ -707,6 +768,7 @@ class PyVectorEnv {
   std::vector<GridWorld> worlds_;
   std::vector<int64_t> actions_;  // the last step's, copied from the caller's array
   std::vector<Observation> last_;
+  std::unique_ptr<Pools> pools_;
 };
 
 // A numpy copy of `values` with `shape`.
@@ -1057,11 +1119,7 @@ PYBIND11_MODULE(_mndq, m) {
   m.def("load_map", &LoadMapOrThrow, py::arg("path"));
 
   py::class_<PyGridWorld> world(m, "_GridWorld", py::custom_type_setup(&GridWorldTypeSetup));
-  static PyMethodDef step_def = {
-      "step", reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)()>(&GridWorldStep)),
-      METH_FASTCALL | METH_KEYWORDS, "step(action) -> (obs, reward, terminated, truncated, info)"};
-  world.attr("step") = py::reinterpret_steal<py::object>(
-      PyDescr_NewMethod(reinterpret_cast<PyTypeObject*>(world.ptr()), &step_def));
+  DefineStep(world, "step(action) -> (obs, reward, terminated, truncated, info)");
   world.def(py::init<const GridMap&, const py::dict&>())
       .def("_state", &PyGridWorld::State)
       .def_property_readonly("_done", &PyGridWorld::done);
@@ -1069,9 +1127,9 @@ PYBIND11_MODULE(_mndq, m) {
 
   py::class_<PyVectorEnv> vector(m, "_VectorEnv");
   vector.def(py::init<const GridMap&, int64_t, const py::dict&>())
-      .def("step", &PyVectorEnv::Step, py::arg("actions"))
       .def("_bench_steps", &PyVectorEnv::BenchSteps, py::arg("steps"), py::arg("seed") = 1)
       .def_property_readonly("num_envs", &PyVectorEnv::num_envs);
+  DefineStep(vector, "step(actions) -> (obs, reward, terminated, truncated, info), arrays");
   DefineWorldFace(vector);
 
   m.def("_load_checkpoint", &LoadCheckpoint, py::arg("path"));

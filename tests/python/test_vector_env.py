@@ -202,3 +202,46 @@ def test_an_actions_array_written_during_the_step_is_no_danger():
         stop.set()
         t.join()
     assert stepped + refused == 40
+
+
+def test_held_results_never_change_and_every_actions_layout_reads_the_same():
+    n = 5
+    a, b = mndq.VectorEnv(SCENE, n, max_steps=9), mndq.VectorEnv(SCENE, n, max_steps=9)
+    a.reset(seed=4)
+    b.reset(seed=4)
+    rng = np.random.default_rng(4)
+    held, copies = [], []
+    layouts = (
+        lambda x: x,                                    # int64, C order: read in place
+        lambda x: np.repeat(x, 2)[::2],                 # int64, strided
+        lambda x: x.astype(np.int32),                   # another dtype
+        lambda x: x.tolist(),                           # a list
+        lambda x: np.array(x, dtype=np.int64).byteswap().view(x.dtype.newbyteorder()),
+    )
+    for i in range(40):
+        x = rng.integers(5, size=n)
+        ra = a.step(x)
+        rb = b.step(layouts[i % len(layouts)](x))
+        for u, v in zip(ra[:4], rb[:4]):
+            assert np.array_equal(u, v)
+        for key in ra[4]:
+            assert np.array_equal(ra[4][key], rb[4][key])
+        if i % 4 == 0:  # kept: the later steps must not write them
+            held.append(ra)
+            copies.append(([r.copy() for r in ra[:4]], {k: v.copy() for k, v in ra[4].items()}))
+        del ra, rb
+    for r, (arrays, info) in zip(held, copies):
+        assert all(np.array_equal(u, v) for u, v in zip(r[:4], arrays))
+        assert all(np.array_equal(r[4][k], v) for k, v in info.items())
+    ids = {id(a.step(np.zeros(n, dtype=np.int64))[0]) for _ in range(30)}
+    assert len(ids) <= 4  # dropped arrays come back (python/array_pool.h)
+
+
+def test_step_takes_one_argument_and_needs_init():
+    vec = mndq.VectorEnv(SCENE, 2)
+    vec.reset(seed=1)
+    vec.step(actions=np.zeros(2, dtype=np.int64))
+    with pytest.raises(TypeError, match=r"step\(actions\)"):
+        vec.step()
+    with pytest.raises(TypeError, match="__init__ was not called"):
+        mndq.VectorEnv.__new__(mndq.VectorEnv).step(np.zeros(2, dtype=np.int64))
