@@ -242,6 +242,17 @@ bool AddStepInfoType(PyObject* module) {
   return true;
 }
 
+namespace {
+// `steps` as an int (a new reference): those below 2^16 made once each and kept (CPython keeps
+// only -5..256), which saves an allocation and a release a step.
+PyObject* StepCount(int32_t steps) {
+  static PyObject* made[1 << 16];  // zeroes
+  if (steps < 0 || steps >= (1 << 16)) return PyLong_FromLong(steps);
+  if (made[steps] == nullptr) made[steps] = PyLong_FromLong(steps);
+  return made[steps] == nullptr ? nullptr : Py_NewRef(made[steps]);
+}
+}  // namespace
+
 PyObject* NewStepInfo(const StepRecord& record) {
   PyObject* self = info_type.tp_new(&info_type, no_args, nullptr);
   if (self == nullptr) return nullptr;
@@ -249,7 +260,7 @@ PyObject* NewStepInfo(const StepRecord& record) {
   o->record = record;
   // One item made at once: C code that reads a dict's table without its methods and takes an
   // empty one as {} (json's encoder, for one) then asks the methods, which fill it.
-  if (!SetNew(self, keys[kSteps], PyLong_FromLong(record.steps))) {
+  if (!SetNew(self, keys[kSteps], StepCount(record.steps))) {
     Py_DECREF(self);
     return nullptr;
   }

@@ -65,8 +65,8 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--map", default=os.path.join(HERE, "..", "deploy", "maps",
                                                   "scene2_20x20.txt"))
-    ap.add_argument("--seconds", type=float, default=2.0, help="per measurement")
-    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--seconds", type=float, default=1.0, help="per measurement")
+    ap.add_argument("--repeats", type=int, default=7, help="medians of these; the VM drifts")
     ap.add_argument("--envs", type=int, default=64)
     args = ap.parse_args()
     if args.seconds <= 0 or args.repeats < 1 or args.envs < 1:
