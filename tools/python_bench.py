@@ -9,7 +9,7 @@
      before the timing, cycled), on one core; and the same worlds stepped in C++ alone
      (VectorEnv._bench_steps: no arrays to or from Python), to show the split.
 
-  PYTHONPATH=build/python /usr/bin/python3 tools/python_bench.py [--map=...] [--seconds=2]
+  PYTHONPATH=build/python /usr/bin/python3 tools/python_bench.py [--map=...] [--seconds=1] [--repeats=7]
 """
 import argparse
 import os
