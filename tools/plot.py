@@ -42,7 +42,8 @@ from matplotlib.patches import Circle, Polygon, Rectangle  # noqa: E402
 
 
 def fail(message):
-    print(f"plot.py: {message}", file=sys.stderr)
+    """The message on stderr, named by the program (plot.py or a tool importing it); exit 2."""
+    print(f"{os.path.basename(sys.argv[0])}: {message}", file=sys.stderr)
     sys.exit(2)
 
 
@@ -68,11 +69,13 @@ def map_rows(config):
             if line.strip() and not line.startswith(";")]
 
 
-def save(fig, run_dir, name):
+def save(fig, run_dir, name, say=True):
+    """run_dir/name.png and .svg; says the .png's path unless say is False."""
     for ext in ("png", "svg"):
         fig.savefig(os.path.join(run_dir, f"{name}.{ext}"), dpi=120, bbox_inches="tight")
     plt.close(fig)
-    print(os.path.join(run_dir, f"{name}.png"))
+    if say:
+        print(os.path.join(run_dir, f"{name}.png"))
 
 
 def read_trajectory(run_dir):

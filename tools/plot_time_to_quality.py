@@ -8,18 +8,10 @@ to quality (the median over the repeats); a set-up that did not reach the bar wi
 drawn as a hatched grey bar up to the cap, marked "not reached in CAP s" with its best
 evaluation (mndq_train's newest for single); a skipped or failed one has no bar, only its word.
 """
-import csv
+import os
 import sys
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-
-
-def fail(message):
-    print(f"plot_time_to_quality.py: {message}", file=sys.stderr)
-    sys.exit(2)
+from plot import fail, plt, read_csv, save  # tools/plot.py: matplotlib (Agg) and the helpers
 
 
 def number(text):
@@ -32,11 +24,7 @@ def number(text):
 def main(argv):
     if len(argv) != 3 or not argv[2].endswith(".png"):
         fail("usage: plot_time_to_quality.py RESULTS.csv OUT.png")
-    try:
-        with open(argv[1], newline="") as f:
-            rows = list(csv.DictReader(f))
-    except OSError as e:
-        fail(f"{argv[1]}: {e.strerror}")
+    rows = read_csv(argv[1])
     need = {"setup", "description", "status", "seconds_to_quality", "cap_s"}
     if not rows or not need <= set(rows[0]):
         fail(f"{argv[1]}: no rows, or not time_to_quality.sh's results (columns {sorted(need)})")
@@ -79,9 +67,7 @@ def main(argv):
                  fontsize=9)
     ax.grid(axis="y", alpha=0.3)
     fig.tight_layout()
-    fig.savefig(argv[2], dpi=120)
-    fig.savefig(argv[2][:-4] + ".svg")
-    plt.close(fig)
+    save(fig, os.path.dirname(argv[2]) or ".", os.path.basename(argv[2])[:-4], say=False)
 
 
 if __name__ == "__main__":
