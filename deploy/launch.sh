@@ -15,8 +15,11 @@
 # --out); logs go to runs/X/logs/, pids to
 # runs/X/pids (MNDQ_RUNS_DIR replaces runs/). --follow shows the live monitor until the run ends, then the learner's summary;
 # a Ctrl-C leaves the monitor (exit 0) and prints the watch and stop commands again: the run goes on.
-# A learner that exits at once, or an actor that exits at once with a code other than 0 (a bad
-# flag), stops what this started: exit 2.
+# The actors start once the learner is up (it logs "learner of run"). A learner that exits before
+# that with a code other than 0 or 3, or an actor that exits at once with a code other than 0 (a
+# bad flag), stops what this started: exit 2. A learner that exits 0 first (a resumed run that is
+# finished) leaves nothing started: exit 0; 3 (another learner carries the run on): the actors
+# join that one.
 # ACTOR_FLAGS (environment) adds flags to every actor, e.g. ACTOR_FLAGS="--batch_size=512"; a
 # --dds_domain among the learner flags goes to the actors and the monitor as well.
 # --secure turns DDS Security on (README "Security"): deploy/security/make_certs.sh makes the CAs,
@@ -164,6 +167,7 @@ else
     learner_flags+=("--run_id=$run_id" "--out=$dir")
   fi
   learner_cmd=("${uri_learner[@]}" "$bin/mndq_learner" "${learner_flags[@]}")
+  log_start=$(($(stat -c %s "$dir/logs/learner.log" 2> /dev/null || echo 0) + 1))
   if ((supervise)); then
     # It restarts the learner when it fails (deploy/supervise.sh); stop.sh stops it first.
     setsid deploy/supervise.sh --run_id="$run_id" --dir="$dir" --log="$dir/logs/learner.log" \
@@ -177,12 +181,31 @@ else
     echo "learner $learner_pid" >> "$dir/pids"
     started+=(learner)
   fi
-  sleep 0.3
-  if ! kill -0 "$learner_pid" 2>/dev/null; then
-    echo "launch.sh: the learner exited at once:" >&2
-    tail -20 "$dir/logs/learner.log" >&2
-    exit 2
-  fi
+  # Ready when it logs "learner of run" (after its DDS set-up and its second's look for another
+  # learner of the run); the actors start after that, or not at all when it exits first:
+  #   0  a resumed run that is finished (nothing to do: nothing else started),
+  #   3  a resumed run another learner carries on (the actors join that one),
+  #   else bad flags or a failure (exit 2, its log shown).
+  for ((t = 0; t < 600; t++)); do
+    grep -q "learner of run" <(tail -c +"$log_start" "$dir/logs/learner.log" 2> /dev/null) && break
+    if ! kill -0 "$learner_pid" 2> /dev/null; then
+      rc=0
+      wait "$learner_pid" || rc=$?
+      if ((rc == 0)); then
+        tail -c +"$log_start" "$dir/logs/learner.log" | grep -v "^--- resumed" | tail -3 || true
+        echo "launch.sh: the learner had nothing to do; nothing else started"
+        echo -n "$alive${alive:+$'\n'}" > "$dir/pids"  # it is gone: not this run's any more
+        exit 0
+      elif ((rc == 3)); then
+        tail -c +"$log_start" "$dir/logs/learner.log" | tail -1 || true
+        break
+      fi
+      echo "launch.sh: the learner exited (code $rc):" >&2
+      tail -20 "$dir/logs/learner.log" >&2
+      exit 2
+    fi
+    sleep 0.05
+  done
 fi
 # --learners=2: a standby learner (mndq_learner --standby), ready before the actors send, so
 # that it has every batch the active one has.

@@ -210,6 +210,26 @@ proto::RunConfig RunConfigOrExit(const std::optional<proto::Checkpoint>& checkpo
   return config;
 }
 
+// The episodes a resumed run ends at: its checkpoint's, unless --max_episodes is given again.
+int64_t ResumedMaxEpisodes(const proto::RunConfig& config) {
+  return Given("max_episodes") ? FLAGS_max_episodes : config.episodes();
+}
+
+// A resumed run that holds its episodes already has nothing to do: says so and exits 0 before
+// it joins DDS (deploy/launch.sh then starts no actors for it).
+void ExitIfFinished(const proto::Checkpoint& c) {
+  const int64_t episodes =
+      static_cast<int64_t>(c.has_episodes_total() ? c.episodes_total() : c.episodes_size());
+  const int64_t limit = ResumedMaxEpisodes(c.config());
+  if (limit <= 0 || episodes < limit) return;
+  std::printf(
+      "mndq_learner: run %s is finished: %s holds %lld episodes, its --max_episodes=%lld: nothing "
+      "to resume (give --max_episodes=N, N > %lld, to train on)\n",
+      FLAGS_run_id.c_str(), FLAGS_resume.c_str(), static_cast<long long>(episodes),
+      static_cast<long long>(limit), static_cast<long long>(episodes));
+  std::exit(0);
+}
+
 // The options from the flags, the episode log and callbacks aside. On resume the checkpoint's
 // limits hold, unless given again; `config` records the limits that hold.
 LearnerOptions MakeLearnerOptions(bool resumed, const std::string& out, proto::RunConfig* config) {
@@ -217,8 +237,7 @@ LearnerOptions MakeLearnerOptions(bool resumed, const std::string& out, proto::R
   options.run_id = FLAGS_run_id;
   options.broadcast_interval = absl::Milliseconds(FLAGS_broadcast_interval_ms);
   options.stats_interval = absl::Milliseconds(FLAGS_stats_interval_ms);
-  options.max_episodes =
-      resumed && !Given("max_episodes") ? config->episodes() : FLAGS_max_episodes;
+  options.max_episodes = resumed ? ResumedMaxEpisodes(*config) : FLAGS_max_episodes;
   const double max_seconds =
       resumed && !Given("max_seconds") ? config->max_seconds() : FLAGS_max_seconds;
   config->set_episodes(static_cast<int>(std::min<int64_t>(options.max_episodes, INT32_MAX)));
@@ -408,6 +427,7 @@ int Main(int argc, char** argv) {
   std::optional<proto::Checkpoint> checkpoint = ReadResumeCheckpointOrExit();
   if (checkpoint) TakeStoredSettings(*checkpoint);
   CheckRunFlagsOrExit();
+  if (checkpoint) ExitIfFinished(*checkpoint);
   const std::atomic<bool>& stop = StopFlag();
   absl::StatusOr<std::unique_ptr<DdsTransport>> transport =
       DdsTransport::Create(FLAGS_dds_domain, FLAGS_run_id);

@@ -7,8 +7,9 @@
 # and the actor leaves the stats; the stop command launch.sh prints (with MNDQ_RUNS_DIR in it)
 # leaves nothing running. Then two short launches: actors that exit 0 at once (ACTOR_FLAGS=--help)
 # are no failure (exit 0); a bad flag in ACTOR_FLAGS is (exit 2, every process started gets
-# SIGTERM). On a DDS domain of its own, given to launch.sh once: the actors and the monitor
-# command it prints get it too. Kills only the pids it started.
+# SIGTERM); a bad learner flag is (exit 2 with the learner's reason, no actor started); a
+# finished run resumed starts nothing (exit 0). On a DDS domain of its own, given to launch.sh
+# once: the actors and the monitor command it prints get it too. Kills only the pids it started.
 set -uo pipefail
 cd "$(dirname "$0")/../.."
 source tests/deploy/lib.sh
@@ -18,7 +19,7 @@ dir=$MNDQ_RUNS_DIR/$run
 domain=$((100 + $$ % 50))  # not the other tests' domains (0; security_test: 180-219)
 monitor="build/bin/mndq_monitor --dds_domain=$domain"
 
-on_exit 'kill_pids_file "$dir/pids"; kill_pids_file "$dir-ok/pids"; kill_pids_file "$dir-bad/pids"; rm -rf "$MNDQ_RUNS_DIR"'
+on_exit 'kill_pids_file "$dir/pids"; kill_pids_file "$dir-ok/pids"; kill_pids_file "$dir-bad/pids"; kill_pids_file "$dir-flag/pids"; kill_pids_file "$dir-done/pids"; rm -rf "$MNDQ_RUNS_DIR"'
 
 stat() {  # key: the value of one key in the newest stats message (for wait_for)
   $monitor --run_id="$run" --json --once --timeout_s=10 | grep -o "\"$1\": [0-9.]*" | head -1 |
@@ -122,4 +123,30 @@ grep -q "stopped by a signal" "$dir-bad/logs/learner.log" ||
   fail "the learner of a failed launch was not stopped by SIGTERM: $(tail -3 "$dir-bad/logs/learner.log")"
 wait "$stop_ok" || fail "stop.sh $run-ok"
 echo "actors that exit 0 at once: launch.sh exit 0; a bad ACTOR_FLAGS: exit 2, the run stopped"
+
+# A learner flag refused: exit 2 with the learner's reason, no actor started.
+deploy/launch.sh --run_id="$run-flag" --actors=1 --dds_domain="$domain" --alpha=7 \
+  > "$MNDQ_RUNS_DIR/flag.out" 2>&1
+rc=$?
+((rc == 2)) && grep -q "the learner exited (code 2)" "$MNDQ_RUNS_DIR/flag.out" &&
+  grep -q -- "--alpha=7" "$MNDQ_RUNS_DIR/flag.out" ||
+  fail "launch.sh with a bad learner flag: exit $rc: $(cat "$MNDQ_RUNS_DIR/flag.out")"
+! grep -q "^actor_0 " "$dir-flag/pids" || fail "an actor started beside a refused learner"
+# A finished run resumed: the learner says so and exits 0 before DDS; launch.sh starts nothing
+# (not the actors that would wait for a learner that is gone) and exits 0.
+deploy/launch.sh --run_id="$run-done" --actors=1 --dds_domain="$domain" --max_episodes=5 \
+  > /dev/null 2>&1 || fail "launch.sh of a 5-episode run"
+wait_until 60 grep -q "^run folder:" "$dir-done/logs/learner.log" || fail "the 5-episode run did not end"
+while read -r name pid; do
+  wait_gone 20 "$pid" || fail "$name (pid $pid) of the finished run still running"
+done < "$dir-done/pids"
+actor_log=$(stat -c %s "$dir-done/logs/actor_0.log")
+deploy/launch.sh --resume="$dir-done" --actors=1 > "$MNDQ_RUNS_DIR/done.out" 2>&1
+rc=$?
+((rc == 0)) && grep -q "is finished: .* holds 5 episodes" "$MNDQ_RUNS_DIR/done.out" &&
+  grep -q "nothing else started" "$MNDQ_RUNS_DIR/done.out" ||
+  fail "launch.sh --resume of a finished run: exit $rc: $(cat "$MNDQ_RUNS_DIR/done.out")"
+[[ ! -s $dir-done/pids ]] || fail "the pids file of a finished run lists $(cat "$dir-done/pids")"
+[[ $(stat -c %s "$dir-done/logs/actor_0.log") == "$actor_log" ]] || fail "an actor started for a finished run"
+echo "a bad learner flag: exit 2, no actor; a finished run resumed: exit 0, nothing started"
 echo "PASS"
