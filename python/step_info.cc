@@ -99,7 +99,9 @@ bool Fill(PyObject* self) {
       SetNew(self, keys[kSuccess], Flag(e.success)) &&
       SetNew(self, keys[kTimeout], Flag(e.timeout)) &&
       SetNew(self, keys[kApproached], Flag(r.approached)) &&
-      SetNew(self, keys[kTarget], Py_NewRef(Target(r))) && SetNew(self, keys[kState], state);
+      SetNew(self, keys[kTarget], Py_NewRef(Target(r))) &&
+      SetNew(self, keys[kState], Py_NewRef(state));
+  Py_DECREF(state);
   if (!ok) o->lazy = true;
   return ok;
 }

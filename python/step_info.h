@@ -3,8 +3,9 @@
 // the tuples of the state cost ~550 ns more to build, for an RL loop that mostly never reads
 // them. A lazy Info holds the step's values (StepRecord) and fills itself, as a dict, the first
 // time anything looks at it: an item read or write, len, in, iteration, comparison, repr, copy,
-// a method (keys, items, get, update, ...), dict(info), {**info}, pickle, json. Made by Python
-// (mndq.Info(...), unpickling) it is a plain dict from the start.
+// a method (keys, items, get, update, ...), dict(info), {**info}, pickle, json; an event read
+// (info["caught"]) is answered from the record. Made by Python (mndq.Info(...)) it is a plain
+// dict from the start; pickled or copied, a plain dict.
 #ifndef MNDQ_PYTHON_STEP_INFO_H_
 #define MNDQ_PYTHON_STEP_INFO_H_
 
