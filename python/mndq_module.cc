@@ -260,12 +260,12 @@ PyObject* SetError(PyObject* type, const char* message) {
 }
 PyObject* Flag(bool b) { return Py_NewRef(b ? Py_True : Py_False); }
 
-// The T of a pybind11 instance of T's class (or of a Python subclass); nullptr when __init__
-// was not called.
+// The T of a pybind11 instance of T's class (or of a Python subclass); nullptr when none was
+// made (Cls.__new__(Cls) without __init__). An instance pybind11 made for a reference it
+// returned (GridWorld.map) holds the T but no holder: the value is what tells.
 template <typename T>
 T* InstanceOf(PyObject* self) {
-  auto vh = reinterpret_cast<py::detail::instance*>(self)->get_value_and_holder();
-  return vh.holder_constructed() ? vh.value_ptr<T>() : nullptr;
+  return reinterpret_cast<py::detail::instance*>(self)->get_value_and_holder().value_ptr<T>();
 }
 
 // The step method of _GridWorld and _VectorEnv, without pybind11's dispatch (several times the
@@ -502,8 +502,32 @@ class PyGridWorld {
   void Clear() { result_.Clear(); }
 };
 
+// An instance whose C++ object was never made (Cls.__new__(Cls), no __init__) would have
+// pybind11 run its methods on unconstructed memory (a crash): its attributes are refused, its
+// dunders (__init__, __class__, ...) kept. For py::custom_type_setup.
+template <typename T>
+PyObject* GetAttrIfMade(PyObject* self, PyObject* name) {
+  if (InstanceOf<T>(self) == nullptr) {
+    const Py_ssize_t n = PyUnicode_Check(name) ? PyUnicode_GET_LENGTH(name) : 0;
+    const bool dunder =
+        n > 4 && PyUnicode_READ_CHAR(name, 0) == '_' && PyUnicode_READ_CHAR(name, 1) == '_' &&
+        PyUnicode_READ_CHAR(name, n - 1) == '_' && PyUnicode_READ_CHAR(name, n - 2) == '_';
+    if (!dunder) {
+      PyErr_Format(PyExc_TypeError, "%s: made without __init__ (%R): make one with %s(...)",
+                   Py_TYPE(self)->tp_name, name, Py_TYPE(self)->tp_name);
+      return nullptr;
+    }
+  }
+  return PyObject_GenericGetAttr(self, name);
+}
+template <typename T>
+void RefuseUnmade(PyHeapTypeObject* heap_type) {
+  heap_type->ht_type.tp_getattro = &GetAttrIfMade<T>;
+}
+
 // _GridWorld's GC support, for py::custom_type_setup (pybind11's own dealloc does not untrack).
 void GridWorldTypeSetup(PyHeapTypeObject* heap_type) {
+  RefuseUnmade<PyGridWorld>(heap_type);
   PyTypeObject* type = &heap_type->ht_type;
   type->tp_flags |= Py_TPFLAGS_HAVE_GC;
   type->tp_traverse = [](PyObject* self, visitproc visit, void* arg) {
@@ -1078,7 +1102,8 @@ PYBIND11_MODULE(_mndq, m) {
   m.def("parameter_table", &ParameterTable);
 
   py::class_<GridMap>(m, "Map",
-                      "A parsed map (common/env/map.h): load_map(path) or parse_map(text).")
+                      "A parsed map (common/env/map.h): load_map(path) or parse_map(text).",
+                      py::custom_type_setup(&RefuseUnmade<GridMap>))
       .def_readonly("width", &GridMap::width)
       .def_readonly("height", &GridMap::height)
       .def_readonly("source", &GridMap::source)
@@ -1114,7 +1139,11 @@ PYBIND11_MODULE(_mndq, m) {
              for (auto [x, y] : patrols) p.push_back({x, y});
              return RenderMap(g, {robot.first, robot.second}, p, collected);
            })
-      .def("__repr__", [](const GridMap& g) { return "<mndq.Map " + DescribeMap(g) + ">"; });
+      .def("__repr__", [](py::handle self) {  // a slot: not behind RefuseUnmade
+        const GridMap* g = InstanceOf<GridMap>(self.ptr());
+        return g == nullptr ? std::string("<mndq.Map, made without a map>")
+                            : "<mndq.Map " + DescribeMap(*g) + ">";
+      });
   m.def("parse_map", &ParseMapOrThrow, py::arg("text"), py::arg("source") = "<text>");
   m.def("load_map", &LoadMapOrThrow, py::arg("path"));
 
@@ -1125,7 +1154,8 @@ PYBIND11_MODULE(_mndq, m) {
       .def_property_readonly("_done", &PyGridWorld::done);
   DefineWorldFace(world);
 
-  py::class_<PyVectorEnv> vector(m, "_VectorEnv");
+  py::class_<PyVectorEnv> vector(m, "_VectorEnv",
+                                 py::custom_type_setup(&RefuseUnmade<PyVectorEnv>));
   vector.def(py::init<const GridMap&, int64_t, const py::dict&>())
       .def("_bench_steps", &PyVectorEnv::BenchSteps, py::arg("steps"), py::arg("seed") = 1)
       .def_property_readonly("num_envs", &PyVectorEnv::num_envs);
@@ -1134,7 +1164,7 @@ PYBIND11_MODULE(_mndq, m) {
 
   m.def("_load_checkpoint", &LoadCheckpoint, py::arg("path"));
 
-  py::class_<PyPolicy>(m, "_Policy")
+  py::class_<PyPolicy>(m, "_Policy", py::custom_type_setup(&RefuseUnmade<PyPolicy>))
       .def(py::init<const py::bytes&, const py::dict&, double>())
       .def("reset", &PyPolicy::Reset, py::arg("seed") = py::none())
       .def("act", &PyPolicy::Act, py::arg("obs"))

@@ -186,8 +186,21 @@ def test_bad_input_gets_a_clear_error(tmp_path):
             env.step(*args, **kwargs)
     with pytest.raises(TypeError):
         env.step(1.0)
-    with pytest.raises(TypeError, match="__init__ was not called"):
+    with pytest.raises(TypeError, match="without __init__"):
         mndq.GridWorld.__new__(mndq.GridWorld).step(0)
+    with pytest.raises(TypeError, match="__init__ was not called"):  # the method by the type
+        mndq._mndq._GridWorld.step(mndq.GridWorld.__new__(mndq.GridWorld), 0)
+
+
+@pytest.mark.parametrize("cls", [mndq.GridWorld, mndq.VectorEnv, mndq.Map, mndq._mndq._Policy])
+def test_an_object_made_without_init_refuses_its_attributes_not_crashes(cls):
+    made = cls.__new__(cls)  # pybind11 would run the methods on memory never constructed
+    for name in dir(cls):
+        if name.startswith("__"):
+            continue
+        with pytest.raises((TypeError, AttributeError)):
+            getattr(made, name)
+    assert "mndq" in repr(made)
 
 
 def test_parameters_are_listed_with_their_defaults():

@@ -243,5 +243,5 @@ def test_step_takes_one_argument_and_needs_init():
     vec.step(actions=np.zeros(2, dtype=np.int64))
     with pytest.raises(TypeError, match=r"step\(actions\)"):
         vec.step()
-    with pytest.raises(TypeError, match="__init__ was not called"):
+    with pytest.raises(TypeError, match="without __init__"):
         mndq.VectorEnv.__new__(mndq.VectorEnv).step(np.zeros(2, dtype=np.int64))
