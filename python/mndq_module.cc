@@ -268,6 +268,16 @@ T* InstanceOf(PyObject* self) {
   return reinterpret_cast<py::detail::instance*>(self)->get_value_and_holder().value_ptr<T>();
 }
 
+// `self`'s T, or a TypeError when none was made (see InstanceOf).
+template <typename T>
+T& Made(py::handle self) {
+  T* t = InstanceOf<T>(self.ptr());
+  if (t == nullptr) {
+    throw py::type_error(std::string(Py_TYPE(self.ptr())->tp_name) + ": made without __init__");
+  }
+  return *t;
+}
+
 // The step method of _GridWorld and _VectorEnv, without pybind11's dispatch (several times the
 // world's step, docs/performance.md "Python"): one argument, positionally or as T::kStepArg;
 // T::Step returns a new reference or nullptr with the error set, or throws. The method
@@ -1071,8 +1081,17 @@ GridMap LoadMapOrThrow(const std::string& path) {
 // What GridWorld and VectorEnv share: reset, the patrolman's table, the map and its sizes.
 template <typename World>
 void DefineWorldFace(py::class_<World>& c) {
-  c.def("reset", &World::Reset, py::arg("seed") = py::none())
-      .def("set_patrol_values", &World::SetPatrolValues, py::arg("q"))
+  // Through `self` as a handle, not World&: reached by the type (mndq.GridWorld.reset(obj),
+  // super().reset in env.py), past RefuseUnmade's guard, pybind11 would make the World& of an
+  // object never made from unconstructed memory.
+  c.def(
+       "reset",
+       [](py::handle self, std::optional<uint64_t> seed) { return Made<World>(self).Reset(seed); },
+       py::arg("seed") = py::none())
+      .def(
+          "set_patrol_values",
+          [](py::handle self, const py::object& q) { Made<World>(self).SetPatrolValues(q); },
+          py::arg("q"))
       .def_property_readonly("map", [](const World& w) { return w.kit().map(); })
       .def_property_readonly("params",
                              [](const World& w) { return ParamsToDict(w.kit().params()); })

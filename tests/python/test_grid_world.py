@@ -201,6 +201,11 @@ def test_an_object_made_without_init_refuses_its_attributes_not_crashes(cls):
         with pytest.raises((TypeError, AttributeError)):
             getattr(made, name)
     assert "mndq" in repr(made)
+    if cls in (mndq.GridWorld, mndq.VectorEnv):  # reset through the type: env.py's super() call
+        with pytest.raises(TypeError, match="without __init__"):
+            cls.reset(made, seed=1)
+        with pytest.raises(TypeError, match="without __init__"):
+            cls.__mro__[2].set_patrol_values(made, [0.0])  # _GridWorld, _VectorEnv
 
 
 def test_parameters_are_listed_with_their_defaults():
