@@ -130,20 +130,32 @@ mkdir -p "$dir/logs"
 echo -n "$alive${alive:+$'\n'}" > "$dir/pids"
 started=() actor_pids=()  # what this starts: names; the actors' pids (children of this script)
 
+# log_end LOG: where what is appended to LOG from now on starts (a byte offset for logged).
+log_end() { echo $(($(stat -c %s "$1" 2> /dev/null || echo 0) + 1)); }
+
+# logged PID LOG FROM PATTERN SECONDS: 0 once LOG, from byte FROM on, holds PATTERN (or after
+# SECONDS: the caller goes on with a slow process); 1 when PID is gone before that.
+logged() {
+  local t
+  for ((t = 0; t < $5 * 20; t++)); do
+    grep -q "$4" <(tail -c +"$3" "$2" 2> /dev/null) && return 0
+    kill -0 "$1" 2> /dev/null || return 1
+    sleep 0.05
+  done
+}
+
 # start_standby OUT LOG: a standby learner (mndq_learner --standby) into run folder OUT, its
 # output appended to LOG; returns once it took the active learner's tables (up to 10 s).
 start_standby() {
-  : >> "$2"
+  local from
+  from=$(log_end "$2")
   setsid "${uri_learner[@]}" "$bin/mndq_learner" --standby --run_id="$run_id" "${domain_flag[@]}" \
     --out="$1" >> "$2" 2>&1 < /dev/null &
-  local pid=$! t
+  local pid=$!
   echo "standby $pid" >> "$dir/pids"
   started+=(standby)
-  for ((t = 0; t < 100; t++)); do
-    tail -c 2000 "$2" | grep -q "took the tables" && return 0
-    kill -0 "$pid" 2>/dev/null || { echo "launch.sh: the standby learner exited:" >&2; tail -5 "$2" >&2; exit 2; }
-    sleep 0.1
-  done
+  logged "$pid" "$2" "$from" "took the tables" 10 ||
+    { echo "launch.sh: the standby learner exited:" >&2; tail -5 "$2" >&2; exit 2; }
 }
 
 # Each process in its own session: a Ctrl-C in this terminal does not reach it; stop.sh does.
@@ -167,7 +179,7 @@ else
     learner_flags+=("--run_id=$run_id" "--out=$dir")
   fi
   learner_cmd=("${uri_learner[@]}" "$bin/mndq_learner" "${learner_flags[@]}")
-  log_start=$(($(stat -c %s "$dir/logs/learner.log" 2> /dev/null || echo 0) + 1))
+  log_start=$(log_end "$dir/logs/learner.log")
   if ((supervise)); then
     # It restarts the learner when it fails (deploy/supervise.sh); stop.sh stops it first.
     setsid deploy/supervise.sh --run_id="$run_id" --dir="$dir" --log="$dir/logs/learner.log" \
@@ -186,26 +198,22 @@ else
   #   0  a resumed run that is finished (nothing to do: nothing else started),
   #   3  a resumed run another learner carries on (the actors join that one),
   #   else bad flags or a failure (exit 2, its log shown).
-  for ((t = 0; t < 600; t++)); do
-    grep -q "learner of run" <(tail -c +"$log_start" "$dir/logs/learner.log" 2> /dev/null) && break
-    if ! kill -0 "$learner_pid" 2> /dev/null; then
-      rc=0
-      wait "$learner_pid" || rc=$?
-      if ((rc == 0)); then
-        tail -c +"$log_start" "$dir/logs/learner.log" | grep -v "^--- resumed" | tail -3 || true
-        echo "launch.sh: the learner had nothing to do; nothing else started"
-        echo -n "$alive${alive:+$'\n'}" > "$dir/pids"  # it is gone: not this run's any more
-        exit 0
-      elif ((rc == 3)); then
-        tail -c +"$log_start" "$dir/logs/learner.log" | tail -1 || true
-        break
-      fi
+  if ! logged "$learner_pid" "$dir/logs/learner.log" "$log_start" "learner of run" 30; then
+    rc=0
+    wait "$learner_pid" || rc=$?
+    if ((rc == 0)); then
+      tail -c +"$log_start" "$dir/logs/learner.log" | grep -v "^--- resumed" | tail -3 || true
+      echo "launch.sh: the learner had nothing to do; nothing else started"
+      echo -n "$alive${alive:+$'\n'}" > "$dir/pids"  # it is gone: not this run's any more
+      exit 0
+    elif ((rc == 3)); then
+      tail -c +"$log_start" "$dir/logs/learner.log" | tail -1 || true
+    else
       echo "launch.sh: the learner exited (code $rc):" >&2
       tail -20 "$dir/logs/learner.log" >&2
       exit 2
     fi
-    sleep 0.05
-  done
+  fi
 fi
 # --learners=2: a standby learner (mndq_learner --standby), ready before the actors send, so
 # that it has every batch the active one has.
