@@ -258,7 +258,6 @@ PyObject* SetError(PyObject* type, const char* message) {
   PyErr_SetString(type, message);
   return nullptr;
 }
-PyObject* Flag(bool b) { return Py_NewRef(b ? Py_True : Py_False); }
 
 // The T of a pybind11 instance of T's class (or of a Python subclass); nullptr when none was
 // made (Cls.__new__(Cls) without __init__). An instance pybind11 made for a reference it
@@ -338,7 +337,7 @@ class ResultTuple {
       Py_DECREF(info);
       return nullptr;
     }
-    PyObject* items[5] = {obs, r, Flag(terminated), Flag(truncated), info};
+    PyObject* items[5] = {obs, r, PyBool_FromLong(terminated), PyBool_FromLong(truncated), info};
     if (tuple_ != nullptr && Py_REFCNT(tuple_) == 1) {
       // Ours first, then every item set, then the old ones dropped: that can run any code (a
       // __del__, a weakref's callback), which may step again and must find the tuple held.

@@ -52,7 +52,6 @@ bool SetNew(PyObject* d, PyObject* key, PyObject* value) {
   Py_DECREF(value);
   return rc == 0;
 }
-PyObject* Flag(bool b) { return Py_NewRef(b ? Py_True : Py_False); }
 PyObject* Pair(Cell c) { return Py_BuildValue("(ii)", c.x, c.y); }
 
 PyObject* Target(const StepRecord& r) {  // borrowed
@@ -93,12 +92,13 @@ bool Fill(PyObject* self) {
   }
   o->lazy = false;  // from here its own items, as a dict's
   const bool ok =   // steps is in already (NewStepInfo)
-      SetNew(self, keys[kBump], Flag(e.bump)) && SetNew(self, keys[kCaught], Flag(e.caught)) &&
-      SetNew(self, keys[kCollected], Flag(e.collected)) &&
-      SetNew(self, keys[kExit], Flag(e.entered_exit)) &&
-      SetNew(self, keys[kSuccess], Flag(e.success)) &&
-      SetNew(self, keys[kTimeout], Flag(e.timeout)) &&
-      SetNew(self, keys[kApproached], Flag(r.approached)) &&
+      SetNew(self, keys[kBump], PyBool_FromLong(e.bump)) &&
+      SetNew(self, keys[kCaught], PyBool_FromLong(e.caught)) &&
+      SetNew(self, keys[kCollected], PyBool_FromLong(e.collected)) &&
+      SetNew(self, keys[kExit], PyBool_FromLong(e.entered_exit)) &&
+      SetNew(self, keys[kSuccess], PyBool_FromLong(e.success)) &&
+      SetNew(self, keys[kTimeout], PyBool_FromLong(e.timeout)) &&
+      SetNew(self, keys[kApproached], PyBool_FromLong(r.approached)) &&
       SetNew(self, keys[kTarget], Py_NewRef(Target(r))) &&
       SetNew(self, keys[kState], Py_NewRef(state));
   Py_DECREF(state);
@@ -119,13 +119,13 @@ PyObject* Subscript(PyObject* self, PyObject* key) {
   if (IsLazy(self)) {
     const StepRecord& r = reinterpret_cast<InfoObject*>(self)->record;
     const StepEvents& e = r.events;
-    if (key == keys[kBump]) return Flag(e.bump);
-    if (key == keys[kCaught]) return Flag(e.caught);
-    if (key == keys[kCollected]) return Flag(e.collected);
-    if (key == keys[kExit]) return Flag(e.entered_exit);
-    if (key == keys[kSuccess]) return Flag(e.success);
-    if (key == keys[kTimeout]) return Flag(e.timeout);
-    if (key == keys[kApproached]) return Flag(r.approached);
+    if (key == keys[kBump]) return PyBool_FromLong(e.bump);
+    if (key == keys[kCaught]) return PyBool_FromLong(e.caught);
+    if (key == keys[kCollected]) return PyBool_FromLong(e.collected);
+    if (key == keys[kExit]) return PyBool_FromLong(e.entered_exit);
+    if (key == keys[kSuccess]) return PyBool_FromLong(e.success);
+    if (key == keys[kTimeout]) return PyBool_FromLong(e.timeout);
+    if (key == keys[kApproached]) return PyBool_FromLong(r.approached);
     if (key == keys[kTarget]) return Py_NewRef(Target(r));
   }
   return Fill(self) ? PyDict_Type.tp_as_mapping->mp_subscript(self, key) : nullptr;
