@@ -1,9 +1,6 @@
 #include "common/agent/dyna_learner.h"
 
-#include <algorithm>
 #include <bit>
-
-#include "common/agent/rewards.h"
 
 namespace mndq {
 
@@ -38,24 +35,51 @@ void DynaLearner::LearnBatch(std::span<const Transition> batch, WorkerPool* pool
     if (planning_steps_ > 0) model_.Insert(t);
   }
   const int workers = pool->size();
-  while (static_cast<int>(worker_rngs_.size()) < workers - 1) {
-    worker_rngs_.emplace_back(rng_.Next(), Rng::kLearnerOwner, Stream::kPlanning);
+  if (workers_.empty()) workers_.push_back({.rng = rng_, .risk_steps = {}});
+  while (static_cast<int>(workers_.size()) < workers) {
+    workers_.push_back(
+        {.rng = Rng(rng_.Next(), Rng::kLearnerOwner, Stream::kPlanning), .risk_steps = {}});
   }
-  // Each worker counts the planning steps it took (what the stats report is what was done).
-  uint64_t steps[WorkerPool::kMaxWorkers] = {};
-  pool->Run([&](int w) {
-    Rng& rng = w == 0 ? rng_ : worker_rngs_[w - 1];
-    // Contiguous shares, the first ones one longer when the batch does not divide.
-    const size_t share = batch.size() / workers, extra = batch.size() % workers;
-    const size_t begin = w * share + std::min<size_t>(w, extra);
-    const size_t end = begin + share + (static_cast<size_t>(w) < extra ? 1 : 0);
-    for (size_t i = begin; i < end; ++i) {
-      UpdateWith<SharedAccess>(batch[i]);
-      for (int n = 0; n < planning_steps_; ++n) PlanWith<SharedAccess>(rng);
-      steps[w] += planning_steps_;
+  workers_[0].rng = rng_;
+  // The planning steps, n_p for each transition, dealt in proportion to the entries owned:
+  // worker w takes those from begin(w) to begin(w + 1).
+  const uint64_t plan_steps = uint64_t{batch.size()} * planning_steps_;
+  uint64_t begin[WorkerPool::kMaxWorkers + 1] = {};
+  model_.IndexOwners(workers);
+  if (plan_steps > 0) {
+    uint64_t owned = 0;
+    for (int w = 0; w < workers; ++w) {
+      owned += model_.Owned(w).size();
+      begin[w + 1] = plan_steps * owned / model_.observed_states();
     }
+  }
+  pool->Run([&](int w) {
+    WorkerSlot& slot = workers_[w];
+    LearnOwned(batch, w, begin[w + 1] - begin[w], slot.rng, &slot.risk_steps);
   });
-  for (int w = 0; w < workers; ++w) planning_updates_ += steps[w];
+  rng_ = workers_[0].rng;
+  planning_updates_ += plan_steps;
+  for (int w = 0; w < workers; ++w) {
+    for (const RiskStep& step : workers_[w].risk_steps) UpdateRisk<PlainAccess>(step);
+    workers_[w].risk_steps.clear();
+  }
+}
+
+void DynaLearner::LearnOwned(std::span<const Transition> batch, int worker, uint64_t plan_steps,
+                             Rng& rng, std::vector<RiskStep>* risk_steps) {
+  const TableLayout& l = tables_.layout;
+  const auto apply = [&](const Transition& t) {
+    const StepRewards r = RewardsFor(t.events, params_, l.num_targets);
+    UpdateMain<SharedAccess>(t, r);
+    if (l.risk) risk_steps->push_back(RiskStepOf(t, r.risk));
+  };
+  for (const Transition& t : batch) {
+    if (model_.Owner(l.State(t.cell, t.mask)) == worker) apply(t);
+  }
+  const std::vector<int32_t>& owned = model_.Owned(worker);
+  for (uint64_t n = 0; n < plan_steps; ++n) {
+    apply(Simulated<SharedAccess>(model_.entries()[owned[rng.UniformInt(owned.size())]], rng));
+  }
 }
 
 void DynaLearner::LearnInserted(const Transition& real) {
@@ -67,8 +91,14 @@ void DynaLearner::LearnInserted(const Transition& real) {
 
 template <typename Access>
 void DynaLearner::UpdateWith(const Transition& t) {
+  const StepRewards r = RewardsFor(t.events, params_, tables_.layout.num_targets);
+  UpdateMain<Access>(t, r);
+  if (tables_.layout.risk) UpdateRisk<Access>(RiskStepOf(t, r.risk));
+}
+
+template <typename Access>
+void DynaLearner::UpdateMain(const Transition& t, const StepRewards& r) {
   const TableLayout& l = tables_.layout;
-  const StepRewards r = RewardsFor(t.events, params_, l.num_targets);
   const double alpha = params_.alpha, gamma = params_.gamma;
   const int n = l.num_actions;
   const int s = l.State(t.cell, t.mask), s_next = l.State(t.next_cell, t.next_mask);
@@ -92,35 +122,39 @@ void DynaLearner::UpdateWith(const Transition& t) {
     const double old = Access::Load(q);
     Access::Store(q, old + alpha * (r.task + bootstrap - old));
   }
-  if (l.risk) {
-    // Q_e and, where the patrolman was seen, Q_e^j of the behaviour observed; both bootstrap
-    // on Q_e (what follows does not depend on this step's behaviour).
-    const double target =
-        r.risk +
-        (t.events.success ? 0 : gamma * QTable::MaxOf<Access>(tables_.risk.Row(t.next_risk, 0), n));
-    double& q = tables_.risk.Row(t.risk, 0)[t.action];
-    const double old = Access::Load(q);
-    Access::Store(q, old + alpha * (target - old));
-    if (t.risk != 0) {
-      double& qj =
-          tables_.risk_by_behaviour.Row(t.risk, t.events.approached ? kTrack : kPatrol)[t.action];
-      const double old_j = Access::Load(qj);
-      Access::Store(qj, old_j + alpha * (target - old_j));
-    }
+}
+
+template <typename Access>
+void DynaLearner::UpdateRisk(const RiskStep& step) {
+  // Q_e and, where the patrolman was seen, Q_e^j of the behaviour observed; both bootstrap
+  // on Q_e (what follows does not depend on this step's behaviour).
+  const double alpha = params_.alpha, gamma = params_.gamma;
+  const int n = tables_.layout.num_actions;
+  const double target =
+      step.reward +
+      (step.success ? 0 : gamma * QTable::MaxOf<Access>(tables_.risk.Row(step.next_risk, 0), n));
+  double& q = tables_.risk.Row(step.risk, 0)[step.action];
+  const double old = Access::Load(q);
+  Access::Store(q, old + alpha * (target - old));
+  if (step.risk != 0) {
+    double& qj =
+        tables_.risk_by_behaviour.Row(step.risk, step.approached ? kTrack : kPatrol)[step.action];
+    const double old_j = Access::Load(qj);
+    Access::Store(qj, old_j + alpha * (target - old_j));
   }
 }
 
 template <typename Access>
-void DynaLearner::PlanWith(Rng& rng) {
+Transition DynaLearner::Simulated(const Model::Entry& entry, Rng& rng) const {
   const TableLayout& l = tables_.layout;
-  const Model::Entry& entry = model_.Sample(rng);
   Observation obs;
   l.Decode(model_.KeyState(entry.key), &obs.cell, &obs.mask);
   obs.risk = model_.KeyRisk(entry.key);
   obs.seen = obs.risk != 0;
   if (obs.seen) obs.offset = risk_states_.Representative(obs.risk);
   int action;
-  if (std::has_single_bit(entry.actions_seen)) {
+  const uint32_t seen = entry.actions_seen;
+  if ((seen & (seen - 1)) == 0) {  // std::has_single_bit, without a library call for popcount
     // One action observed here: whatever the search control picks, the step replays it
     // (an unobserved pick falls back to an observed one), so skip the choice.
     action = std::countr_zero(entry.actions_seen);
@@ -141,10 +175,10 @@ void DynaLearner::PlanWith(Rng& rng) {
   t.next_cell = out->next_cell;
   t.next_mask = out->next_mask;
   t.next_risk = out->next_risk;
-  UpdateWith<Access>(t);
+  return t;
 }
 
 template void DynaLearner::UpdateWith<PlainAccess>(const Transition&);
-template void DynaLearner::PlanWith<PlainAccess>(Rng&);
+template Transition DynaLearner::Simulated<PlainAccess>(const Model::Entry&, Rng&) const;
 
 }  // namespace mndq

@@ -5,8 +5,12 @@
 // the distributed learner.
 //
 // Threads (--learner_threads, LearnBatch): the model is written by one thread only, before
-// the workers start; the workers then share the tables, each value read and written as a
-// relaxed atomic (q_table.h), and each worker draws from its own random stream.
+// the workers start. The workers then own the states (Model::Owner: contiguous ranges holding
+// about as many model entries each): each applies the direct updates of its states'
+// transitions and plans from its states' model entries, so it writes only its own rows of the
+// main tables (read across owners as relaxed atomics, q_table.h). The risk tables Q_e and Q_e^j, a
+// few rows every update writes, stay read-only while the workers run: their updates are kept and
+// applied on the calling thread afterwards. Each worker draws from its own random stream.
 #ifndef MNDQ_COMMON_AGENT_DYNA_LEARNER_H_
 #define MNDQ_COMMON_AGENT_DYNA_LEARNER_H_
 
@@ -18,6 +22,7 @@
 #include "common/agent/dirty_states.h"
 #include "common/agent/model.h"
 #include "common/agent/policy.h"
+#include "common/agent/rewards.h"
 #include "common/agent/risk_state.h"
 #include "common/agent/transition.h"
 #include "common/agent/variant.h"
@@ -38,8 +43,10 @@ class DynaLearner {
   void Learn(const Transition& real);
   // Learn of each transition of a batch. Without a pool, or with a pool of one, exactly Learn
   // of each in turn. With a pool of N: the patrolman's Q_p and the model inserts of the whole
-  // batch first (this thread, in order), then the N workers at once, each the direct updates
-  // of its share of the batch and n_p planning steps for each of them.
+  // batch first (this thread, in order); then the N workers at once, each the direct updates
+  // of the batch's transitions from its states and its part of the batch's n_p · size planning
+  // steps (in proportion to the model entries it owns, so that the sampling stays uniform over
+  // the model); then the risk-table updates of all of them, on this thread, worker by worker.
   void LearnBatch(std::span<const Transition> batch, WorkerPool* pool);
   // Learn of a transition the model holds already (a standby inserted it on arrival): the
   // direct update and n_p planning steps.
@@ -78,7 +85,39 @@ class DynaLearner {
   template <typename Access>
   void UpdateWith(const Transition& t);
   template <typename Access>
-  void PlanWith(Rng& rng);
+  void PlanWith(Rng& rng) {
+    UpdateWith<Access>(Simulated<Access>(model_.Sample(rng), rng));
+  }
+  // A planning step's simulated transition from a model entry (the search control's choice).
+  template <typename Access>
+  Transition Simulated(const Model::Entry& entry, Rng& rng) const;
+
+  // A risk-table update of one transition (UpdateWith's second half), as a worker keeps it.
+  struct RiskStep {
+    double reward;
+    int32_t risk;
+    int32_t next_risk;
+    int8_t action;
+    bool approached;
+    bool success;
+  };
+  static RiskStep RiskStepOf(const Transition& t, double reward) {
+    return {.reward = reward,
+            .risk = t.risk,
+            .next_risk = t.next_risk,
+            .action = static_cast<int8_t>(t.action),
+            .approached = t.events.approached,
+            .success = t.events.success};
+  }
+  // The main tables' update (eq. 5 or the flat table) and the marking of the state.
+  template <typename Access>
+  void UpdateMain(const Transition& t, const StepRewards& r);
+  // Q_e and, where the patrolman was seen, Q_e^j.
+  template <typename Access>
+  void UpdateRisk(const RiskStep& step);
+  // A worker's share of LearnBatch (see there); its risk updates go to `risk_steps`.
+  void LearnOwned(std::span<const Transition> batch, int worker, uint64_t plan_steps, Rng& rng,
+                  std::vector<RiskStep>* risk_steps);
 
   Variant variant_;
   Params params_;
@@ -89,7 +128,13 @@ class DynaLearner {
   DirtyStates dirty_;
   Model model_;
   Rng rng_;
-  std::vector<Rng> worker_rngs_;  // workers 1, 2, …; worker 0 draws from rng_
+  // What a worker of LearnBatch writes, a cache line (or more) of its own: workers 1, 2, …
+  // draw from their own stream, worker 0 from a copy of rng_ (put back after the batch).
+  struct alignas(64) WorkerSlot {
+    Rng rng;
+    std::vector<RiskStep> risk_steps;  // its updates of the risk tables, kept
+  };
+  std::vector<WorkerSlot> workers_;
   uint64_t planning_updates_ = 0;
 };
 

@@ -1,5 +1,6 @@
 #include "common/agent/model.h"
 
+#include <algorithm>
 #include <bit>
 
 #include "glog/logging.h"
@@ -44,12 +45,51 @@ bool Model::Restore(std::vector<Entry> entries) {
   }
   index_ = std::move(index);
   entries_ = std::move(entries);
+  owned_.clear();
+  owned_entries_ = 0;
   return true;
 }
 
+void Model::IndexOwners(int workers) {
+  const bool drawn =
+      static_cast<int>(owned_.size()) == workers && owned_entries_ <= entries_.size();
+  if (!drawn || entries_.size() >= drawn_entries_ + drawn_entries_ / 4 + 64) {
+    // Ranges of about entries / workers entries each, from a histogram over at most 4096
+    // blocks of states (a flat layout has millions of states).
+    const int states = layout_.NumStates();
+    const int blocks = std::min(states, 4096);
+    const int64_t block = (int64_t{states} + blocks - 1) / blocks;
+    std::vector<int64_t> count(blocks, 0);
+    for (const Entry& e : entries_) ++count[KeyState(e.key) / block];
+    owner_bounds_.assign(workers + 1, states);
+    owner_bounds_[0] = 0;
+    int64_t seen = 0;
+    int w = 1;
+    for (int b = 0; b < blocks && w < workers; ++b) {
+      seen += count[b];
+      // With no entries yet: equal ranges of states.
+      const bool past = entries_.empty()
+                            ? int64_t{b + 1} * workers >= int64_t{blocks} * w
+                            : seen * workers >= static_cast<int64_t>(entries_.size()) * w;
+      if (past) owner_bounds_[w++] = static_cast<int>(std::min<int64_t>((b + 1) * block, states));
+    }
+    owned_.assign(workers, {});
+    owned_entries_ = 0;
+    drawn_entries_ = entries_.size();
+  }
+  for (; owned_entries_ < entries_.size(); ++owned_entries_) {
+    const int state = KeyState(entries_[owned_entries_].key);
+    owned_[Owner(state)].push_back(static_cast<int32_t>(owned_entries_));
+  }
+}
+
 int Model::Entry::RandomObservedAction(Rng& rng) const {
+  // std::popcount of the 5 bits, looked up: without -mpopcnt it is a library call.
+  static constexpr uint8_t kCount[32] = {0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4,
+                                         1, 2, 2, 3, 2, 3, 3, 4, 2, 3, 3, 4, 3, 4, 4, 5};
+  static_assert(kNumActions <= 5);
   uint32_t bits = actions_seen;
-  int pick = static_cast<int>(rng.UniformInt(std::popcount(bits)));
+  int pick = static_cast<int>(rng.UniformInt(kCount[bits & 31]));
   while (pick-- > 0) bits &= bits - 1;  // drop the lowest set bit
   return std::countr_zero(bits);
 }

@@ -61,10 +61,32 @@ class Model {
   int KeyState(int key) const { return key / layout_.num_risk_states; }
   int KeyRisk(int key) const { return key % layout_.num_risk_states; }
 
+  // Ownership of states among the learner's `workers` threads (DynaLearner::LearnBatch): each
+  // worker owns one contiguous range of states, so that its writes and most of its reads (a
+  // step's next state is a neighbour) stay in rows of its own, and the ranges hold about as
+  // many entries each (drawn again when the model has grown by a quarter).
+  // IndexOwners brings the ranges and the per-owner lists up to date with the entries (new
+  // entries since the last call; all of them when drawn again, after a Restore, or for another
+  // number of workers). Not while workers sample.
+  void IndexOwners(int workers);
+  // After IndexOwners: the worker that owns `state`, and the entries whose state it owns, as
+  // indices into entries().
+  int Owner(int state) const {
+    int w = 0;
+    while (state >= owner_bounds_[w + 1]) ++w;
+    return w;
+  }
+  const std::vector<int32_t>& Owned(int worker) const { return owned_[worker]; }
+
  private:
   TableLayout layout_;
   std::vector<int32_t> index_;  // (state, S_e) → entry, −1 when not observed
   std::vector<Entry> entries_;
+  // IndexOwners: worker w owns the states [owner_bounds_[w], owner_bounds_[w + 1]).
+  std::vector<int> owner_bounds_;
+  std::vector<std::vector<int32_t>> owned_;  // per worker, its entries
+  size_t owned_entries_ = 0;                 // entries_[0, owned_entries_) are in owned_
+  size_t drawn_entries_ = 0;                 // the entries when the ranges were drawn
 };
 
 }  // namespace mndq

@@ -63,6 +63,14 @@ class QTable {
 
   template <typename Access = PlainAccess>
   static double MaxOf(const double* row, int n) {
+    if (n == 5) {
+      // The usual row (kNumActions), as a tree: two maxima in parallel, not a chain of four.
+      const double a = Access::Load(row[0]), b = Access::Load(row[1]), c = Access::Load(row[2]),
+                   d = Access::Load(row[3]), e = Access::Load(row[4]);
+      const double ab = b > a ? b : a, cd = d > c ? d : c;
+      const double abcd = cd > ab ? cd : ab;
+      return e > abcd ? e : abcd;
+    }
     double best = Access::Load(row[0]);
     for (int a = 1; a < n; ++a) {
       const double v = Access::Load(row[a]);

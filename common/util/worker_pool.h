@@ -2,9 +2,10 @@
 // them: the learner's --learner_threads (common/agent/dyna_learner.h, LearnBatch). The caller
 // is worker 0, so a pool of one has no thread and Run is a plain call.
 //
-// Run hands work over through one atomic generation counter that the workers wait on
-// (std::atomic::wait: a short spin, then a futex), and the caller waits on the count of
-// workers still busy, no lock taken. A hand-over costs 10-20 us on this 2-core machine
+// Run hands work over through one atomic generation counter that the workers wait on, and the
+// caller waits on the count of workers still busy, no lock taken. Each wait spins first (50 us)
+// and only then sleeps on a futex, and a futex is woken only when someone sleeps on it: a
+// sleeping hand-over cost 10-30 us on this 2-core VM, a spinning one well under 1 us
 // (docs/performance.md "Learner threads").
 #ifndef MNDQ_COMMON_UTIL_WORKER_POOL_H_
 #define MNDQ_COMMON_UTIL_WORKER_POOL_H_
@@ -40,6 +41,8 @@ class WorkerPool {
   std::atomic<uint32_t> generation_{0};
   std::atomic<int> busy_{0};
   std::atomic<bool> stop_{false};
+  std::atomic<int> sleeping_{0};                      // workers asleep on generation_
+  std::atomic<bool> caller_sleeping_{false};          // Run asleep on busy_
   const absl::FunctionRef<void(int)>* fn_ = nullptr;  // set before generation_ moves
 };
 

@@ -233,7 +233,13 @@ TEST(DynaLearnerBatchTest, WithoutThreadsABatchIsLearnOfEachInTurn) {
 
 TEST(DynaLearnerBatchTest, TwoWorkersApplyEveryTransitionAndItsPlanningSteps) {
   RiskStates risk(2, 8);
-  const std::vector<Transition> batch = HandBatch(101);  // does not divide by 2
+  std::vector<Transition> batch = HandBatch(101);  // does not divide by 2
+  // Some with the patrolman seen and catching: their risk updates are kept by the workers
+  // and applied after them.
+  for (int i = 0; i < 101; i += 10) {
+    batch[i].risk = batch[i].next_risk = 1 + i % (risk.count() - 1);
+    batch[i].events.caught = true;
+  }
   DynaLearner in_turn = PlanningLearner(risk), threaded = PlanningLearner(risk);
   for (const Transition& t : batch) in_turn.Learn(t);
   WorkerPool two(2);
@@ -244,7 +250,14 @@ TEST(DynaLearnerBatchTest, TwoWorkersApplyEveryTransitionAndItsPlanningSteps) {
   for (const Transition& t : batch) {
     const int s = in_turn.tables().layout.State(t.cell, t.mask);
     EXPECT_NE(threaded.tables().main.Row(s, 0)[t.action], 0.0) << "cell " << t.cell;
+    if (t.events.caught) {
+      EXPECT_LT(threaded.tables().risk.Row(t.risk, 0)[t.action], 0.0) << "S_e " << t.risk;
+      EXPECT_LT(threaded.tables().risk_by_behaviour.Row(t.risk, kPatrol)[t.action], 0.0);
+    }
   }
+  // A second batch with the same pool: the workers' streams and kept updates carry on.
+  threaded.LearnBatch(batch, &two);
+  EXPECT_EQ(threaded.planning_updates(), 2 * 3u * 101);
 }
 
 }  // namespace

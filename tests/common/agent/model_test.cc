@@ -70,5 +70,56 @@ TEST(ModelTest, SamplesObservedStatesUniformly) {
   EXPECT_NEAR(first, n / 2, 5 * 71);
 }
 
+// Every entry is owned by exactly one worker, the one whose contiguous range holds its state,
+// and the ranges hold about as many entries each.
+void ExpectOwnersPartition(const Model& model, int workers, int states) {
+  std::vector<int> owner_of(model.observed_states(), -1);
+  int previous = 0;
+  for (int s = 0; s < states; ++s) {
+    EXPECT_GE(model.Owner(s), previous) << "ranges are contiguous, in worker order";
+    previous = model.Owner(s);
+    EXPECT_LT(model.Owner(s), workers);
+  }
+  for (int w = 0; w < workers; ++w) {
+    for (int32_t i : model.Owned(w)) {
+      ASSERT_EQ(owner_of[i], -1) << "entry " << i << " owned twice";
+      owner_of[i] = w;
+      EXPECT_EQ(model.Owner(model.KeyState(model.entries()[i].key)), w);
+    }
+  }
+  for (size_t i = 0; i < owner_of.size(); ++i) EXPECT_GE(owner_of[i], 0) << "entry " << i;
+}
+
+TEST(ModelTest, OwnersSplitTheStatesIntoRangesOfAboutEqualEntries) {
+  TableLayout l = Layout();
+  l.num_cells = 1000;
+  l.num_risk_states = 1;
+  l.layered = true;
+  Model model(l);
+  model.IndexOwners(2);  // no entries yet: halves of the states
+  EXPECT_EQ(model.Owner(0), 0);
+  EXPECT_EQ(model.Owner(999), 1);
+  // Entries crowded into the last tenth of the map: the ranges follow them.
+  for (int c = 900; c < 1000; ++c) model.Insert(At(c, 0, kNorth, c));
+  model.IndexOwners(2);
+  ExpectOwnersPartition(model, 2, 1000);
+  EXPECT_NEAR(static_cast<double>(model.Owned(0).size()), 50, 2);
+  EXPECT_EQ(model.Owner(100), 0);
+  // A few more entries join the lists of the ranges drawn; many more draw them again.
+  for (int c = 0; c < 10; ++c) model.Insert(At(c, 0, kNorth, c));
+  model.IndexOwners(2);
+  ExpectOwnersPartition(model, 2, 1000);
+  EXPECT_EQ(model.Owned(0).size() + model.Owned(1).size(), 110u);
+  for (int c = 10; c < 400; ++c) model.Insert(At(c, 0, kNorth, c));
+  model.IndexOwners(3);
+  ExpectOwnersPartition(model, 3, 1000);
+  for (int w = 0; w < 3; ++w) EXPECT_NEAR(static_cast<double>(model.Owned(w).size()), 500 / 3.0, 3);
+  // A restored model is indexed anew.
+  std::vector<Model::Entry> kept(model.entries().begin(), model.entries().begin() + 5);
+  ASSERT_TRUE(model.Restore(kept));
+  model.IndexOwners(3);
+  ExpectOwnersPartition(model, 3, 1000);
+}
+
 }  // namespace
 }  // namespace mndq
