@@ -2,6 +2,6 @@
 # MNE game, the acting policy, rewards, the Dyna model and learner, one episode. May use:
 # util, env.
 mndq_cc_library(NAME mndq_agent
-  SRCS agent_tables.cc dyna_learner.cc episode.cc mne.cc model.cc policy.cc rewards.cc
+  SRCS agent_tables.cc dyna_learner.cc episode.cc model.cc policy.cc rewards.cc
        risk_state.cc variant.cc
   DEPS mndq_env absl::function_ref absl::strings glog::glog)

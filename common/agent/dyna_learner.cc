@@ -22,7 +22,7 @@ void DynaLearner::Learn(const Transition& real) {
               params_);
   if (planning_steps_ == 0) return;
   model_.Insert(real);
-  for (int n = 0; n < planning_steps_; ++n) PlanStep();
+  Plan(planning_steps_);
 }
 
 void DynaLearner::LearnBatch(std::span<const Transition> batch, WorkerPool* pool) {
@@ -76,17 +76,44 @@ void DynaLearner::LearnOwned(std::span<const Transition> batch, int worker, uint
   for (const Transition& t : batch) {
     if (model_.Owner(l.State(t.cell, t.mask)) == worker) apply(t);
   }
+  // As Plan: each entry drawn one step ahead and fetched meanwhile.
   const std::vector<int32_t>& owned = model_.Owned(worker);
+  const std::vector<Model::Entry>& entries = model_.entries();
+  if (plan_steps == 0) return;
+  int32_t next = owned[rng.UniformInt(owned.size())];
   for (uint64_t n = 0; n < plan_steps; ++n) {
-    apply(Simulated<SharedAccess>(model_.entries()[owned[rng.UniformInt(owned.size())]], rng));
+    const int32_t i = next;
+    if (n + 1 < plan_steps) {
+      next = owned[rng.UniformInt(owned.size())];
+      __builtin_prefetch(&entries[next]);
+    }
+    apply(Simulated<SharedAccess>(entries[i], rng));
   }
+}
+
+void DynaLearner::Plan(int steps) {
+  if (steps <= 0) return;
+  // Each step's entry is drawn one step ahead and fetched while the step before runs: it is one
+  // of thousands to millions, seldom in the cache (a planning step waited on it for a third of
+  // its time).
+  const std::vector<Model::Entry>& entries = model_.entries();
+  size_t next = model_.SampleIndex(rng_);
+  for (int n = 0; n < steps; ++n) {
+    const size_t i = next;
+    if (n + 1 < steps) {
+      next = model_.SampleIndex(rng_);
+      __builtin_prefetch(&entries[next]);
+    }
+    UpdateWith<PlainAccess>(Simulated<PlainAccess>(entries[i], rng_));
+  }
+  planning_updates_ += steps;
 }
 
 void DynaLearner::LearnInserted(const Transition& real) {
   Update(real);
   LearnPatrol(tables_.patrol.values(), real.patrol, real.events.caught, real.events.Done(),
               params_);
-  for (int n = 0; n < planning_steps_; ++n) PlanStep();
+  Plan(planning_steps_);
 }
 
 template <typename Access>

@@ -57,11 +57,9 @@ class DynaLearner {
   }
   // One Q-learning update of all k tables, Q_e (eq. 5, eq. 10) and Q_e^j.
   void Update(const Transition& t) { UpdateWith<PlainAccess>(t); }
-  // One simulated transition from the model, applied with Update. The model must not be empty.
-  void PlanStep() {
-    PlanWith<PlainAccess>(rng_);
-    ++planning_updates_;
-  }
+  // `steps` simulated transitions from the model, each applied with Update. The model must not
+  // be empty.
+  void Plan(int steps);
 
   const AgentTables& tables() const { return tables_; }
   // For a change of the tables outside Update (a checkpoint, a standby taking state): every
@@ -84,10 +82,6 @@ class DynaLearner {
   // `Access`: how the tables are read and written (q_table.h): SharedAccess while workers run.
   template <typename Access>
   void UpdateWith(const Transition& t);
-  template <typename Access>
-  void PlanWith(Rng& rng) {
-    UpdateWith<Access>(Simulated<Access>(model_.Sample(rng), rng));
-  }
   // A planning step's simulated transition from a model entry (the search control's choice).
   template <typename Access>
   Transition Simulated(const Model::Entry& entry, Rng& rng) const;

@@ -47,7 +47,8 @@ class Model {
   size_t observed_states() const { return entries_.size(); }
 
   // A previously observed (S, S_e), uniformly.
-  const Entry& Sample(Rng& rng) const { return entries_[rng.UniformInt(entries_.size())]; }
+  const Entry& Sample(Rng& rng) const { return entries_[SampleIndex(rng)]; }
+  size_t SampleIndex(Rng& rng) const { return rng.UniformInt(entries_.size()); }
   // The entry of (state, S_e), or null when never observed.
   const Entry* Find(int state, int risk) const {
     const int32_t i = index_[static_cast<size_t>(state) * layout_.num_risk_states + risk];

@@ -102,14 +102,21 @@ int Policy::Act(const AgentTables& tables, const Observation& obs, int layer, do
     AvoidValues<Access>(tables, obs, layer, avoid);
     if (variant_.mne) {
       const RiskGame game = BuildGame<Access>(tables, obs, layer, rng, avoid);
-      const MixedEquilibrium eq = SolveZeroSum2x2(game.payoff);
-      // Avoid with probability p_1, else explore; each ε-greedy around the game's action.
-      const bool avoid_row = rng.Uniform() < eq.p[0];
+      // Avoid with probability p_1, else explore; each ε-greedy around the game's action. Two
+      // rows of one action are one row: the saddle point is the first (avoid). A pure
+      // equilibrium decides without a draw.
+      const bool same_action = game.avoid_action == game.explore_action;
+      bool avoid_row = true, mixed = false;
+      if (!same_action) {
+        const MixedEquilibrium eq = SolveZeroSum2x2(game.payoff);
+        mixed = !eq.pure;
+        avoid_row = eq.pure ? eq.p[0] == 1 : rng.Uniform() < eq.p[0];
+      }
       const int greedy = avoid_row ? game.avoid_action : game.explore_action;
       if (tally != nullptr) {
         ++tally->games;
-        tally->mixed += !eq.pure;
-        tally->same_action += game.avoid_action == game.explore_action;
+        tally->mixed += mixed;
+        tally->same_action += same_action;
         tally->avoid += avoid_row;
       }
       if (epsilon > 0 && rng.Uniform() < epsilon) return static_cast<int>(rng.UniformInt(n));

@@ -11,6 +11,8 @@
 #define MNDQ_COMMON_AGENT_Q_TABLE_H_
 
 #include <atomic>
+#include <bit>
+#include <cstdint>
 #include <vector>
 
 #include "common/util/random.h"
@@ -87,21 +89,18 @@ class QTable {
       for (int a = 0; a < n; ++a) copy[a] = Access::Load(row[a]);
       return ArgMaxOf<PlainAccess>(copy, n, rng);
     }
-    int best = 0, ties = 1;
-    for (int a = 1; a < n; ++a) {
-      if (row[a] > row[best]) {
-        best = a;
-        ties = 1;
-      } else if (row[a] == row[best]) {
-        ++ties;
-      }
+    // Branch-free: the maximum, then the mask of the actions that reach it (the comparisons of
+    // a scan mispredict on learned values).
+    const double best = MaxOf(row, n);
+    uint32_t ties = 0;
+    for (int a = 0; a < n; ++a) ties |= uint32_t{row[a] == best} << a;
+    ties |= uint32_t{ties == 0};  // a NaN in the row: action 0, never past the row
+    if ((ties & (ties - 1)) != 0) {
+      int count = 0;
+      for (uint32_t t = ties; t != 0; t &= t - 1) ++count;
+      for (int pick = static_cast<int>(rng.UniformInt(count)); pick > 0; --pick) ties &= ties - 1;
     }
-    if (ties == 1) return best;
-    int pick = static_cast<int>(rng.UniformInt(ties));
-    for (int a = 0; a < n; ++a) {
-      if (row[a] == row[best] && pick-- == 0) return a;
-    }
-    return best;
+    return std::countr_zero(ties);
   }
 
  private:
