@@ -48,7 +48,7 @@ def distributed(tmp_path_factory):
     common = [f"--run_id={run_id}", f"--dds_domain={domain}"]
     learner = subprocess.Popen(
         [os.path.join(BIN, "mndq_learner"), *common, "--map=" + map_path("scene2_10x10.txt"),
-         "--max_episodes=400", "--stats_interval_ms=100", "--out=" + out],
+         "--max_episodes=2000", "--stats_interval_ms=10", "--out=" + out],
         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     actor = subprocess.Popen([os.path.join(BIN, "mndq_actor"), *common, "--actor_id=0"],
                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)

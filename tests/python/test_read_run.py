@@ -54,5 +54,5 @@ def test_a_distributed_run_folder_has_its_stats(distributed):
     assert stats["elapsed_s"].dtype == np.float64 and stats["unix_time"].dtype == np.float64
     assert stats["table_version"].dtype == np.int64
     assert np.all(np.diff(stats["transitions_total"]) >= 0)
-    assert run["episodes"]["episode"][-1] >= 400 and "actor" in run["episodes"]
-    assert mndq.load_checkpoint(os.path.join(distributed, "checkpoint.pb")).episodes_total >= 400
+    assert run["episodes"]["episode"][-1] >= 2000 and "actor" in run["episodes"]
+    assert mndq.load_checkpoint(os.path.join(distributed, "checkpoint.pb")).episodes_total >= 2000
