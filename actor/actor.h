@@ -29,7 +29,7 @@ struct ActorOptions {
   uint32_t actor_id = 0;
   // Seeds the actor's environment and policy streams with (seed, actor id); 0: the run's seed.
   uint64_t seed = 0;
-  int batch_size = 512;  // transitions (why 512: docs/distributed.md, flow control)
+  int batch_size = 1024;  // transitions (why 1024: docs/distributed.md, flow control)
   absl::Duration batch_interval = absl::Milliseconds(20);
   // Publish every step and wait for the table that includes it (mndq_train --lockstep).
   bool lockstep = false;

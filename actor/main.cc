@@ -11,7 +11,7 @@
 
 DEFINE_int32(actor_id, 0, "this actor's id, unique in the run (0 to 65535)");
 DEFINE_uint64(seed, 0, "seeds the environment and policy with (seed, actor id); 0: the run's seed");
-DEFINE_int32(batch_size, 512, "a batch goes out at this many transitions…");
+DEFINE_int32(batch_size, 1024, "a batch goes out at this many transitions…");
 DEFINE_int32(batch_ms, 20, "…or when its first transition is this old");
 DEFINE_double(wait_s, 10, "give up when no learner answers within this many seconds");
 DEFINE_double(orphan_timeout_s, 60,

@@ -19,6 +19,7 @@
 #include "common/transport/inproc_transport.h"
 #include "common/util/data_files.h"
 #include "common/util/files.h"
+#include "common/util/worker_pool.h"
 #include "common/wire/wire.h"
 #include "glog/logging.h"
 #include "learner/learner.h"
@@ -106,6 +107,15 @@ void BM_MndqRealStep(benchmark::State& state, const char* map_name) {
   state.SetItemsProcessed(state.iterations());
 }
 MNDQ_COST_MAPS(BM_MndqRealStep);
+
+// One hand-over of the learner's worker pool (--learner_threads=2): Run of an empty function,
+// back to back, so that the workers find the next one while they spin.
+void BM_WorkerPoolHandOver(benchmark::State& state) {
+  WorkerPool pool(2);
+  for (auto _ : state) pool.Run([](int) {});
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_WorkerPoolHandOver)->UseRealTime();
 
 // What a map costs the learner at rest (MNDQ, zero tables, empty model): the bytes of one full
 // snapshot and the time to encode it, the terrain's bytes, and a checkpoint's bytes and the

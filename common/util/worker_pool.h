@@ -5,8 +5,8 @@
 // Run hands work over through one atomic generation counter that the workers wait on, and the
 // caller waits on the count of workers still busy, no lock taken. Each wait spins first (50 us)
 // and only then sleeps on a futex, and a futex is woken only when someone sleeps on it: a
-// sleeping hand-over cost 10-30 us on this 2-core VM, a spinning one well under 1 us
-// (docs/performance.md "Learner threads").
+// sleeping hand-over cost 10-30 us on this 2-core VM, a spinning one about 1 us (mndq_bench
+// BM_WorkerPoolHandOver; docs/performance.md "Learner threads").
 #ifndef MNDQ_COMMON_UTIL_WORKER_POOL_H_
 #define MNDQ_COMMON_UTIL_WORKER_POOL_H_
 
