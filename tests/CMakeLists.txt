@@ -9,7 +9,7 @@ mndq_cc_test(NAME terrain_test SRCS common/env/terrain_test.cc DEPS mndq_env)
 # One definition per parameter: proto, flags, validation and docs agree with params.h.
 mndq_cc_test(NAME params_test SRCS common/env/params_test.cc DEPS mndq_cli)
 mndq_cc_test(NAME grid_world_test SRCS common/env/grid_world_test.cc DEPS mndq_agent)  # rewards match events
-foreach(name risk_state mne rewards model policy dyna_learner)
+foreach(name risk_state mne rewards model policy dyna_learner q_table)
   mndq_cc_test(NAME ${name}_test SRCS common/agent/${name}_test.cc DEPS mndq_agent)
 endforeach()
 mndq_cc_test(NAME dyna_maze_test SRCS common/agent/dyna_maze_test.cc DEPS mndq_run LABELS slow)

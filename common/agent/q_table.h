@@ -69,6 +69,9 @@ class QTable {
       // The usual row (kNumActions), as a tree: two maxima in parallel, not a chain of four.
       const double a = Access::Load(row[0]), b = Access::Load(row[1]), c = Access::Load(row[2]),
                    d = Access::Load(row[3]), e = Access::Load(row[4]);
+      // As the scan: the first of equal maxima. (Not as the scan with a NaN at row[2]: a NaN
+      // never reaches a table, which the wire and checkpoints refuse; a NaN check here cost a
+      // third of the real step.)
       const double ab = b > a ? b : a, cd = d > c ? d : c;
       const double abcd = cd > ab ? cd : ab;
       return e > abcd ? e : abcd;
