@@ -35,10 +35,9 @@ void DynaLearner::LearnBatch(std::span<const Transition> batch, WorkerPool* pool
     if (planning_steps_ > 0) model_.Insert(t);
   }
   const int workers = pool->size();
-  if (workers_.empty()) workers_.push_back({.rng = rng_, .risk_steps = {}});
+  if (workers_.empty()) workers_.push_back({.rng = rng_});
   while (static_cast<int>(workers_.size()) < workers) {
-    workers_.push_back(
-        {.rng = Rng(rng_.Next(), Rng::kLearnerOwner, Stream::kPlanning), .risk_steps = {}});
+    workers_.push_back({.rng = Rng(rng_.Next(), Rng::kLearnerOwner, Stream::kPlanning)});
   }
   workers_[0].rng = rng_;
   // The planning steps, n_p for each transition, dealt in proportion to the entries owned:
@@ -53,28 +52,16 @@ void DynaLearner::LearnBatch(std::span<const Transition> batch, WorkerPool* pool
       begin[w + 1] = plan_steps * owned / model_.observed_states();
     }
   }
-  pool->Run([&](int w) {
-    WorkerSlot& slot = workers_[w];
-    LearnOwned(batch, w, begin[w + 1] - begin[w], slot.rng, &slot.risk_steps);
-  });
+  pool->Run([&](int w) { LearnOwned(batch, w, begin[w + 1] - begin[w], workers_[w].rng); });
   rng_ = workers_[0].rng;
   planning_updates_ += plan_steps;
-  for (int w = 0; w < workers; ++w) {
-    for (const RiskStep& step : workers_[w].risk_steps) UpdateRisk<PlainAccess>(step);
-    workers_[w].risk_steps.clear();
-  }
 }
 
 void DynaLearner::LearnOwned(std::span<const Transition> batch, int worker, uint64_t plan_steps,
-                             Rng& rng, std::vector<RiskStep>* risk_steps) {
+                             Rng& rng) {
   const TableLayout& l = tables_.layout;
-  const auto apply = [&](const Transition& t) {
-    const StepRewards r = RewardsFor(t.events, params_, l.num_targets);
-    UpdateMain<SharedAccess>(t, r);
-    if (l.risk) risk_steps->push_back(RiskStepOf(t, r.risk));
-  };
   for (const Transition& t : batch) {
-    if (model_.Owner(l.State(t.cell, t.mask)) == worker) apply(t);
+    if (model_.Owner(l.State(t.cell, t.mask)) == worker) UpdateWith<SharedAccess>(t);
   }
   // As Plan: each entry drawn one step ahead and fetched meanwhile.
   const std::vector<int32_t>& owned = model_.Owned(worker);
@@ -87,7 +74,7 @@ void DynaLearner::LearnOwned(std::span<const Transition> batch, int worker, uint
       next = owned[rng.UniformInt(owned.size())];
       __builtin_prefetch(&entries[next]);
     }
-    apply(Simulated<SharedAccess>(entries[i], rng));
+    UpdateWith<SharedAccess>(Simulated<SharedAccess>(entries[i], rng));
   }
 }
 

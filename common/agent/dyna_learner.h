@@ -8,9 +8,12 @@
 // the workers start. The workers then own the states (Model::Owner: contiguous ranges holding
 // about as many model entries each): each applies the direct updates of its states'
 // transitions and plans from its states' model entries, so it writes only its own rows of the
-// main tables (read across owners as relaxed atomics, q_table.h). The risk tables Q_e and Q_e^j, a
-// few rows every update writes, stay read-only while the workers run: their updates are kept and
-// applied on the calling thread afterwards. Each worker draws from its own random stream.
+// main tables (read across owners as relaxed atomics, q_table.h). The risk tables Q_e and
+// Q_e^j, a few rows every update writes, are shared: read and written as relaxed atomics, where
+// two updates of one value at once may lose one (as in Hogwild!). (Keeping their updates and
+// applying them after the workers learned worse: learner_test's two-thread run fell below one
+// thread's success in 7 of 24 runs against 1 of 16.) Each worker draws from its own random
+// stream.
 #ifndef MNDQ_COMMON_AGENT_DYNA_LEARNER_H_
 #define MNDQ_COMMON_AGENT_DYNA_LEARNER_H_
 
@@ -46,7 +49,7 @@ class DynaLearner {
   // batch first (this thread, in order); then the N workers at once, each the direct updates
   // of the batch's transitions from its states and its part of the batch's n_p · size planning
   // steps (in proportion to the model entries it owns, so that the sampling stays uniform over
-  // the model); then the risk-table updates of all of them, on this thread, worker by worker.
+  // the model).
   void LearnBatch(std::span<const Transition> batch, WorkerPool* pool);
   // Learn of a transition the model holds already (a standby inserted it on arrival): the
   // direct update and n_p planning steps.
@@ -86,7 +89,7 @@ class DynaLearner {
   template <typename Access>
   Transition Simulated(const Model::Entry& entry, Rng& rng) const;
 
-  // A risk-table update of one transition (UpdateWith's second half), as a worker keeps it.
+  // A risk-table update of one transition (UpdateWith's second half).
   struct RiskStep {
     double reward;
     int32_t risk;
@@ -109,9 +112,8 @@ class DynaLearner {
   // Q_e and, where the patrolman was seen, Q_e^j.
   template <typename Access>
   void UpdateRisk(const RiskStep& step);
-  // A worker's share of LearnBatch (see there); its risk updates go to `risk_steps`.
-  void LearnOwned(std::span<const Transition> batch, int worker, uint64_t plan_steps, Rng& rng,
-                  std::vector<RiskStep>* risk_steps);
+  // A worker's share of LearnBatch (see there).
+  void LearnOwned(std::span<const Transition> batch, int worker, uint64_t plan_steps, Rng& rng);
 
   Variant variant_;
   Params params_;
@@ -122,11 +124,10 @@ class DynaLearner {
   DirtyStates dirty_;
   Model model_;
   Rng rng_;
-  // What a worker of LearnBatch writes, a cache line (or more) of its own: workers 1, 2, …
-  // draw from their own stream, worker 0 from a copy of rng_ (put back after the batch).
+  // What a worker of LearnBatch writes, a cache line of its own: workers 1, 2, … draw from
+  // their own stream, worker 0 from a copy of rng_ (put back after the batch).
   struct alignas(64) WorkerSlot {
     Rng rng;
-    std::vector<RiskStep> risk_steps;  // its updates of the risk tables, kept
   };
   std::vector<WorkerSlot> workers_;
   uint64_t planning_updates_ = 0;

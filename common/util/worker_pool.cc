@@ -1,6 +1,8 @@
 #include "common/util/worker_pool.h"
 
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
 
 namespace mndq {
 namespace {
@@ -30,6 +32,10 @@ bool SpinUntil(Done done) {
 }  // namespace
 
 WorkerPool::WorkerPool(int workers) {
+  if (workers < 1 || workers > kMaxWorkers) {
+    std::fprintf(stderr, "WorkerPool of %d workers: must be in [1, %d]\n", workers, kMaxWorkers);
+    std::abort();
+  }
   for (int i = 1; i < workers; ++i) threads_.emplace_back([this, i] { Work(i); });
 }
 

@@ -5,7 +5,7 @@
 // Run hands work over through one atomic generation counter that the workers wait on, and the
 // caller waits on the count of workers still busy, no lock taken. Each wait spins first (50 us)
 // and only then sleeps on a futex, and a futex is woken only when someone sleeps on it: a
-// sleeping hand-over cost 10-30 us on this 2-core VM, a spinning one about 1 us (mndq_bench
+// sleeping hand-over cost 10-30 us on this 2-core VM, a spinning one 0.15-0.9 us (mndq_bench
 // BM_WorkerPoolHandOver; docs/performance.md "Learner threads").
 #ifndef MNDQ_COMMON_UTIL_WORKER_POOL_H_
 #define MNDQ_COMMON_UTIL_WORKER_POOL_H_
@@ -23,7 +23,7 @@ class WorkerPool {
  public:
   static constexpr int kMaxWorkers = 256;  // --learner_threads at most
 
-  // 1 <= workers <= kMaxWorkers: workers - 1 threads are started.
+  // 1 <= workers <= kMaxWorkers (else it aborts): workers - 1 threads are started.
   explicit WorkerPool(int workers);
   ~WorkerPool();
   WorkerPool(const WorkerPool&) = delete;
@@ -38,12 +38,14 @@ class WorkerPool {
   void Work(int index);
 
   std::vector<std::thread> threads_;
-  std::atomic<uint32_t> generation_{0};
-  std::atomic<int> busy_{0};
+  // What the workers spin on and read, on a cache line of its own...
+  alignas(64) std::atomic<uint32_t> generation_{0};
   std::atomic<bool> stop_{false};
   std::atomic<int> sleeping_{0};                      // workers asleep on generation_
-  std::atomic<bool> caller_sleeping_{false};          // Run asleep on busy_
   const absl::FunctionRef<void(int)>* fn_ = nullptr;  // set before generation_ moves
+  // ...and what each of them writes when it is done, on another.
+  alignas(64) std::atomic<int> busy_{0};
+  std::atomic<bool> caller_sleeping_{false};  // Run asleep on busy_
 };
 
 }  // namespace mndq

@@ -3,9 +3,11 @@
 #include "learner/learner.h"
 #include "common/util/files.h"
 
+#include <algorithm>
 #include <cmath>
 #include <thread>
 
+#include "absl/strings/str_join.h"
 #include "actor/actor.h"
 #include "common/agent/episode.h"
 #include "common/env/grid_world.h"
@@ -92,8 +94,10 @@ TEST(LearnerThreadsTest, TwoThreadsApplyEveryStepAndLearnAsWell) {
                    });
     payloads.push_back(EncodeBatch(1, 1, 0, episode, {summary}));
   }
-  double success[3] = {};
-  for (int threads : {1, 2}) {
+  // One thread is deterministic; two are not (the order in which the workers' reads and writes
+  // of shared rows meet), and one run's greedy success spreads widely (0.69 to 1.0 in 24 runs
+  // against one thread's 0.94): the median of 7 runs with two threads is compared.
+  const auto train = [&](int threads) {
     InprocBus bus;
     InprocTransport transport(&bus, "threads");
     LearnerOptions lo;
@@ -101,18 +105,23 @@ TEST(LearnerThreadsTest, TwoThreadsApplyEveryStepAndLearnAsWell) {
     lo.max_episodes = 100000;
     lo.threads = threads;
     auto learner = Learner::Create(config, &transport, lo);
-    ASSERT_TRUE(learner.ok()) << learner.status();
+    EXPECT_TRUE(learner.ok()) << learner.status();
+    if (!learner.ok()) return 0.0;
     Learner& l = **learner;
     for (size_t i = 0; i < payloads.size(); ++i) l.Ingest({"threads", 1, i + 1, payloads[i]});
     EXPECT_TRUE(l.dropped().empty()) << threads << " thread(s)";
     EXPECT_GT(l.transitions_total(), 1000u);
     EXPECT_EQ(l.planning_updates(), 5 * l.transitions_total()) << threads << " thread(s)";
-    for (double v : l.tables().main.values()) ASSERT_TRUE(std::isfinite(v));
-    success[threads] = l.setup().Evaluate(l.tables(), 1, 100, nullptr).success_rate;
-  }
-  // One thread is deterministic here: 0.97. Two: 1.0 in 6 runs of 6.
-  EXPECT_GE(success[1], 0.9) << "2 threads: " << success[2];
-  EXPECT_GE(success[2], success[1] - 0.1) << "1 thread: " << success[1];
+    for (double v : l.tables().main.values()) EXPECT_TRUE(std::isfinite(v));
+    return l.setup().Evaluate(l.tables(), 1, 100, nullptr).success_rate;
+  };
+  const double one = train(1);
+  std::vector<double> two;
+  for (int run = 0; run < 7; ++run) two.push_back(train(2));
+  std::sort(two.begin(), two.end());
+  EXPECT_GE(one, 0.9);
+  EXPECT_GE(two[3], one - 0.1) << "1 thread: " << one
+                               << "; 2 threads, sorted: " << absl::StrJoin(two, ", ");
 }
 
 // Tables that no snapshot could carry (256x256, 26 targets: 70.8 MB as float64, over
