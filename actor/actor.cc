@@ -8,6 +8,7 @@
 #include <string>
 
 #include "absl/strings/str_cat.h"
+#include "common/wire/delta_chain.h"
 #include "common/wire/table_delta.h"
 #include "common/wire/wire.h"
 #include "glog/logging.h"
@@ -223,19 +224,11 @@ bool Actor::PollTables() {
   }
   // The deltas that follow the tables held, in turn; those of older tables are of no use.
   if (!have_table_) return swapped;
-  for (auto next = pending_.find({epoch_, version_}); next != pending_.end();
-       next = pending_.find({epoch_, version_})) {
-    ApplyDelta(next->second.delta, tables_.get());
-    Took(next->second.info);
-    ++counters_.deltas;
-    swapped = true;
-    pending_.erase(next);
-  }
-  while (!pending_.empty() && pending_.begin()->first < std::pair(epoch_, version_)) {
-    pending_.erase(pending_.begin());
-    ++counters_.deltas_unused;
-  }
-  return swapped;
+  const size_t applied = deltas_.Advance(epoch_, version_, tables_.get(),
+                                         [&](const SnapshotInfo& info) { Took(info); });
+  counters_.deltas += applied;
+  counters_.deltas_unused = deltas_.unused();
+  return swapped || applied > 0;
 }
 
 void Actor::WaitForTables(absl::Duration timeout) {
@@ -263,32 +256,30 @@ bool Actor::FromLearner(const Envelope& e) {
 }
 
 void Actor::TakeDelta(const std::string& payload) {
-  PendingDelta d;
+  proto::TableDelta delta;
+  SnapshotInfo info;
   uint64_t base = 0;
   DropReason reason = DropReason::kDecode;
-  if (!DecodeDelta(payload, *tables_, &d.delta, &d.info, &base, &reason)) {
+  if (!DecodeDelta(payload, *tables_, &delta, &info, &base, &reason)) {
     Drop("table", reason);
     return;
   }
   // Of the tables held or older ones (their keyframe came first): nothing to do.
-  if (have_table_ && std::pair(d.info.epoch, d.info.version) <= std::pair(epoch_, version_)) {
+  if (have_table_ && std::pair(info.epoch, info.version) <= std::pair(epoch_, version_)) {
     return;
   }
-  if (have_table_ && !SnapshotFollows({.version = version_, .epoch = epoch_}, d.info, &reason)) {
+  if (have_table_ && !SnapshotFollows({.version = version_, .epoch = epoch_}, info, &reason)) {
     Drop("table", reason);
     return;
   }
   // Its acknowledgements stand whether or not the tables it needs are here yet, so the
   // batches in flight go on meanwhile.
-  TakeAcks(d.info);
-  if (d.info.epoch == epoch_) done_ |= d.info.done;
+  TakeAcks(info);
+  if (info.epoch == epoch_) done_ |= info.done;
   // Kept until the tables of its base are held (a keyframe still on its way, or the delta
-  // before it), or a keyframe passes it; at most kMaxPendingDeltas, the oldest go first.
-  pending_[{d.info.epoch, base}] = std::move(d);
-  if (pending_.size() > kMaxPendingDeltas) {
-    pending_.erase(pending_.begin());
-    ++counters_.deltas_unused;
-  }
+  // before it), or a keyframe passes it.
+  deltas_.Keep(std::move(delta), info, base);
+  counters_.deltas_unused = deltas_.unused();
 }
 
 void Actor::TakeAcks(const SnapshotInfo& info) {

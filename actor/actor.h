@@ -18,6 +18,7 @@
 #include "common/agent/agent_tables.h"
 #include "common/run/run_setup.h"
 #include "common/transport/transport.h"
+#include "common/wire/delta_chain.h"
 #include "common/wire/drop_reason.h"
 #include "common/wire/wire.h"
 #include "proto/mndq.pb.h"
@@ -49,7 +50,7 @@ struct ActorCounters {
   uint64_t keyframes = 0;    // full snapshots taken
   uint64_t deltas = 0;       // deltas applied
   // Deltas never applied: a keyframe passed them before the tables of their base were held
-  // (one before them was missed), or more than kMaxPendingDeltas waited.
+  // (one before them was missed), or more than DeltaChain::kMaxKept waited.
   uint64_t deltas_unused = 0;
   uint64_t write_retries = 0;
   uint64_t flow_waits = 0;          // times it waited for the learner's acknowledgement
@@ -90,7 +91,7 @@ class Actor {
   // The tables of `info` are the ones held now (a keyframe's or a delta's).
   void Took(const SnapshotInfo& info);
   void TakeAcks(const SnapshotInfo& info);
-  // A delta from the learner: checked, its acknowledgements taken, and kept in pending_.
+  // A delta from the learner: checked, its acknowledgements taken, and kept in deltas_.
   void TakeDelta(const std::string& payload);
   // Whether a table message is the followed learner's (else dropped and counted).
   bool FromLearner(const Envelope& e);
@@ -133,15 +134,9 @@ class Actor {
   proto::RunConfig config_;
   std::unique_ptr<RunSetup> setup_;
   std::unique_ptr<AgentTables> tables_;
-  // Deltas waiting for the tables of their base, by (epoch, base version); each is
-  // TableDelta-sized (at most the tables' size, about 1 MB on a 256x256 map between keyframes).
-  struct PendingDelta {
-    proto::TableDelta delta;
-    SnapshotInfo info;
-  };
-  static constexpr size_t kMaxPendingDeltas = 32;
+  // Deltas waiting for the tables of their base.
+  DeltaChain deltas_;
   std::pair<uint64_t, uint64_t> keyframe_seen_;  // (epoch, version) of the newest keyframe
-  std::map<std::pair<uint64_t, uint64_t>, PendingDelta> pending_;
   std::unique_ptr<Reader> config_reader_;
   std::unique_ptr<Reader> tables_reader_;  // keyframes
   std::unique_ptr<Reader> deltas_reader_;  // deltas

@@ -94,6 +94,11 @@ absl::StatusOr<std::unique_ptr<Learner>> Learner::Create(const proto::RunConfig&
         stats_writer.status(), reader.status(), watch.status(), tables_reader.status()}) {
     if (!s.ok()) return s;
   }
+  if (options.standby) {
+    auto deltas_reader = transport->CreateReader(Topic::kTableDeltas);
+    if (!deltas_reader.ok()) return deltas_reader.status();
+    l->deltas_reader_ = std::move(*deltas_reader);
+  }
   l->reader_created_ = absl::Now();
   l->tables_reader_ = std::move(*tables_reader);
   l->origin_ = transport->origin();
@@ -486,23 +491,18 @@ absl::Status Learner::Broadcast(bool done, bool keyframe) {
   }
   // The run's last tables, and the first after a gap, go out whole; so do tables at least
   // every keyframe interval, which bounds how long an actor that missed a delta waits.
-  // A standby follows keyframes only (learner/standby.cc): while one is alive they go out at
-  // least every kStandbyKeyframeInterval, and at every broadcast for kStandbyWelcome after a
-  // new one shows, so that it takes the state at once (it needs a keyframe newer than its
-  // reader whose acknowledgements cover 300 ms of what it received).
-  bool standby_alive = false;
+  // A standby takes the state from a keyframe (learner/standby.cc; then it follows the deltas
+  // as the actors do): they go out at every broadcast for kStandbyWelcome after a new one
+  // shows, so that it takes the state at once (it needs a keyframe newer than its reader whose
+  // acknowledgements cover 300 ms of what it received).
   if (watch_ != nullptr) {
     for (uint64_t id : watch_->Standbys()) {
       if (standbys_seen_.size() >= kMaxStandbysSeen) standbys_seen_.clear();
       if (standbys_seen_.insert(id).second) standby_welcome_until_ = now + kStandbyWelcome;
-      standby_alive = true;
     }
   }
-  const absl::Duration interval =
-      standby_alive ? std::min(options_.keyframe_interval, kStandbyKeyframeInterval)
-                    : options_.keyframe_interval;
   keyframe = keyframe || done || !delta_.has_base() || now < standby_welcome_until_ ||
-             now - last_keyframe_ >= interval;
+             now - last_keyframe_ >= options_.keyframe_interval;
   std::string payload;
   if (delta_.has_base() && options_.keyframe_interval > absl::ZeroDuration()) {
     // A keyframe's version goes out as a delta too: an actor that holds the version before it
@@ -724,8 +724,7 @@ absl::Status Learner::Run(const std::atomic<bool>& stop) {
       next_stats = now + options_.stats_interval;
     }
     if (!options_.checkpoint_path.empty() && now >= next_checkpoint) {
-      ApplyPending();  // a standby's checkpoint holds what it acknowledges
-      if (absl::Status s = WriteCheckpoint(); !s.ok()) {
+      if (absl::Status s = active_ ? WriteCheckpoint() : WriteStandbyCheckpoint(); !s.ok()) {
         LOG(ERROR) << "checkpoint not written (the previous one stays): " << s;
       }
       next_checkpoint = absl::Now() + options_.checkpoint_interval;

@@ -22,6 +22,7 @@
 #include "common/agent/dyna_learner.h"
 #include "common/run/run_setup.h"
 #include "common/transport/transport.h"
+#include "common/wire/delta_chain.h"
 #include "common/wire/drop_reason.h"
 #include "common/wire/table_delta.h"
 #include "common/wire/wire.h"
@@ -166,6 +167,9 @@ class Learner {
   // Snapshots and stats messages it did not send: larger than kMaxSnapshotBytes,
   // kMaxStatsBytes.
   uint64_t sends_refused() const { return sends_refused_; }
+  // A standby's: the active learner's keyframes and deltas whose tables it took.
+  uint64_t keyframes_followed() const { return keyframes_followed_; }
+  uint64_t deltas_followed() const { return deltas_followed_; }
 
  private:
   // One process of an actor id: its sequence numbers are its own.
@@ -251,7 +255,17 @@ class Learner {
   // The active learner's snapshot, newer than the tables held: taken, and what it holds dropped
   // from pending_.
   void Follow(AgentTables&& tables, const SnapshotInfo& info, absl::Time now);
+  // A standby that took the state: the followed learner's deltas (WatchOtherLearners), each
+  // applied once the tables hold its base (DeltaChain), as an actor applies them.
+  void FollowDeltas(absl::Time now);
+  // The tables held are those of `info` (a keyframe's or a delta's): its version and epoch,
+  // and what its acknowledgements hold dropped from pending_.
+  void Acknowledged(const SnapshotInfo& info, absl::Time now);
   void ApplyPending();
+  // A standby's checkpoint holds what it acknowledges: the tables with the batches still
+  // waiting applied. Its own tables stay the active learner's (the base of its next delta),
+  // and those batches wait on.
+  absl::Status WriteStandbyCheckpoint();
   // An actor's call for a learner (sequence number 0): remembered, never applied or sequenced.
   void HeardCall(const Envelope& e, const DecodedBatch& batch, absl::Time now);
   // Whether an actor called for a learner within the last second.
@@ -289,9 +303,15 @@ class Learner {
   bool quality_reached_ = false;  // options_.until_success and until_collisions
   std::optional<BackgroundEvalResult> quality_eval_;  // the evaluation that reached them
   std::unique_ptr<Reader> tables_reader_;             // the other learners' snapshots
-  std::map<uint64_t, uint64_t> other_epochs_;         // origin -> newest epoch (at most 16)
-  bool took_state_ = false;                           // a standby's, from the active one
-  bool seen_active_ = false;                          // a standby saw an active learner alive
+  std::unique_ptr<Reader> deltas_reader_;             // a standby's, of the followed one's deltas
+  DeltaChain deltas_;                                 // those waiting for their base
+  // A standby's tables applied batches on their own (Defer, past kMaxPendingTransitions):
+  // no delta applies to them until the next keyframe replaces them.
+  bool tables_own_ = false;
+  uint64_t keyframes_followed_ = 0, deltas_followed_ = 0;
+  std::map<uint64_t, uint64_t> other_epochs_;  // origin -> newest epoch (at most 16)
+  bool took_state_ = false;                    // a standby's, from the active one
+  bool seen_active_ = false;                   // a standby saw an active learner alive
   // Actors that called for a learner (a batch with sequence number 0 and nothing in it: their
   // learner is gone), when last heard: a standby takes over only while some do, so that one cut
   // off from the run (a network partition) never becomes a second active learner.
@@ -308,9 +328,8 @@ class Learner {
   // Beyond it the oldest are applied (snapshots that do not come); kPendingExpiry: one that no
   // snapshot's acknowledgement names (the active learner never had it) is dropped after it.
   static constexpr size_t kMaxPendingTransitions = size_t{1} << 20;
-  // Keyframes while a standby is alive (Broadcast): at least this often, and at every
-  // broadcast for kStandbyWelcome after a standby not seen before shows.
-  static constexpr absl::Duration kStandbyKeyframeInterval = absl::Seconds(1);
+  // Keyframes at every broadcast for kStandbyWelcome after a standby not seen before shows
+  // (Broadcast): it takes the state from one.
   static constexpr absl::Duration kStandbyWelcome = absl::Seconds(2);
   static constexpr size_t kMaxStandbysSeen = 64;
   std::set<uint64_t> standbys_seen_;

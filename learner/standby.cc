@@ -12,6 +12,7 @@
 #include <algorithm>
 
 #include "absl/strings/str_cat.h"
+#include "common/wire/table_delta.h"
 #include "glog/logging.h"
 #include "learner/learner.h"
 
@@ -98,6 +99,7 @@ void Learner::WatchOtherLearners(absl::Time now) {
               << " (epoch " << info.epoch << ", version " << info.version << ", "
               << info.acks.size() << " actor processes)";
   }
+  FollowDeltas(now);
 }
 
 void Learner::Defer(uint32_t actor, uint64_t incarnation, uint64_t seq,
@@ -111,6 +113,7 @@ void Learner::Defer(uint32_t actor, uint64_t incarnation, uint64_t seq,
                       .transitions = transitions});
   pending_transitions_ += transitions.size();
   while (pending_transitions_ > kMaxPendingTransitions) {
+    tables_own_ = true;  // no delta applies to them now
     for (const Transition& t : pending_.front().transitions) dyna_.LearnInserted(t);
     pending_transitions_ -= pending_.front().transitions.size();
     pending_.pop_front();
@@ -119,6 +122,39 @@ void Learner::Defer(uint32_t actor, uint64_t incarnation, uint64_t seq,
 
 void Learner::Follow(AgentTables&& tables, const SnapshotInfo& info, absl::Time now) {
   dyna_.mutable_tables() = std::move(tables);
+  tables_own_ = false;
+  ++keyframes_followed_;
+  Acknowledged(info, now);
+}
+
+void Learner::FollowDeltas(absl::Time now) {
+  std::vector<Envelope> got;
+  if (deltas_reader_ == nullptr ||
+      !deltas_reader_->Take(&got, kMaxOtherLearners * kTableDeltasDepth).ok()) {
+    return;
+  }
+  // Before the state is taken (from a keyframe) there is nothing to apply them to.
+  if (active_ || !took_state_) return;
+  for (const Envelope& e : got) {
+    if (e.origin != followed_ || CheckLearnerEnvelope(e, options_.run_id)) continue;
+    proto::TableDelta delta;
+    SnapshotInfo info;
+    uint64_t base = 0;
+    DropReason reason = DropReason::kDecode;
+    if (!DecodeDelta(e.payload, dyna_.tables(), &delta, &info, &base, &reason) ||
+        info.epoch != epoch_ || info.version <= version_) {
+      continue;
+    }
+    if (info.done) run_over_ = true;
+    deltas_.Keep(std::move(delta), info, base);
+  }
+  // Tables that learned on their own are not the base of any delta: the next keyframe.
+  if (tables_own_) return;
+  deltas_followed_ += deltas_.Advance(epoch_, version_, &dyna_.mutable_tables(),
+                                      [&](const SnapshotInfo& info) { Acknowledged(info, now); });
+}
+
+void Learner::Acknowledged(const SnapshotInfo& info, absl::Time now) {
   version_ = info.version;
   epoch_ = info.epoch;
   std::map<std::pair<uint32_t, uint64_t>, uint64_t> acked;
@@ -132,11 +168,27 @@ void Learner::Follow(AgentTables&& tables, const SnapshotInfo& info, absl::Time 
 }
 
 void Learner::ApplyPending() {
+  tables_own_ |= !pending_.empty();
   for (const Pending& p : pending_) {
     for (const Transition& t : p.transitions) dyna_.LearnInserted(t);
   }
   pending_.clear();
   pending_transitions_ = 0;
+}
+
+absl::Status Learner::WriteStandbyCheckpoint() {
+  if (pending_.empty()) return WriteCheckpoint();
+  AgentTables followed = dyna_.tables();
+  std::deque<Pending> waiting = pending_;
+  const size_t waiting_transitions = pending_transitions_;
+  const bool own = tables_own_;
+  ApplyPending();
+  absl::Status s = WriteCheckpoint();
+  dyna_.mutable_tables() = std::move(followed);
+  pending_ = std::move(waiting);
+  pending_transitions_ = waiting_transitions;
+  tables_own_ = own;
+  return s;
 }
 
 void Learner::HeardCall(const Envelope& e, const DecodedBatch& batch, absl::Time now) {
@@ -256,10 +308,13 @@ absl::Status Learner::CheckRole(absl::Time now) {
     epoch_ = highest + 1;
     ApplyPending();  // what the active learner's last snapshot did not hold
     active_ = true;
+    deltas_reader_.reset();  // its own deltas from now on
+    deltas_.Clear();
     took_over_ = true;
     LOG(WARNING) << "standby of run " << options_.run_id
                  << ": no active learner is alive; taking over as the active learner (epoch "
-                 << epoch_ << ", version " << version_ << ")";
+                 << epoch_ << ", version " << version_ << "; it followed " << keyframes_followed_
+                 << " keyframes and " << deltas_followed_ << " deltas)";
     if (absl::Status s = PublishConfig(); !s.ok()) return s;
     return Broadcast(false);
   }

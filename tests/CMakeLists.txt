@@ -22,6 +22,7 @@ mndq_cc_test(NAME run_folder_test SRCS common/run/run_folder_test.cc DEPS mndq_r
 mndq_cc_test(NAME cli_test SRCS common/cli/cli_test.cc DEPS mndq_cli)  # exit codes, shared flags
 mndq_cc_test(NAME wire_test SRCS common/wire/wire_test.cc DEPS mndq_wire)
 mndq_cc_test(NAME table_delta_test SRCS common/wire/table_delta_test.cc DEPS mndq_wire)
+mndq_cc_test(NAME delta_chain_test SRCS common/wire/delta_chain_test.cc DEPS mndq_wire)
 mndq_cc_test(NAME drop_reason_test SRCS common/wire/drop_reason_test.cc DEPS mndq_wire)
 mndq_cc_test(NAME mndq_train_test SRCS tools/mndq_train_test.cc DEPS mndq_run)
 add_dependencies(mndq_train_test mndq_train)
@@ -50,6 +51,9 @@ mndq_cc_test(NAME background_eval_test SRCS learner/background_eval_test.cc
 mndq_cc_test(NAME learner_limits_test SRCS learner/learner_limits_test.cc
   DEPS mndq_learner_lib mndq_actor_lib)
 add_dependencies(learner_limits_test mndq_learner)
+# A standby follows the active learner's deltas (learner/standby.cc).
+mndq_cc_test(NAME standby_follow_test SRCS learner/standby_follow_test.cc
+  DEPS mndq_learner_lib mndq_actor_lib)
 mndq_cc_test(NAME learner_watch_test SRCS learner/learner_watch_test.cc DEPS mndq_learner_lib)
 mndq_cc_test(NAME actor_test SRCS actor/actor_test.cc DEPS mndq_actor_lib)
 # Transitions and episode records checked against the learner's own map (issue 11, item 2).

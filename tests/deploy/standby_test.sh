@@ -9,7 +9,8 @@
 #    alive), and a second --resume starts nothing; SIGSTOP of the active one: the new standby
 #    takes over; SIGCONT: the paused one sees the actors follow the new one and exits 3 without
 #    taking them back; training goes on, nothing lost;
-#  - with standbys alive the active learner sends deltas, keyframes only about every second.
+#  - a standby follows the active learner's deltas; with standbys alive the active learner
+#    sends deltas, keyframes only to welcome a new standby.
 # Kills only what it started or what launch.sh wrote.
 set -uo pipefail
 cd "$(dirname "$0")/../.."
@@ -61,8 +62,11 @@ kill -KILL "$active"
 wait_until 10 grep -q "taking over as the active learner" "$dir/logs/standby.log" || fail "the standby did not take over"
 takeover=$(took "$t0" "taking over" "$dir/logs/standby.log")
 awk "BEGIN{exit !($takeover <= 4)}" || fail "the standby took over after $takeover s (lease 3 s + 1 s)"
+# Until then it followed the active learner's deltas, not only its keyframes.
+followed=$(grep -o 'it followed [0-9]* keyframes and [0-9]* deltas' "$dir/logs/standby.log" | head -1)
+(($(awk '{print $6}' <<< "$followed") > 0)) || fail "the standby followed no delta: ${followed:-no line}"
 wait_for actors_alive == 2 15 > /dev/null
-progress "kill -9 of learner $active: standby $standby took over after $takeover s"
+progress "kill -9 of learner $active: standby $standby took over after $takeover s ($followed)"
 v2=$(stat table_version)
 ((v2 > v1)) || fail "the table version went back ($v1 -> $v2)"
 e2=$(stat episodes_total)
@@ -121,9 +125,10 @@ lost=$(stat lost_total); lost=${lost:-0}
 [[ $lost == 0 ]] || fail "$lost batches lost across the takeover"
 sleep 3  # past the 2 s of keyframes that welcome the other standby (counted below)
 deploy/stop.sh "$run" > "$MNDQ_RUNS_DIR/stop.log" 2>&1 || fail "stop.sh: $(cat "$MNDQ_RUNS_DIR/stop.log")"
-# With a standby alive the active learner still sends deltas: keyframes at least every second
-# (what a standby follows), not at every broadcast. (A keyframe's version goes out as a delta
-# too, so a keyframe at every broadcast would give about as many deltas as keyframes.)
+# With a standby alive the active learner still sends deltas (a standby follows them too):
+# keyframes only for 2 s after a new standby shows and every --keyframe_interval_s, not at
+# every broadcast. (A keyframe's version goes out as a delta too, so a keyframe at every
+# broadcast would give about as many deltas as keyframes.)
 winner=$(grep -l "taking over" "$dir/logs/standby-3.log" "$dir/logs/standby-by-hand.log" | head -1)
 sent=$(grep -ho 'tables sent: .*' "$winner" | tail -1)
 keyframes=$(grep -o '[0-9]* keyframes' <<< "$sent" | awk '{print $1}')
