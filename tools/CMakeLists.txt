@@ -8,7 +8,7 @@ mndq_cc_binary(NAME mndq_experiment INSTALL SRCS mndq_experiment.cc
   DEPS mndq_cli mndq_run gflags glog::glog)
 
 mndq_cc_library(NAME mndq_dashboard_state SRCS dashboard_state.cc
-  DEPS mndq_run absl::strings absl::synchronization absl::time)
+  DEPS mndq_run mndq_monitor_view absl::strings absl::synchronization absl::time)
 mndq_cc_binary(NAME mndq_dashboard INSTALL SRCS mndq_dashboard.cc
   DEPS mndq_dashboard_state mndq_cli mndq_run mndq_wire mndq_transport PkgConfig::HTTPLIB gflags
   glog::glog)

@@ -9,6 +9,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "common/run/run_files.h"
+#include "tools/monitor_view.h"
 
 namespace mndq {
 namespace {
@@ -83,6 +84,11 @@ void DashboardState::SetRunId(const std::string& run_id) {
 void DashboardState::AddStats(const proto::Stats& stats) {
   absl::MutexLock lock(&mu_);
   run_id_ = stats.run_id();
+  if (stats_ && stats_->epoch() == stats.epoch() && stats_->elapsed_s() < stats.elapsed_s()) {
+    previous_ = std::move(stats_);
+  } else {
+    previous_.reset();
+  }
   stats_ = stats;
   history_.push_back(HistoryRow(stats));
   if (history_.size() > kMaxHistory) {
@@ -135,14 +141,20 @@ std::string DashboardState::Json() const {
                      Quoted(c.params().patrolman().empty() ? "scripted" : c.params().patrolman()),
                      ", \"stats_interval_ms\": ", c.settings().stats_interval_ms(), "}");
   }
-  return absl::StrCat("{\"run_id\": ", Quoted(run_id_), ", \"update\": ", update_,
-                      ", \"config\": ", config,
-                      ", \"stats\": ", stats_ ? StatsJson(*stats_) : "null",
-                      ", \"history\": {\"columns\": ", kHistoryColumns, ", \"rows\": [",
-                      absl::StrJoin(history_, ", "), "]}",
-                      ", \"silent_s\": ", absl::StrFormat("%.1f", absl::ToDoubleSeconds(silent_)),
-                      ", \"learner_gone\": ", gone_ ? "true" : "false",
-                      ", \"policy\": ", policy_.empty() ? "null" : policy_, "}\n");
+  std::string progress = "null";
+  if (config_ && stats_) {
+    const RunProgress p = ProgressOf(*stats_, previous_ ? &*previous_ : nullptr, *config_);
+    progress =
+        absl::StrCat("{\"episodes\": ", Quoted(p.episodes), ", \"time\": ", Quoted(p.time), "}");
+  }
+  return absl::StrCat(
+      "{\"run_id\": ", Quoted(run_id_), ", \"update\": ", update_, ", \"config\": ", config,
+      ", \"stats\": ", stats_ ? StatsJson(*stats_) : "null", ", \"progress\": ", progress,
+      ", \"history\": {\"columns\": ", kHistoryColumns, ", \"rows\": [",
+      absl::StrJoin(history_, ", "), "]}",
+      ", \"silent_s\": ", absl::StrFormat("%.1f", absl::ToDoubleSeconds(silent_)),
+      ", \"learner_gone\": ", gone_ ? "true" : "false",
+      ", \"policy\": ", policy_.empty() ? "null" : policy_, "}\n");
 }
 
 std::string DashboardState::Metrics() const {

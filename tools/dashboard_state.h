@@ -35,9 +35,10 @@ class DashboardState {
                  std::string risk_csv, std::string values_csv);
 
   // {"run_id", "config": {algo, map_path, map_text, seed, episodes, max_seconds, patrolman} or
-  // null, "stats": StatsJson or null, "history": {"columns": [...], "rows": [[...], ...]},
-  // "silent_s", "learner_gone", "policy": {table_version, trajectory_csv, risk_csv,
-  // values_csv} or null, "update"}.
+  // null, "stats": StatsJson or null, "progress": {"episodes", "time"} (ProgressOf, as
+  // mndq_monitor shows it; null until both the stats and the configuration came), "history":
+  // {"columns": [...], "rows": [[...], ...]}, "silent_s", "learner_gone", "policy":
+  // {table_version, trajectory_csv, risk_csv, values_csv} or null, "update"}.
   std::string Json() const;
   // Counters and gauges of the newest stats, labelled with the run id (docs/dashboard.md
   // "Prometheus").
@@ -52,7 +53,8 @@ class DashboardState {
   std::string run_id_ ABSL_GUARDED_BY(mu_);
   std::optional<proto::RunConfig> config_ ABSL_GUARDED_BY(mu_);
   std::optional<proto::Stats> stats_ ABSL_GUARDED_BY(mu_);
-  std::deque<std::string> history_ ABSL_GUARDED_BY(mu_);  // each row's JSON array
+  std::optional<proto::Stats> previous_ ABSL_GUARDED_BY(mu_);  // before stats_, same epoch
+  std::deque<std::string> history_ ABSL_GUARDED_BY(mu_);       // each row's JSON array
   absl::Duration silent_ ABSL_GUARDED_BY(mu_);
   bool gone_ ABSL_GUARDED_BY(mu_) = false;
   std::string policy_ ABSL_GUARDED_BY(mu_);  // its JSON object, or empty

@@ -16,9 +16,7 @@
 #include <random>
 #include <thread>
 
-#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
-#include "absl/strings/str_split.h"
 #include "common/agent/agent_tables.h"
 #include "common/cli/cli.h"
 #include "common/cli/run_address_flags.h"
@@ -88,10 +86,8 @@ bool FollowRun(DdsTransport* transport, DashboardState* state, const std::atomic
         }
       }
     }
-    // Silent: three stats intervals without a message (at least 3 s, DDS's lease).
-    const absl::Duration quiet = absl::Now() - last_stats;
-    const double interval_ms = config ? config->settings().stats_interval_ms() : 0;
-    if (quiet > std::max(absl::Seconds(3), absl::Milliseconds(3 * interval_ms))) {
+    if (const absl::Duration quiet = absl::Now() - last_stats;
+        Silent(quiet, config ? &*config : nullptr)) {
       state->SetSilent(absl::Trunc(quiet, absl::Seconds(1)),
                        !(*stats_reader)->OriginAlive(filter.learner()));
     }
@@ -129,40 +125,12 @@ absl::Status LoadRunDir(const std::string& dir, DashboardState* state) {
     return absl::InvalidArgumentError(absl::StrCat(dir, "/config.json: not a run configuration"));
   }
   state->SetConfig(config);
-  absl::StatusOr<std::string> csv = ReadFile(dir + "/stats.csv");
-  if (csv.ok()) {
-    std::vector<std::string> lines = absl::StrSplit(*csv, '\n', absl::SkipEmpty());
-    const std::vector<std::string> names =
-        lines.empty() ? std::vector<std::string>{} : absl::StrSplit(lines[0], ',');
-    for (size_t i = 1; i < lines.size(); ++i) {
-      const std::vector<std::string> v = absl::StrSplit(lines[i], ',');
-      std::map<std::string, double> row;
-      for (size_t c = 0; c < names.size() && c < v.size(); ++c) {
-        double x = 0;
-        if (absl::SimpleAtod(v[c], &x) && std::isfinite(x)) row[names[c]] = x;
-      }
-      proto::Stats s;
+  // Every row of stats.csv (none yet: no file), or the file's fault, naming its line.
+  if (absl::StatusOr<std::string> csv = ReadFile(dir + "/stats.csv"); csv.ok()) {
+    absl::StatusOr<std::vector<proto::Stats>> rows = ParseStatsCsv(*csv, dir + "/stats.csv");
+    if (!rows.ok()) return rows.status();
+    for (proto::Stats& s : *rows) {
       s.set_run_id(config.settings().run_id());
-      s.set_elapsed_s(row["elapsed_s"]);
-      s.set_epoch(static_cast<uint64_t>(row["epoch"]));
-      s.set_unix_time(row["unix_time"]);
-      s.set_table_version(static_cast<uint64_t>(row["table_version"]));
-      s.set_transitions_total(static_cast<uint64_t>(row["transitions_total"]));
-      s.set_transitions_per_s(row["transitions_per_s"]);
-      s.set_planning_updates_per_s(row["planning_updates_per_s"]);
-      s.set_episodes_total(static_cast<uint64_t>(row["episodes_total"]));
-      s.set_mean_reward(row["mean_reward"]);
-      s.set_mean_steps(row["mean_steps"]);
-      s.set_mean_collisions(row["mean_collisions"]);
-      s.set_success_rate(row["success_rate"]);
-      s.set_actors_alive(static_cast<uint32_t>(row["actors_alive"]));
-      s.set_dropped_total(static_cast<uint64_t>(row["dropped_total"]));
-      s.set_lost_total(static_cast<uint64_t>(row["lost_total"]));
-      if (row.contains("eval_success_rate")) {
-        s.mutable_eval()->set_success_rate(row["eval_success_rate"]);
-        s.mutable_eval()->set_mean_collisions(row["eval_mean_collisions"]);
-        s.mutable_eval()->set_table_version(static_cast<uint64_t>(row["eval_table_version"]));
-      }
       state->AddStats(s);
     }
   }

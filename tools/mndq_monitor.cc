@@ -109,12 +109,9 @@ int Main(int argc, char** argv) {
                    FLAGS_dds_domain);
       return 1;
     }
-    // Silent: three stats intervals without a message (at least 3 s, DDS's lease). Redrawn
-    // every second on a terminal, said every 5 s otherwise.
-    const double interval_ms =
-        shown && shown->config ? shown->config->settings().stats_interval_ms() : 0;
+    // Silent (stats_watch.h): redrawn every second on a terminal, said every 5 s otherwise.
     const absl::Duration quiet = now - last;
-    if (shown && quiet > std::max(absl::Seconds(3), absl::Milliseconds(3 * interval_ms)) &&
+    if (shown && Silent(quiet, shown->config ? &*shown->config : nullptr) &&
         now - said_silent >= (tty ? absl::Seconds(1) : absl::Seconds(5))) {
       said_silent = now;
       shown->silent = quiet;

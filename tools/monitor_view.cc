@@ -72,6 +72,26 @@ std::string ShortDuration(absl::Duration d) {
   return absl::StrFormat("%d s", s);
 }
 
+RunProgress ProgressOf(const proto::Stats& s, const proto::Stats* prev,
+                       const proto::RunConfig& config) {
+  RunProgress out;
+  if (config.episodes() > 0) {
+    const double dt = prev ? s.elapsed_s() - prev->elapsed_s() : 0;
+    const double rate =
+        dt > 0 ? (static_cast<double>(s.episodes_total()) - prev->episodes_total()) / dt
+        : s.elapsed_s() > 0 ? s.episodes_total() / s.elapsed_s()
+                            : 0;
+    out.episodes = Progress(s.episodes_total(), config.episodes(), rate,
+                            Thousands(s.episodes_total()), Thousands(config.episodes()));
+  }
+  if (config.max_seconds() > 0) {
+    out.time =
+        Progress(s.elapsed_s(), config.max_seconds(), 1, absl::StrFormat("%.0f s", s.elapsed_s()),
+                 absl::StrFormat("%.0f s", config.max_seconds()));
+  }
+  return out;
+}
+
 std::string MonitorScreen(const MonitorInput& in) {
   const proto::Stats& s = in.stats;
   const proto::Stats* prev = in.previous ? &*in.previous : nullptr;
@@ -100,22 +120,12 @@ std::string MonitorScreen(const MonitorInput& in) {
                         Thousands(static_cast<uint64_t>(s.transitions_per_s())));
   absl::StrAppendFormat(&out, "planning updates    %s/s\n",
                         Thousands(static_cast<uint64_t>(s.planning_updates_per_s())));
-  // The episode rate of the last interval (or of the learner's run so far).
-  const double episode_rate =
-      dt > 0              ? (static_cast<double>(s.episodes_total()) - prev->episodes_total()) / dt
-      : s.elapsed_s() > 0 ? s.episodes_total() / s.elapsed_s()
-                          : 0;
-  std::string episodes = Thousands(s.episodes_total());
-  if (in.config && in.config->episodes() > 0) {
-    episodes = Progress(s.episodes_total(), in.config->episodes(), episode_rate, episodes,
-                        Thousands(in.config->episodes()));
-  }
-  absl::StrAppendFormat(&out, "episodes            %s\n", episodes);
-  if (in.config && in.config->max_seconds() > 0) {
-    absl::StrAppendFormat(&out, "this learner's time %s\n",
-                          Progress(s.elapsed_s(), in.config->max_seconds(), 1,
-                                   absl::StrFormat("%.0f s", s.elapsed_s()),
-                                   absl::StrFormat("%.0f s", in.config->max_seconds())));
+  const RunProgress progress = in.config ? ProgressOf(s, prev, *in.config) : RunProgress{};
+  absl::StrAppendFormat(
+      &out, "episodes            %s\n",
+      progress.episodes.empty() ? Thousands(s.episodes_total()) : progress.episodes);
+  if (!progress.time.empty()) {
+    absl::StrAppendFormat(&out, "this learner's time %s\n", progress.time);
   }
   absl::StrAppendFormat(&out, "%-20sreward %.2f  steps %.1f  collisions %.3f  success %.1f%%\n",
                         absl::StrCat("last ", Thousands(s.window_episodes()), " episodes"),

@@ -39,6 +39,18 @@ struct MonitorInput {
 // The screen, lines ending in '\n'.
 std::string MonitorScreen(const MonitorInput& in);
 
+// The progress of a run towards the limits of its configuration, as mndq_monitor and
+// mndq_dashboard show it: "300 of 1,000 (30.0%, ETA 35 s)" towards --max_episodes and
+// "20 s of 600 s (3.3%, ETA 9 min 40 s)" towards --max_seconds (each empty when the run has
+// no such limit). The episode rate of the ETA is that of the interval since `previous` (of the
+// same epoch; null: none), else of the learner's run so far.
+struct RunProgress {
+  std::string episodes;
+  std::string time;
+};
+RunProgress ProgressOf(const proto::Stats& stats, const proto::Stats* previous,
+                       const proto::RunConfig& config);
+
 }  // namespace mndq
 
 #endif  // MNDQ_TOOLS_MONITOR_VIEW_H_

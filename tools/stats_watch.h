@@ -4,6 +4,7 @@
 #ifndef MNDQ_TOOLS_STATS_WATCH_H_
 #define MNDQ_TOOLS_STATS_WATCH_H_
 
+#include <algorithm>
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -24,6 +25,14 @@ namespace mndq {
 // A learner that comes back (resumed) starts its sequence again; it cannot do so sooner than
 // DDS notices the old one is gone (deploy/cyclonedds.xml's lease is 3 s).
 constexpr absl::Duration kRestartAfter = absl::Seconds(3);
+
+// A learner is silent once no stats came for three of its stats intervals, and never sooner
+// than DDS's lease (3 s): mndq_monitor and mndq_dashboard say so then. `config`: the
+// learner's (null: not come yet).
+inline bool Silent(absl::Duration quiet, const proto::RunConfig* config) {
+  const double interval_ms = config != nullptr ? config->settings().stats_interval_ms() : 0;
+  return quiet > std::max(absl::Seconds(3), absl::Milliseconds(3 * interval_ms));
+}
 
 // Takes the stats messages of the run's learner and drops, counting them by reason, those
 // that are not its, do not decode, or come out of sequence. The learner is the process

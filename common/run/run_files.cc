@@ -6,6 +6,7 @@
 #include "common/run/run_setup.h"
 
 #include <algorithm>
+#include <cmath>
 #include "absl/strings/escaping.h"
 #include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
@@ -143,6 +144,94 @@ std::optional<std::string> StatsCsvUpgraded(absl::string_view text) {
   if (eol == absl::string_view::npos) return out;
   for (absl::string_view row : absl::StrSplit(text.substr(eol + 1), '\n', absl::SkipEmpty())) {
     absl::StrAppend(&out, row, pad, "\n");
+  }
+  return out;
+}
+
+absl::StatusOr<std::vector<proto::Stats>> ParseStatsCsv(absl::string_view text,
+                                                        absl::string_view path) {
+  const std::optional<std::string> upgraded = StatsCsvUpgraded(text);
+  if (!upgraded) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(path, ":1: not the header of a stats.csv (", StatsCsvHeader(), ")"));
+  }
+  const std::vector<absl::string_view> lines = absl::StrSplit(*upgraded, '\n');
+  const std::vector<std::string> names = absl::StrSplit(lines[0], ',');
+  std::vector<proto::Stats> out;
+  for (size_t l = 1; l < lines.size(); ++l) {
+    if (lines[l].empty()) continue;
+    // A last line without its '\n' was cut short (a learner killed while writing it): only
+    // when it is whole.
+    if (l + 1 == lines.size()) {
+      std::string whole = absl::StrCat(lines[0], "\n", lines[l], "\n");
+      if (!ParseStatsCsv(whole, path).ok()) break;
+    }
+    const std::vector<absl::string_view> v = absl::StrSplit(lines[l], ',');
+    const auto where = [&](size_t c) {
+      return absl::StrCat(path, ":", l + 1, ": column ", c + 1, " (", names[c], ")");
+    };
+    if (v.size() != names.size()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(path, ":", l + 1, ": ", v.size(), " fields, the header has ", names.size()));
+    }
+    // Each field as a number (NaN when empty, for the columns that may be).
+    std::vector<double> x(v.size());
+    for (size_t c = 0; c < v.size(); ++c) {
+      const bool may_be_empty = absl::StartsWith(names[c], "eval_") || names[c] == "unix_time";
+      if (v[c].empty() && may_be_empty) {
+        x[c] = std::nan("");
+        continue;
+      }
+      if (!absl::SimpleAtod(v[c], &x[c]) || !std::isfinite(x[c])) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(where(c), ": \"", v[c], "\" is not a number"));
+      }
+    }
+    const auto real = [&](const char* name) {
+      return x[std::find(names.begin(), names.end(), name) - names.begin()];
+    };
+    absl::Status bad;
+    const auto count = [&](const char* name) -> uint64_t {
+      const size_t c = std::find(names.begin(), names.end(), name) - names.begin();
+      if (std::isnan(x[c])) return 0;
+      if (x[c] < 0 || x[c] > 1e19 || x[c] != std::floor(x[c])) {
+        if (bad.ok()) {
+          bad = absl::InvalidArgumentError(
+              absl::StrCat(where(c), ": \"", v[c], "\" is not a count (a whole number >= 0)"));
+        }
+        return 0;
+      }
+      uint64_t n = 0;
+      return absl::SimpleAtoi(v[c], &n) ? n : static_cast<uint64_t>(x[c]);
+    };
+    proto::Stats s;
+    s.set_elapsed_s(real("elapsed_s"));
+    s.set_table_version(count("table_version"));
+    s.set_transitions_total(count("transitions_total"));
+    s.set_transitions_per_s(real("transitions_per_s"));
+    s.set_planning_updates_per_s(real("planning_updates_per_s"));
+    s.set_episodes_total(count("episodes_total"));
+    s.set_mean_reward(real("mean_reward"));
+    s.set_mean_steps(real("mean_steps"));
+    s.set_mean_collisions(real("mean_collisions"));
+    s.set_success_rate(real("success_rate"));
+    s.set_actors_alive(static_cast<uint32_t>(count("actors_alive")));
+    s.set_dropped_total(count("dropped_total"));
+    s.set_lost_total(count("lost_total"));
+    s.set_epoch(count("epoch"));
+    if (!std::isnan(real("eval_elapsed_s"))) {
+      proto::GreedyEval* g = s.mutable_eval();
+      g->set_elapsed_s(real("eval_elapsed_s"));
+      g->set_table_version(count("eval_table_version"));
+      g->set_episodes(static_cast<int32_t>(count("eval_episodes")));
+      g->set_success_rate(real("eval_success_rate"));
+      g->set_mean_collisions(real("eval_mean_collisions"));
+      g->set_mean_steps(real("eval_mean_steps"));
+      g->set_mean_reward(real("eval_mean_reward"));
+    }
+    if (!std::isnan(real("unix_time"))) s.set_unix_time(real("unix_time"));
+    if (!bad.ok()) return bad;
+    out.push_back(std::move(s));
   }
   return out;
 }

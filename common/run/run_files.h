@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "absl/status/status.h"
+#include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 #include "common/agent/episode.h"
 #include "common/env/map.h"
@@ -59,6 +60,14 @@ std::string StatsCsv(const std::vector<proto::Stats>& stats);
 // before columns were added at the end (unix_time) gets them, empty in its rows; nullopt for a
 // header that is not a start of today's (a file that is not a stats.csv of this project).
 std::optional<std::string> StatsCsvUpgraded(absl::string_view text);
+// The stats messages a stats.csv's rows came from (today's header, or an older one that
+// StatsCsvUpgraded takes), as far as the file holds them: StatsCsv's inverse (StatsCsv of
+// the result gives the text back). Refuses, naming `path`, the line and the column, a
+// header that is not a stats.csv's and a row with other fields than the header's, or a field
+// that is not a number of its column's kind (a count: a whole number >= 0). A last line
+// without its '\n' that does not parse is left out: one cut short as it was written.
+absl::StatusOr<std::vector<proto::Stats>> ParseStatsCsv(absl::string_view text,
+                                                        absl::string_view path);
 // One JSON object on one line: the stats a monitor prints with --json.
 std::string StatsJson(const proto::Stats& stats);
 

@@ -50,6 +50,28 @@ TEST(DashboardStateTest, TheJsonHoldsWhatThePageShows) {
   EXPECT_THAT(json, HasSubstr("\"transitions_total\": 1000"));
 }
 
+// The progress and ETA are the monitor's (ProgressOf), from the last interval of one epoch.
+TEST(DashboardStateTest, TheProgressIsTheMonitorsOverTheLastInterval) {
+  DashboardState state;
+  proto::RunConfig c;
+  c.set_episodes(1000);
+  c.set_max_seconds(600);
+  state.AddStats(Stats(10));
+  EXPECT_THAT(state.Json(), HasSubstr("\"progress\": null"));  // no configuration yet
+  state.SetConfig(c);
+  proto::Stats s = Stats(20);
+  s.set_episodes_total(300);
+  state.AddStats(s);  // 300 episodes in 10 s: 30/s, 700 to go
+  EXPECT_THAT(state.Json(),
+              HasSubstr("\"progress\": {\"episodes\": \"300 of 1,000 (30.0%, ETA 23 s)\", "
+                        "\"time\": \"20 s of 600 s (3.3%, ETA 9 min 40 s)\"}"));
+  // A learner that took over (another epoch): no interval to take a rate over but its own run.
+  s.set_epoch(1);
+  s.set_elapsed_s(100);
+  state.AddStats(s);  // 3 episodes a second
+  EXPECT_THAT(state.Json(), HasSubstr("\"episodes\": \"300 of 1,000 (30.0%, ETA 3 min 53 s)\""));
+}
+
 TEST(DashboardStateTest, MetricsAreInPrometheusTextFormat) {
   DashboardState state;
   state.AddStats(Stats(1));

@@ -9,6 +9,7 @@
 #include "absl/strings/str_split.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "tools/stats_watch.h"
 
 namespace mndq {
 namespace {
@@ -107,6 +108,20 @@ TEST(MonitorViewTest, ASilentLearnerIsSaidAndWhetherItIsGone) {
   EXPECT_THAT(MonitorScreen(in), HasSubstr("its DDS participant is gone"));
   in.learner_gone = false;
   EXPECT_THAT(MonitorScreen(in), HasSubstr("its DDS participant is still there"));
+}
+
+// The rule mndq_monitor and mndq_dashboard share (tools/stats_watch.h): three stats intervals
+// without a message, and at least DDS's lease of 3 s.
+TEST(SilentTest, ThreeStatsIntervalsAndAtLeastTheLease) {
+  EXPECT_FALSE(Silent(absl::Seconds(3), nullptr));
+  EXPECT_TRUE(Silent(absl::Milliseconds(3001), nullptr));
+  proto::RunConfig c;
+  c.mutable_settings()->set_stats_interval_ms(250);
+  EXPECT_FALSE(Silent(absl::Milliseconds(2900), &c));  // 12 intervals, but within the lease
+  EXPECT_TRUE(Silent(absl::Milliseconds(3100), &c));
+  c.mutable_settings()->set_stats_interval_ms(2000);
+  EXPECT_FALSE(Silent(absl::Seconds(5), &c));
+  EXPECT_TRUE(Silent(absl::Milliseconds(6100), &c));
 }
 
 }  // namespace

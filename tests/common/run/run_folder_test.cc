@@ -155,5 +155,87 @@ TEST(StatsCsvTest, AnOlderFileIsTakenUnderTodaysHeader) {
   EXPECT_FALSE(StatsCsvUpgraded("").has_value());
 }
 
+// mndq_dashboard --run_dir reads stats.csv back: ParseStatsCsv gives the rows' stats, whose
+// StatsCsv is the text again; an older file's rows come without the newer columns.
+TEST(StatsCsvTest, ParsedBackItGivesTheSameRows) {
+  std::vector<proto::Stats> stats(3);
+  for (int i = 0; i < 3; ++i) {
+    proto::Stats& s = stats[i];
+    s.set_elapsed_s(0.5 * (i + 1));
+    s.set_table_version(10 * i + 1);
+    s.set_transitions_total(uint64_t{123456789012} * (i + 1));
+    s.set_transitions_per_s(2.25e6);
+    s.set_planning_updates_per_s(1.1e7);
+    s.set_episodes_total(40 * i);
+    s.set_mean_reward(-12.3456);
+    s.set_mean_steps(87.5);
+    s.set_mean_collisions(0.125);
+    s.set_success_rate(0.9375);
+    s.set_actors_alive(2);
+    s.set_dropped_total(i);
+    s.set_lost_total(0);
+    s.set_epoch(i / 2);
+    s.set_unix_time(1766188800.25 + i);
+    if (i > 0) {  // the first row before any background evaluation
+      proto::GreedyEval* g = s.mutable_eval();
+      g->set_elapsed_s(0.4);
+      g->set_table_version(9);
+      g->set_episodes(20);
+      g->set_success_rate(0.95);
+      g->set_mean_collisions(0.05);
+      g->set_mean_steps(60.5);
+      g->set_mean_reward(3.25);
+    }
+  }
+  const std::string text = StatsCsv(stats);
+  absl::StatusOr<std::vector<proto::Stats>> parsed = ParseStatsCsv(text, "run/stats.csv");
+  ASSERT_TRUE(parsed.ok()) << parsed.status();
+  ASSERT_EQ(parsed->size(), 3u);
+  EXPECT_EQ(StatsCsv(*parsed), text);
+  EXPECT_FALSE((*parsed)[0].has_eval());
+  EXPECT_EQ((*parsed)[2].transitions_total(), uint64_t{370370367036});
+  // A file from before unix_time: its rows without it.
+  const std::string header = StatsCsvHeader();
+  const std::string old_header = header.substr(0, header.rfind(",unix_time")) + "\n";
+  const std::string row = StatsCsvRow(stats[0]);
+  parsed = ParseStatsCsv(old_header + row.substr(0, row.rfind(',')) + "\n", "old/stats.csv");
+  ASSERT_TRUE(parsed.ok()) << parsed.status();
+  ASSERT_EQ(parsed->size(), 1u);
+  EXPECT_EQ((*parsed)[0].unix_time(), 0);
+  EXPECT_EQ((*parsed)[0].table_version(), 1u);
+}
+
+TEST(StatsCsvTest, AMalformedFileIsRefusedNamingItsLineAndColumn) {
+  const std::string header = StatsCsvHeader();
+  proto::Stats s;
+  s.set_elapsed_s(1);
+  const std::string row = StatsCsvRow(s);  // "1.000,0,0,…"
+  const auto refusal = [](const std::string& text) {
+    absl::StatusOr<std::vector<proto::Stats>> got = ParseStatsCsv(text, "runs/x/stats.csv");
+    return got.ok() ? std::string("accepted") : std::string(got.status().message());
+  };
+  EXPECT_THAT(refusal("episode,reward\n1,2\n"), StartsWith("runs/x/stats.csv:1: not the header"));
+  EXPECT_THAT(refusal(header + row + "1.000,2\n"),
+              StartsWith("runs/x/stats.csv:3: 2 fields, the header has 22"));
+  EXPECT_THAT(refusal(header + "abc" + row.substr(row.find(','))),
+              StartsWith("runs/x/stats.csv:2: column 1 (elapsed_s): \"abc\" is not a number"));
+  EXPECT_THAT(refusal(header + "1.000,-3" + row.substr(row.find(",0,") + 2)),
+              StartsWith("runs/x/stats.csv:2: column 2 (table_version): \"-3\" is not a count"));
+  EXPECT_THAT(refusal(header + "1.000,2.5" + row.substr(row.find(",0,") + 2)),
+              HasSubstr("\"2.5\" is not a count"));
+  EXPECT_THAT(refusal(header + "nan" + row.substr(row.find(','))), HasSubstr("is not a number"));
+  // Empty fields only where a row may have none (no evaluation yet, no unix_time).
+  EXPECT_THAT(refusal(header + "," + row.substr(row.find(',') + 1)),
+              HasSubstr("column 1 (elapsed_s): \"\" is not a number"));
+  // A last line cut short as it was written (no '\n'): left out, the rows before it taken.
+  absl::StatusOr<std::vector<proto::Stats>> cut =
+      ParseStatsCsv(header + row + row.substr(0, 9), "runs/x/stats.csv");
+  ASSERT_TRUE(cut.ok()) << cut.status();
+  EXPECT_EQ(cut->size(), 1u);
+  EXPECT_EQ(ParseStatsCsv(header + row + row.substr(0, row.size() - 1), "s")->size(), 2u);
+  EXPECT_EQ(refusal(header), "accepted");
+  EXPECT_EQ(refusal(header + row), "accepted");
+}
+
 }  // namespace
 }  // namespace mndq
