@@ -95,9 +95,16 @@ absl::StatusOr<std::unique_ptr<Learner>> Learner::Create(const proto::RunConfig&
     if (!s.ok()) return s;
   }
   if (options.standby) {
-    auto deltas_reader = transport->CreateReader(Topic::kTableDeltas);
-    if (!deltas_reader.ok()) return deltas_reader.status();
-    l->deltas_reader_ = std::move(*deltas_reader);
+    // A standby follows the deltas (standby.cc). Without them (DDS Security permissions made
+    // before it did: deploy/security/make_certs.sh) it follows the keyframes, and the batches
+    // since the newest wait in its model.
+    if (auto deltas_reader = transport->CreateReader(Topic::kTableDeltas); deltas_reader.ok()) {
+      l->deltas_reader_ = std::move(*deltas_reader);
+    } else {
+      LOG(WARNING) << "standby of run " << options.run_id << ": no reader of the table deltas ("
+                   << deltas_reader.status().message()
+                   << "); it follows the keyframes only (every --keyframe_interval_s)";
+    }
   }
   l->reader_created_ = absl::Now();
   l->tables_reader_ = std::move(*tables_reader);
@@ -763,6 +770,9 @@ absl::Status Learner::Run(const std::atomic<bool>& stop) {
   }
   if (!active_) {
     // A standby ends without a word on the run's topics: the run is the active learner's.
+    LOG(INFO) << "standby of run " << options_.run_id << " ends (version " << version_
+              << "): it followed " << keyframes_followed_ << " keyframes and " << deltas_followed_
+              << " deltas";
     ApplyPending();
     if (absl::Status s = WriteCheckpoint(); !s.ok()) LOG(ERROR) << "checkpoint not written: " << s;
     return absl::OkStatus();

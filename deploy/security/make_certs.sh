@@ -142,12 +142,13 @@ role() {  # name grant...: each grant "publish|subscribe partition topic..." (to
 }
 
 # Who may do what (proto/README.md "Topics" and "Identity"): only the learner writes
-# configuration, tables and stats and reads transitions (and configuration and tables: the
-# run's other learners, a standby's state); actor i writes transitions in its own partition of the run only (<run>.actor-<i>,
+# configuration, tables and stats and reads transitions (and configuration, tables and table
+# deltas: the run's other learners, a standby's state, which follows the deltas); actor i writes transitions in its own partition of the run only (<run>.actor-<i>,
 # so that the learner knows from DDS which actor a writer speaks for) and reads configuration
 # and tables; the monitor only reads stats and the configuration (its screen's header and limits).
 role learner "publish $partition mndq_config mndq_tables mndq_table_deltas mndq_stats" \
-  "subscribe $partition mndq_config mndq_tables" "subscribe $partition.actor-* mndq_transitions"
+  "subscribe $partition mndq_config mndq_tables mndq_table_deltas" \
+  "subscribe $partition.actor-* mndq_transitions"
 for ((i = 0; i < actors; i++)); do
   role "actor-$i" "publish $partition.actor-$i mndq_transitions" \
     "subscribe $partition mndq_config mndq_tables mndq_table_deltas"

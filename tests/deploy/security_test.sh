@@ -10,6 +10,7 @@
 #       build/bin/mndq_inject --topic=tables under actor-0's identity when it is built;
 #   (d) an actor identity speaking for another actor: mndq_actor --actor_id=1 and mndq_inject
 #       as actor 1 under actor-0's identity (DDS refuses them a writer in actor 1's partition).
+# A standby under the learner's identity follows the deltas.
 # None of them gets anything in: none joins, the learner's stats never list their actor ids,
 # nothing is dropped or lost, every transition counted comes from the two real actors, and the
 # actors only hold tables the learner published. On the wire (strace of one more actor's sends,
@@ -178,6 +179,20 @@ if command -v strace > /dev/null && strace -qq -o /dev/null true 2> /dev/null; t
 else
   echo "strace is missing or may not trace here: no look at the wire"
 fi
+
+# A standby under the learner's identity follows the active learner's deltas (it may read them).
+CYCLONEDDS_URI=file://$sec/learner.xml $bin/mndq_learner --standby --run_id="$run" \
+  --dds_domain="$domain" --out="$tmp/standby" > "$tmp/standby.log" 2>&1 &
+standby=$!
+started "$standby"
+wait_until 15 grep -q "took the tables" "$tmp/standby.log" || fail "the secure standby took no tables: $(tail -2 "$tmp/standby.log")"
+sleep 3  # past the 2 s of keyframes that welcome it
+kill -TERM "$standby"
+wait_gone 10 "$standby" || fail "the secure standby did not stop"
+grep -q "no reader of the table deltas" "$tmp/standby.log" && fail "the secure standby may not read the deltas"
+followed=$(grep -o 'it followed [0-9]* keyframes and [0-9]* deltas' "$tmp/standby.log" | tail -1)
+(($(awk '{print $6}' <<< "$followed") > 0)) || fail "the secure standby followed no delta: ${followed:-no line}"
+echo "standby under the learner's identity: $followed"
 
 deploy/stop.sh "$run" > /dev/null || fail "stop.sh"
 if [[ -n $wire ]]; then
