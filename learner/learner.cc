@@ -508,8 +508,14 @@ absl::Status Learner::Broadcast(bool done, bool keyframe) {
       if (standbys_seen_.insert(id).second) standby_welcome_until_ = now + kStandbyWelcome;
     }
   }
-  keyframe = keyframe || done || !delta_.has_base() || now < standby_welcome_until_ ||
-             now - last_keyframe_ >= options_.keyframe_interval;
+  const bool due = keyframe || done || !delta_.has_base() || now < standby_welcome_until_ ||
+                   now - last_keyframe_ >= options_.keyframe_interval;
+  // An actor that missed a delta (or joined with an older keyframe) catches up now, not at the
+  // next interval.
+  const bool behind = !due && options_.keyframe_interval > absl::ZeroDuration() &&
+                      now - last_keyframe_ >= kBehindKeyframeSpacing && ActorBehind(now);
+  keyframes_for_behind_ += behind;
+  keyframe = due || behind;
   std::string payload;
   if (delta_.has_base() && options_.keyframe_interval > absl::ZeroDuration()) {
     // A keyframe's version goes out as a delta too: an actor that holds the version before it
@@ -553,6 +559,16 @@ absl::Status Learner::Broadcast(bool done, bool keyframe) {
                                 .seq = ++seq_tables_,
                                 .payload = payload},
                                kWriteTimeout);
+}
+
+bool Learner::ActorBehind(absl::Time now) const {
+  const uint64_t behind = std::max<uint64_t>(
+      kBehindVersions,
+      static_cast<uint64_t>(absl::FDivDuration(absl::Seconds(1), options_.broadcast_interval)));
+  for (const auto& [id, a] : actors_) {
+    if (now - a.last_seen <= options_.actor_timeout && a.policy_lag >= behind) return true;
+  }
+  return false;
 }
 
 proto::Stats Learner::MakeStats(absl::Time now) {

@@ -167,6 +167,8 @@ class Learner {
   // Snapshots and stats messages it did not send: larger than kMaxSnapshotBytes,
   // kMaxStatsBytes.
   uint64_t sends_refused() const { return sends_refused_; }
+  // Keyframes sent because an actor was behind (ActorBehind), not because one was due.
+  uint64_t keyframes_for_behind() const { return keyframes_for_behind_; }
   // A standby's: the active learner's keyframes and deltas whose tables it took.
   uint64_t keyframes_followed() const { return keyframes_followed_; }
   uint64_t deltas_followed() const { return deltas_followed_; }
@@ -362,6 +364,14 @@ class Learner {
   ValuePrecision precision_;     // of the values broadcast
   DeltaEncoder delta_;           // the tables as last broadcast
   absl::Time last_keyframe_;
+  // An actor process alive whose newest batch acted on tables this many broadcasts (a
+  // second's worth, at least kBehindVersions) older than the newest has missed a delta, or
+  // joined with an older keyframe: a keyframe goes out then (Broadcast), at most one per
+  // kBehindKeyframeSpacing.
+  bool ActorBehind(absl::Time now) const;
+  static constexpr uint64_t kBehindVersions = 20;
+  static constexpr absl::Duration kBehindKeyframeSpacing = absl::Seconds(1);
+  uint64_t keyframes_for_behind_ = 0;  // sent for ActorBehind
   proto::TableTraffic tables_sent_;
   uint64_t sends_refused_ = 0;
   uint64_t seq_tables_ = 0, seq_deltas_ = 0, seq_stats_ = 0;

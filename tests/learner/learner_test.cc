@@ -154,6 +154,46 @@ TEST(LearnerLimitsTest, RefusesTablesNoSnapshotCouldCarry) {
   EXPECT_THAT(learner.status().message(), testing::HasSubstr("--lockstep sends float64"));
 }
 
+// An actor process whose batches act on tables more than a second of broadcasts old (it
+// missed a delta, or joined with an older keyframe) gets a keyframe at once, not at the next
+// keyframe interval (here 10 min), at most one a second; one in step gets none.
+TEST(ActorBehindTest, GetsAKeyframeAtOnceAndAnActorInStepNone) {
+  for (const bool behind : {false, true}) {
+    InprocBus bus;
+    InprocTransport learner_side(&bus, "behind"), actor_side(&bus, "behind");
+    LearnerOptions lo;
+    lo.run_id = "behind";
+    lo.max_episodes = 1 << 30;
+    lo.keyframe_interval = absl::Minutes(10);
+    auto learner = Learner::Create(Config("scene2_10x10.txt", 10, 1), &learner_side, lo);
+    ASSERT_TRUE(learner.ok()) << learner.status();
+    std::atomic<bool> stop{false};
+    std::thread learner_thread([&] { EXPECT_TRUE((*learner)->Run(stop).ok()); });
+    auto writer = *actor_side.CreateTransitionsWriter(3);
+    // Steps that stay on the start (the patrolman out of sight): a possible stream, under the
+    // map's 400 steps an episode. The batches claim table version 1 (behind), or one past any the
+    // learner reaches (in step).
+    Transition stay;
+    stay.action = kStay;
+    const absl::Time end = absl::Now() + absl::Milliseconds(3500);
+    for (uint64_t seq = 1; absl::Now() < end; ++seq) {
+      const std::string batch = EncodeBatch(3, 77, behind ? 1 : uint64_t{1} << 40, {stay}, {});
+      ASSERT_TRUE(writer->Write({"behind", 3, seq, batch}, absl::Seconds(5)).ok());
+      absl::SleepFor(absl::Milliseconds(10));
+    }
+    stop = true;
+    learner_thread.join();
+    EXPECT_TRUE((*learner)->dropped().empty());
+    if (behind) {
+      // From the second after it was first behind (a second of broadcasts), one a second.
+      EXPECT_GE((*learner)->keyframes_for_behind(), 2u);
+      EXPECT_LE((*learner)->keyframes_for_behind(), 4u);
+    } else {
+      EXPECT_EQ((*learner)->keyframes_for_behind(), 0u);
+    }
+  }
+}
+
 class IngestTest : public testing::Test {
  protected:
   IngestTest() : transport_(&bus_, "run") {
