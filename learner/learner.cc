@@ -449,6 +449,10 @@ void Learner::Ingest(const Envelope& e) {
   ++a.batches;
   a.transitions += batch.transitions.size();
   a.policy_lag = version_ > batch.table_version ? version_ - batch.table_version : 0;
+  if (batch.table_version != a.table_version) {
+    a.table_version = batch.table_version;
+    a.version_since = now;
+  }
   if (!active_ && took_state_) {
     Defer(e.sender, batch.incarnation, e.seq, batch.transitions, now);
   } else {
@@ -501,20 +505,33 @@ absl::Status Learner::Broadcast(bool done, bool keyframe) {
   // A standby takes the state from a keyframe (learner/standby.cc; then it follows the deltas
   // as the actors do): they go out at every broadcast for kStandbyWelcome after a new one
   // shows, so that it takes the state at once (it needs a keyframe newer than its reader whose
-  // acknowledgements cover 300 ms of what it received).
+  // acknowledgements cover 300 ms of what it received), and while one is alive at least every
+  // StandbyKeyframeInterval, for one that missed batches or deltas (cut off, paused) and takes
+  // the state again (Resync): it says nothing to this learner, which cannot tell.
+  bool standby_alive = false;
   if (watch_ != nullptr) {
     for (uint64_t id : watch_->Standbys()) {
       if (standbys_seen_.size() >= kMaxStandbysSeen) standbys_seen_.clear();
       if (standbys_seen_.insert(id).second) standby_welcome_until_ = now + kStandbyWelcome;
+      standby_alive = true;
     }
   }
+  const absl::Duration interval =
+      standby_alive ? std::min(options_.keyframe_interval, StandbyKeyframeInterval())
+                    : options_.keyframe_interval;
   const bool due = keyframe || done || !delta_.has_base() || now < standby_welcome_until_ ||
-                   now - last_keyframe_ >= options_.keyframe_interval;
+                   now - last_keyframe_ >= interval;
   // An actor that missed a delta (or joined with an older keyframe) catches up now, not at the
-  // next interval.
-  const bool behind = !due && options_.keyframe_interval > absl::ZeroDuration() &&
-                      now - last_keyframe_ >= kBehindKeyframeSpacing && ActorBehind(now);
-  keyframes_for_behind_ += behind;
+  // next interval; while one stays behind, the spacing doubles (a keyframe that takes longer
+  // than the spacing to arrive is not replaced before it does, and a process that only claims
+  // old tables draws fewer and fewer).
+  const bool actor_behind = options_.keyframe_interval > absl::ZeroDuration() && ActorBehind(now);
+  if (!actor_behind) behind_spacing_ = kBehindKeyframeSpacing;
+  const bool behind = !due && actor_behind && now - last_keyframe_ >= behind_spacing_;
+  if (behind) {
+    ++keyframes_for_behind_;
+    behind_spacing_ = std::min(2 * behind_spacing_, options_.keyframe_interval);
+  }
   keyframe = due || behind;
   std::string payload;
   if (delta_.has_base() && options_.keyframe_interval > absl::ZeroDuration()) {
@@ -565,10 +582,21 @@ bool Learner::ActorBehind(absl::Time now) const {
   const uint64_t behind = std::max<uint64_t>(
       kBehindVersions,
       static_cast<uint64_t>(absl::FDivDuration(absl::Seconds(1), options_.broadcast_interval)));
+  // Far behind, and on the same tables for a second: stuck, not batches that waited in this
+  // learner's inbox (their versions move on).
   for (const auto& [id, a] : actors_) {
-    if (now - a.last_seen <= options_.actor_timeout && a.policy_lag >= behind) return true;
+    if (now - a.last_seen <= options_.actor_timeout && a.policy_lag >= behind &&
+        now - a.version_since >= absl::Seconds(1)) {
+      return true;
+    }
   }
   return false;
+}
+
+absl::Duration Learner::StandbyKeyframeInterval() const {
+  // 1 s for a small map's tables, longer for large ones (at most about 4 MB/s of keyframes).
+  return std::clamp(absl::Seconds(static_cast<double>(snapshot_bytes_) / 4e6), absl::Seconds(1),
+                    absl::Seconds(5));
 }
 
 proto::Stats Learner::MakeStats(absl::Time now) {

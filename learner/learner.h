@@ -201,6 +201,8 @@ class Learner {
     uint64_t duplicates = 0;
     uint64_t episodes = 0;
     uint64_t policy_lag = 0;
+    uint64_t table_version = 0;  // its newest batch acted on these tables, since version_since
+    absl::Time version_since;
     double blocked_s = 0;          // summed over its processes' newest reports
     uint32_t foreign_readers = 0;  // in its newest batch
     // Sent a batch to this learner: one only restored from a checkpoint is not in the stats.
@@ -331,7 +333,8 @@ class Learner {
   // snapshot's acknowledgement names (the active learner never had it) is dropped after it.
   static constexpr size_t kMaxPendingTransitions = size_t{1} << 20;
   // Keyframes at every broadcast for kStandbyWelcome after a standby not seen before shows
-  // (Broadcast): it takes the state from one.
+  // (Broadcast): it takes the state from one; and while one is alive, at least every
+  // StandbyKeyframeInterval.
   static constexpr absl::Duration kStandbyWelcome = absl::Seconds(2);
   static constexpr size_t kMaxStandbysSeen = 64;
   std::set<uint64_t> standbys_seen_;
@@ -364,13 +367,16 @@ class Learner {
   ValuePrecision precision_;     // of the values broadcast
   DeltaEncoder delta_;           // the tables as last broadcast
   absl::Time last_keyframe_;
-  // An actor process alive whose newest batch acted on tables this many broadcasts (a
-  // second's worth, at least kBehindVersions) older than the newest has missed a delta, or
-  // joined with an older keyframe: a keyframe goes out then (Broadcast), at most one per
-  // kBehindKeyframeSpacing.
+  // An actor process alive whose batches have acted on the same tables for a second, this
+  // many broadcasts (a second's worth, at least kBehindVersions) older than the newest, has
+  // missed a delta, or joined with an older keyframe: a keyframe goes out then (Broadcast),
+  // at most one per kBehindKeyframeSpacing, doubling while one stays behind.
   bool ActorBehind(absl::Time now) const;
   static constexpr uint64_t kBehindVersions = 20;
   static constexpr absl::Duration kBehindKeyframeSpacing = absl::Seconds(1);
+  absl::Duration behind_spacing_ = kBehindKeyframeSpacing;  // doubles while one stays behind
+  // While a standby is alive, keyframes at least this often (Broadcast).
+  absl::Duration StandbyKeyframeInterval() const;
   uint64_t keyframes_for_behind_ = 0;  // sent for ActorBehind
   proto::TableTraffic tables_sent_;
   uint64_t sends_refused_ = 0;

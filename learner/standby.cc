@@ -179,15 +179,16 @@ void Learner::ApplyPending() {
 absl::Status Learner::WriteStandbyCheckpoint() {
   if (pending_.empty()) return WriteCheckpoint();
   AgentTables followed = dyna_.tables();
-  std::deque<Pending> waiting = pending_;
-  const size_t waiting_transitions = pending_transitions_;
-  const bool own = tables_own_;
-  ApplyPending();
+  const Rng rng = dyna_.planning_rng();
+  const uint64_t planning_updates = dyna_.planning_updates();
+  for (const Pending& p : pending_) {
+    for (const Transition& t : p.transitions) dyna_.LearnInserted(t);
+  }
   absl::Status s = WriteCheckpoint();
+  // As it was: the batches wait on, and the planning they were given here is not counted.
   dyna_.mutable_tables() = std::move(followed);
-  pending_ = std::move(waiting);
-  pending_transitions_ = waiting_transitions;
-  tables_own_ = own;
+  dyna_.planning_rng() = rng;
+  dyna_.set_planning_updates(planning_updates);
   return s;
 }
 

@@ -13,6 +13,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "absl/strings/str_replace.h"
 #include "absl/strings/str_split.h"
 #include "common/util/files.h"
 #include "google/protobuf/util/json_util.h"
@@ -135,6 +136,10 @@ std::optional<std::string> StatsCsvUpgraded(absl::string_view text) {
   const std::string header = StatsCsvHeader();  // with its '\n'
   const absl::string_view now = absl::string_view(header).substr(0, header.size() - 1);
   const size_t eol = text.find('\n');
+  // A row without its '\n' was cut short as it was written (a learner killed then).
+  if (eol != absl::string_view::npos && text.back() != '\n') {
+    text = text.substr(0, text.rfind('\n') + 1);
+  }
   const absl::string_view old = text.substr(0, eol);
   if (old == now) return std::string(text);
   if (old.empty() || !absl::StartsWith(now, absl::StrCat(old, ","))) return std::nullopt;
@@ -150,22 +155,21 @@ std::optional<std::string> StatsCsvUpgraded(absl::string_view text) {
 
 absl::StatusOr<std::vector<proto::Stats>> ParseStatsCsv(absl::string_view text,
                                                         absl::string_view path) {
-  const std::optional<std::string> upgraded = StatsCsvUpgraded(text);
+  if (text.empty()) return std::vector<proto::Stats>{};  // made, nothing written yet
+  // Line ends of another system (the file copied through one) are line ends.
+  const std::string unix_text = absl::StrReplaceAll(text, {{"\r\n", "\n"}});
+  const std::optional<std::string> upgraded = StatsCsvUpgraded(unix_text);
   if (!upgraded) {
     return absl::InvalidArgumentError(
         absl::StrCat(path, ":1: not the header of a stats.csv (", StatsCsvHeader(), ")"));
   }
   const std::vector<absl::string_view> lines = absl::StrSplit(*upgraded, '\n');
   const std::vector<std::string> names = absl::StrSplit(lines[0], ',');
+  const size_t eval_elapsed =
+      std::find(names.begin(), names.end(), "eval_elapsed_s") - names.begin();
   std::vector<proto::Stats> out;
   for (size_t l = 1; l < lines.size(); ++l) {
     if (lines[l].empty()) continue;
-    // A last line without its '\n' was cut short (a learner killed while writing it): only
-    // when it is whole.
-    if (l + 1 == lines.size()) {
-      std::string whole = absl::StrCat(lines[0], "\n", lines[l], "\n");
-      if (!ParseStatsCsv(whole, path).ok()) break;
-    }
     const std::vector<absl::string_view> v = absl::StrSplit(lines[l], ',');
     const auto where = [&](size_t c) {
       return absl::StrCat(path, ":", l + 1, ": column ", c + 1, " (", names[c], ")");
@@ -177,7 +181,10 @@ absl::StatusOr<std::vector<proto::Stats>> ParseStatsCsv(absl::string_view text,
     // Each field as a number (NaN when empty, for the columns that may be).
     std::vector<double> x(v.size());
     for (size_t c = 0; c < v.size(); ++c) {
-      const bool may_be_empty = absl::StartsWith(names[c], "eval_") || names[c] == "unix_time";
+      // A row before the first background evaluation has none of its columns; one written
+      // before the unix_time column, no unix_time.
+      const bool may_be_empty = (absl::StartsWith(names[c], "eval_") && v[eval_elapsed].empty()) ||
+                                names[c] == "unix_time";
       if (v[c].empty() && may_be_empty) {
         x[c] = std::nan("");
         continue;

@@ -57,15 +57,17 @@ std::string StatsCsvHeader();
 std::string StatsCsvRow(const proto::Stats& stats);
 std::string StatsCsv(const std::vector<proto::Stats>& stats);
 // The text of a stats.csv that a resumed run appends to, under today's header: a file written
-// before columns were added at the end (unix_time) gets them, empty in its rows; nullopt for a
-// header that is not a start of today's (a file that is not a stats.csv of this project).
+// before columns were added at the end (unix_time) gets them, empty in its rows, and a last
+// row without its '\n' (cut short as it was written: a learner killed then) goes; nullopt for
+// a header that is not a start of today's (a file that is not a stats.csv of this project).
 std::optional<std::string> StatsCsvUpgraded(absl::string_view text);
 // The stats messages a stats.csv's rows came from (today's header, or an older one that
 // StatsCsvUpgraded takes), as far as the file holds them: StatsCsv's inverse (StatsCsv of
 // the result gives the text back). Refuses, naming `path`, the line and the column, a
 // header that is not a stats.csv's and a row with other fields than the header's, or a field
-// that is not a number of its column's kind (a count: a whole number >= 0). A last line
-// without its '\n' that does not parse is left out: one cut short as it was written.
+// that is not a number of its column's kind (a count: a whole number >= 0; the evaluation's
+// columns all empty or all given). A last row without its '\n' is left out (StatsCsvUpgraded);
+// an empty text has no rows.
 absl::StatusOr<std::vector<proto::Stats>> ParseStatsCsv(absl::string_view text,
                                                         absl::string_view path);
 // One JSON object on one line: the stats a monitor prints with --json.

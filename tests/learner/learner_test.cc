@@ -154,9 +154,10 @@ TEST(LearnerLimitsTest, RefusesTablesNoSnapshotCouldCarry) {
   EXPECT_THAT(learner.status().message(), testing::HasSubstr("--lockstep sends float64"));
 }
 
-// An actor process whose batches act on tables more than a second of broadcasts old (it
-// missed a delta, or joined with an older keyframe) gets a keyframe at once, not at the next
-// keyframe interval (here 10 min), at most one a second; one in step gets none.
+// An actor process whose batches have acted on the same tables, a second of broadcasts old,
+// for a second (it missed a delta, or joined with an older keyframe) gets a keyframe at once,
+// not at the next keyframe interval (here 10 min); while it stays behind the spacing doubles
+// (1 s, then 2 s: two in 4.5 s, not four); one in step gets none.
 TEST(ActorBehindTest, GetsAKeyframeAtOnceAndAnActorInStepNone) {
   for (const bool behind : {false, true}) {
     InprocBus bus;
@@ -175,19 +176,18 @@ TEST(ActorBehindTest, GetsAKeyframeAtOnceAndAnActorInStepNone) {
     // learner reaches (in step).
     Transition stay;
     stay.action = kStay;
-    const absl::Time end = absl::Now() + absl::Milliseconds(3500);
+    const absl::Time end = absl::Now() + absl::Milliseconds(4500);
     for (uint64_t seq = 1; absl::Now() < end; ++seq) {
       const std::string batch = EncodeBatch(3, 77, behind ? 1 : uint64_t{1} << 40, {stay}, {});
       ASSERT_TRUE(writer->Write({"behind", 3, seq, batch}, absl::Seconds(5)).ok());
-      absl::SleepFor(absl::Milliseconds(10));
+      absl::SleepFor(absl::Milliseconds(15));
     }
     stop = true;
     learner_thread.join();
     EXPECT_TRUE((*learner)->dropped().empty());
     if (behind) {
-      // From the second after it was first behind (a second of broadcasts), one a second.
-      EXPECT_GE((*learner)->keyframes_for_behind(), 2u);
-      EXPECT_LE((*learner)->keyframes_for_behind(), 4u);
+      // At about 1 s (a second of broadcasts behind, on the same tables) and 3 s.
+      EXPECT_EQ((*learner)->keyframes_for_behind(), 2u);
     } else {
       EXPECT_EQ((*learner)->keyframes_for_behind(), 0u);
     }

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "absl/strings/str_replace.h"
 #include "common/run/run_files.h"
 #include "common/util/files.h"
 #include "gmock/gmock.h"
@@ -227,12 +228,25 @@ TEST(StatsCsvTest, AMalformedFileIsRefusedNamingItsLineAndColumn) {
   // Empty fields only where a row may have none (no evaluation yet, no unix_time).
   EXPECT_THAT(refusal(header + "," + row.substr(row.find(',') + 1)),
               HasSubstr("column 1 (elapsed_s): \"\" is not a number"));
-  // A last line cut short as it was written (no '\n'): left out, the rows before it taken.
+  // A last row cut short as it was written (no '\n'): left out, the rows before it taken; and
+  // a resumed learner's file goes on without it (StatsCsvUpgraded).
   absl::StatusOr<std::vector<proto::Stats>> cut =
       ParseStatsCsv(header + row + row.substr(0, 9), "runs/x/stats.csv");
   ASSERT_TRUE(cut.ok()) << cut.status();
   EXPECT_EQ(cut->size(), 1u);
-  EXPECT_EQ(ParseStatsCsv(header + row + row.substr(0, row.size() - 1), "s")->size(), 2u);
+  EXPECT_EQ(StatsCsvUpgraded(header + row + row.substr(0, 9)), header + row);
+  // An evaluation's columns are all given or all empty (a half would make NaNs).
+  proto::Stats evaluated = s;
+  evaluated.mutable_eval()->set_episodes(20);
+  std::string half = StatsCsvRow(evaluated);
+  half.replace(half.rfind(",20,") + 1, 2, "");  // eval_episodes emptied
+  EXPECT_THAT(refusal(header + half), HasSubstr("column 17 (eval_episodes): \"\" is not a number"));
+  // Windows line ends, and a file made but not written yet.
+  absl::StatusOr<std::vector<proto::Stats>> crlf =
+      ParseStatsCsv(absl::StrReplaceAll(header + row + row, {{"\n", "\r\n"}}), "runs/x/stats.csv");
+  ASSERT_TRUE(crlf.ok()) << crlf.status();
+  EXPECT_EQ(crlf->size(), 2u);
+  EXPECT_EQ(refusal(""), "accepted");
   EXPECT_EQ(refusal(header), "accepted");
   EXPECT_EQ(refusal(header + row), "accepted");
 }
