@@ -1,6 +1,8 @@
 // A standby learner follows the active one's deltas (learner/standby.cc), as an actor does:
-// with keyframes only at its start, its tables stay those of the active learner's newest
-// broadcast, value for value, also when it writes checkpoints. The multi-process behaviour
+// between the keyframes (those that welcome it, then one a second while it is alive) its
+// tables stay those of the active learner's newest broadcast, value for value, also when it
+// writes checkpoints (a version that applied the waiting batches to its own tables at each
+// checkpoint followed 12 deltas here, against about 60). The multi-process behaviour
 // (take-over, resume, pause) is tests/deploy/standby_test.sh's.
 #include <atomic>
 #include <filesystem>
@@ -34,7 +36,7 @@ TEST(StandbyFollowTest, FollowsTheDeltasAndHoldsTheActiveLearnersTables) {
   LearnerOptions lo;
   lo.run_id = "follow";
   lo.max_episodes = 1000000000;
-  lo.keyframe_interval = absl::Minutes(10);  // keyframes only to welcome the standby
+  lo.keyframe_interval = absl::Minutes(10);  // keyframes only for the standby
   lo.wire_float32 = false;                   // so that the tables compare exactly
   auto active = Learner::Create(config, &active_side, lo);
   ASSERT_TRUE(active.ok()) << active.status();
