@@ -291,7 +291,7 @@ PyObject* StepEntry(PyObject* self, PyObject* const* args, Py_ssize_t nargs, PyO
   }
   T* t = InstanceOf<T>(self);
   if (t == nullptr) {  // made with __new__ and no __init__
-    PyErr_Format(PyExc_TypeError, "%s.__init__ was not called", T::kPythonName);
+    PyErr_Format(PyExc_TypeError, "%s: made without __init__", T::kPythonName);
     return nullptr;
   }
   try {
@@ -483,7 +483,7 @@ class PyGridWorld {
   }
 
   // The info of the step (or reset) just made: a lazy mndq.Info (python/step_info.h).
-  PyObject* NewInfo(const StepReport& r) const {
+  PyObject* NewInfo(const StepReport& r) {
     const GridMap& m = kit_->map();
     StepRecord record;
     record.events = r.events;
@@ -496,19 +496,27 @@ class PyGridWorld {
     record.num_patrols = static_cast<int>(patrols.size());
     for (int i = 0; i < record.num_patrols; ++i) record.patrols[i] = m.CellAt(patrols[i]);
     record.decision = world_->patrol_decision();
-    return NewStepInfo(record);
+    return infos_.Take(record);
   }
 
   std::unique_ptr<WorldKit> kit_;
   std::optional<GridWorld> world_;
   Observation last_;
   ArrayPool obs_pool_{&NewArray<int32_t>, kObsSize};
+  InfoPool infos_;
   ResultTuple result_;
 
  public:
-  // For the collector (the _GridWorld type has GC support: the kept result holds an info).
-  int Traverse(visitproc visit, void* arg) const { return result_.Traverse(visit, arg); }
-  void Clear() { result_.Clear(); }
+  // For the collector (the _GridWorld type has GC support: the kept result and the pool hold
+  // infos, which may hold anything once filled).
+  int Traverse(visitproc visit, void* arg) const {
+    const int rc = result_.Traverse(visit, arg);
+    return rc != 0 ? rc : infos_.Traverse(visit, arg);
+  }
+  void Clear() {
+    result_.Clear();
+    infos_.Clear();
+  }
 };
 
 // An instance whose C++ object was never made (Cls.__new__(Cls), no __init__) would have
@@ -535,8 +543,10 @@ void RefuseUnmade(PyHeapTypeObject* heap_type) {
 }
 
 // _GridWorld's GC support, for py::custom_type_setup (pybind11's own dealloc does not untrack).
+// No RefuseUnmade guard: a type with its own tp_getattro keeps CPython (3.11) from specialising
+// the `env.step` lookup of a loop, ~350 of the ~2,000 instructions of a step from Python
+// (docs/performance.md "Python"). Each of its bindings checks `self` instead (Made, StepEntry).
 void GridWorldTypeSetup(PyHeapTypeObject* heap_type) {
-  RefuseUnmade<PyGridWorld>(heap_type);
   PyTypeObject* type = &heap_type->ht_type;
   type->tp_flags |= Py_TPFLAGS_HAVE_GC;
   type->tp_traverse = [](PyObject* self, visitproc visit, void* arg) {
@@ -1080,9 +1090,9 @@ GridMap LoadMapOrThrow(const std::string& path) {
 // What GridWorld and VectorEnv share: reset, the patrolman's table, the map and its sizes.
 template <typename World>
 void DefineWorldFace(py::class_<World>& c) {
-  // Through `self` as a handle, not World&: reached by the type (mndq.GridWorld.reset(obj),
-  // super().reset in env.py), past RefuseUnmade's guard, pybind11 would make the World& of an
-  // object never made from unconstructed memory.
+  // Through `self` as a handle, not World&: reached on an object never made (by the type,
+  // mndq.GridWorld.reset(obj), super().reset in env.py, or on a GridWorld, which has no
+  // RefuseUnmade guard), pybind11 would make the World& from unconstructed memory.
   c.def(
        "reset",
        [](py::handle self, std::optional<uint64_t> seed) { return Made<World>(self).Reset(seed); },
@@ -1091,13 +1101,15 @@ void DefineWorldFace(py::class_<World>& c) {
           "set_patrol_values",
           [](py::handle self, const py::object& q) { Made<World>(self).SetPatrolValues(q); },
           py::arg("q"))
-      .def_property_readonly("map", [](const World& w) { return w.kit().map(); })
-      .def_property_readonly("params",
-                             [](const World& w) { return ParamsToDict(w.kit().params()); })
-      .def_property_readonly("num_risk_states",
-                             [](const World& w) { return w.kit().risk_states().count(); })
-      .def_property_readonly("num_patrol_states",
-                             [](const World& w) { return w.kit().num_patrol_states(); });
+      .def_property_readonly("map", [](py::handle self) { return Made<World>(self).kit().map(); })
+      .def_property_readonly(
+          "params", [](py::handle self) { return ParamsToDict(Made<World>(self).kit().params()); })
+      .def_property_readonly(
+          "num_risk_states",
+          [](py::handle self) { return Made<World>(self).kit().risk_states().count(); })
+      .def_property_readonly("num_patrol_states", [](py::handle self) {
+        return Made<World>(self).kit().num_patrol_states();
+      });
 }
 
 }  // namespace
@@ -1168,8 +1180,9 @@ PYBIND11_MODULE(_mndq, m) {
   py::class_<PyGridWorld> world(m, "_GridWorld", py::custom_type_setup(&GridWorldTypeSetup));
   DefineStep(world, "step(action) -> (obs, reward, terminated, truncated, info)");
   world.def(py::init<const GridMap&, const py::dict&>())
-      .def("_state", &PyGridWorld::State)
-      .def_property_readonly("_done", &PyGridWorld::done);
+      .def("_state", [](py::handle self) { return Made<PyGridWorld>(self).State(); })
+      .def_property_readonly("_done",
+                             [](py::handle self) { return Made<PyGridWorld>(self).done(); });
   DefineWorldFace(world);
 
   py::class_<PyVectorEnv> vector(m, "_VectorEnv",

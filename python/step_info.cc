@@ -1,6 +1,8 @@
 #include "python/step_info.h"
 
+#include <algorithm>
 #include <array>
+#include <iterator>
 #include <utility>
 #include <vector>
 
@@ -253,8 +255,8 @@ PyObject* StepCount(int32_t steps) {
   if (made[steps] == nullptr) made[steps] = PyLong_FromLong(steps);
   return made[steps] == nullptr ? nullptr : Py_NewRef(made[steps]);
 }
-}  // namespace
 
+// A new lazy Info of `record`: a new reference, nullptr with the error set.
 PyObject* NewStepInfo(const StepRecord& record) {
   PyObject* self = info_type.tp_new(&info_type, no_args, nullptr);
   if (self == nullptr) return nullptr;
@@ -268,6 +270,56 @@ PyObject* NewStepInfo(const StepRecord& record) {
   }
   o->lazy = true;
   return self;
+}
+
+// A lazy Info nobody else holds: nothing has seen it since it was made, so it can be made again.
+bool Reusable(PyObject* info) {
+  return Py_REFCNT(info) == 1 && IsLazy(info) && PyDict_GET_SIZE(info) == 1;
+}
+
+}  // namespace
+
+PyObject* InfoPool::Take(const StepRecord& record) {
+  PyObject* info = nullptr;
+  // Infos to release, last (that may run any code, a step among it, which must find the pool
+  // whole): the filled ones their holders dropped (an info's items, the user's objects among
+  // them, go when it is dropped, as a dict's would), and one a new info replaces.
+  PyObject* released[kSlots + 1];
+  int num_released = 0;
+  for (PyObject*& slot : slots_) {
+    if (slot == nullptr || Py_REFCNT(slot) != 1) continue;
+    if (info == nullptr && Reusable(slot)) {
+      info = Py_NewRef(slot);
+    } else if (!IsLazy(slot)) {
+      released[num_released++] = std::exchange(slot, nullptr);
+    }
+  }
+  if (info != nullptr) {  // its steps item replaced (an int: nothing runs), then the record
+    if (SetNew(info, keys[kSteps], StepCount(record.steps))) {
+      reinterpret_cast<InfoObject*>(info)->record = record;
+    } else {
+      Py_CLEAR(info);
+    }
+  } else if ((info = NewStepInfo(record)) != nullptr) {
+    PyObject** slot = std::find(std::begin(slots_), std::end(slots_), nullptr);
+    if (slot == std::end(slots_)) {
+      slot = &slots_[next_];
+      next_ = (next_ + 1) % kSlots;
+      released[num_released++] = *slot;
+    }
+    *slot = Py_NewRef(info);
+  }
+  for (int i = 0; i < num_released; ++i) Py_DECREF(released[i]);
+  return info;
+}
+
+int InfoPool::Traverse(visitproc visit, void* arg) const {
+  for (PyObject* info : slots_) Py_VISIT(info);
+  return 0;
+}
+
+void InfoPool::Clear() {
+  for (PyObject*& info : slots_) Py_CLEAR(info);
 }
 
 }  // namespace mndq

@@ -35,8 +35,33 @@ struct StepRecord {
 // Readies the type and adds it to `module` as "Info"; false with Python's error set.
 bool AddStepInfoType(PyObject* module);
 
-// A lazy Info of `record`: a new reference, nullptr with the error set.
-PyObject* NewStepInfo(const StepRecord& record);
+// Lazy Infos of the steps of one world, each made once: Take(record) reuses one of its own that
+// the caller has dropped (the pool's reference its only one) and that was never used (still
+// lazy: its one item, steps, and the record), else makes a new one. An RL loop drops each info
+// unread, so a step from Python allocates and releases no dict (its object and its keys table,
+// ~25% of the instructions of GridWorld.step from Python; docs/performance.md "Python"), as
+// ArrayPool does for the arrays. Only with the GIL held.
+class InfoPool {
+ public:
+  InfoPool() = default;
+  InfoPool(const InfoPool&) = delete;
+  InfoPool& operator=(const InfoPool&) = delete;
+  ~InfoPool() { Clear(); }
+
+  // A lazy Info of `record`: a new reference, nullptr with the error set.
+  PyObject* Take(const StepRecord& record);
+  // For the collector of the pool's owner: an Info held elsewhere may have been filled and hold
+  // anything, the owner among it.
+  int Traverse(visitproc visit, void* arg) const;
+  void Clear();
+
+ private:
+  // Infos a loop may hold at once: the last step's (in the kept result tuple and the loop's
+  // variable), one more kept by the caller, and the one being made.
+  static constexpr int kSlots = 4;
+  PyObject* slots_[kSlots] = {};
+  int next_ = 0;
+};
 
 }  // namespace mndq
 

@@ -29,19 +29,23 @@ import pure_grid_world  # noqa: E402
 def loop_rate(env, seconds, seed, read_info=False):
     """Steps per second of env.step in a plain Python loop, for about `seconds`; read_info: the
     loop reads info["caught"] each step (GridWorld's info makes its items only when used)."""
-    actions = np.random.default_rng(seed).integers(5, size=1 << 16).tolist()
+    # 16 lists of 4,096 actions, made before the timing and cycled. (Rotating one list of 65,536
+    # each time, as this loop did, allocated 1 MB every 4,096 steps; as glibc placed it, that
+    # cost nothing or page faults that halved GridWorld's figure, depending on the process's
+    # heap: the "VM's slow hours" of earlier sessions, docs/performance.md "Python".)
+    rng = np.random.default_rng(seed)
+    chunks = [rng.integers(5, size=4096).tolist() for _ in range(16)]
     env.reset(seed=seed)
     steps = 0
     start = time.perf_counter()
     while True:
-        for a in actions[:4096]:
+        for a in chunks[(steps >> 12) & 15]:
             obs, reward, terminated, truncated, info = env.step(a)
             if read_info and info["caught"]:
                 reward -= 1.0
             if terminated or truncated:
                 env.reset()
         steps += 4096
-        actions = actions[4096:] + actions[:4096]
         elapsed = time.perf_counter() - start
         if elapsed >= seconds:
             return steps / elapsed

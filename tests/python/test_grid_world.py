@@ -188,8 +188,13 @@ def test_bad_input_gets_a_clear_error(tmp_path):
         env.step(1.0)
     with pytest.raises(TypeError, match="without __init__"):
         mndq.GridWorld.__new__(mndq.GridWorld).step(0)
-    with pytest.raises(TypeError, match="__init__ was not called"):  # the method by the type
+    with pytest.raises(TypeError, match="without __init__"):  # the method by the type
         mndq._mndq._GridWorld.step(mndq.GridWorld.__new__(mndq.GridWorld), 0)
+
+
+# Arguments that a method of an object made without __init__ is called with below.
+UNMADE_CALLS = {"step": (0,), "set_patrol_values": ([0.0],), "close": None, "unwrapped": None,
+                "metadata": None}
 
 
 @pytest.mark.parametrize("cls", [mndq.GridWorld, mndq.VectorEnv, mndq.Map, mndq._mndq._Policy])
@@ -198,8 +203,20 @@ def test_an_object_made_without_init_refuses_its_attributes_not_crashes(cls):
     for name in dir(cls):
         if name.startswith("__"):
             continue
-        with pytest.raises((TypeError, AttributeError)):
-            getattr(made, name)
+        if cls is not mndq.GridWorld:  # refused at the lookup (RefuseUnmade)
+            with pytest.raises((TypeError, AttributeError)):
+                getattr(made, name)
+            continue
+        # GridWorld's lookups are CPython's own (its step's speed): what reads the world is
+        # refused when read or called; what does not (close, metadata, unwrapped) may work.
+        try:
+            value = getattr(made, name)
+        except (TypeError, AttributeError):
+            continue
+        assert name in UNMADE_CALLS or callable(value), name
+        if callable(value) and UNMADE_CALLS.get(name, ()) is not None:
+            with pytest.raises((TypeError, AttributeError)):
+                value(*UNMADE_CALLS.get(name, ()))
     assert "mndq" in repr(made)
     if cls in (mndq.GridWorld, mndq.VectorEnv):  # reset through the type: env.py's super() call
         with pytest.raises(TypeError, match="without __init__"):

@@ -181,6 +181,25 @@ def test_dropped_observations_are_reused_and_altered_ones_are_not():
     assert any(ref() is not None for ref, _ in kept)
 
 
+def test_dropped_infos_are_reused_and_filled_ones_are_not():
+    env = mndq.GridWorld(SCENE)
+    env.reset(seed=3)
+    ids = set()
+    for _ in range(50):
+        ids.add(id(env.step(4)[4]))  # stay: the episode goes on
+    assert len(ids) <= 4  # the pool's slots (python/step_info.h InfoPool), not 50 dicts
+    for n in range(8):  # filled by a write, then dropped: released, never handed out again
+        info = env.step(4)[4]
+        info["mine"] = n
+        del info
+    held = []
+    for _ in range(8):
+        info = env.step(4)[4]
+        assert "mine" not in info and len(info) == len(PLAIN[1])
+        held.append(info)
+    assert [i["steps"] for i in held] == list(range(59, 67))
+
+
 def test_an_env_its_last_info_refers_to_is_collected():
     import gc
 
@@ -209,6 +228,8 @@ def test_a_step_inside_a_step_gets_its_own_result():
     info = env.step(4)[4]
     info["bomb"] = Bomb()
     del info
-    outer = env.step(4)
+    env.step(4)  # the result tuple lets go of it: only the world's pool holds it now
+    assert not inner
+    outer = env.step(4)  # which releases it, a filled info nobody holds, as it starts
     assert inner and inner[0] is not outer
-    assert outer[4]["steps"] == 2 and inner[0][4]["steps"] == 3
+    assert outer[4]["steps"] == 3 and inner[0][4]["steps"] == 4
