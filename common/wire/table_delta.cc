@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 
 #include "absl/strings/str_format.h"
@@ -10,6 +11,8 @@ namespace mndq {
 namespace {
 
 constexpr int kNumDeltaTables = 4;  // DeltaRows.table: main, risk, risk_by_behaviour, patrol
+// A row's mask has a bit per value (DeltaRows.masks), and `mask >> width` stays defined.
+static_assert(kNumActions < 32 && kNumPatrolBehaviours < 32);
 
 std::array<const QTable*, kNumDeltaTables> Tables(const AgentTables& t) {
   return {&t.main, &t.risk, &t.risk_by_behaviour, &t.patrol};
@@ -19,19 +22,25 @@ std::array<QTable*, kNumDeltaTables> Tables(AgentTables* t) {
   return {&t->main, &t->risk, &t->risk_by_behaviour, &t->patrol};
 }
 
-// Whether a row's values differ from the base's by more than `tolerance` times the base's
-// magnitude (0: at all). Relative, because discounted values shrink with the distance to a
-// target (0.95^300 ~ 2e-7 on a big map): an absolute bound would flatten the far field.
-// `now` is compared as it would be sent (`precision`).
-bool Moved(const double* now, const double* base, size_t width, double tolerance,
-           ValuePrecision precision) {
+// The bits of the values of a row that differ from the base's by more than `tolerance` times
+// the base's magnitude (0: at all). Relative, because discounted values shrink with the
+// distance to a target (0.95^300 ~ 2e-7 on a big map): an absolute bound would flatten the far
+// field. `now` is compared as it would be sent (`precision`).
+uint32_t Moved(const double* now, const double* base, size_t width, double tolerance,
+               ValuePrecision precision) {
+  uint32_t moved = 0;
   for (size_t i = 0; i < width; ++i) {
     const double v = AsSent(now[i], precision);
     if (tolerance == 0 ? v != base[i] : std::abs(v - base[i]) > tolerance * std::abs(base[i])) {
-      return true;
+      moved |= uint32_t{1} << i;
     }
   }
-  return false;
+  return moved;
+}
+
+// The values a row of `width` carries: its mask's bits, or all of them.
+size_t RowValues(const proto::DeltaRows& t, int row, size_t width) {
+  return t.masks_size() == 0 ? width : static_cast<size_t>(std::popcount(t.masks(row)));
 }
 
 // A row's values as one of the two fields (DeltaRows.values, values_f32).
@@ -82,13 +91,16 @@ std::string DeltaEncoder::Encode(const AgentTables& tables, const SnapshotInfo& 
     proto::DeltaRows* out = nullptr;
     auto consider = [&](size_t row) {
       const size_t at = row * width;
-      if (!Moved(&v[at], &b[at], width, tolerance_, precision_)) return;
+      const uint32_t moved = Moved(&v[at], &b[at], width, tolerance_, precision_);
+      if (moved == 0) return;
       if (out == nullptr) {
         out = d.add_tables();
         out->set_table(i);
       }
       out->add_rows(static_cast<uint32_t>(row));
+      out->add_masks(moved);
       for (size_t k = at; k < at + width; ++k) {
+        if ((moved >> (k - at) & 1) == 0) continue;
         b[k] = AsSent(v[k], precision_);
         if (precision_ == ValuePrecision::kFloat32) {
           out->add_values_f32(ToFloat(v[k]));
@@ -127,15 +139,22 @@ bool DecodeDelta(const std::string& payload, const AgentTables& shape, proto::Ta
     seen[t.table()] = true;
     const QTable& table = *tables[t.table()];
     const size_t rows = Rows(table);
+    const size_t width = table.actions();
     if ((t.values_size() != 0 && t.values_f32_size() != 0) ||
-        ValueCount(t) != static_cast<size_t>(t.rows_size()) * table.actions()) {
+        (t.masks_size() != 0 && t.masks_size() != t.rows_size())) {
       return Fail(reason, DropReason::kDims);
     }
+    size_t values = 0;
     for (int i = 0; i < t.rows_size(); ++i) {
       if (t.rows(i) >= rows || (i > 0 && t.rows(i) <= t.rows(i - 1))) {
         return Fail(reason, DropReason::kDims);
       }
+      if (t.masks_size() != 0 && (t.masks(i) == 0 || t.masks(i) >> width != 0)) {
+        return Fail(reason, DropReason::kDims);
+      }
+      values += RowValues(t, i, width);
     }
+    if (ValueCount(t) != values) return Fail(reason, DropReason::kDims);
     for (double v : t.values()) {
       if (!std::isfinite(v)) return Fail(reason, DropReason::kNonFinite);
     }
@@ -155,13 +174,16 @@ void ApplyDelta(const proto::TableDelta& d, AgentTables* tables) {
   for (const proto::DeltaRows& t : d.tables()) {
     std::vector<double>& v = to[t.table()]->values();
     const size_t width = to[t.table()]->actions();
+    const bool f32 = t.values_f32_size() != 0;
+    const uint32_t all = (uint32_t{1} << width) - 1;
+    size_t next = 0;  // the next value of the delta's
     for (int i = 0; i < t.rows_size(); ++i) {
-      if (t.values_f32_size() != 0) {
-        std::copy(t.values_f32().begin() + i * width, t.values_f32().begin() + (i + 1) * width,
-                  v.begin() + t.rows(i) * width);
-      } else {
-        std::copy(t.values().begin() + i * width, t.values().begin() + (i + 1) * width,
-                  v.begin() + t.rows(i) * width);
+      const uint32_t mask = t.masks_size() != 0 ? t.masks(i) : all;
+      double* row = &v[t.rows(i) * width];
+      for (size_t a = 0; a < width; ++a) {
+        if ((mask >> a & 1) == 0) continue;
+        row[a] = f32 ? t.values_f32(static_cast<int>(next)) : t.values(static_cast<int>(next));
+        ++next;
       }
     }
   }

@@ -1,6 +1,7 @@
 // Tables as deltas (DESIGN.md §8, proto/README.md "Messages"): between full snapshots
 // (keyframes) the learner broadcasts only the rows of its tables that changed since its
-// previous broadcast, as a TableDelta from version V-1 to V. An actor applies a delta only to
+// previous broadcast, and of each row only the values that changed (DeltaRows.masks), as a
+// TableDelta from version V-1 to V. An actor applies a delta only to
 // the tables of exactly its base version, so it never acts on a mix of versions; one that
 // missed a delta (or joined late) keeps its tables until the next keyframe.
 #ifndef MNDQ_COMMON_WIRE_TABLE_DELTA_H_
@@ -19,11 +20,11 @@ namespace mndq {
 
 // The learner's side: the tables as last broadcast, to tell what changed since.
 //
-// With a tolerance t > 0 a row goes out only when one of its values moved by more than t times
-// its magnitude from what the actors hold (the base): the tables an actor holds at version V
+// With a tolerance t > 0 a value goes out only when it moved by more than t times its
+// magnitude from what the actors hold (the base): the tables an actor holds at version V
 // are then exactly the base of V, each value within a fraction t of the learner's of V, and
-// equal to them at each keyframe. t = 0: every row whose values changed at all (as sent), so
-// that the actors hold the learner's tables exactly, or rounded to float32 with kFloat32.
+// equal to them at each keyframe. t = 0: every value that changed at all (as sent), so that
+// the actors hold the learner's tables exactly, or rounded to float32 with kFloat32.
 class DeltaEncoder {
  public:
   // With kFloat32 the base holds the values as the actors get them (rounded to float32), and
@@ -63,8 +64,9 @@ class DeltaEncoder {
 
 // Parses and checks a delta against tables of `shape`'s layout, touching no table: kDecode
 // (not parsable, or above kMaxPayloadBytes), kSchema, kDims (a table unknown or named twice,
-// rows not ascending or past the table, values not the rows times the row width, more than
-// kMaxAcks acks), kNonFinite, kRange (an ack's actor id, a base version not below the
+// rows not ascending or past the table, masks neither none nor one per row, a mask 0 or past
+// the row width, values not as many as the masks' bits or the rows times the row width, more
+// than kMaxAcks acks), kNonFinite, kRange (an ack's actor id, a base version not below the
 // version). On success `info` holds the delta's metadata and `base_version` its base.
 bool DecodeDelta(const std::string& payload, const AgentTables& shape, proto::TableDelta* delta,
                  SnapshotInfo* info, uint64_t* base_version, DropReason* reason);

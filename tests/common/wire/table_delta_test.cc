@@ -9,11 +9,14 @@
 #include <string>
 
 #include "common/run/run_setup.h"
+#include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "tests/common/test_config.h"
 
 namespace mndq {
 namespace {
+
+using ::testing::ElementsAre;
 
 class TableDeltaTest : public testing::Test {
  protected:
@@ -41,7 +44,8 @@ class TableDeltaTest : public testing::Test {
     AgentTables t = Tables();
     DeltaEncoder encoder(setup_->layout());
     encoder.Keyframe(t);
-    t.main.values()[0] = 1;
+    t.main.values()[0] = 1;  // a row, two of its values
+    t.main.values()[1] = 1;
     size_t rows = 0;
     proto::TableDelta d;
     EXPECT_TRUE(d.ParseFromString(encoder.Encode(t, {.version = 2}, &rows)));
@@ -80,7 +84,7 @@ TEST_F(TableDeltaTest, AppliedToItsBaseItGivesTheTablesExactly) {
   }
 }
 
-TEST_F(TableDeltaTest, HoldsOnlyTheRowsThatChanged) {
+TEST_F(TableDeltaTest, HoldsOnlyTheValuesThatChanged) {
   AgentTables t = Tables();
   DeltaEncoder encoder(setup_->layout());
   encoder.Keyframe(t);
@@ -89,18 +93,20 @@ TEST_F(TableDeltaTest, HoldsOnlyTheRowsThatChanged) {
   ASSERT_TRUE(d.ParseFromString(encoder.Encode(t, {.version = 2}, &rows)));
   EXPECT_EQ(rows, 0u);
   EXPECT_EQ(d.tables_size(), 0);
-  // Two values of one row are one row; a value of another row, another.
+  // Two values of one row are one row, with those two values; a value of another row, another
+  // row with that value alone.
   const int actions = t.main.actions();
   t.main.values()[2 * actions] = 1;
-  t.main.values()[2 * actions + 1] = 1;
-  t.main.values()[5 * actions + 4] = 1;
+  t.main.values()[2 * actions + 1] = 2;
+  t.main.values()[5 * actions + 4] = 3;
   ASSERT_TRUE(d.ParseFromString(encoder.Encode(t, {.version = 3}, &rows)));
   EXPECT_EQ(rows, 2u);
   ASSERT_EQ(d.tables_size(), 1);
   EXPECT_EQ(d.tables(0).table(), 0u);
   EXPECT_EQ(d.tables(0).rows(0), 2u);
   EXPECT_EQ(d.tables(0).rows(1), 5u);
-  EXPECT_EQ(d.tables(0).values_size(), 2 * actions);
+  EXPECT_THAT(d.tables(0).masks(), ElementsAre(0b11u, 0b10000u));
+  EXPECT_THAT(d.tables(0).values(), ElementsAre(1, 2, 3));
   // The next delta is from those tables: nothing changed since.
   ASSERT_TRUE(d.ParseFromString(encoder.Encode(t, {.version = 4}, &rows)));
   EXPECT_EQ(rows, 0u);
@@ -156,7 +162,7 @@ TEST_F(TableDeltaTest, Float32DeltasGiveTheRoundedTablesAndSkipChangesBelowFloat
   ASSERT_TRUE(d.ParseFromString(encoder.Encode(learner, {.version = 3}, &rows)));
   EXPECT_EQ(rows, 2u);
   ASSERT_EQ(d.tables(0).values_size(), 0);
-  EXPECT_EQ(d.tables(0).values_f32_size(), learner.main.actions());
+  EXPECT_EQ(d.tables(0).values_f32_size(), 1);  // the one value that changed
   EXPECT_EQ(Refusal(d.SerializeAsString()), std::nullopt);
   ApplyDelta(d, &actor);
   std::vector<double> rounded = All(learner);
@@ -200,6 +206,21 @@ TEST_F(TableDeltaTest, WithAToleranceTheActorsTablesStayWithinIt) {
   EXPECT_LE(total_rows, 48u + 2 * 7u);
 }
 
+// A delta without masks (DeltaRows.masks) carries every value of its rows: taken and applied
+// as such.
+TEST_F(TableDeltaTest, RowsWithoutMasksCarryEveryValue) {
+  AgentTables tables = Tables();
+  const int actions = tables.main.actions();
+  proto::TableDelta d = Valid();
+  proto::DeltaRows* t = d.mutable_tables(0);
+  t->clear_masks();
+  t->clear_values();
+  for (int a = 0; a < actions; ++a) t->add_values(10 + a);
+  EXPECT_EQ(Refusal(d.SerializeAsString()), std::nullopt);
+  ApplyDelta(d, &tables);
+  for (int a = 0; a < actions; ++a) EXPECT_EQ(tables.main.values()[a], 10 + a);
+}
+
 TEST_F(TableDeltaTest, RefusesMalformedDeltasByReason) {
   EXPECT_EQ(Refusal(Valid().SerializeAsString()), std::nullopt);
   EXPECT_EQ(Refusal("\xff\xff\xff"), DropReason::kDecode);
@@ -223,9 +244,21 @@ TEST_F(TableDeltaTest, RefusesMalformedDeltasByReason) {
        [](proto::TableDelta* d) {
          proto::DeltaRows* t = d->mutable_tables(0);
          t->add_rows(0);
-         for (int i = 0; i < t->values_size() / t->rows_size() + 1; ++i) t->add_values(0);
+         t->add_masks(1);
+         t->add_values(0);
        },
        DropReason::kDims},
+      {"masks not one per row", [](proto::TableDelta* d) { d->mutable_tables(0)->add_masks(1); },
+       DropReason::kDims},
+      {"a mask of no values", [](proto::TableDelta* d) { d->mutable_tables(0)->set_masks(0, 0); },
+       DropReason::kDims},
+      {"a mask past the row",
+       [&](proto::TableDelta* d) { d->mutable_tables(0)->set_masks(0, 0b11 | 1u << actions); },
+       DropReason::kDims},
+      {"fewer values than the mask's bits",
+       [](proto::TableDelta* d) { d->mutable_tables(0)->set_masks(0, 0b111); }, DropReason::kDims},
+      {"no masks and not the row width",
+       [](proto::TableDelta* d) { d->mutable_tables(0)->clear_masks(); }, DropReason::kDims},
       {"too few values",
        [](proto::TableDelta* d) { d->mutable_tables(0)->mutable_values()->RemoveLast(); },
        DropReason::kDims},
