@@ -11,8 +11,10 @@ namespace mndq {
 namespace {
 
 constexpr int kNumDeltaTables = 4;  // DeltaRows.table: main, risk, risk_by_behaviour, patrol
-// A row's mask has a bit per value (DeltaRows.masks), and `mask >> width` stays defined.
+// A row's mask has a bit per value (DeltaRows.sparse_rows), and `1 << width` stays defined.
 static_assert(kNumActions < 32 && kNumPatrolBehaviours < 32);
+// A row's distance, shifted past its mask, fits a sparse_rows entry (uint32).
+static_assert((kMaxTableValues << kNumActions) <= (int64_t{1} << 32));
 
 std::array<const QTable*, kNumDeltaTables> Tables(const AgentTables& t) {
   return {&t.main, &t.risk, &t.risk_by_behaviour, &t.patrol};
@@ -38,12 +40,29 @@ uint32_t Moved(const double* now, const double* base, size_t width, double toler
   return moved;
 }
 
-// The values a row of `width` carries: its mask's bits, or all of them.
-size_t RowValues(const proto::DeltaRows& t, int row, size_t width) {
-  return t.masks_size() == 0 ? width : static_cast<size_t>(std::popcount(t.masks(row)));
+// fn(row, mask) for each row of `t` in order, rows of `width` values (`rows` or `sparse_rows`,
+// see proto/mndq.proto). Stops and returns false when fn does, or at a row past `num_rows`, not
+// past the previous row, or with a mask of no values.
+template <typename Fn>
+bool ForEachRow(const proto::DeltaRows& t, size_t width, size_t num_rows, Fn fn) {
+  const uint32_t all = (uint32_t{1} << width) - 1;
+  uint64_t row = 0;
+  for (int i = 0; i < t.rows_size(); ++i) {
+    if (t.rows(i) >= num_rows || (i > 0 && t.rows(i) <= row)) return false;
+    row = t.rows(i);
+    if (!fn(static_cast<size_t>(row), all)) return false;
+  }
+  uint64_t next = 0;  // the row after the previous one
+  for (uint32_t entry : t.sparse_rows()) {
+    row = next + (entry >> width);
+    const uint32_t mask = entry & all;
+    if (row >= num_rows || mask == 0 || !fn(static_cast<size_t>(row), mask)) return false;
+    next = row + 1;
+  }
+  return true;
 }
 
-// A row's values as one of the two fields (DeltaRows.values, values_f32).
+// A delta table's values as one of the two fields (DeltaRows.values, values_f32).
 size_t ValueCount(const proto::DeltaRows& t) {
   return static_cast<size_t>(t.values_size()) + t.values_f32_size();
 }
@@ -89,6 +108,7 @@ std::string DeltaEncoder::Encode(const AgentTables& tables, const SnapshotInfo& 
     std::vector<double>& b = base[i]->values();
     const size_t width = now[i]->actions();
     proto::DeltaRows* out = nullptr;
+    size_t next_row = 0;  // the row after the last one sent
     auto consider = [&](size_t row) {
       const size_t at = row * width;
       const uint32_t moved = Moved(&v[at], &b[at], width, tolerance_, precision_);
@@ -97,8 +117,8 @@ std::string DeltaEncoder::Encode(const AgentTables& tables, const SnapshotInfo& 
         out = d.add_tables();
         out->set_table(i);
       }
-      out->add_rows(static_cast<uint32_t>(row));
-      out->add_masks(moved);
+      out->add_sparse_rows(static_cast<uint32_t>(row - next_row) << width | moved);
+      next_row = row + 1;
       for (size_t k = at; k < at + width; ++k) {
         if ((moved >> (k - at) & 1) == 0) continue;
         b[k] = AsSent(v[k], precision_);
@@ -141,20 +161,18 @@ bool DecodeDelta(const std::string& payload, const AgentTables& shape, proto::Ta
     const size_t rows = Rows(table);
     const size_t width = table.actions();
     if ((t.values_size() != 0 && t.values_f32_size() != 0) ||
-        (t.masks_size() != 0 && t.masks_size() != t.rows_size())) {
+        (t.rows_size() != 0 && t.sparse_rows_size() != 0)) {
       return Fail(reason, DropReason::kDims);
     }
     size_t values = 0;
-    for (int i = 0; i < t.rows_size(); ++i) {
-      if (t.rows(i) >= rows || (i > 0 && t.rows(i) <= t.rows(i - 1))) {
-        return Fail(reason, DropReason::kDims);
-      }
-      if (t.masks_size() != 0 && (t.masks(i) == 0 || t.masks(i) >> width != 0)) {
-        return Fail(reason, DropReason::kDims);
-      }
-      values += RowValues(t, i, width);
+    if (!ForEachRow(t, width, rows,
+                    [&](size_t, uint32_t mask) {
+                      values += static_cast<size_t>(std::popcount(mask));
+                      return true;
+                    }) ||
+        ValueCount(t) != values) {
+      return Fail(reason, DropReason::kDims);
     }
-    if (ValueCount(t) != values) return Fail(reason, DropReason::kDims);
     for (double v : t.values()) {
       if (!std::isfinite(v)) return Fail(reason, DropReason::kNonFinite);
     }
@@ -175,17 +193,14 @@ void ApplyDelta(const proto::TableDelta& d, AgentTables* tables) {
     std::vector<double>& v = to[t.table()]->values();
     const size_t width = to[t.table()]->actions();
     const bool f32 = t.values_f32_size() != 0;
-    const uint32_t all = (uint32_t{1} << width) - 1;
-    size_t next = 0;  // the next value of the delta's
-    for (int i = 0; i < t.rows_size(); ++i) {
-      const uint32_t mask = t.masks_size() != 0 ? t.masks(i) : all;
-      double* row = &v[t.rows(i) * width];
+    int next = 0;  // the next value of the delta's
+    ForEachRow(t, width, v.size() / width, [&](size_t row, uint32_t mask) {
       for (size_t a = 0; a < width; ++a) {
-        if ((mask >> a & 1) == 0) continue;
-        row[a] = f32 ? t.values_f32(static_cast<int>(next)) : t.values(static_cast<int>(next));
-        ++next;
+        if ((mask >> a & 1) != 0)
+          v[row * width + a] = f32 ? t.values_f32(next++) : t.values(next++);
       }
-    }
+      return true;
+    });
   }
 }
 

@@ -4,6 +4,7 @@
 #include "common/wire/table_delta.h"
 
 #include <cmath>
+#include <initializer_list>
 #include <limits>
 #include <memory>
 #include <string>
@@ -17,6 +18,28 @@ namespace mndq {
 namespace {
 
 using ::testing::ElementsAre;
+
+// The rows a delta table holds, from its sparse_rows (proto/mndq.proto).
+std::vector<uint32_t> SentRows(const proto::DeltaRows& t, int width) {
+  std::vector<uint32_t> rows;
+  uint32_t next = 0;
+  for (uint32_t entry : t.sparse_rows()) {
+    rows.push_back(next + (entry >> width));
+    next = rows.back() + 1;
+  }
+  return rows;
+}
+
+// Main-table rows `rows` whole (DeltaRows.rows), their values 10, 11, ... in order.
+proto::DeltaRows WholeRows(std::initializer_list<size_t> rows, int width) {
+  proto::DeltaRows t;
+  t.set_table(0);
+  for (size_t r : rows) {
+    t.add_rows(static_cast<uint32_t>(r));
+    for (int a = 0; a < width; ++a) t.add_values(10 + t.values_size());
+  }
+  return t;
+}
 
 class TableDeltaTest : public testing::Test {
  protected:
@@ -103,9 +126,10 @@ TEST_F(TableDeltaTest, HoldsOnlyTheValuesThatChanged) {
   EXPECT_EQ(rows, 2u);
   ASSERT_EQ(d.tables_size(), 1);
   EXPECT_EQ(d.tables(0).table(), 0u);
-  EXPECT_EQ(d.tables(0).rows(0), 2u);
-  EXPECT_EQ(d.tables(0).rows(1), 5u);
-  EXPECT_THAT(d.tables(0).masks(), ElementsAre(0b11u, 0b10000u));
+  // Row 2 (2 past row -1, minus 1: 2), actions 0 and 1; row 5 (2 past row 2), action 4.
+  EXPECT_THAT(d.tables(0).sparse_rows(),
+              ElementsAre(2u << actions | 0b11, 2u << actions | 0b10000));
+  EXPECT_EQ(d.tables(0).rows_size(), 0);
   EXPECT_THAT(d.tables(0).values(), ElementsAre(1, 2, 3));
   // The next delta is from those tables: nothing changed since.
   ASSERT_TRUE(d.ParseFromString(encoder.Encode(t, {.version = 4}, &rows)));
@@ -130,8 +154,7 @@ TEST_F(TableDeltaTest, WithDirtyStatesOnlyTheirRowsAreComparedAndTheMarksDrained
   ASSERT_TRUE(d.ParseFromString(encoder.Encode(t, {.version = 2}, &rows, &dirty)));
   EXPECT_EQ(rows, 2u);
   ASSERT_EQ(d.tables_size(), 2);
-  ASSERT_EQ(d.tables(0).rows_size(), 1);
-  EXPECT_EQ(d.tables(0).rows(0), static_cast<uint32_t>(3 * per_state + per_state - 1));
+  EXPECT_THAT(SentRows(d.tables(0), actions), ElementsAre(3 * per_state + per_state - 1));
   EXPECT_EQ(d.tables(1).table(), 1u);
   EXPECT_FALSE(dirty.marked(3));
   EXPECT_FALSE(dirty.marked(9));
@@ -139,7 +162,7 @@ TEST_F(TableDeltaTest, WithDirtyStatesOnlyTheirRowsAreComparedAndTheMarksDrained
   dirty.MarkAll();
   ASSERT_TRUE(d.ParseFromString(encoder.Encode(t, {.version = 3}, &rows, &dirty)));
   EXPECT_EQ(rows, 1u);
-  EXPECT_EQ(d.tables(0).rows(0), static_cast<uint32_t>(1 * per_state));
+  EXPECT_THAT(SentRows(d.tables(0), actions), ElementsAre(1 * per_state));
   EXPECT_FALSE(dirty.all());
 }
 
@@ -206,19 +229,18 @@ TEST_F(TableDeltaTest, WithAToleranceTheActorsTablesStayWithinIt) {
   EXPECT_LE(total_rows, 48u + 2 * 7u);
 }
 
-// A delta without masks (DeltaRows.masks) carries every value of its rows: taken and applied
-// as such.
-TEST_F(TableDeltaTest, RowsWithoutMasksCarryEveryValue) {
+// A delta's rows as `rows` (not `sparse_rows`) carry every value: taken and applied as such.
+TEST_F(TableDeltaTest, WholeRowsCarryEveryValue) {
   AgentTables tables = Tables();
   const int actions = tables.main.actions();
   proto::TableDelta d = Valid();
-  proto::DeltaRows* t = d.mutable_tables(0);
-  t->clear_masks();
-  t->clear_values();
-  for (int a = 0; a < actions; ++a) t->add_values(10 + a);
+  *d.mutable_tables(0) = WholeRows({0, 3}, actions);
   EXPECT_EQ(Refusal(d.SerializeAsString()), std::nullopt);
   ApplyDelta(d, &tables);
-  for (int a = 0; a < actions; ++a) EXPECT_EQ(tables.main.values()[a], 10 + a);
+  for (int a = 0; a < actions; ++a) {
+    EXPECT_EQ(tables.main.values()[a], 10 + a);
+    EXPECT_EQ(tables.main.values()[3 * actions + a], 10 + actions + a);
+  }
 }
 
 TEST_F(TableDeltaTest, RefusesMalformedDeltasByReason) {
@@ -238,31 +260,43 @@ TEST_F(TableDeltaTest, RefusesMalformedDeltasByReason) {
       {"a table twice", [](proto::TableDelta* d) { *d->add_tables() = d->tables(0); },
        DropReason::kDims},
       {"row past the table",
-       [&](proto::TableDelta* d) { d->mutable_tables(0)->set_rows(0, main_rows); },
-       DropReason::kDims},
-      {"rows not ascending",
-       [](proto::TableDelta* d) {
-         proto::DeltaRows* t = d->mutable_tables(0);
-         t->add_rows(0);
-         t->add_masks(1);
-         t->add_values(0);
+       [&](proto::TableDelta* d) {
+         d->mutable_tables(0)->set_sparse_rows(0, static_cast<uint32_t>(main_rows) << actions | 1);
        },
        DropReason::kDims},
-      {"masks not one per row", [](proto::TableDelta* d) { d->mutable_tables(0)->add_masks(1); },
+      {"rows past the table by their distances",
+       [&](proto::TableDelta* d) {
+         proto::DeltaRows* t = d->mutable_tables(0);
+         t->set_sparse_rows(0, static_cast<uint32_t>(main_rows / 2) << actions | 1);
+         t->add_sparse_rows(static_cast<uint32_t>(main_rows / 2) << actions | 1);
+       },
        DropReason::kDims},
-      {"a mask of no values", [](proto::TableDelta* d) { d->mutable_tables(0)->set_masks(0, 0); },
-       DropReason::kDims},
-      {"a mask past the row",
-       [&](proto::TableDelta* d) { d->mutable_tables(0)->set_masks(0, 0b11 | 1u << actions); },
+      {"a mask of no values",
+       [](proto::TableDelta* d) { d->mutable_tables(0)->set_sparse_rows(0, 0); },
        DropReason::kDims},
       {"fewer values than the mask's bits",
-       [](proto::TableDelta* d) { d->mutable_tables(0)->set_masks(0, 0b111); }, DropReason::kDims},
-      {"no masks and not the row width",
-       [](proto::TableDelta* d) { d->mutable_tables(0)->clear_masks(); }, DropReason::kDims},
+       [](proto::TableDelta* d) { d->mutable_tables(0)->set_sparse_rows(0, 0b111); },
+       DropReason::kDims},
       {"too few values",
        [](proto::TableDelta* d) { d->mutable_tables(0)->mutable_values()->RemoveLast(); },
        DropReason::kDims},
       {"too many values", [](proto::TableDelta* d) { d->mutable_tables(0)->add_values(0); },
+       DropReason::kDims},
+      {"rows and sparse rows", [](proto::TableDelta* d) { d->mutable_tables(0)->add_rows(3); },
+       DropReason::kDims},
+      {"whole rows not the row width",
+       [](proto::TableDelta* d) {
+         d->mutable_tables(0)->clear_sparse_rows();
+         d->mutable_tables(0)->add_rows(0);
+       },
+       DropReason::kDims},
+      {"whole rows past the table",
+       [&](proto::TableDelta* d) { *d->mutable_tables(0) = WholeRows({main_rows}, actions); },
+       DropReason::kDims},
+      {"whole rows not ascending",
+       [&](proto::TableDelta* d) {
+         *d->mutable_tables(0) = WholeRows({1, 1}, actions);
+       },
        DropReason::kDims},
       {"NaN",
        [](proto::TableDelta* d) {
