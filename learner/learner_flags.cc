@@ -20,7 +20,7 @@ DEFINE_double(keyframe_interval_s, 10,
 
 DEFINE_double(
     delta_tolerance, 0,
-    "a delta holds the rows where a value moved by more than this fraction of itself since "
+    "a delta holds the values that moved by more than this fraction of themselves since "
     "the actors got it (0: every change, so actors hold the learner's tables as sent: "
     "rounded to float32 with --wire_float32)");
 
