@@ -15,7 +15,7 @@ find_package(pybind11 CONFIG REQUIRED)
 set(MNDQ_PYTHON_DIR ${CMAKE_BINARY_DIR}/python/mndq)
 pybind11_add_module(_mndq MODULE mndq_module.cc step_info.cc)
 target_include_directories(_mndq PRIVATE ${PROJECT_SOURCE_DIR})
-# numpy's headers for the array's fields (python/obs_pool.h); the module uses numpy through
+# numpy's headers for the array's fields (python/array_pool.h); the module uses numpy through
 # pybind11 otherwise.
 target_include_directories(_mndq SYSTEM PRIVATE ${Python3_NumPy_INCLUDE_DIRS})
 target_compile_options(_mndq PRIVATE ${MNDQ_WARNINGS})

@@ -426,6 +426,9 @@ class PyGridWorld {
     const int n = kit_->params().NumActions();
     long a = -1;  // NOLINT(runtime/int): PyLong_AsLongAndOverflow's type
     int overflow = 0;
+    if (PyBool_Check(action)) {  // an int to Python, not an action (action_space.contains)
+      return SetError(PyExc_TypeError, "step(action): an int, not a bool");
+    }
     if (PyLong_Check(action)) {
       a = PyLong_AsLongAndOverflow(action, &overflow);
     } else {  // numpy's integers and anything else with __index__

@@ -88,9 +88,11 @@ class Checkpoint:
 
 def load_checkpoint(path):
     """Reads a checkpoint.pb (mndq_learner's or mndq_train's); FileNotFoundError for a path that
-    is no file, CheckpointError (a ValueError) naming the reason for a file that is not a
-    checkpoint, truncated, damaged or of another schema."""
+    is nothing, IsADirectoryError for a folder, CheckpointError (a ValueError) naming the reason
+    for a file that is not a checkpoint, truncated, damaged or of another schema."""
     path = os.fspath(path)
+    if os.path.isdir(path):
+        raise IsADirectoryError(f"{path}: is a folder, not a checkpoint file")
     if not os.path.isfile(path):
         raise FileNotFoundError(f"{path}: no such checkpoint file")
     return Checkpoint(_mndq._load_checkpoint(path))

@@ -150,6 +150,8 @@ def test_a_damaged_checkpoint_is_refused_with_its_reason(trained, tmp_path):
     flipped[len(good) // 2] ^= 0x40
     with pytest.raises(FileNotFoundError, match="missing.pb: no such checkpoint file"):
         mndq.load_checkpoint(tmp_path / "missing.pb")
+    with pytest.raises(IsADirectoryError, match="is a folder, not a checkpoint file"):
+        mndq.load_checkpoint(tmp_path)
     cases = [
         ("empty.pb", b"", "empty.pb"),
         ("garbage.pb", b"not a checkpoint at all, just text\n" * 4, "no MNDQCKPT header"),

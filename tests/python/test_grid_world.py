@@ -186,6 +186,8 @@ def test_bad_input_gets_a_clear_error(tmp_path):
             env.step(*args, **kwargs)
     with pytest.raises(TypeError):
         env.step(1.0)
+    with pytest.raises(TypeError, match="not a bool"):  # as action_space.contains(True) says
+        env.step(True)
     with pytest.raises(TypeError, match="without __init__"):
         mndq.GridWorld.__new__(mndq.GridWorld).step(0)
     with pytest.raises(TypeError, match="without __init__"):  # the method by the type

@@ -1,4 +1,4 @@
-"""GridWorld's info (python/step_info.h) and observations (python/obs_pool.h): an mndq.Info fills
+"""GridWorld's info (python/step_info.h) and observations (python/array_pool.h): an mndq.Info fills
 itself when first used, and whatever touches it first sees the dict a plain one would be; an
 observation array is reused only when nobody else holds it."""
 import copy
