@@ -18,11 +18,10 @@ DEFINE_double(keyframe_interval_s, 10,
               "send the tables whole at least this often (seconds), and between those only the "
               "rows that changed (deltas); 0: every broadcast whole");
 
-DEFINE_double(
-    delta_tolerance, 0,
-    "a delta holds the values that moved by more than this fraction of themselves since "
-    "the actors got it (0: every change, so actors hold the learner's tables as sent: "
-    "rounded to float32 with --wire_float32)");
+DEFINE_double(delta_tolerance, 0,
+              "a delta holds the values that moved by more than this fraction of themselves since "
+              "the actors got it (0: every change, so actors hold the learner's tables as sent: "
+              "rounded to float32 with --wire_float32)");
 
 DEFINE_bool(wire_float32, true,
             "send the tables' values as float32 (half the bytes; the learner keeps float64, and "
