@@ -267,14 +267,33 @@ T* InstanceOf(PyObject* self) {
   return reinterpret_cast<py::detail::instance*>(self)->get_value_and_holder().value_ptr<T>();
 }
 
-// `self`'s T, or a TypeError when none was made (see InstanceOf).
+// `self`'s T, or a TypeError when `self` is not of T's class (a binding called through the
+// type, mndq._mndq._GridWorld.map.fget(object()), takes any object as a handle) or none was
+// made (see InstanceOf).
 template <typename T>
 T& Made(py::handle self) {
+  if (!py::isinstance<T>(self)) {
+    throw py::type_error(std::string(Py_TYPE(self.ptr())->tp_name) + ": not an mndq object of " +
+                         py::detail::get_type_info(typeid(T))->type->tp_name);
+  }
   T* t = InstanceOf<T>(self.ptr());
   if (t == nullptr) {
     throw py::type_error(std::string(Py_TYPE(self.ptr())->tp_name) + ": made without __init__");
   }
   return *t;
+}
+
+// A binding of T's method `f` that takes `self` as a handle and checks it (Made): pybind11's
+// own would make the T of an object never made from unconstructed memory when called through
+// the type (mndq._mndq._VectorEnv.num_envs.fget(VectorEnv.__new__(VectorEnv))), past the
+// RefuseUnmade guard of attribute lookups.
+template <typename T, typename R, typename... A>
+auto Checked(R (T::*f)(A...)) {
+  return [f](py::handle self, A... a) -> R { return (Made<T>(self).*f)(std::forward<A>(a)...); };
+}
+template <typename T, typename R, typename... A>
+auto Checked(R (T::*f)(A...) const) {
+  return [f](py::handle self, A... a) -> R { return (Made<T>(self).*f)(std::forward<A>(a)...); };
 }
 
 // The step method of _GridWorld and _VectorEnv, without pybind11's dispatch (several times the
@@ -1191,8 +1210,8 @@ PYBIND11_MODULE(_mndq, m) {
   py::class_<PyVectorEnv> vector(m, "_VectorEnv",
                                  py::custom_type_setup(&RefuseUnmade<PyVectorEnv>));
   vector.def(py::init<const GridMap&, int64_t, const py::dict&>())
-      .def("_bench_steps", &PyVectorEnv::BenchSteps, py::arg("steps"), py::arg("seed") = 1)
-      .def_property_readonly("num_envs", &PyVectorEnv::num_envs);
+      .def("_bench_steps", Checked(&PyVectorEnv::BenchSteps), py::arg("steps"), py::arg("seed") = 1)
+      .def_property_readonly("num_envs", Checked(&PyVectorEnv::num_envs));
   DefineStep(vector, "step(actions) -> (obs, reward, terminated, truncated, info), arrays");
   DefineWorldFace(vector);
 
@@ -1200,10 +1219,10 @@ PYBIND11_MODULE(_mndq, m) {
 
   py::class_<PyPolicy>(m, "_Policy", py::custom_type_setup(&RefuseUnmade<PyPolicy>))
       .def(py::init<const py::bytes&, const py::dict&, double>())
-      .def("reset", &PyPolicy::Reset, py::arg("seed") = py::none())
-      .def("act", &PyPolicy::Act, py::arg("obs"))
-      .def("evaluate", &PyPolicy::Evaluate, py::arg("episodes"), py::arg("seed"))
-      .def_property_readonly("layer", &PyPolicy::layer)
-      .def_property("epsilon", &PyPolicy::epsilon, &PyPolicy::set_epsilon)
-      .def_property_readonly("_patrol_values", &PyPolicy::patrol_values);
+      .def("reset", Checked(&PyPolicy::Reset), py::arg("seed") = py::none())
+      .def("act", Checked(&PyPolicy::Act), py::arg("obs"))
+      .def("evaluate", Checked(&PyPolicy::Evaluate), py::arg("episodes"), py::arg("seed"))
+      .def_property_readonly("layer", Checked(&PyPolicy::layer))
+      .def_property("epsilon", Checked(&PyPolicy::epsilon), Checked(&PyPolicy::set_epsilon))
+      .def_property_readonly("_patrol_values", Checked(&PyPolicy::patrol_values));
 }

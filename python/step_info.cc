@@ -273,8 +273,13 @@ PyObject* NewStepInfo(const StepRecord& record) {
 }
 
 // A lazy Info nobody else holds: nothing has seen it since it was made, so it can be made again.
+// Its one item is still steps, an int (dict's own methods called by name, dict.__setitem__(info,
+// ...), change the items and not the laziness: such an Info is released, not reused).
 bool Reusable(PyObject* info) {
-  return Py_REFCNT(info) == 1 && IsLazy(info) && PyDict_GET_SIZE(info) == 1;
+  if (Py_REFCNT(info) != 1 || !IsLazy(info) || PyDict_GET_SIZE(info) != 1) return false;
+  Py_ssize_t pos = 0;
+  PyObject *key, *value;
+  return PyDict_Next(info, &pos, &key, &value) && key == keys[kSteps] && PyLong_CheckExact(value);
 }
 
 }  // namespace
@@ -282,15 +287,15 @@ bool Reusable(PyObject* info) {
 PyObject* InfoPool::Take(const StepRecord& record) {
   PyObject* info = nullptr;
   // Infos to release, last (that may run any code, a step among it, which must find the pool
-  // whole): the filled ones their holders dropped (an info's items, the user's objects among
-  // them, go when it is dropped, as a dict's would), and one a new info replaces.
+  // whole): the filled (or altered) ones their holders dropped (an info's items, the user's
+  // objects among them, go when it is dropped, as a dict's would), and one a new info replaces.
   PyObject* released[kSlots + 1];
   int num_released = 0;
   for (PyObject*& slot : slots_) {
     if (slot == nullptr || Py_REFCNT(slot) != 1) continue;
     if (info == nullptr && Reusable(slot)) {
       info = Py_NewRef(slot);
-    } else if (!IsLazy(slot)) {
+    } else if (!Reusable(slot)) {
       released[num_released++] = std::exchange(slot, nullptr);
     }
   }

@@ -1,6 +1,6 @@
 // Tables as deltas (DESIGN.md §8, proto/README.md "Messages"): between full snapshots
 // (keyframes) the learner broadcasts only the rows of its tables that changed since its
-// previous broadcast, and of each row only the values that changed (DeltaRows.masks), as a
+// previous broadcast, and of each row only the values that changed (DeltaRows.sparse_rows), as a
 // TableDelta from version V-1 to V. An actor applies a delta only to
 // the tables of exactly its base version, so it never acts on a mix of versions; one that
 // missed a delta (or joined late) keeps its tables until the next keyframe.
@@ -64,9 +64,9 @@ class DeltaEncoder {
 
 // Parses and checks a delta against tables of `shape`'s layout, touching no table: kDecode
 // (not parsable, or above kMaxPayloadBytes), kSchema, kDims (a table unknown or named twice,
-// rows not ascending or past the table, masks neither none nor one per row, a mask 0 or past
-// the row width, values not as many as the masks' bits or the rows times the row width, more
-// than kMaxAcks acks), kNonFinite, kRange (an ack's actor id, a base version not below the
+// both rows and sparse_rows, rows not ascending or past the table, a sparse row's mask 0,
+// values not as many as the masks' bits or the rows times the row width, more than kMaxAcks
+// acks), kNonFinite, kRange (an ack's actor id, a base version not below the
 // version). On success `info` holds the delta's metadata and `base_version` its base.
 bool DecodeDelta(const std::string& payload, const AgentTables& shape, proto::TableDelta* delta,
                  SnapshotInfo* info, uint64_t* base_version, DropReason* reason);

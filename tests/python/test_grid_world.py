@@ -227,6 +227,38 @@ def test_an_object_made_without_init_refuses_its_attributes_not_crashes(cls):
             cls.__mro__[2].set_patrol_values(made, [0.0])  # _GridWorld, _VectorEnv
 
 
+def test_a_binding_called_through_the_type_on_another_or_an_unmade_object_is_refused():
+    world, vector = mndq.GridWorld(SCENE), mndq.VectorEnv(SCENE, 2)
+    for cls, other in ((mndq._mndq._GridWorld, vector), (mndq._mndq._VectorEnv, world)):
+        for obj in (object(), other, mndq.load_map(SCENE)):
+            for name in ("map", "params", "num_risk_states", "num_patrol_states"):
+                with pytest.raises(TypeError, match="not an mndq object of"):
+                    getattr(cls, name).fget(obj)
+            with pytest.raises(TypeError, match="not an mndq object of"):
+                cls.reset(obj)
+            with pytest.raises(TypeError, match="not an mndq object of"):
+                cls.set_patrol_values(obj, [0.0])
+    for name in ("_done",):
+        with pytest.raises(TypeError, match="not an mndq object of"):
+            getattr(mndq._mndq._GridWorld, name).fget(vector)
+    with pytest.raises(TypeError, match="not an mndq object of"):
+        mndq._mndq._GridWorld._state(vector)
+    unmade = mndq.VectorEnv.__new__(mndq.VectorEnv)
+    with pytest.raises(TypeError, match="without __init__"):
+        mndq._mndq._VectorEnv.num_envs.fget(unmade)
+    with pytest.raises(TypeError, match="without __init__"):
+        mndq._mndq._VectorEnv._bench_steps(unmade, 10)
+    policy = mndq._mndq._Policy
+    for call in (lambda p: policy.layer.fget(p), lambda p: policy.epsilon.fget(p),
+                 lambda p: policy.epsilon.fset(p, 0.1), lambda p: policy.reset(p),
+                 lambda p: policy.act(p, np.zeros(8, np.int32)), lambda p: policy.evaluate(p, 1, 1),
+                 lambda p: policy._patrol_values.fget(p)):
+        with pytest.raises(TypeError, match="without __init__|not an mndq object"):
+            call(policy.__new__(policy))
+        with pytest.raises(TypeError, match="not an mndq object"):
+            call(world)
+
+
 def test_parameters_are_listed_with_their_defaults():
     assert mndq.PARAMETERS["observation_radius"][1] == 5.0
     assert mndq.PARAMETERS["patrolman"][1] == "learned"

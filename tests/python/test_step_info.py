@@ -198,6 +198,13 @@ def test_dropped_infos_are_reused_and_filled_ones_are_not():
         assert "mine" not in info and len(info) == len(PLAIN[1])
         held.append(info)
     assert [i["steps"] for i in held] == list(range(59, 67))
+    for n in range(8):  # altered by dict's own methods, which leave it unfilled: not reused
+        info = env.step(4)[4]
+        dict.__delitem__(info, "steps")
+        dict.__setitem__(info, "mine", n)
+        del info
+    for _ in range(8):
+        assert "mine" not in env.step(4)[4]
 
 
 def test_an_env_its_last_info_refers_to_is_collected():
