@@ -286,7 +286,8 @@ T& Made(py::handle self) {
 // A binding of T's method `f` that takes `self` as a handle and checks it (Made): pybind11's
 // own would make the T of an object never made from unconstructed memory when called through
 // the type (mndq._mndq._VectorEnv.num_envs.fget(VectorEnv.__new__(VectorEnv))), past the
-// RefuseUnmade guard of attribute lookups.
+// RefuseUnmade guard of attribute lookups. Every binding of a class of ours is one of these,
+// OnMade's, or takes a handle and calls Made itself.
 template <typename T, typename R, typename... A>
 auto Checked(R (T::*f)(A...)) {
   return [f](py::handle self, A... a) -> R { return (Made<T>(self).*f)(std::forward<A>(a)...); };
@@ -294,6 +295,16 @@ auto Checked(R (T::*f)(A...)) {
 template <typename T, typename R, typename... A>
 auto Checked(R (T::*f)(A...) const) {
   return [f](py::handle self, A... a) -> R { return (Made<T>(self).*f)(std::forward<A>(a)...); };
+}
+
+// The same for a lambda whose first parameter is `const T&`.
+template <typename T, typename F, typename R, typename... A>
+auto OnMadeOf(F f, R (F::*)(const T&, A...) const) {
+  return [f](py::handle self, A... a) -> R { return f(Made<T>(self), std::forward<A>(a)...); };
+}
+template <typename T, typename F>
+auto OnMade(F f) {
+  return OnMadeOf<T>(f, &F::operator());
 }
 
 // The step method of _GridWorld and _VectorEnv, without pybind11's dispatch (several times the
@@ -1156,41 +1167,38 @@ PYBIND11_MODULE(_mndq, m) {
   py::class_<GridMap>(m, "Map",
                       "A parsed map (common/env/map.h): load_map(path) or parse_map(text).",
                       py::custom_type_setup(&RefuseUnmade<GridMap>))
-      .def_readonly("width", &GridMap::width)
-      .def_readonly("height", &GridMap::height)
-      .def_readonly("source", &GridMap::source)
-      .def_property_readonly("obstacles",
-                             [](const GridMap& g) {
+      .def_property_readonly("width", OnMade<GridMap>([](const GridMap& g) { return g.width; }))
+      .def_property_readonly("height", OnMade<GridMap>([](const GridMap& g) { return g.height; }))
+      .def_property_readonly("source", OnMade<GridMap>([](const GridMap& g) { return g.source; }))
+      .def_property_readonly("obstacles", OnMade<GridMap>([](const GridMap& g) {
                                py::array_t<bool> a({g.height, g.width});
                                std::copy(g.obstacle.begin(), g.obstacle.end(), a.mutable_data());
                                return a;
-                             })
-      .def_property_readonly("robot_start",
-                             [](const GridMap& g) { return CellTuple(g.robot_start); })
-      .def_property_readonly("exit", [](const GridMap& g) { return CellTuple(g.exit); })
-      .def_property_readonly("patrol_starts",
-                             [](const GridMap& g) {
+                             }))
+      .def_property_readonly(
+          "robot_start", OnMade<GridMap>([](const GridMap& g) { return CellTuple(g.robot_start); }))
+      .def_property_readonly("exit",
+                             OnMade<GridMap>([](const GridMap& g) { return CellTuple(g.exit); }))
+      .def_property_readonly("patrol_starts", OnMade<GridMap>([](const GridMap& g) {
                                py::list l;
                                for (Cell c : g.patrol_starts) l.append(CellTuple(c));
                                return l;
-                             })
-      .def_property_readonly("targets",
-                             [](const GridMap& g) {
+                             }))
+      .def_property_readonly("targets", OnMade<GridMap>([](const GridMap& g) {
                                py::list l;
                                for (Cell c : g.targets) l.append(CellTuple(c));
                                return l;
-                             })
-      .def_property_readonly("target_letters",
-                             [](const GridMap& g) {
+                             }))
+      .def_property_readonly("target_letters", OnMade<GridMap>([](const GridMap& g) {
                                return std::string(g.target_letters.begin(), g.target_letters.end());
-                             })
+                             }))
       .def("render",
-           [](const GridMap& g, std::pair<int, int> robot, std::vector<std::pair<int, int>> patrols,
-              uint32_t collected) {
+           OnMade<GridMap>([](const GridMap& g, std::pair<int, int> robot,
+                              std::vector<std::pair<int, int>> patrols, uint32_t collected) {
              std::vector<Cell> p;
              for (auto [x, y] : patrols) p.push_back({x, y});
              return RenderMap(g, {robot.first, robot.second}, p, collected);
-           })
+           }))
       .def("__repr__", [](py::handle self) {  // a slot: not behind RefuseUnmade
         const GridMap* g = InstanceOf<GridMap>(self.ptr());
         return g == nullptr ? std::string("<mndq.Map, made without a map>")

@@ -42,13 +42,7 @@ if ((dashboard)); then
     sleep 0.1
   done
   [[ -n $url ]] || { echo "throughput.sh: mndq_dashboard did not start" >&2; exit 1; }
-  # One process, as a page or a scraper is (not a curl per request: its start-up alone costs
-  # a few percent of this 2-core machine).
-  /usr/bin/python3 -c 'import sys, time, urllib.request
-while True:
-    for path in ("api/state", "metrics"):
-        urllib.request.urlopen(sys.argv[1] + path, timeout=5).read()
-    time.sleep(0.5)' "$url" > /dev/null 2>&1 &
+  /usr/bin/python3 tools/dashboard_client.py "$url" > /dev/null 2>&1 &
   client_pid=$!
 fi
 while kill -0 "$learner" 2>/dev/null; do sleep 0.2; done

@@ -257,6 +257,15 @@ def test_a_binding_called_through_the_type_on_another_or_an_unmade_object_is_ref
             call(policy.__new__(policy))
         with pytest.raises(TypeError, match="not an mndq object"):
             call(world)
+    unmade_map = mndq.Map.__new__(mndq.Map)
+    for name in ("width", "height", "source", "obstacles", "robot_start", "exit",
+                 "patrol_starts", "targets", "target_letters"):
+        for obj in (unmade_map, world):
+            with pytest.raises(TypeError, match="without __init__|not an mndq object"):
+                getattr(mndq.Map, name).fget(obj)
+    with pytest.raises(TypeError, match="without __init__"):
+        mndq.Map.render(unmade_map, (0, 0), [], 0)
+    assert mndq.Map.width.fget(world.map) == 20  # a map a world returned is one
 
 
 def test_parameters_are_listed_with_their_defaults():
