@@ -39,7 +39,7 @@ bool AddStepInfoType(PyObject* module);
 // the caller has dropped (the pool's reference its only one) and that was never used (still
 // lazy: its one item, steps, and the record), else makes a new one. An RL loop drops each info
 // unread, so a step from Python allocates and releases no dict (its object and its keys table,
-// ~25% of the instructions of GridWorld.step from Python; docs/performance.md "Python"), as
+// ~10% of the instructions of GridWorld.step from Python; docs/performance.md "Python"), as
 // ArrayPool does for the arrays. Only with the GIL held.
 class InfoPool {
  public:
