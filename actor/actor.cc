@@ -224,8 +224,10 @@ bool Actor::PollTables() {
   }
   // The deltas that follow the tables held, in turn; those of older tables are of no use.
   if (!have_table_) return swapped;
+  const uint64_t refused = deltas_.refused();
   const size_t applied = deltas_.Advance(epoch_, version_, tables_.get(),
                                          [&](const SnapshotInfo& info) { Took(info); });
+  for (uint64_t i = refused; i < deltas_.refused(); ++i) Drop("table", DropReason::kNonFinite);
   counters_.deltas += applied;
   counters_.deltas_unused = deltas_.unused();
   return swapped || applied > 0;

@@ -4,6 +4,7 @@
 #include "common/cli/cli.h"
 #include "common/cli/run_address_flags.h"
 #include "common/transport/dds_transport.h"
+#include "common/util/memory.h"
 #include "common/util/signals.h"
 #include "common/wire/wire.h"
 #include "gflags/gflags.h"
@@ -34,6 +35,7 @@ std::string DropSummary(const DropCounts& dropped) {
 int Main(int argc, char** argv) {
   FLAGS_logtostderr = true;
   SetFlagHelp("run_id", "the run to join (the learner's --run_id)");
+  KeepFreedBuffers();  // deltas and keyframes of megabytes, parsed and freed every broadcast
   ParseFlagsOrExit(argc, argv,
                    "an environment actor of a distributed MNDQ run.\n"
                    "  mndq_actor --run_id=X --actor_id=N");

@@ -22,6 +22,7 @@
 #include "common/run/run_files.h"
 #include "common/run/run_folder.h"
 #include "common/transport/dds_transport.h"
+#include "common/util/memory.h"
 #include "common/util/signals.h"
 #include "common/wire/table_delta.h"
 #include "common/wire/wire.h"
@@ -415,6 +416,7 @@ void PrintSummary(const Learner& learner, const EvalResult& eval, bool stopped,
 int Main(int argc, char** argv) {
   FLAGS_logtostderr = true;
   SetFlagHelp("run_id", "the run: DDS partition and the default run folder runs/<run_id>");
+  KeepFreedBuffers();  // deltas and keyframes of megabytes, parsed and freed every broadcast
   ParseFlagsOrExit(argc, argv,
                    "the learner of a distributed MNDQ run.\n"
                    "  mndq_learner --run_id=X --map=deploy/maps/scene2_20x20.txt [flags]");

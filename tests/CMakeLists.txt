@@ -3,6 +3,7 @@
 # longer than the unit tests; "multiprocess" the scripts that start processes.
 mndq_cc_test(NAME files_test SRCS common/util/files_test.cc DEPS mndq_util)
 mndq_cc_test(NAME worker_pool_test SRCS common/util/worker_pool_test.cc DEPS mndq_util)
+mndq_cc_test(NAME memory_test SRCS common/util/memory_test.cc DEPS mndq_util)
 mndq_cc_test(NAME map_test SRCS common/env/map_test.cc DEPS mndq_env)
 mndq_cc_test(NAME map_generator_test SRCS common/env/map_generator_test.cc DEPS mndq_env)
 mndq_cc_test(NAME terrain_test SRCS common/env/terrain_test.cc DEPS mndq_env)

@@ -19,7 +19,9 @@
 #include "common/transport/inproc_transport.h"
 #include "common/util/data_files.h"
 #include "common/util/files.h"
+#include "common/util/memory.h"
 #include "common/util/worker_pool.h"
+#include "common/wire/table_delta.h"
 #include "common/wire/wire.h"
 #include "glog/logging.h"
 #include "learner/learner.h"
@@ -161,6 +163,110 @@ void BM_CheckpointWrite(benchmark::State& state, const char* map_name) {
 }
 MNDQ_COST_MAPS(BM_CheckpointWrite, ->Unit(benchmark::kMillisecond));
 
+// A broadcast's delta on the 256x256 map, as in a run (docs/performance.md "Table traffic"):
+// every layer of 12,000 states all over the map (planning changes a state's every layer), one or
+// two values of each row moved by up to 10%, between tables of learned-looking values: about
+// 156,000 rows. Encode: the learner's side, the dirty
+// states' rows compared and the changed values written; apply: an actor's, decode and apply.
+// `f32_values` sends the values as floats (DeltaRows.values_f32) instead of steps from the
+// held values (steps_f32, what the learner sends), to compare the two.
+struct DeltaBench {
+  explicit DeltaBench(const char* map_name) {
+    const std::string path = MapPath(map_name);
+    const GridMap map = LoadOrDie(map_name);
+    setup = *RunSetup::FromConfig(
+        MakeRunConfig("mndq", 1, 0, 0, path, *ReadFile(path), ResolveParams(Params{}, map)));
+    Rng rng(7, 0, Stream::kPlanning);
+    base = std::make_unique<AgentTables>(setup->layout());
+    for (double& v : base->main.values()) v = std::ldexp(rng.Uniform() - 0.3, -rng.UniformInt(12));
+    changed = std::make_unique<AgentTables>(*base);
+    const int per_state = base->main.tables(), actions = base->main.actions();
+    const int states = base->layout.NumStates();
+    for (int i = 0; i < 12000; ++i) {
+      const int state = static_cast<int>(rng.UniformInt(states));
+      for (int layer = 0; layer < per_state; ++layer) {
+        double* row = changed->main.Row(state, layer);
+        for (int k = static_cast<int>(rng.UniformInt(2)); k >= 0; --k) {
+          row[rng.UniformInt(actions)] *= 1 + 0.1 * rng.Uniform();
+        }
+      }
+      dirty_states.push_back(state);
+    }
+  }
+  std::unique_ptr<RunSetup> setup;
+  std::unique_ptr<AgentTables> base, changed;
+  std::vector<int> dirty_states;
+};
+
+void BM_TableDeltaEncode(benchmark::State& state, const char* map_name) {
+  DeltaBench b(map_name);
+  DeltaEncoder encoder(b.setup->layout(), 0, ValuePrecision::kFloat32);
+  encoder.Keyframe(*b.base);
+  DirtyStates dirty(b.base->layout.NumStates());
+  uint64_t version = 1;
+  size_t rows = 0, bytes = 0;
+  for (auto _ : state) {
+    // There and back: every delta holds the same rows.
+    for (int s : b.dirty_states) dirty.Mark(s);
+    bytes =
+        encoder.Encode(++version % 2 ? *b.base : *b.changed, {.version = version}, &rows, &dirty)
+            .size();
+  }
+  state.counters["rows"] = static_cast<double>(rows);
+  state.counters["bytes"] = static_cast<double>(bytes);
+}
+BENCHMARK_CAPTURE(BM_TableDeltaEncode, gen_256x256, "gen_256x256_t12_p4.txt")
+    ->Unit(benchmark::kMillisecond);
+
+void BM_TableDeltaApply(benchmark::State& state, const char* map_name, bool f32_values) {
+  DeltaBench b(map_name);
+  DeltaEncoder encoder(b.setup->layout(), 0, ValuePrecision::kFloat32);
+  encoder.Keyframe(*b.base);
+  AgentTables held(b.setup->layout());
+  held.main.values() = b.base->main.values();
+  for (double& v : held.main.values()) v = static_cast<float>(v);
+  // The delta there and the one back, as sent or with floats in place of the steps.
+  std::string payload[2];
+  for (int i = 0; i < 2; ++i) {
+    size_t rows = 0;
+    const AgentTables& to = i == 0 ? *b.changed : *b.base;
+    proto::TableDelta d;
+    CHECK(d.ParseFromString(encoder.Encode(to, {.version = 2 + uint64_t(i)}, &rows)));
+    if (f32_values) {
+      proto::DeltaRows* t = d.mutable_tables(0);
+      AgentTables after = held;
+      CHECK(ApplyDelta(d, &after));
+      uint32_t next = 0;
+      t->clear_steps_f32();
+      for (uint32_t entry : t->sparse_rows()) {
+        next += entry >> to.main.actions();
+        for (int a = 0; a < to.main.actions(); ++a) {
+          if ((entry >> a & 1) != 0) {
+            t->add_values_f32(
+                static_cast<float>(after.main.values()[next * to.main.actions() + a]));
+          }
+        }
+        ++next;
+      }
+    }
+    payload[i] = d.SerializeAsString();
+  }
+  size_t i = 0;
+  for (auto _ : state) {
+    proto::TableDelta d;
+    SnapshotInfo info;
+    uint64_t base_version = 0;
+    DropReason reason = DropReason::kDecode;
+    CHECK(DecodeDelta(payload[i++ % 2], held, &d, &info, &base_version, &reason));
+    CHECK(ApplyDelta(d, &held));
+  }
+  state.counters["bytes"] = static_cast<double>(payload[0].size());
+}
+BENCHMARK_CAPTURE(BM_TableDeltaApply, gen_256x256, "gen_256x256_t12_p4.txt", false)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_TableDeltaApply, gen_256x256 / f32_values, "gen_256x256_t12_p4.txt", true)
+    ->Unit(benchmark::kMillisecond);
+
 // The 2×2 zero-sum solve, over a ring of games with and without saddle points.
 void BM_Mne2x2Solve(benchmark::State& state) {
   Rng rng(1, 0, Stream::kPolicy);
@@ -265,4 +371,12 @@ BENCHMARK_CAPTURE(BM_LearnerIngest, gen_256x256, "gen_256x256_t12_p4.txt", 2)
 }  // namespace
 }  // namespace mndq
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  // As the learner, the actors and mndq_train do (common/util/memory.h).
+  mndq::KeepFreedBuffers();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -28,6 +28,7 @@
 #include "common/transport/dds_transport.h"
 #include "common/transport/inproc_transport.h"
 #include "common/util/files.h"
+#include "common/util/memory.h"
 #include "common/util/signals.h"
 #include "common/wire/table_delta.h"
 #include "gflags/gflags.h"
@@ -286,6 +287,7 @@ int Main(int argc, char** argv) {
   FLAGS_logtostderr = true;
   FLAGS_minloglevel = 1;
   SetFlagHelp("dds_domain", "DDS domain id, 0 to 230 (--transport=dds)");
+  KeepFreedBuffers();  // deltas and keyframes of megabytes, parsed and freed every broadcast
   ParseFlagsOrExit(argc, argv,
                    "trains MNDQ (or a variant) on a map in one process.\n"
                    "  mndq_train --map=deploy/maps/scene2_20x20.txt [--algo=mndq] [flags]");

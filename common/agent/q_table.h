@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "common/util/memory.h"
 #include "common/util/random.h"
 
 namespace mndq {
@@ -42,7 +43,7 @@ class QTable {
       : states_(states),
         tables_(tables),
         actions_(actions),
-        values_(static_cast<size_t>(states) * tables * actions, 0.0) {}
+        values_(HugePageZeros(static_cast<size_t>(states) * tables * actions)) {}
 
   int states() const { return states_; }
   int tables() const { return tables_; }

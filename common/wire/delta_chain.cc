@@ -17,7 +17,12 @@ size_t DeltaChain::Advance(uint64_t epoch, uint64_t version, AgentTables* tables
   size_t applied = 0;
   for (auto next = kept_.find({epoch, version}); next != kept_.end();
        next = kept_.find({epoch, version})) {
-    ApplyDelta(next->second.delta, tables);
+    if (!ApplyDelta(next->second.delta, tables)) {
+      // Steps that do not fit the tables held: they stay as they are, for the next keyframe.
+      kept_.erase(next);
+      ++refused_;
+      break;
+    }
     version = next->second.info.version;
     took(next->second.info);
     kept_.erase(next);

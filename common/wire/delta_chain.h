@@ -28,7 +28,8 @@ class DeltaChain {
   void Keep(proto::TableDelta delta, const SnapshotInfo& info, uint64_t base);
   // `tables` hold `version` of `epoch`: applies each kept delta that follows them, in turn,
   // calling `took` with its metadata after each, and drops the kept deltas of older tables
-  // (of no use now). Returns how many it applied.
+  // (of no use now). Returns how many it applied. A delta that ApplyDelta refuses is dropped,
+  // counted in refused(), and the tables stay at the version before it.
   size_t Advance(uint64_t epoch, uint64_t version, AgentTables* tables,
                  absl::FunctionRef<void(const SnapshotInfo&)> took);
   // Drops every kept delta, counting them unused (the tables they would follow are gone).
@@ -38,6 +39,8 @@ class DeltaChain {
   // Deltas never applied: dropped past kMaxKept, or passed by the tables held (one before
   // them was missed).
   uint64_t unused() const { return unused_; }
+  // Deltas whose values were not finite on the tables held (ApplyDelta).
+  uint64_t refused() const { return refused_; }
 
  private:
   struct Kept {
@@ -46,6 +49,7 @@ class DeltaChain {
   };
   std::map<std::pair<uint64_t, uint64_t>, Kept> kept_;
   uint64_t unused_ = 0;
+  uint64_t refused_ = 0;
 };
 
 }  // namespace mndq

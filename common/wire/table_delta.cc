@@ -11,6 +11,9 @@ namespace mndq {
 namespace {
 
 constexpr int kNumDeltaTables = 4;  // DeltaRows.table: main, risk, risk_by_behaviour, patrol
+// ApplyDelta keeps the buffer of the values a delta overwrote up to this size (values), so
+// that deltas of a big map's broadcasts (about 400,000 values on 256x256) allocate nothing.
+constexpr size_t kKeptOverwritten = size_t{1} << 20;
 // A row's mask has a bit per value (DeltaRows.sparse_rows), and `1 << width` stays defined.
 static_assert(kNumActions < 32 && kNumPatrolBehaviours < 32);
 // A row's distance, shifted past its mask, fits a sparse_rows entry (uint32).
@@ -62,9 +65,45 @@ bool ForEachRow(const proto::DeltaRows& t, size_t width, size_t num_rows, Fn fn)
   return true;
 }
 
-// A delta table's values as one of the two fields (DeltaRows.values, values_f32).
+// A delta table's values as one of the three fields (DeltaRows.values, values_f32, steps_f32).
 size_t ValueCount(const proto::DeltaRows& t) {
-  return static_cast<size_t>(t.values_size()) + t.values_f32_size();
+  return static_cast<size_t>(t.values_size()) + t.values_f32_size() + t.steps_f32_size();
+}
+
+// How many of the three value fields hold values: a delta table may use one.
+int ValueFields(const proto::DeltaRows& t) {
+  return (t.values_size() != 0) + (t.values_f32_size() != 0) + (t.steps_f32_size() != 0);
+}
+
+// steps_f32: the float32 bit patterns' difference, modulo 2^32 (proto/mndq.proto).
+int32_t StepF32(double held, double now) {
+  return static_cast<int32_t>(std::bit_cast<uint32_t>(ToFloat(now)) -
+                              std::bit_cast<uint32_t>(ToFloat(held)));
+}
+
+double AfterStep(double held, int32_t step) {
+  return std::bit_cast<float>(std::bit_cast<uint32_t>(ToFloat(held)) + static_cast<uint32_t>(step));
+}
+
+// fn(index, value) for each value a delta table that DecodeDelta accepted gives `values` (of
+// `width` actions a row), in order: the value itself, or the held one after its step. Stops and
+// returns false when fn does.
+template <typename Fn>
+bool ForEachValue(const proto::DeltaRows& t, const std::vector<double>& values, size_t width,
+                  Fn fn) {
+  int next = 0;  // the next value of the delta's
+  return ForEachRow(t, width, values.size() / width, [&](size_t row, uint32_t mask) {
+    for (size_t a = 0; a < width; ++a) {
+      if ((mask >> a & 1) == 0) continue;
+      const size_t at = row * width + a;
+      const int i = next++;
+      const double v = t.values_size() != 0       ? t.values(i)
+                       : t.values_f32_size() != 0 ? t.values_f32(i)
+                                                  : AfterStep(values[at], t.steps_f32(i));
+      if (!fn(at, v)) return false;
+    }
+    return true;
+  });
 }
 
 size_t Rows(const QTable& table) { return table.values().size() / table.actions(); }
@@ -97,7 +136,10 @@ void DeltaEncoder::Keyframe(const AgentTables& tables) {
 
 std::string DeltaEncoder::Encode(const AgentTables& tables, const SnapshotInfo& info, size_t* rows,
                                  DirtyStates* dirty) {
-  proto::TableDelta d;
+  // The message of the previous delta, cleared: its arrays keep their capacity, so that a
+  // delta of a big map (megabytes) allocates and page-faults nothing.
+  proto::TableDelta& d = message_;
+  d.Clear();
   SetSnapshotInfo(info, &d);
   d.set_base_version(info.version - 1);
   *rows = 0;
@@ -121,12 +163,12 @@ std::string DeltaEncoder::Encode(const AgentTables& tables, const SnapshotInfo& 
       next_row = row + 1;
       for (size_t k = at; k < at + width; ++k) {
         if ((moved >> (k - at) & 1) == 0) continue;
-        b[k] = AsSent(v[k], precision_);
         if (precision_ == ValuePrecision::kFloat32) {
-          out->add_values_f32(ToFloat(v[k]));
+          out->add_steps_f32(StepF32(b[k], v[k]));
         } else {
           out->add_values(v[k]);
         }
+        b[k] = AsSent(v[k], precision_);
       }
       ++*rows;
     };
@@ -160,8 +202,7 @@ bool DecodeDelta(const std::string& payload, const AgentTables& shape, proto::Ta
     const QTable& table = *tables[t.table()];
     const size_t rows = Rows(table);
     const size_t width = table.actions();
-    if ((t.values_size() != 0 && t.values_f32_size() != 0) ||
-        (t.rows_size() != 0 && t.sparse_rows_size() != 0)) {
+    if (ValueFields(t) > 1 || (t.rows_size() != 0 && t.sparse_rows_size() != 0)) {
       return Fail(reason, DropReason::kDims);
     }
     size_t values = 0;
@@ -187,21 +228,44 @@ bool DecodeDelta(const std::string& payload, const AgentTables& shape, proto::Ta
   return true;
 }
 
-void ApplyDelta(const proto::TableDelta& d, AgentTables* tables) {
+bool ApplyDelta(const proto::TableDelta& d, AgentTables* tables) {
   const auto to = Tables(tables);
+  // Steps give their values only with the tables they are applied to. One pass writes them
+  // (one cache miss a row: a check before writing would take two), keeping what it overwrites
+  // until the last value is known to be finite; a value that is not undoes what was written.
+  thread_local std::vector<double> overwritten;
+  overwritten.clear();
+  bool finite = true;
   for (const proto::DeltaRows& t : d.tables()) {
-    std::vector<double>& v = to[t.table()]->values();
-    const size_t width = to[t.table()]->actions();
-    const bool f32 = t.values_f32_size() != 0;
-    int next = 0;  // the next value of the delta's
-    ForEachRow(t, width, v.size() / width, [&](size_t row, uint32_t mask) {
-      for (size_t a = 0; a < width; ++a) {
-        if ((mask >> a & 1) != 0)
-          v[row * width + a] = f32 ? t.values_f32(next++) : t.values(next++);
-      }
+    std::vector<double>& values = to[t.table()]->values();
+    finite = ForEachValue(t, values, to[t.table()]->actions(), [&](size_t at, double v) {
+      if (!std::isfinite(v)) return false;
+      overwritten.push_back(values[at]);
+      values[at] = v;
       return true;
     });
+    if (!finite) break;
   }
+  if (!finite) {
+    // The same walk, in the same order, as far as it wrote.
+    size_t next = 0;
+    for (const proto::DeltaRows& t : d.tables()) {
+      std::vector<double>& values = to[t.table()]->values();
+      if (!ForEachValue(t, values, to[t.table()]->actions(), [&](size_t at, double) {
+            if (next == overwritten.size()) return false;
+            values[at] = overwritten[next++];
+            return true;
+          })) {
+        break;
+      }
+    }
+  }
+  // A delta holds at most the tables' values; what a large one needed is not kept.
+  if (overwritten.capacity() > kKeptOverwritten) {
+    overwritten.clear();
+    overwritten.shrink_to_fit();
+  }
+  return finite;
 }
 
 std::string DescribeTraffic(const proto::TableTraffic& t) {

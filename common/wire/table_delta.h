@@ -1,9 +1,10 @@
 // Tables as deltas (DESIGN.md §8, proto/README.md "Messages"): between full snapshots
 // (keyframes) the learner broadcasts only the rows of its tables that changed since its
-// previous broadcast, and of each row only the values that changed (DeltaRows.sparse_rows), as a
-// TableDelta from version V-1 to V. An actor applies a delta only to
-// the tables of exactly its base version, so it never acts on a mix of versions; one that
-// missed a delta (or joined late) keeps its tables until the next keyframe.
+// previous broadcast, and of each row only the values that changed (DeltaRows.sparse_rows; as
+// float32, steps from the values the actors hold: steps_f32), as a TableDelta from version V-1
+// to V. An actor applies a delta only to the tables of exactly its base version, so it never
+// acts on a mix of versions; one that missed a delta (or joined late) keeps its tables until
+// the next keyframe.
 #ifndef MNDQ_COMMON_WIRE_TABLE_DELTA_H_
 #define MNDQ_COMMON_WIRE_TABLE_DELTA_H_
 
@@ -56,7 +57,8 @@ class DeltaEncoder {
   static size_t TotalRows(const AgentTables& tables);
 
   AgentTables base_;
-  size_t total_rows_;  // of the tables a delta may carry
+  proto::TableDelta message_;  // Encode's, kept for its arrays' capacity
+  size_t total_rows_;          // of the tables a delta may carry
   double tolerance_;
   ValuePrecision precision_;
   bool has_base_ = false;
@@ -65,14 +67,17 @@ class DeltaEncoder {
 // Parses and checks a delta against tables of `shape`'s layout, touching no table: kDecode
 // (not parsable, or above kMaxPayloadBytes), kSchema, kDims (a table unknown or named twice,
 // both rows and sparse_rows, rows not ascending or past the table, a sparse row's mask 0,
-// values not as many as the masks' bits or the rows times the row width, more than kMaxAcks
-// acks), kNonFinite, kRange (an ack's actor id, a base version not below the
+// values not as many as the masks' bits or the rows times the row width, or in more than one
+// of the value fields, more than kMaxAcks acks), kNonFinite (of the values; steps are checked
+// by ApplyDelta), kRange (an ack's actor id, a base version not below the
 // version). On success `info` holds the delta's metadata and `base_version` its base.
 bool DecodeDelta(const std::string& payload, const AgentTables& shape, proto::TableDelta* delta,
                  SnapshotInfo* info, uint64_t* base_version, DropReason* reason);
 
-// Writes a delta that DecodeDelta accepted for `tables`' layout into them.
-void ApplyDelta(const proto::TableDelta& delta, AgentTables* tables);
+// Writes a delta that DecodeDelta accepted for `tables`' layout into them. False, and nothing
+// written, when a value it gives is not finite: its steps (DeltaRows.steps_f32) were not from
+// these tables' values (a delta not of their version, or a hostile one).
+[[nodiscard]] bool ApplyDelta(const proto::TableDelta& delta, AgentTables* tables);
 
 // "tables sent: 3 keyframes (1.2 MB), 57 deltas (0.3 MB, 4100 rows): 7.5% of the bytes of full
 // snapshots".

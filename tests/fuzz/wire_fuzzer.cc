@@ -3,8 +3,10 @@
 //   config       DecodeConfig, then RunSetup::FromConfig and the tables it sizes (an actor)
 //   transitions  DecodeBatch against the fuzz run, then Learner::Ingest of it twice (a
 //                learner: validation, sequence accounting, update, model, planning)
-//   tables       DecodeSnapshot into the fuzz run's tables (an actor)
+//   tables       DecodeSnapshot into the fuzz run's tables, then the same bytes as a delta:
+//                DecodeDelta and ApplyDelta onto them (an actor)
 //   stats        DecodeStats (a monitor)
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -98,7 +100,21 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       // The same bytes as a delta: accepted, it must apply to these tables without a fault.
       proto::TableDelta delta;
       uint64_t base = 0;
-      if (DecodeDelta(payload, tables, &delta, &info, &base, &reason)) ApplyDelta(delta, &tables);
+      if (DecodeDelta(payload, tables, &delta, &info, &base, &reason)) {
+        // Applied, every value is finite; refused (steps that lead to a value that is not),
+        // nothing is written.
+        const AgentTables before = tables;
+        const bool applied = ApplyDelta(delta, &tables);
+        for (auto [now, then] :
+             {std::pair(&tables.main, &before.main), std::pair(&tables.risk, &before.risk),
+              std::pair(&tables.risk_by_behaviour, &before.risk_by_behaviour),
+              std::pair(&tables.patrol, &before.patrol)}) {
+          if (!applied && now->values() != then->values()) __builtin_trap();
+          for (double v : now->values()) {
+            if (!std::isfinite(v)) __builtin_trap();
+          }
+        }
+      }
       return 0;
     }
     case FuzzTopic::kStats: {

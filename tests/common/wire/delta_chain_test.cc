@@ -106,6 +106,33 @@ TEST_F(DeltaChainTest, AnotherEpochsDeltasDoNotApply) {
   EXPECT_EQ(chain.unused(), 1u);
 }
 
+// A delta whose steps give a value that is not finite on the tables held (ApplyDelta) is
+// refused: the tables stay at its base, and the deltas after it wait for a keyframe.
+TEST_F(DeltaChainTest, ARefusedDeltaStopsTheChainAndLeavesTheTables) {
+  DeltaChain chain;
+  AgentTables held = At(1);
+  Delta bad = deltas_[0];  // to version 2: main's one value and risk's one value
+  proto::DeltaRows* main = bad.delta.mutable_tables(0);
+  ASSERT_EQ(main->table(), 0u);
+  ASSERT_EQ(main->values_size(), 1);
+  main->clear_values();
+  main->add_steps_f32(0x7fc00000);  // from the 0 held: a NaN
+  chain.Keep(bad.delta, bad.info, 1);
+  Keep(&chain, 3);
+  uint64_t version = 1;
+  EXPECT_EQ(chain.Advance(1, version, &held, [&](const SnapshotInfo& i) { version = i.version; }),
+            0u);
+  EXPECT_EQ(version, 1u);
+  EXPECT_EQ(held.main.values(), At(1).main.values());
+  EXPECT_EQ(held.risk.values(), At(1).risk.values());
+  EXPECT_EQ(chain.refused(), 1u);
+  EXPECT_EQ(chain.size(), 1u);  // the delta to 3, whose base was never reached
+  // A keyframe of version 3 passes it.
+  held = At(3);
+  EXPECT_EQ(chain.Advance(1, 3, &held, [](const SnapshotInfo&) { FAIL(); }), 0u);
+  EXPECT_EQ(chain.unused(), 1u);
+}
+
 TEST_F(DeltaChainTest, AtMostKMaxKeptWaitTheOldestGoFirst) {
   DeltaChain chain;
   for (size_t i = 0; i < DeltaChain::kMaxKept + 3; ++i) {

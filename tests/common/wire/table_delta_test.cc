@@ -3,6 +3,7 @@
 // refused whole, by reason, before any table is touched.
 #include "common/wire/table_delta.h"
 
+#include <bit>
 #include <cmath>
 #include <initializer_list>
 #include <limits>
@@ -102,7 +103,7 @@ TEST_F(TableDeltaTest, AppliedToItsBaseItGivesTheTablesExactly) {
     EXPECT_EQ(info.version, version);
     EXPECT_EQ(info.epoch, 3u);
     EXPECT_EQ(info.transitions_applied, 10 * version);
-    ApplyDelta(d, &actor);
+    ASSERT_TRUE(ApplyDelta(d, &actor));
     EXPECT_EQ(All(actor), All(learner)) << "version " << version;
   }
 }
@@ -185,19 +186,83 @@ TEST_F(TableDeltaTest, Float32DeltasGiveTheRoundedTablesAndSkipChangesBelowFloat
   ASSERT_TRUE(d.ParseFromString(encoder.Encode(learner, {.version = 3}, &rows)));
   EXPECT_EQ(rows, 2u);
   ASSERT_EQ(d.tables(0).values_size(), 0);
-  EXPECT_EQ(d.tables(0).values_f32_size(), 1);  // the one value that changed
+  ASSERT_EQ(d.tables(0).values_f32_size(), 0);
+  // The one value that changed, as a step from the float32 the actor holds.
+  ASSERT_EQ(d.tables(0).steps_f32_size(), 1);
+  EXPECT_EQ(d.tables(0).steps_f32(0), std::bit_cast<int32_t>(static_cast<float>(2.0 / 3)) -
+                                          std::bit_cast<int32_t>(static_cast<float>(1.0 / 3)));
   EXPECT_EQ(Refusal(d.SerializeAsString()), std::nullopt);
-  ApplyDelta(d, &actor);
+  ASSERT_TRUE(ApplyDelta(d, &actor));
   std::vector<double> rounded = All(learner);
   for (double& v : rounded) v = static_cast<float>(v);
   EXPECT_EQ(All(actor), rounded);
-  // A row in both fields, or a float that is not finite, is refused whole.
+  // Values in two of the fields, or a float that is not finite, are refused whole.
   proto::TableDelta both = d;
   both.mutable_tables(0)->add_values(0);
   EXPECT_EQ(Refusal(both.SerializeAsString()), DropReason::kDims);
   proto::TableDelta nan = d;
-  nan.mutable_tables(0)->set_values_f32(0, std::numeric_limits<float>::quiet_NaN());
+  nan.mutable_tables(0)->clear_steps_f32();
+  nan.mutable_tables(0)->add_values_f32(std::numeric_limits<float>::quiet_NaN());
   EXPECT_EQ(Refusal(nan.SerializeAsString()), DropReason::kNonFinite);
+  nan.mutable_tables(0)->set_values_f32(0, 0.5f);
+  nan.mutable_tables(0)->add_steps_f32(1);
+  EXPECT_EQ(Refusal(nan.SerializeAsString()), DropReason::kDims);
+}
+
+// Steps are from the values the receiver holds: every value a float32 delta brings stays exact
+// through sign changes, zeros and the step's wrap-around; steps that would give a value that is
+// not finite are refused by ApplyDelta whole, before any value is written.
+TEST_F(TableDeltaTest, StepsGiveExactFloatsAndOnesThatLeadToNaNWriteNothing) {
+  AgentTables learner = Tables();
+  DeltaEncoder encoder(setup_->layout(), 0, ValuePrecision::kFloat32);
+  encoder.Keyframe(learner);
+  AgentTables actor = learner;
+  const double values[] = {1e-30, -3.5, 0.0, 7e20, -0.0, 1.0 / 3, -1e-7, 0.25};
+  uint64_t version = 2;
+  for (double value : values) {
+    for (size_t i = 0; i < 5; ++i) learner.main.values()[i * 3] = value * (i + 1);
+    learner.risk.values()[1] = -value;
+    size_t rows = 0;
+    proto::TableDelta d;
+    ASSERT_TRUE(d.ParseFromString(encoder.Encode(learner, {.version = version++}, &rows)));
+    ASSERT_EQ(Refusal(d.SerializeAsString()), std::nullopt);
+    ASSERT_TRUE(ApplyDelta(d, &actor));
+    for (size_t i = 0; i < learner.main.values().size(); ++i) {
+      ASSERT_EQ(actor.main.values()[i], static_cast<float>(learner.main.values()[i]))
+          << "value " << i << " after " << value;
+    }
+    ASSERT_EQ(actor.risk.values()[1], static_cast<float>(-value));
+  }
+  // The risk table's row 0 holds 0 and -0.25 (and main's row 0 a finite value): a step of 1 from 0
+  // is finite (the smallest subnormal), and the step from -0.25 to the bits of a NaN is not.
+  ASSERT_EQ(actor.risk.values()[0], 0.0);
+  ASSERT_EQ(actor.risk.values()[1], -0.25);
+  proto::TableDelta d;
+  d.set_schema(kWireSchema);
+  d.set_version(version);
+  d.set_base_version(version - 1);
+  // First a main-table value (finite), then the risk table's two.
+  proto::DeltaRows* main = d.add_tables();
+  main->set_table(0);
+  main->add_sparse_rows(0b100);  // row 0, its third value
+  main->add_steps_f32(5);
+  proto::DeltaRows* t = d.add_tables();
+  t->set_table(1);
+  t->add_sparse_rows(0b11);  // row 0, its first two values
+  t->add_steps_f32(1);
+  t->add_steps_f32(static_cast<int32_t>(0x7fc00000u - std::bit_cast<uint32_t>(-0.25f)));
+  ASSERT_EQ(Refusal(d.SerializeAsString()), std::nullopt);  // finite or not depends on the base
+  const std::vector<double> before = All(actor);
+  EXPECT_FALSE(ApplyDelta(d, &actor));
+  EXPECT_EQ(All(actor), before);
+  // With a finite step in its place, all three values are written.
+  t->set_steps_f32(1, 1);
+  const float main_before = static_cast<float>(actor.main.values()[2]);
+  EXPECT_TRUE(ApplyDelta(d, &actor));
+  EXPECT_EQ(actor.main.values()[2],
+            std::bit_cast<float>(std::bit_cast<uint32_t>(main_before) + 5u));
+  EXPECT_EQ(actor.risk.values()[0], std::numeric_limits<float>::denorm_min());
+  EXPECT_EQ(actor.risk.values()[1], std::nextafter(-0.25f, -1.0f));
 }
 
 TEST_F(TableDeltaTest, WithAToleranceTheActorsTablesStayWithinIt) {
@@ -217,7 +282,7 @@ TEST_F(TableDeltaTest, WithAToleranceTheActorsTablesStayWithinIt) {
     proto::TableDelta d;
     ASSERT_TRUE(d.ParseFromString(encoder.Encode(learner, {.version = version}, &rows)));
     total_rows += rows;
-    ApplyDelta(d, &actor);
+    ASSERT_TRUE(ApplyDelta(d, &actor));
     for (size_t i = 0; i < learner.main.values().size(); ++i) {
       ASSERT_LE(std::abs(actor.main.values()[i] - learner.main.values()[i]),
                 tolerance * std::abs(actor.main.values()[i]))
@@ -236,7 +301,7 @@ TEST_F(TableDeltaTest, WholeRowsCarryEveryValue) {
   proto::TableDelta d = Valid();
   *d.mutable_tables(0) = WholeRows({0, 3}, actions);
   EXPECT_EQ(Refusal(d.SerializeAsString()), std::nullopt);
-  ApplyDelta(d, &tables);
+  ASSERT_TRUE(ApplyDelta(d, &tables));
   for (int a = 0; a < actions; ++a) {
     EXPECT_EQ(tables.main.values()[a], 10 + a);
     EXPECT_EQ(tables.main.values()[3 * actions + a], 10 + actions + a);
