@@ -539,7 +539,7 @@ absl::Status Learner::Broadcast(bool done, bool keyframe) {
     // goes on at once, without waiting for the keyframe (slower to arrive: 34 MB on a 256x256
     // map), and only one that missed a delta needs the keyframe.
     size_t rows = 0;
-    payload = delta_.Encode(dyna_.tables(), info, &rows, &dyna_.dirty());
+    payload = delta_.Encode(dyna_.tables(), info, &rows, &dyna_.dirty(), /*exact=*/keyframe);
     // A delta of most of the tables' rows (early in a run, or a big planning sweep) saves
     // nothing (DeltaEncoder::Saves).
     if (delta_.Saves(rows)) {

@@ -233,17 +233,15 @@ void BM_TableDeltaApply(benchmark::State& state, const char* map_name, bool f32_
     proto::TableDelta d;
     CHECK(d.ParseFromString(encoder.Encode(to, {.version = 2 + uint64_t(i)}, &rows)));
     if (f32_values) {
+      // The values the delta brings: those of the tables it goes to, as floats.
       proto::DeltaRows* t = d.mutable_tables(0);
-      AgentTables after = held;
-      CHECK(ApplyDelta(d, &after));
       uint32_t next = 0;
       t->clear_steps_f32();
       for (uint32_t entry : t->sparse_rows()) {
         next += entry >> to.main.actions();
         for (int a = 0; a < to.main.actions(); ++a) {
           if ((entry >> a & 1) != 0) {
-            t->add_values_f32(
-                static_cast<float>(after.main.values()[next * to.main.actions() + a]));
+            t->add_values_f32(static_cast<float>(to.main.values()[next * to.main.actions() + a]));
           }
         }
         ++next;

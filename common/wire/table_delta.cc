@@ -36,7 +36,10 @@ uint32_t Moved(const double* now, const double* base, size_t width, double toler
   uint32_t moved = 0;
   for (size_t i = 0; i < width; ++i) {
     const double v = AsSent(now[i], precision);
-    if (tolerance == 0 ? v != base[i] : std::abs(v - base[i]) > tolerance * std::abs(base[i])) {
+    // Without a tolerance, by their bits: -0 and +0 are equal, but a step from one is not a
+    // step from the other (it flips the sign of the value it gives).
+    if (tolerance == 0 ? std::bit_cast<uint64_t>(v) != std::bit_cast<uint64_t>(base[i])
+                       : std::abs(v - base[i]) > tolerance * std::abs(base[i])) {
       moved |= uint32_t{1} << i;
     }
   }
@@ -135,7 +138,10 @@ void DeltaEncoder::Keyframe(const AgentTables& tables) {
 }
 
 std::string DeltaEncoder::Encode(const AgentTables& tables, const SnapshotInfo& info, size_t* rows,
-                                 DirtyStates* dirty) {
+                                 DirtyStates* dirty, bool exact) {
+  const double tolerance = exact ? 0 : tolerance_;
+  // Values a tolerance kept out may differ from the base in rows no longer marked.
+  if (exact && tolerance_ > 0 && dirty != nullptr) dirty->MarkAll();
   // The message of the previous delta, cleared: its arrays keep their capacity, so that a
   // delta of a big map (megabytes) allocates and page-faults nothing.
   proto::TableDelta& d = message_;
@@ -153,7 +159,7 @@ std::string DeltaEncoder::Encode(const AgentTables& tables, const SnapshotInfo& 
     size_t next_row = 0;  // the row after the last one sent
     auto consider = [&](size_t row) {
       const size_t at = row * width;
-      const uint32_t moved = Moved(&v[at], &b[at], width, tolerance_, precision_);
+      const uint32_t moved = Moved(&v[at], &b[at], width, tolerance, precision_);
       if (moved == 0) return;
       if (out == nullptr) {
         out = d.add_tables();
@@ -235,6 +241,9 @@ bool ApplyDelta(const proto::TableDelta& d, AgentTables* tables) {
   // until the last value is known to be finite; a value that is not undoes what was written.
   thread_local std::vector<double> overwritten;
   overwritten.clear();
+  size_t values = 0;
+  for (const proto::DeltaRows& t : d.tables()) values += ValueCount(t);
+  overwritten.reserve(values);  // before any value is written
   bool finite = true;
   for (const proto::DeltaRows& t : d.tables()) {
     std::vector<double>& values = to[t.table()]->values();

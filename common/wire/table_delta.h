@@ -50,8 +50,14 @@ class DeltaEncoder {
   // become the base of the next; `rows` is set to the rows it holds. Needs has_base().
   // With `dirty`, only the main-table rows of its marked states are compared (the others
   // must not have changed since the base), and its marks are drained.
+  //
+  // `exact`: every value that changed at all, whatever the tolerance (and with a tolerance,
+  // every row compared, since those it left out may have moved unmarked since): the delta that
+  // goes out with a keyframe of its version, after which Keyframe() takes the tables as the
+  // base. An actor that follows the deltas then holds exactly the keyframe's tables, as one that
+  // takes the keyframe does, and the steps of the next delta are from the values both hold.
   std::string Encode(const AgentTables& tables, const SnapshotInfo& info, size_t* rows,
-                     DirtyStates* dirty = nullptr);
+                     DirtyStates* dirty = nullptr, bool exact = false);
 
  private:
   static size_t TotalRows(const AgentTables& tables);

@@ -294,6 +294,55 @@ TEST_F(TableDeltaTest, WithAToleranceTheActorsTablesStayWithinIt) {
   EXPECT_LE(total_rows, 48u + 2 * 7u);
 }
 
+// The learner's sequence with float32 steps and a tolerance: deltas, and every few versions a
+// keyframe whose version also goes out as a delta (exact), after which the keyframe is the
+// base. An actor that only follows the deltas stays within the tolerance at every version and
+// holds the keyframe's tables exactly at each keyframe, so the steps after it are from values
+// the learner and the actor both hold; a value that turns from +0 to -0 (or back) goes out.
+TEST_F(TableDeltaTest, AFollowerOfTheDeltasHoldsEachKeyframeExactlyWithATolerance) {
+  for (double tolerance : {0.0, 0.01}) {
+    AgentTables learner = Tables();
+    DeltaEncoder encoder(setup_->layout(), tolerance, ValuePrecision::kFloat32);
+    encoder.Keyframe(learner);
+    DirtyStates dirty(learner.layout.NumStates());
+    AgentTables actor = learner;
+    for (uint64_t version = 2; version < 60; ++version) {
+      // Values creeping by less than the tolerance, one growing, one oscillating in sign, and
+      // one that turns -0 at a keyframe; each change marked as the learner marks it.
+      for (int s = 0; s < 4; ++s) {
+        learner.main.Row(s, 0)[1] = (s + 1) * (1 + 0.002 * version);
+        dirty.Mark(s);
+      }
+      learner.main.Row(5, 0)[0] = std::pow(1.5, static_cast<double>(version % 20));
+      learner.main.Row(6, 0)[2] = (version % 2 ? -1 : 1) * 0.001 * version;
+      learner.main.Row(7, 0)[3] = version >= 9 ? -0.0 : 0.0;
+      for (int s : {5, 6, 7}) dirty.Mark(s);
+      const bool keyframe = version % 3 == 0;
+      size_t rows = 0;
+      proto::TableDelta d;
+      ASSERT_TRUE(d.ParseFromString(
+          encoder.Encode(learner, {.version = version}, &rows, &dirty, keyframe)));
+      ASSERT_EQ(Refusal(d.SerializeAsString()), std::nullopt);
+      ASSERT_TRUE(ApplyDelta(d, &actor)) << "version " << version;
+      if (keyframe) encoder.Keyframe(learner);
+      for (size_t i = 0; i < learner.main.values().size(); ++i) {
+        const double sent = static_cast<float>(learner.main.values()[i]);
+        const double held = actor.main.values()[i];
+        if (keyframe || tolerance == 0) {
+          ASSERT_EQ(std::bit_cast<uint64_t>(held), std::bit_cast<uint64_t>(sent))
+              << "value " << i << " at version " << version << ", tolerance " << tolerance;
+        } else {
+          ASSERT_LE(std::abs(held - sent), tolerance * std::abs(held) + 1e-7 * std::abs(sent))
+              << "value " << i << " at version " << version;
+        }
+      }
+      // Version 9, where it turns -0, is a keyframe: without a tolerance, or with one, the
+      // actor holds -0 from then on.
+      EXPECT_EQ(std::signbit(actor.main.Row(7, 0)[3]), version >= 9) << "version " << version;
+    }
+  }
+}
+
 // A delta's rows as `rows` (not `sparse_rows`) carry every value: taken and applied as such.
 TEST_F(TableDeltaTest, WholeRowsCarryEveryValue) {
   AgentTables tables = Tables();
