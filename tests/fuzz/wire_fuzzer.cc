@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <memory>
 #include <string>
 
@@ -96,7 +97,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     case FuzzTopic::kTables: {
       AgentTables tables(Run().setup->layout());
       SnapshotInfo info;
-      DecodeSnapshot(payload, &tables, &info, &reason);
+      if (!DecodeSnapshot(payload, &tables, &info, &reason)) {
+        // Not a snapshot: tables of values of every sign and size, for the steps of a delta.
+        for (QTable* q : {&tables.main, &tables.risk, &tables.risk_by_behaviour, &tables.patrol}) {
+          for (size_t i = 0; i < q->values().size(); ++i) {
+            q->values()[i] = std::ldexp(i % 3 == 0 ? -1.0 : 1.0, static_cast<int>(i % 41) - 30);
+          }
+        }
+      }
       // The same bytes as a delta: accepted, it must apply to these tables without a fault.
       proto::TableDelta delta;
       uint64_t base = 0;
@@ -109,7 +117,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
              {std::pair(&tables.main, &before.main), std::pair(&tables.risk, &before.risk),
               std::pair(&tables.risk_by_behaviour, &before.risk_by_behaviour),
               std::pair(&tables.patrol, &before.patrol)}) {
-          if (!applied && now->values() != then->values()) __builtin_trap();
+          // By their bytes: an undo that left -0 for +0 is a change.
+          if (!applied && std::memcmp(now->values().data(), then->values().data(),
+                                      now->values().size() * sizeof(double)) != 0) {
+            __builtin_trap();
+          }
           for (double v : now->values()) {
             if (!std::isfinite(v)) __builtin_trap();
           }
