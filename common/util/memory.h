@@ -37,8 +37,9 @@ inline std::vector<double> HugePageZeros(size_t n) {
 // For a process that allocates and frees blocks of megabytes over and over (the learner, an
 // actor): blocks below kKeptBlockBytes come from the heap, not their own mappings, and up to
 // kKeptFreeBytes of free memory at the heap's top stay with the process, so a block freed and
-// allocated again costs no page faults. The process's peak memory does not grow; what it frees
-// returns to the kernel later. Call once, at start.
+// allocated again costs no page faults. Past that, free memory at the top goes back to the
+// kernel as before; blocks of kKeptBlockBytes or more keep their own mappings (a 256x256 map's
+// 34 MB tables). Call once, at start.
 inline constexpr size_t kKeptBlockBytes = size_t{32} << 20;
 inline constexpr size_t kKeptFreeBytes = size_t{128} << 20;
 void KeepFreedBuffers();
