@@ -150,8 +150,15 @@ void Learner::FollowDeltas(absl::Time now) {
   }
   // Tables that learned on their own are not the base of any delta: the next keyframe.
   if (tables_own_) return;
+  const uint64_t refused = deltas_.refused();
   deltas_followed_ += deltas_.Advance(epoch_, version_, &dyna_.mutable_tables(),
                                       [&](const SnapshotInfo& info) { Acknowledged(info, now); });
+  if (deltas_.refused() > refused) {
+    LOG_FIRST_N(WARNING, 10) << "standby of run " << options_.run_id << ": a delta after version "
+                             << version_
+                             << " refused (its steps give values that are not finite on the "
+                                "tables held); the tables stay as they are until a keyframe";
+  }
 }
 
 void Learner::Acknowledged(const SnapshotInfo& info, absl::Time now) {
